@@ -1,0 +1,5 @@
+//! Controller design: pole placement, the predictor–controller of the paper's Fig. 2, PID.
+
+pub mod pid;
+pub mod place;
+pub mod predictor;

@@ -1,0 +1,3 @@
+//! Frequency response: Nyquist data and stability margins.
+
+pub mod margins;

@@ -1,0 +1,4 @@
+//! Simulation: the delay-equation integrator, scenarios, plant models (incl. the CSTR).
+
+pub mod cstr;
+pub mod dde;

@@ -1,0 +1,6 @@
+//! Stability: the paper's closed-form conditions, exact stabilising gain sets (D-subdivision),
+//! and rightmost characteristic roots (spectral discretisation + Newton).
+
+pub mod gains;
+pub mod paper;
+pub mod roots;
