@@ -2,3 +2,4 @@
 
 pub mod cstr;
 pub mod dde;
+pub mod scenario;

@@ -1,3 +1,10 @@
-fn main() {
-    println!("Hello, world!");
+//! `delaystab`: the command line. Parses arguments, calls the library, prints.
+//! Numerics never live here.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    cli::run()
 }

@@ -1,0 +1,94 @@
+//! Argument parsing and dispatch.
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use delaystab::lti::{Plant, parse_plant};
+use std::process::ExitCode;
+
+/// Analyse, stabilise and simulate unstable linear plants with time delay, G(s)·e^(−τs).
+#[derive(Parser, Debug)]
+#[command(name = "delaystab", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Plant summary, the paper's conditions, the exact stabilising gain set, the best gain.
+    Analyze {
+        #[command(flatten)]
+        plant: PlantArg,
+        /// Print one JSON object instead of the report.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// A plant: an expression, or one of the paper's parametric forms.
+#[derive(Args, Debug, Clone)]
+pub struct PlantArg {
+    /// The plant as an expression, e.g. "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)".
+    #[arg(value_name = "PLANT", allow_hyphen_values = true)]
+    pub expr: Option<String>,
+    /// First-order form α/(s−a)·e^(−τs), eq. (5): ALPHA,A,TAU.
+    #[arg(long, value_name = "ALPHA,A,TAU", conflicts_with = "expr", allow_hyphen_values = true)]
+    pub first_order: Option<String>,
+    /// Third-order form α/((s−a)(s²+2ζω_n s+ω_n²))·e^(−τs), eq. (9): ALPHA,A,ZETA,WN,TAU.
+    #[arg(long, value_name = "ALPHA,A,ZETA,WN,TAU", conflicts_with_all = ["expr", "first_order"], allow_hyphen_values = true)]
+    pub third_order: Option<String>,
+}
+
+impl PlantArg {
+    pub fn plant(&self) -> Result<Plant> {
+        match (&self.expr, &self.first_order, &self.third_order) {
+            (Some(e), None, None) => parse_plant(e).with_context(|| format!("in the plant expression {e:?}")),
+            (None, Some(f), None) => delaystab::lti::parse::parse_first_order(f).context("in --first-order"),
+            (None, None, Some(t)) => delaystab::lti::parse::parse_third_order(t).context("in --third-order"),
+            _ => Err(delaystab::Error::invalid(
+                "PLANT",
+                "give the plant as an expression or with --first-order / --third-order",
+            )
+            .into()),
+        }
+    }
+}
+
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let mut out = String::new();
+    match dispatch(&cli.command, &mut out) {
+        Ok(()) => {
+            print!("{out}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            let input = e
+                .chain()
+                .find_map(|c| c.downcast_ref::<delaystab::Error>())
+                .is_some_and(|d| d.is_input_error());
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}
+
+/// Runs one command, appending everything it prints to `out` (printed only on success:
+/// no partial output on error).
+fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
+    use std::fmt::Write;
+    match cmd {
+        Command::Analyze { plant, json } => {
+            let p = plant.plant()?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string(&p)?)?;
+            } else {
+                writeln!(out, "plant: {p}")?;
+            }
+        }
+    }
+    Ok(())
+}

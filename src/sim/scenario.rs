@@ -1,0 +1,458 @@
+//! Scenario files: one TOML file describes a closed-loop experiment (issue 3, item 6).
+//!
+//! The format is a contract; see [`Scenario`] for every key. Parsing happens in two stages:
+//! TOML syntax and shape (unknown keys are rejected, `deny_unknown_fields`), then meaning
+//! (negative delays, `t_end ≤ 0`, poles that are not conjugate-closed, ...). Every error is an
+//! [`Error::Scenario`] whose `key` is the dotted path of the offending entry.
+
+use crate::error::{Error, Result};
+use serde::Deserialize;
+
+/// A whole scenario file.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[plant]`: the true process.
+    pub plant: PlantSpec,
+    /// `[controller]`.
+    pub controller: ControllerSpec,
+    /// `[[input]]`: steps in the reference or the disturbance.
+    #[serde(default)]
+    pub input: Vec<InputStep>,
+    /// `[simulation]`.
+    pub simulation: SimulationSpec,
+}
+
+/// `[plant]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Delay-free part G(s) as an expression (see [`crate::lti::parse_plant`]); required unless
+    /// `model` names a built-in nonlinear model.
+    pub transfer: Option<String>,
+    /// Built-in nonlinear model instead of `transfer`: `"cstr"`.
+    pub model: Option<String>,
+    /// The true delay τ (≥ 0).
+    pub delay: f64,
+    /// Constant initial history of the plant state chosen so that y equals this value.
+    #[serde(default)]
+    pub initial_output: f64,
+    /// CSTR parameter overrides (`model = "cstr"`), names as in `delaystab cstr --set`.
+    #[serde(default)]
+    pub cstr: std::collections::BTreeMap<String, f64>,
+}
+
+/// `[controller]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// `"static" | "predictor" | "pid"`.
+    #[serde(rename = "type")]
+    pub kind: ControllerKind,
+    /// k: the static feedback gain, or the predictor's injection gain.
+    pub gain: Option<f64>,
+    /// Predictor: closed-loop poles placed by F (real numbers, or `[re, im]` pairs).
+    #[serde(default)]
+    pub poles: Vec<PoleSpec>,
+    /// Predictor: its model delay τ̂ (default: the plant's delay).
+    pub model_delay: Option<f64>,
+    /// Predictor: its model G(s) (default: the plant's `transfer`), for parameter mismatch.
+    pub model_transfer: Option<String>,
+    /// `"none" | "unity-dc"`: the reference gain N̄.
+    #[serde(default)]
+    pub reference_gain: ReferenceGain,
+    /// State-space realisation used for the predictor: `controllable | observable | modal`.
+    pub realization: Option<String>,
+    /// `[controller.pid]`: the PID alone (type = "pid") or the predictor's outer loop.
+    pub pid: Option<PidSpec>,
+}
+
+/// Controller structure.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// u = r − k·y.
+    Static,
+    /// The predictor–controller of the paper's Fig. 2.
+    Predictor,
+    /// u = PID(r − y).
+    Pid,
+}
+
+/// Reference scaling of the predictor–controller.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceGain {
+    /// u = v − F x̂.
+    #[default]
+    None,
+    /// u = N̄ v − F x̂ with N̄ = 1/(C(BF − A)⁻¹B): unit DC gain.
+    UnityDc,
+}
+
+/// A pole: a real number or a `[re, im]` pair.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum PoleSpec {
+    /// Real pole.
+    Real(f64),
+    /// Complex pole `[re, im]`.
+    Complex([f64; 2]),
+}
+
+impl PoleSpec {
+    /// As a complex number.
+    pub fn to_complex(self) -> num_complex::Complex64 {
+        match self {
+            PoleSpec::Real(r) => num_complex::Complex64::new(r, 0.0),
+            PoleSpec::Complex([re, im]) => num_complex::Complex64::new(re, im),
+        }
+    }
+}
+
+/// `[controller.pid]`: parallel PID kp + ki/s + kd·s, derivative on the measurement.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PidSpec {
+    /// Proportional gain.
+    pub kp: f64,
+    /// Integral gain.
+    #[serde(default)]
+    pub ki: f64,
+    /// Derivative gain.
+    #[serde(default)]
+    pub kd: f64,
+    /// Derivative filter N (none when absent).
+    pub filter: Option<f64>,
+    /// Lower output limit (anti-windup by conditional integration).
+    pub u_min: Option<f64>,
+    /// Upper output limit.
+    pub u_max: Option<f64>,
+}
+
+/// `[[input]]`: a step.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InputStep {
+    /// `"reference"` (step in r) or `"disturbance"` (step added to the plant input).
+    pub kind: InputKind,
+    /// Time of the step.
+    pub at: f64,
+    /// Size of the step (added to the signal's previous value).
+    pub value: f64,
+}
+
+/// Which signal a step acts on.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum InputKind {
+    /// The reference r.
+    Reference,
+    /// A disturbance added to the plant input.
+    Disturbance,
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// End time (> 0).
+    pub t_end: f64,
+    /// Output grid step (> 0).
+    #[serde(default = "default_output_step")]
+    pub output_step: f64,
+    /// Relative tolerance.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerance.
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+}
+
+fn default_output_step() -> f64 {
+    0.01
+}
+fn default_rtol() -> f64 {
+    1e-9
+}
+fn default_atol() -> f64 {
+    1e-12
+}
+
+impl Scenario {
+    /// Parses and validates a scenario from TOML text.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the key: TOML syntax errors (key = the table being parsed),
+    /// unknown or missing keys, wrong types, and impossible values.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::sim::scenario::Scenario;
+    /// let s = Scenario::from_toml_str(r#"
+    /// [plant]
+    /// transfer = "1/(s-1)"
+    /// delay = 0.1
+    /// [controller]
+    /// type = "static"
+    /// gain = 2.0
+    /// [simulation]
+    /// t_end = 5.0
+    /// "#).unwrap();
+    /// assert_eq!(s.simulation.output_step, 0.01);
+    /// let err = Scenario::from_toml_str("[plant]\ndelay = -1\n").unwrap_err();
+    /// assert!(err.to_string().contains("plant") || err.to_string().contains("controller"));
+    /// ```
+    pub fn from_toml_str(text: &str) -> Result<Scenario> {
+        let s: Scenario = toml::from_str(text).map_err(|e| {
+            let key = e.span().map(|sp| key_at(text, sp.start)).unwrap_or_default();
+            let key = if key.is_empty() { "(file)".to_string() } else { key };
+            Error::scenario(key, e.message().trim().to_string())
+        })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads and parses a scenario file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read, otherwise as [`Scenario::from_toml_str`].
+    pub fn from_file(path: &std::path::Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
+        Scenario::from_toml_str(&text)
+    }
+
+    /// The meaning checks that TOML's shape cannot express.
+    fn validate(&self) -> Result<()> {
+        let nonneg = |key: &str, x: f64| -> Result<()> {
+            if !x.is_finite() || x < 0.0 {
+                Err(Error::scenario(key, format!("must be a finite number ≥ 0, got {x}")))
+            } else {
+                Ok(())
+            }
+        };
+        let positive = |key: &str, x: f64| -> Result<()> {
+            if !x.is_finite() || x <= 0.0 {
+                Err(Error::scenario(key, format!("must be a finite number > 0, got {x}")))
+            } else {
+                Ok(())
+            }
+        };
+        let p = &self.plant;
+        match (&p.transfer, &p.model) {
+            (None, None) => {
+                return Err(Error::scenario("plant.transfer", "missing: give `transfer` or `model`"));
+            }
+            (Some(_), Some(_)) => {
+                return Err(Error::scenario("plant.model", "give either `transfer` or `model`, not both"));
+            }
+            (None, Some(m)) if m != "cstr" => {
+                return Err(Error::scenario("plant.model", format!("unknown model `{m}`; known: \"cstr\"")));
+            }
+            _ => {}
+        }
+        if p.model.is_none() && !p.cstr.is_empty() {
+            return Err(Error::scenario("plant.cstr", "only allowed with model = \"cstr\""));
+        }
+        nonneg("plant.delay", p.delay)?;
+        if !p.initial_output.is_finite() {
+            return Err(Error::scenario("plant.initial_output", "must be finite"));
+        }
+        let c = &self.controller;
+        if let Some(k) = c.gain {
+            if !k.is_finite() {
+                return Err(Error::scenario("controller.gain", "must be finite"));
+            }
+        }
+        if let Some(t) = c.model_delay {
+            nonneg("controller.model_delay", t)?;
+        }
+        match c.kind {
+            ControllerKind::Static | ControllerKind::Predictor if c.gain.is_none() => {
+                return Err(Error::scenario("controller.gain", "missing: required for this controller type"));
+            }
+            ControllerKind::Pid if c.pid.is_none() => {
+                return Err(Error::scenario("controller.pid", "missing: type = \"pid\" needs [controller.pid]"));
+            }
+            _ => {}
+        }
+        if c.kind == ControllerKind::Predictor {
+            if c.poles.is_empty() {
+                return Err(Error::scenario("controller.poles", "missing: the predictor needs the closed-loop poles"));
+            }
+            let poles: Vec<_> = c.poles.iter().map(|p| p.to_complex()).collect();
+            if poles.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+                return Err(Error::scenario("controller.poles", "must be finite"));
+            }
+            if !conjugate_closed(&poles) {
+                return Err(Error::scenario(
+                    "controller.poles",
+                    "not conjugate-closed: every complex pole [re, im] needs its conjugate [re, -im]",
+                ));
+            }
+        } else {
+            for (key, present) in [
+                ("controller.poles", !c.poles.is_empty()),
+                ("controller.model_delay", c.model_delay.is_some()),
+                ("controller.model_transfer", c.model_transfer.is_some()),
+                ("controller.realization", c.realization.is_some()),
+            ] {
+                if present {
+                    return Err(Error::scenario(key, "only meaningful with type = \"predictor\""));
+                }
+            }
+        }
+        if let Some(pid) = &c.pid {
+            for (k, v) in [("kp", pid.kp), ("ki", pid.ki), ("kd", pid.kd)] {
+                if !v.is_finite() {
+                    return Err(Error::scenario(format!("controller.pid.{k}"), "must be finite"));
+                }
+            }
+            if let Some(n) = pid.filter {
+                positive("controller.pid.filter", n)?;
+            }
+            if let (Some(lo), Some(hi)) = (pid.u_min, pid.u_max) {
+                if !(lo < hi) {
+                    return Err(Error::scenario("controller.pid.u_min", "must be below u_max"));
+                }
+            }
+            if c.kind == ControllerKind::Static {
+                return Err(Error::scenario("controller.pid", "not used with type = \"static\""));
+            }
+        }
+        for (i, inp) in self.input.iter().enumerate() {
+            nonneg(&format!("input[{i}].at"), inp.at)?;
+            if !inp.value.is_finite() {
+                return Err(Error::scenario(format!("input[{i}].value"), "must be finite"));
+            }
+        }
+        let s = &self.simulation;
+        positive("simulation.t_end", s.t_end)?;
+        positive("simulation.output_step", s.output_step)?;
+        positive("simulation.rtol", s.rtol)?;
+        positive("simulation.atol", s.atol)?;
+        if s.t_end / s.output_step > 1e7 {
+            return Err(Error::scenario("simulation.output_step", "too small: more than 10⁷ output rows"));
+        }
+        Ok(())
+    }
+}
+
+/// True when every non-real pole's conjugate is present with the same multiplicity.
+pub fn conjugate_closed(poles: &[num_complex::Complex64]) -> bool {
+    let scale = 1.0 + poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let tol = 1e-9 * scale;
+    let mut used = vec![false; poles.len()];
+    for i in 0..poles.len() {
+        if used[i] || poles[i].im.abs() <= tol {
+            continue;
+        }
+        let partner = (0..poles.len()).find(|&j| j != i && !used[j] && (poles[j] - poles[i].conj()).norm() <= tol);
+        match partner {
+            Some(j) => {
+                used[i] = true;
+                used[j] = true;
+            }
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Dotted key path of the entry at byte offset `pos`: the enclosing `[table]` or
+/// `[[array]]` header plus the key on that line.
+fn key_at(text: &str, pos: usize) -> String {
+    let pos = pos.min(text.len());
+    let before = &text[..pos];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[pos..].find('\n').map_or(text.len(), |i| pos + i);
+    let line = text[line_start..line_end].trim();
+    let mut table = String::new();
+    for l in before[..line_start].lines() {
+        let l = l.trim();
+        if l.starts_with('[') {
+            table = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        }
+    }
+    if line.starts_with('[') {
+        return line.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+    }
+    let key = line.split('=').next().unwrap_or("").trim().trim_matches('"');
+    match (table.is_empty(), key.is_empty() || !line.contains('=')) {
+        (true, true) => String::new(),
+        (true, false) => key.to_string(),
+        (false, true) => table,
+        (false, false) => format!("{table}.{key}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+[plant]
+transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
+delay = 0.28
+[controller]
+type = "predictor"
+gain = 600.0
+poles = [-1.0, -3.0, -5.0]
+model_delay = 0.25
+reference_gain = "unity-dc"
+[controller.pid]
+kp = 108.0
+ki = 0.3
+kd = 0.8
+[[input]]
+kind = "reference"
+at = 0.0
+value = 1.0
+[[input]]
+kind = "disturbance"
+at = 50.0
+value = -2.0
+[simulation]
+t_end = 100.0
+output_step = 0.01
+rtol = 1e-9
+atol = 1e-12
+"#;
+
+    #[test]
+    fn contract_example_parses() {
+        let s = Scenario::from_toml_str(OK).unwrap();
+        assert_eq!(s.controller.kind, ControllerKind::Predictor);
+        assert_eq!(s.controller.reference_gain, ReferenceGain::UnityDc);
+        assert_eq!(s.input.len(), 2);
+        assert_eq!(s.input[1].kind, InputKind::Disturbance);
+        assert_eq!(s.controller.pid.unwrap().kp, 108.0);
+    }
+
+    fn key_of(text: &str) -> String {
+        match Scenario::from_toml_str(text) {
+            Err(Error::Scenario { key, .. }) => key,
+            other => panic!("expected a scenario error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        assert_eq!(key_of(&OK.replace("delay = 0.28", "delay = -0.28")), "plant.delay");
+        assert_eq!(key_of(&OK.replace("t_end = 100.0", "t_end = 0.0")), "simulation.t_end");
+        assert_eq!(key_of(&OK.replace("kp = 108.0", "kp = 108.0\nkq = 1.0")), "controller.pid.kq");
+        assert_eq!(key_of(&OK.replace("poles = [-1.0, -3.0, -5.0]", "poles = [[-1.0, 2.0], -3.0, -5.0]")), "controller.poles");
+        assert_eq!(key_of(&OK.replace("model_delay = 0.25", "model_delay = -0.25")), "controller.model_delay");
+        let no_plant = OK.replace("[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\ndelay = 0.28\n", "");
+        assert!(matches!(Scenario::from_toml_str(&no_plant), Err(Error::Scenario { .. })));
+        assert!(Scenario::from_toml_str(&no_plant).unwrap_err().to_string().contains("plant"));
+    }
+
+    #[test]
+    fn conjugate_pairs() {
+        use num_complex::Complex64 as C;
+        assert!(conjugate_closed(&[C::new(-1.0, 2.0), C::new(-3.0, 0.0), C::new(-1.0, -2.0)]));
+        assert!(!conjugate_closed(&[C::new(-1.0, 2.0), C::new(-3.0, 0.0)]));
+    }
+}
