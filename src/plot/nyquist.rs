@@ -79,14 +79,14 @@ pub fn nyquist_spec(curves: &[NyquistCurve], opts: &NyquistOptions) -> Result<Ch
     let mut spec = ChartSpec::new(opts.title.clone(), "Re L(jω)", "Im L(jω)");
     spec.legend = opts.legend;
     spec.size = opts.size;
-    let mut pts: Vec<(f64, f64)> = Vec::new();
+    let mut pts: Vec<Vec<(f64, f64)>> = Vec::new();
     // Mirrors first so the ω > 0 curves are drawn on top; the mirror's legend entry last.
     let mut mirrors = Vec::new();
     let mut mains = Vec::new();
     for (i, c) in curves.iter().enumerate() {
         let color = c.style.color.unwrap_or(Rgb::palette(i));
         let xy: Vec<(f64, f64)> = c.points.iter().map(|(_, l)| (l.re, l.im)).collect();
-        pts.extend(xy.iter().filter(|p| p.0.is_finite() && p.1.is_finite()));
+        pts.push(xy.clone());
         let arrows = if c.style.arrows == 0 {
             opts.arrows
         } else {
@@ -147,24 +147,57 @@ pub fn nyquist_spec(curves: &[NyquistCurve], opts: &NyquistOptions) -> Result<Ch
     Ok(spec)
 }
 
-/// The automatic limits of [`nyquist_spec`].
-fn nyquist_limits(pts: &[(f64, f64)], clip_factor: f64) -> ((f64, f64), (f64, f64)) {
-    let mut mags: Vec<f64> = pts.iter().map(|p| p.0.hypot(p.1)).collect();
-    mags.sort_by(|a, b| a.total_cmp(b));
-    let median = if mags.is_empty() {
-        1.0
-    } else {
-        mags[mags.len() / 2]
-    };
+/// The automatic limits of [`nyquist_spec`]: the scale of a curve is the largest |Re L| at
+/// which it meets the real axis (gentle crossings only, so jumps through poles on the
+/// imaginary axis do not count; the ω → 0 end counts when it lies on the axis), else the
+/// median |L|.
+fn nyquist_limits(curves: &[Vec<(f64, f64)>], clip_factor: f64) -> ((f64, f64), (f64, f64)) {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let cf = if clip_factor.is_finite() && clip_factor > 0.0 {
         clip_factor
     } else {
         4.0
     };
-    let r = (cf * median).max(2.5);
+    let mut scale = 0.0f64;
+    let mut any_cross = false;
+    let mut mags: Vec<f64> = Vec::new();
+    for c in curves {
+        mags.extend(c.iter().filter(|p| finite(p)).map(|p| p.0.hypot(p.1)));
+        if let Some(first) = c.iter().find(|p| finite(p)) {
+            if first.1.abs() <= 1e-3 * first.0.abs() {
+                scale = scale.max(first.0.abs());
+                any_cross = true;
+            }
+        }
+        for w in c.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if !(finite(&a) && finite(&b)) || a.1.signum() == b.1.signum() || a.1 == b.1 {
+                continue;
+            }
+            let gentle = |p: (f64, f64)| p.1.abs() <= 10.0 * p.0.abs().max(1.0);
+            if gentle(a) && gentle(b) {
+                let t = a.1 / (a.1 - b.1);
+                scale = scale.max((a.0 + t * (b.0 - a.0)).abs());
+                any_cross = true;
+            }
+        }
+    }
+    if !any_cross {
+        mags.sort_by(|a, b| a.total_cmp(b));
+        scale = if mags.is_empty() {
+            1.0
+        } else {
+            mags[mags.len() / 2]
+        };
+    }
+    let r = (cf * scale).max(2.5);
     let mut xs = vec![-1.0, 0.0];
     let mut ys = vec![0.0];
-    for &(x, y) in pts.iter().filter(|p| p.0.hypot(p.1) <= r) {
+    for &(x, y) in curves
+        .iter()
+        .flatten()
+        .filter(|p| finite(p) && p.0.hypot(p.1) <= r)
+    {
         xs.push(x);
         ys.push(y);
         ys.push(-y);
