@@ -41,7 +41,7 @@ impl Default for StabilityChart {
             boundary_label: "D-subdivision curves".into(),
             stable: None,
             annotations: Vec::new(),
-            legend: LegendPos::UpperRight,
+            legend: LegendPos::Best,
             size: super::DEFAULT_SIZE,
         }
     }
@@ -115,7 +115,7 @@ impl Default for RegionChart {
             annotations: Vec::new(),
             x_range: None,
             y_range: None,
-            legend: LegendPos::UpperRight,
+            legend: LegendPos::Best,
             size: super::DEFAULT_SIZE,
         }
     }

@@ -17,6 +17,10 @@ static FONT: &[u8] = include_bytes!(concat!(
     "/assets/fonts/DejaVuSans.ttf"
 ));
 
+/// Maximum number of tick labels on the x and y axes.
+const X_TICKS: usize = 9;
+const Y_TICKS: usize = 7;
+
 /// Font family name used by every text.
 pub(crate) const FAMILY: &str = "sans-serif";
 
@@ -52,7 +56,7 @@ impl Figure for ChartSpec {
         self.size
     }
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
-        draw_chart(area, self, true)
+        draw_chart(area, self, true, None)
     }
 }
 
@@ -341,8 +345,9 @@ pub(crate) fn clip_polyline(points: &[(f64, f64)], xa: &Axis, ya: &Axis) -> Vec<
 
 /// Tick label formatter for an axis: fixed decimals matched to the tick spacing, scientific
 /// notation for very large or very small magnitudes.
-pub(crate) fn tick_format(ax: &Axis) -> impl Fn(&f64) -> String + use<> {
+pub(crate) fn tick_format(ax: &Axis, max_ticks: usize) -> impl Fn(&f64) -> String + use<> {
     let (lo, hi, log) = (ax.lo, ax.hi, ax.log);
+    let step = nice_step(hi - lo, max_ticks);
     move |v: &f64| {
         let v = *v;
         if log {
@@ -357,7 +362,6 @@ pub(crate) fn tick_format(ax: &Axis) -> impl Fn(&f64) -> String + use<> {
             };
         }
         let span = hi - lo;
-        let step = span / 8.0;
         let mag = lo.abs().max(hi.abs());
         if step > 0.0 && v.abs() < 1e-9 * span {
             return "0".into();
@@ -382,6 +386,27 @@ pub(crate) fn tick_format(ax: &Axis) -> impl Fn(&f64) -> String + use<> {
             format!("{:.*}", d, v)
         }
     }
+}
+
+/// The tick spacing plotters chooses on a linear axis: the smallest 1, 2 or 5 × 10^k with at
+/// most `max_ticks` ticks in the span.
+fn nice_step(span: f64, max_ticks: usize) -> f64 {
+    if !(span.is_finite() && span > 0.0) {
+        return 1.0;
+    }
+    let e = span.log10().floor() as i32;
+    let mut best = 10f64.powi(e + 1);
+    for k in (e - 3..=e + 1).rev() {
+        for m in [1.0, 0.5, 0.2] {
+            let cand = m * 10f64.powi(k);
+            if 1.0 + (span / cand).floor() <= max_ticks as f64 {
+                best = cand;
+            } else {
+                return best;
+            }
+        }
+    }
+    best
 }
 
 /// Plotters colour of an [`Rgb`].
@@ -432,16 +457,20 @@ where
 }
 
 /// Draws a [`ChartSpec`] on `area`; `show_x_desc` false hides the x-axis label (stacked
-/// panels share the bottom one).
+/// panels share the bottom one); `y_label_w` fixes the y label area's width (to align
+/// stacked panels).
 pub(crate) fn draw_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     spec: &ChartSpec,
     show_x_desc: bool,
+    y_label_w: Option<u32>,
 ) -> Result<()> {
     for r in &spec.rasters {
         r.validate()?;
     }
     let (xa, ya, has_data) = chart_axes(spec)?;
+    let yw = y_label_w.unwrap_or_else(|| y_label_width(&ya));
+    let show = (show_x_desc, yw);
     match (xa.log, ya.log) {
         (false, false) => draw_body(
             area,
@@ -450,7 +479,7 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             &ya,
             xa.lo..xa.hi,
             ya.lo..ya.hi,
-            show_x_desc,
+            show,
             has_data,
         ),
         (true, false) => draw_body(
@@ -460,7 +489,7 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             &ya,
             (xa.lo..xa.hi).log_scale(),
             ya.lo..ya.hi,
-            show_x_desc,
+            show,
             has_data,
         ),
         (false, true) => draw_body(
@@ -470,7 +499,7 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             &ya,
             xa.lo..xa.hi,
             (ya.lo..ya.hi).log_scale(),
-            show_x_desc,
+            show,
             has_data,
         ),
         (true, true) => draw_body(
@@ -480,15 +509,20 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             &ya,
             (xa.lo..xa.hi).log_scale(),
             (ya.lo..ya.hi).log_scale(),
-            show_x_desc,
+            show,
             has_data,
         ),
     }
 }
 
+/// Width in pixels of the y label area of a chart (see [`draw_chart`]).
+pub(crate) fn chart_y_label_width(spec: &ChartSpec) -> Result<u32> {
+    Ok(y_label_width(&chart_axes(spec)?.1))
+}
+
 /// Width in pixels of the y label area: the widest tick label plus the axis description.
 fn y_label_width(ya: &Axis) -> u32 {
-    let f = tick_format(ya);
+    let f = tick_format(ya, Y_TICKS);
     let (a, b) = ya.bounds();
     let widest = (0..=8)
         .map(|i| f(&ya.back(a + (b - a) * i as f64 / 8.0)).chars().count())
@@ -500,13 +534,104 @@ fn y_label_width(ya: &Axis) -> u32 {
 /// Plotters position of a legend.
 fn legend_position(p: LegendPos) -> SeriesLabelPosition {
     match p {
-        LegendPos::UpperRight | LegendPos::Hidden => SeriesLabelPosition::UpperRight,
+        LegendPos::UpperRight | LegendPos::Hidden | LegendPos::Best => {
+            SeriesLabelPosition::UpperRight
+        }
         LegendPos::UpperLeft => SeriesLabelPosition::UpperLeft,
         LegendPos::LowerRight => SeriesLabelPosition::LowerRight,
         LegendPos::LowerLeft => SeriesLabelPosition::LowerLeft,
         LegendPos::UpperMiddle => SeriesLabelPosition::UpperMiddle,
         LegendPos::LowerMiddle => SeriesLabelPosition::LowerMiddle,
     }
+}
+
+/// The corner whose legend box covers the fewest curve points (upper right on ties).
+fn best_legend(spec: &ChartSpec, xa: &Axis, ya: &Axis, plot_px: (u32, u32)) -> SeriesLabelPosition {
+    let mut labels: Vec<&str> = spec.rasters.iter().map(|r| r.label.as_str()).collect();
+    labels.extend(spec.series.iter().map(|s| s.label.as_str()));
+    labels.extend(
+        spec.annotations
+            .iter()
+            .filter(|a| !matches!(a.shape, Shape::Text(..)))
+            .map(|a| a.label.as_str()),
+    );
+    labels.retain(|l| !l.is_empty());
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
+    let (pw, ph) = (plot_px.0.max(1) as f64, plot_px.1.max(1) as f64);
+    // Legend box in plot fractions (font 14 px ≈ 7.5 px per character, 20 px per row).
+    let bw = ((chars * 7.5 + 70.0) / pw).min(1.0);
+    let bh = ((labels.len() as f64 * 20.0 + 24.0) / ph).min(1.0);
+    let (bx, by) = (xa.bounds(), ya.bounds());
+    let norm = |p: (f64, f64)| -> Option<(f64, f64)> {
+        let (u, v) = (xa.fwd(p.0)?, ya.fwd(p.1)?);
+        Some(((u - bx.0) / (bx.1 - bx.0), (v - by.0) / (by.1 - by.0)))
+    };
+    // Sample every visible piece finely enough to see lines crossing the box.
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    let mut add_line = |line: &[(f64, f64)]| {
+        for piece in clip_polyline(line, xa, ya) {
+            let q: Vec<(f64, f64)> = piece.iter().filter_map(|&p| norm(p)).collect();
+            for w in q.windows(2) {
+                let n = (((w[1].0 - w[0].0).abs() + (w[1].1 - w[0].1).abs()) / 0.01)
+                    .ceil()
+                    .min(200.0) as usize;
+                for k in 0..=n.max(1) {
+                    let t = k as f64 / n.max(1) as f64;
+                    pts.push((
+                        w[0].0 + t * (w[1].0 - w[0].0),
+                        w[0].1 + t * (w[1].1 - w[0].1),
+                    ));
+                }
+            }
+        }
+    };
+    for s in &spec.series {
+        if s.style.line == LineKind::None {
+            continue;
+        }
+        add_line(&s.points);
+    }
+    for a in &spec.annotations {
+        match &a.shape {
+            Shape::VLine(x) => add_line(&[(*x, ya.lo), (*x, ya.hi)]),
+            Shape::HLine(y) => add_line(&[(xa.lo, *y), (xa.hi, *y)]),
+            Shape::Segment(p, q) => add_line(&[*p, *q]),
+            _ => {}
+        }
+    }
+    let mut marks: Vec<(f64, f64)> = spec
+        .series
+        .iter()
+        .filter(|s| s.style.marker.is_some())
+        .flat_map(|s| s.points.iter().filter_map(|&p| norm(p)))
+        .collect();
+    marks.extend(spec.annotations.iter().filter_map(|a| match &a.shape {
+        Shape::Point(p) | Shape::Text(p, _) => norm(*p),
+        _ => None,
+    }));
+    let corners = [
+        (
+            SeriesLabelPosition::UpperRight,
+            (1.0 - bw, 1.0),
+            (1.0 - bh, 1.0),
+        ),
+        (SeriesLabelPosition::UpperLeft, (0.0, bw), (1.0 - bh, 1.0)),
+        (SeriesLabelPosition::LowerRight, (1.0 - bw, 1.0), (0.0, bh)),
+        (SeriesLabelPosition::LowerLeft, (0.0, bw), (0.0, bh)),
+    ];
+    let inside = |p: &(f64, f64), x: (f64, f64), y: (f64, f64)| {
+        p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1
+    };
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (pos, x, y) in corners {
+        // A hidden marker costs as much as a long stretch of line.
+        let cost = pts.iter().filter(|p| inside(p, x, y)).count()
+            + 50 * marks.iter().filter(|p| inside(p, x, y)).count();
+        if cost < best.1 {
+            best = (pos, cost);
+        }
+    }
+    best.0
 }
 
 /// Merges the shaded cells of a raster into rectangles (runs along x, stacked along y while
@@ -632,7 +757,7 @@ fn draw_body<DB, X, Y>(
     ya: &Axis,
     xs: X,
     ys: Y,
-    show_x_desc: bool,
+    (show_x_desc, y_label_w): (bool, u32),
     has_data: bool,
 ) -> Result<()>
 where
@@ -648,7 +773,7 @@ where
         b.caption(&spec.title, (FAMILY, 21));
     }
     b.x_label_area_size(if show_x_desc { 46 } else { 26 })
-        .y_label_area_size(y_label_width(ya));
+        .y_label_area_size(y_label_w);
     let mut chart = b.build_cartesian_2d(xs, ys).map_err(io)?;
     let mut labelled = false;
 
@@ -699,12 +824,13 @@ where
         }
     }
 
-    let (fx, fy) = (tick_format(xa), tick_format(ya));
+    let (fx, fy) = (tick_format(xa, X_TICKS), tick_format(ya, Y_TICKS));
     let mut mesh = chart.configure_mesh();
     mesh.x_label_formatter(&fx)
         .y_label_formatter(&fy)
-        .x_labels(9)
-        .y_labels(7)
+        .x_labels(X_TICKS)
+        .y_labels(Y_TICKS)
+        .max_light_lines(0)
         .label_style((FAMILY, 13))
         .axis_desc_style((FAMILY, 16))
         .bold_line_style(RGBColor(205, 205, 205))
@@ -806,10 +932,15 @@ where
             .map_err(io)?;
     }
 
+    let (xa_c, ya_c) = (*xa, *ya);
+    let plot_px = chart.plotting_area().dim_in_pixel();
     if labelled && spec.legend != LegendPos::Hidden {
         chart
             .configure_series_labels()
-            .position(legend_position(spec.legend))
+            .position(match spec.legend {
+                LegendPos::Best => best_legend(spec, &xa_c, &ya_c, plot_px),
+                p => legend_position(p),
+            })
             .background_style(WHITE.mix(0.88))
             .border_style(RGBColor(150, 150, 150))
             .label_font((FAMILY, 14))

@@ -442,8 +442,10 @@ impl Annotation {
 /// Where the legend goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LegendPos {
-    /// Top right, inside the axes.
+    /// The corner (inside the axes) that hides the least of the curves and markers.
     #[default]
+    Best,
+    /// Top right, inside the axes.
     UpperRight,
     /// Top left.
     UpperLeft,

@@ -61,7 +61,7 @@ impl Default for NyquistOptions {
             x_range: None,
             y_range: None,
             clip_factor: 4.0,
-            legend: LegendPos::UpperRight,
+            legend: LegendPos::Best,
             size: super::DEFAULT_SIZE,
         }
     }

@@ -32,7 +32,7 @@ impl Panel {
             series,
             annotations: Vec::new(),
             y_range: None,
-            legend: LegendPos::UpperRight,
+            legend: LegendPos::Best,
         }
     }
 }
@@ -125,13 +125,18 @@ impl Figure for ResponseFigure {
         if specs.is_empty() {
             let mut s = ChartSpec::new(self.title.clone(), self.x_label.clone(), "");
             s.x_range = self.shared_x()?;
-            return draw::draw_chart(area, &s, true);
+            return draw::draw_chart(area, &s, true, None);
         }
         let (_, h) = area.dim_in_pixel();
         // The first panel also holds the title, the last the t label.
         let n = specs.len();
         let title_h = if self.title.is_empty() { 0 } else { 34 };
         let body = (h as i32 - title_h - 22).max(n as i32);
+        // One y label width for all panels, so their plot areas line up.
+        let mut yw = 0;
+        for s in &specs {
+            yw = yw.max(draw::chart_y_label_width(s)?);
+        }
         let mut rest = area.clone();
         for (i, s) in specs.iter().enumerate() {
             let ph = if i == 0 {
@@ -144,7 +149,7 @@ impl Figure for ResponseFigure {
             } else {
                 rest.split_vertically(ph)
             };
-            draw::draw_chart(&top, s, i + 1 == n)?;
+            draw::draw_chart(&top, s, i + 1 == n, Some(yw))?;
             rest = bottom;
         }
         Ok(())

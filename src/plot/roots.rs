@@ -59,7 +59,7 @@ impl Default for RootMapOptions {
             spectral_abscissa: None,
             x_range: None,
             y_range: None,
-            legend: LegendPos::UpperLeft,
+            legend: LegendPos::Best,
             size: super::DEFAULT_SIZE,
         }
     }
