@@ -240,6 +240,7 @@ fn time_response_panels() {
     );
     let png = out_dir().join("response.png");
     time_response(&fig, &png).unwrap();
+    time_response(&fig, &out_dir().join("response.svg")).unwrap();
     assert_eq!(png_size(&png), (800, 640));
     // One panel: default size.
     let one = ResponseFigure::new("Error ŷ − y (Fig. 5)", "t [h]", vec![fig.panels[0].clone()]);
@@ -335,6 +336,7 @@ fn stability_chart_shaded() {
         ],
     );
     stability_chart(&c, &out_dir().join("stability.png")).unwrap();
+    stability_chart(&c, &out_dir().join("stability.svg")).unwrap();
     // Cells are merged into few rectangles, not one per cell.
     assert!(
         svg.matches("<rect").count() < 1000,
@@ -430,6 +432,7 @@ fn line_chart_log_axes() {
     lin.annotations
         .push(Annotation::hline(0.0, "stability limit α = 0"));
     chart(&lin, &out_dir().join("line.png")).unwrap();
+    chart(&lin, &out_dir().join("line.svg")).unwrap();
     // Log axis with a non-positive fixed range is rejected.
     spec.y_range = Some((0.0, 1.0));
     assert!(matches!(

@@ -559,8 +559,8 @@ fn best_legend(spec: &ChartSpec, xa: &Axis, ya: &Axis, plot_px: (u32, u32)) -> S
     let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
     let (pw, ph) = (plot_px.0.max(1) as f64, plot_px.1.max(1) as f64);
     // Legend box in plot fractions (font 14 px ≈ 7.5 px per character, 20 px per row).
-    let bw = ((chars * 7.5 + 70.0) / pw).min(1.0);
-    let bh = ((labels.len() as f64 * 20.0 + 24.0) / ph).min(1.0);
+    let bw = ((chars * 8.5 + 70.0) / pw).min(1.0);
+    let bh = ((labels.len() as f64 * 22.0 + 24.0) / ph).min(1.0);
     let (bx, by) = (xa.bounds(), ya.bounds());
     let norm = |p: (f64, f64)| -> Option<(f64, f64)> {
         let (u, v) = (xa.fwd(p.0)?, ya.fwd(p.1)?);
@@ -770,7 +770,7 @@ where
     let mut b = ChartBuilder::on(area);
     b.margin(10).margin_right(24);
     if !spec.title.is_empty() {
-        b.caption(&spec.title, (FAMILY, 21));
+        b.caption(&spec.title, (FAMILY, 24));
     }
     b.x_label_area_size(if show_x_desc { 46 } else { 26 })
         .y_label_area_size(y_label_w);
@@ -831,8 +831,8 @@ where
         .x_labels(X_TICKS)
         .y_labels(Y_TICKS)
         .max_light_lines(0)
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 16))
+        .label_style((FAMILY, 15))
+        .axis_desc_style((FAMILY, 18))
         .bold_line_style(RGBColor(205, 205, 205))
         .light_line_style(RGBColor(238, 238, 238))
         .y_desc(spec.y_label.clone());
@@ -943,7 +943,7 @@ where
             })
             .background_style(WHITE.mix(0.88))
             .border_style(RGBColor(150, 150, 150))
-            .label_font((FAMILY, 14))
+            .label_font((FAMILY, 16))
             .margin(12)
             .legend_area_size(30)
             .draw()
