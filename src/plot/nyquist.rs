@@ -163,11 +163,11 @@ fn nyquist_limits(curves: &[Vec<(f64, f64)>], clip_factor: f64) -> ((f64, f64), 
     let mut mags: Vec<f64> = Vec::new();
     for c in curves {
         mags.extend(c.iter().filter(|p| finite(p)).map(|p| p.0.hypot(p.1)));
-        if let Some(first) = c.iter().find(|p| finite(p)) {
-            if first.1.abs() <= 1e-3 * first.0.abs() {
-                scale = scale.max(first.0.abs());
-                any_cross = true;
-            }
+        if let Some(first) = c.iter().find(|p| finite(p))
+            && first.1.abs() <= 1e-3 * first.0.abs()
+        {
+            scale = scale.max(first.0.abs());
+            any_cross = true;
         }
         for w in c.windows(2) {
             let (a, b) = (w[0], w[1]);
