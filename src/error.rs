@@ -57,12 +57,18 @@ pub enum Error {
 impl Error {
     /// Convenience constructor for [`Error::InvalidParameter`].
     pub fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Self {
-        Error::InvalidParameter { name: name.into(), reason: reason.into() }
+        Error::InvalidParameter {
+            name: name.into(),
+            reason: reason.into(),
+        }
     }
 
     /// Convenience constructor for [`Error::Scenario`].
     pub fn scenario(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Scenario { key: key.into(), message: message.into() }
+        Error::Scenario {
+            key: key.into(),
+            message: message.into(),
+        }
     }
 
     /// True when the error is the user's input (exit status 2), false for internal failures.
@@ -85,6 +91,9 @@ pub(crate) fn finite(name: &str, x: f64) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(Error::invalid(name, format!("must be a finite number, got {x}")))
+        Err(Error::invalid(
+            name,
+            format!("must be a finite number, got {x}"),
+        ))
     }
 }

@@ -66,10 +66,17 @@ impl Plant {
             return Err(Error::invalid("delay", format!("must be ≥ 0, got {delay}")));
         }
         if !num.is_zero() && num.degree() >= den.degree() {
-            return Err(Error::NotStrictlyProper { num_degree: num.degree(), den_degree: den.degree() });
+            return Err(Error::NotStrictlyProper {
+                num_degree: num.degree(),
+                den_degree: den.degree(),
+            });
         }
         let l = den.leading();
-        Ok(Plant { num: num.scale(1.0 / l), den: den.scale(1.0 / l), delay })
+        Ok(Plant {
+            num: num.scale(1.0 / l),
+            den: den.scale(1.0 / l),
+            delay,
+        })
     }
 
     /// `α/(s − a)·e^(−τs)`, eq. (5).
@@ -78,7 +85,11 @@ impl Plant {
     /// As [`Plant::new`], plus α = 0 is rejected.
     pub fn first_order(alpha: f64, a: f64, tau: f64) -> Result<Plant> {
         nonzero_gain(alpha)?;
-        Plant::new(Poly::constant(alpha), Poly::new(vec![-finite("a", a)?, 1.0]), tau)
+        Plant::new(
+            Poly::constant(alpha),
+            Poly::new(vec![-finite("a", a)?, 1.0]),
+            tau,
+        )
     }
 
     /// `α/((s − a)(s² + 2ζω_n s + ω_n²))·e^(−τs)`, eq. (4) with the sign of eq. (9)
@@ -90,10 +101,17 @@ impl Plant {
         nonzero_gain(alpha)?;
         let (a, zeta, wn) = (finite("a", a)?, finite("zeta", zeta)?, finite("wn", wn)?);
         if wn <= 0.0 {
-            return Err(Error::invalid("wn", format!("natural frequency must be > 0, got {wn}")));
+            return Err(Error::invalid(
+                "wn",
+                format!("natural frequency must be > 0, got {wn}"),
+            ));
         }
         let pair = Poly::new(vec![wn * wn, 2.0 * zeta * wn, 1.0]);
-        Plant::new(Poly::constant(alpha), &Poly::new(vec![-a, 1.0]) * &pair, tau)
+        Plant::new(
+            Poly::constant(alpha),
+            &Poly::new(vec![-a, 1.0]) * &pair,
+            tau,
+        )
     }
 
     /// Note 2's pole form `α/((s − a)(s + b + j b_i)(s + b − j b_i))·e^(−τs)`, so that
@@ -163,7 +181,11 @@ impl Plant {
     /// DC gain G(0); `None` when G has a pole at the origin.
     pub fn dc_gain(&self) -> Option<f64> {
         let d = self.den.coeff(0);
-        if d == 0.0 { None } else { Some(self.num.coeff(0) / d) }
+        if d == 0.0 {
+            None
+        } else {
+            Some(self.num.coeff(0) / d)
+        }
     }
 
     /// Delay-free frequency response `G(s)` at complex `s`.
@@ -195,7 +217,10 @@ impl Plant {
         let poles = self.poles().ok()?;
         let scale = 1.0 + poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
         match poles.len() {
-            1 if poles[0].re > 0.0 => Some(PaperClass::FirstOrder { alpha, a: poles[0].re }),
+            1 if poles[0].re > 0.0 => Some(PaperClass::FirstOrder {
+                alpha,
+                a: poles[0].re,
+            }),
             3 => {
                 let unstable: Vec<_> = poles.iter().filter(|p| p.re > 0.0).collect();
                 if unstable.len() != 1 || unstable[0].im.abs() > 1e-12 * scale {
@@ -212,7 +237,12 @@ impl Plant {
                     return None;
                 }
                 let wn = c0.sqrt();
-                Some(PaperClass::ThirdOrder { alpha, a, zeta: c1 / (2.0 * wn), wn })
+                Some(PaperClass::ThirdOrder {
+                    alpha,
+                    a,
+                    zeta: c1 / (2.0 * wn),
+                    wn,
+                })
             }
             _ => None,
         }
@@ -260,9 +290,21 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        assert!(matches!(Plant::first_order(1.0, 1.0, -0.1), Err(Error::InvalidParameter { .. })));
-        assert!(matches!(Plant::first_order(f64::NAN, 1.0, 0.1), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(
+            Plant::first_order(1.0, 1.0, -0.1),
+            Err(Error::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            Plant::first_order(f64::NAN, 1.0, 0.1),
+            Err(Error::InvalidParameter { .. })
+        ));
         let e = Plant::new(Poly::new(vec![1.0, 1.0]), Poly::new(vec![1.0, 1.0]), 0.1).unwrap_err();
-        assert!(matches!(e, Error::NotStrictlyProper { num_degree: 1, den_degree: 1 }));
+        assert!(matches!(
+            e,
+            Error::NotStrictlyProper {
+                num_degree: 1,
+                den_degree: 1
+            }
+        ));
     }
 }

@@ -91,7 +91,10 @@ impl Poly {
 
     /// Value at a complex point (Horner).
     pub fn eval_c(&self, z: Complex64) -> Complex64 {
-        self.c.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, &ci| acc * z + ci)
+        self.c
+            .iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, &ci| acc * z + ci)
     }
 
     /// Value and first derivative at a complex point.
@@ -107,7 +110,14 @@ impl Poly {
 
     /// Derivative.
     pub fn derivative(&self) -> Poly {
-        Poly::new(self.c.iter().enumerate().skip(1).map(|(i, &ci)| i as f64 * ci).collect())
+        Poly::new(
+            self.c
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(i, &ci)| i as f64 * ci)
+                .collect(),
+        )
     }
 
     /// `self · x`.
@@ -118,7 +128,11 @@ impl Poly {
     /// Divides by the leading coefficient; the zero polynomial is returned unchanged.
     pub fn monic(&self) -> Poly {
         let l = self.leading();
-        if l == 0.0 { self.clone() } else { self.scale(1.0 / l) }
+        if l == 0.0 {
+            self.clone()
+        } else {
+            self.scale(1.0 / l)
+        }
     }
 
     /// Sum of absolute values of the coefficients (a scale for tolerances).
@@ -151,7 +165,10 @@ impl Poly {
     /// the zero polynomial or non-finite coefficients.
     pub fn roots(&self) -> Result<Vec<Complex64>> {
         if self.is_zero() {
-            return Err(Error::invalid("polynomial", "the zero polynomial has no well-defined roots"));
+            return Err(Error::invalid(
+                "polynomial",
+                "the zero polynomial has no well-defined roots",
+            ));
         }
         if self.c.iter().any(|x| !x.is_finite()) {
             return Err(Error::invalid("polynomial", "coefficients must be finite"));
@@ -187,8 +204,12 @@ impl Poly {
     pub fn real_roots(&self) -> Result<Vec<f64>> {
         let scale = 1.0 + self.roots()?.iter().map(|z| z.norm()).fold(0.0, f64::max);
         let tol = 1e-9 * scale;
-        let mut r: Vec<f64> =
-            self.roots()?.into_iter().filter(|z| z.im.abs() <= tol).map(|z| z.re).collect();
+        let mut r: Vec<f64> = self
+            .roots()?
+            .into_iter()
+            .filter(|z| z.im.abs() <= tol)
+            .map(|z| z.re)
+            .collect();
         r.sort_by(|a, b| a.partial_cmp(b).unwrap());
         Ok(r)
     }
@@ -222,9 +243,11 @@ fn polish_root(p: &Poly, z0: Complex64) -> Complex64 {
 
 /// Sorts by decreasing real part, then decreasing imaginary part.
 pub fn sort_roots(r: &mut [Complex64]) {
-    r.sort_by(|a, b| b.re.partial_cmp(&a.re).unwrap_or(std::cmp::Ordering::Equal).then(
-        b.im.partial_cmp(&a.im).unwrap_or(std::cmp::Ordering::Equal),
-    ));
+    r.sort_by(|a, b| {
+        b.re.partial_cmp(&a.re)
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(b.im.partial_cmp(&a.im).unwrap_or(std::cmp::Ordering::Equal))
+    });
 }
 
 impl std::ops::Add for &Poly {
@@ -287,7 +310,11 @@ impl std::fmt::Display for Poly {
                 write!(f, " {} ", if ci < 0.0 { "-" } else { "+" })?;
             }
             first = false;
-            let coef = if mag == 1.0 && i > 0 { String::new() } else { format!("{mag}") };
+            let coef = if mag == 1.0 && i > 0 {
+                String::new()
+            } else {
+                format!("{mag}")
+            };
             match i {
                 0 => write!(f, "{coef}")?,
                 1 if coef.is_empty() => write!(f, "s")?,
@@ -323,7 +350,11 @@ mod tests {
     /// Source: closed form — from_roots inverts roots.
     #[test]
     fn from_roots_round_trip() {
-        let rs = [Complex64::new(-1.0, 0.0), Complex64::new(-3.0, 0.0), Complex64::new(-5.0, 0.0)];
+        let rs = [
+            Complex64::new(-1.0, 0.0),
+            Complex64::new(-3.0, 0.0),
+            Complex64::new(-5.0, 0.0),
+        ];
         let p = Poly::from_roots(&rs);
         assert_eq!(p.coeffs(), &[15.0, 23.0, 9.0, 1.0]);
     }

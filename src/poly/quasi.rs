@@ -16,12 +16,17 @@ pub struct QuasiPoly {
 impl QuasiPoly {
     /// The closed-loop characteristic function `D(s) + k·N(s)·e^(−τs)` of static output feedback.
     pub fn closed_loop(den: &Poly, num: &Poly, k: f64, tau: f64) -> Self {
-        QuasiPoly { terms: vec![(den.clone(), 0.0), (num.scale(k), tau)] }
+        QuasiPoly {
+            terms: vec![(den.clone(), 0.0), (num.scale(k), tau)],
+        }
     }
 
     /// Value at `s`.
     pub fn eval(&self, s: Complex64) -> Complex64 {
-        self.terms.iter().map(|(p, t)| p.eval_c(s) * (-s * *t).exp()).sum()
+        self.terms
+            .iter()
+            .map(|(p, t)| p.eval_c(s) * (-s * *t).exp())
+            .sum()
     }
 
     /// Value and derivative at `s`.
@@ -49,7 +54,11 @@ impl QuasiPoly {
             .iter()
             .map(|(p, t)| {
                 let e = (-s.re * *t).exp();
-                p.coeffs().iter().rev().fold(0.0, |acc, c| acc * r + c.abs()) * e
+                p.coeffs()
+                    .iter()
+                    .rev()
+                    .fold(0.0, |acc, c| acc * r + c.abs())
+                    * e
             })
             .sum()
     }

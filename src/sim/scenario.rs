@@ -205,8 +205,15 @@ impl Scenario {
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Scenario> {
         let s: Scenario = toml::from_str(text).map_err(|e| {
-            let key = e.span().map(|sp| key_at(text, sp.start)).unwrap_or_default();
-            let key = if key.is_empty() { "(file)".to_string() } else { key };
+            let key = e
+                .span()
+                .map(|sp| key_at(text, sp.start))
+                .unwrap_or_default();
+            let key = if key.is_empty() {
+                "(file)".to_string()
+            } else {
+                key
+            };
             Error::scenario(key, e.message().trim().to_string())
         })?;
         s.validate()?;
@@ -227,14 +234,20 @@ impl Scenario {
     fn validate(&self) -> Result<()> {
         let nonneg = |key: &str, x: f64| -> Result<()> {
             if !x.is_finite() || x < 0.0 {
-                Err(Error::scenario(key, format!("must be a finite number ≥ 0, got {x}")))
+                Err(Error::scenario(
+                    key,
+                    format!("must be a finite number ≥ 0, got {x}"),
+                ))
             } else {
                 Ok(())
             }
         };
         let positive = |key: &str, x: f64| -> Result<()> {
             if !x.is_finite() || x <= 0.0 {
-                Err(Error::scenario(key, format!("must be a finite number > 0, got {x}")))
+                Err(Error::scenario(
+                    key,
+                    format!("must be a finite number > 0, got {x}"),
+                ))
             } else {
                 Ok(())
             }
@@ -242,18 +255,30 @@ impl Scenario {
         let p = &self.plant;
         match (&p.transfer, &p.model) {
             (None, None) => {
-                return Err(Error::scenario("plant.transfer", "missing: give `transfer` or `model`"));
+                return Err(Error::scenario(
+                    "plant.transfer",
+                    "missing: give `transfer` or `model`",
+                ));
             }
             (Some(_), Some(_)) => {
-                return Err(Error::scenario("plant.model", "give either `transfer` or `model`, not both"));
+                return Err(Error::scenario(
+                    "plant.model",
+                    "give either `transfer` or `model`, not both",
+                ));
             }
             (None, Some(m)) if m != "cstr" => {
-                return Err(Error::scenario("plant.model", format!("unknown model `{m}`; known: \"cstr\"")));
+                return Err(Error::scenario(
+                    "plant.model",
+                    format!("unknown model `{m}`; known: \"cstr\""),
+                ));
             }
             _ => {}
         }
         if p.model.is_none() && !p.cstr.is_empty() {
-            return Err(Error::scenario("plant.cstr", "only allowed with model = \"cstr\""));
+            return Err(Error::scenario(
+                "plant.cstr",
+                "only allowed with model = \"cstr\"",
+            ));
         }
         nonneg("plant.delay", p.delay)?;
         if !p.initial_output.is_finite() {
@@ -270,16 +295,25 @@ impl Scenario {
         }
         match c.kind {
             ControllerKind::Static | ControllerKind::Predictor if c.gain.is_none() => {
-                return Err(Error::scenario("controller.gain", "missing: required for this controller type"));
+                return Err(Error::scenario(
+                    "controller.gain",
+                    "missing: required for this controller type",
+                ));
             }
             ControllerKind::Pid if c.pid.is_none() => {
-                return Err(Error::scenario("controller.pid", "missing: type = \"pid\" needs [controller.pid]"));
+                return Err(Error::scenario(
+                    "controller.pid",
+                    "missing: type = \"pid\" needs [controller.pid]",
+                ));
             }
             _ => {}
         }
         if c.kind == ControllerKind::Predictor {
             if c.poles.is_empty() {
-                return Err(Error::scenario("controller.poles", "missing: the predictor needs the closed-loop poles"));
+                return Err(Error::scenario(
+                    "controller.poles",
+                    "missing: the predictor needs the closed-loop poles",
+                ));
             }
             let poles: Vec<_> = c.poles.iter().map(|p| p.to_complex()).collect();
             if poles.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
@@ -299,14 +333,20 @@ impl Scenario {
                 ("controller.realization", c.realization.is_some()),
             ] {
                 if present {
-                    return Err(Error::scenario(key, "only meaningful with type = \"predictor\""));
+                    return Err(Error::scenario(
+                        key,
+                        "only meaningful with type = \"predictor\"",
+                    ));
                 }
             }
         }
         if let Some(pid) = &c.pid {
             for (k, v) in [("kp", pid.kp), ("ki", pid.ki), ("kd", pid.kd)] {
                 if !v.is_finite() {
-                    return Err(Error::scenario(format!("controller.pid.{k}"), "must be finite"));
+                    return Err(Error::scenario(
+                        format!("controller.pid.{k}"),
+                        "must be finite",
+                    ));
                 }
             }
             if let Some(n) = pid.filter {
@@ -314,17 +354,26 @@ impl Scenario {
             }
             if let (Some(lo), Some(hi)) = (pid.u_min, pid.u_max) {
                 if !(lo < hi) {
-                    return Err(Error::scenario("controller.pid.u_min", "must be below u_max"));
+                    return Err(Error::scenario(
+                        "controller.pid.u_min",
+                        "must be below u_max",
+                    ));
                 }
             }
             if c.kind == ControllerKind::Static {
-                return Err(Error::scenario("controller.pid", "not used with type = \"static\""));
+                return Err(Error::scenario(
+                    "controller.pid",
+                    "not used with type = \"static\"",
+                ));
             }
         }
         for (i, inp) in self.input.iter().enumerate() {
             nonneg(&format!("input[{i}].at"), inp.at)?;
             if !inp.value.is_finite() {
-                return Err(Error::scenario(format!("input[{i}].value"), "must be finite"));
+                return Err(Error::scenario(
+                    format!("input[{i}].value"),
+                    "must be finite",
+                ));
             }
         }
         let s = &self.simulation;
@@ -333,7 +382,10 @@ impl Scenario {
         positive("simulation.rtol", s.rtol)?;
         positive("simulation.atol", s.atol)?;
         if s.t_end / s.output_step > 1e7 {
-            return Err(Error::scenario("simulation.output_step", "too small: more than 10⁷ output rows"));
+            return Err(Error::scenario(
+                "simulation.output_step",
+                "too small: more than 10⁷ output rows",
+            ));
         }
         Ok(())
     }
@@ -348,7 +400,8 @@ pub fn conjugate_closed(poles: &[num_complex::Complex64]) -> bool {
         if used[i] || poles[i].im.abs() <= tol {
             continue;
         }
-        let partner = (0..poles.len()).find(|&j| j != i && !used[j] && (poles[j] - poles[i].conj()).norm() <= tol);
+        let partner = (0..poles.len())
+            .find(|&j| j != i && !used[j] && (poles[j] - poles[i].conj()).norm() <= tol);
         match partner {
             Some(j) => {
                 used[i] = true;
@@ -376,9 +429,17 @@ fn key_at(text: &str, pos: usize) -> String {
         }
     }
     if line.starts_with('[') {
-        return line.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        return line
+            .trim_matches(|c| c == '[' || c == ']')
+            .trim()
+            .to_string();
     }
-    let key = line.split('=').next().unwrap_or("").trim().trim_matches('"');
+    let key = line
+        .split('=')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .trim_matches('"');
     match (table.is_empty(), key.is_empty() || !line.contains('=')) {
         (true, true) => String::new(),
         (true, false) => key.to_string(),
@@ -439,20 +500,53 @@ atol = 1e-12
 
     #[test]
     fn errors_name_the_key() {
-        assert_eq!(key_of(&OK.replace("delay = 0.28", "delay = -0.28")), "plant.delay");
-        assert_eq!(key_of(&OK.replace("t_end = 100.0", "t_end = 0.0")), "simulation.t_end");
-        assert_eq!(key_of(&OK.replace("kp = 108.0", "kp = 108.0\nkq = 1.0")), "controller.pid.kq");
-        assert_eq!(key_of(&OK.replace("poles = [-1.0, -3.0, -5.0]", "poles = [[-1.0, 2.0], -3.0, -5.0]")), "controller.poles");
-        assert_eq!(key_of(&OK.replace("model_delay = 0.25", "model_delay = -0.25")), "controller.model_delay");
-        let no_plant = OK.replace("[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\ndelay = 0.28\n", "");
-        assert!(matches!(Scenario::from_toml_str(&no_plant), Err(Error::Scenario { .. })));
-        assert!(Scenario::from_toml_str(&no_plant).unwrap_err().to_string().contains("plant"));
+        assert_eq!(
+            key_of(&OK.replace("delay = 0.28", "delay = -0.28")),
+            "plant.delay"
+        );
+        assert_eq!(
+            key_of(&OK.replace("t_end = 100.0", "t_end = 0.0")),
+            "simulation.t_end"
+        );
+        assert_eq!(
+            key_of(&OK.replace("kp = 108.0", "kp = 108.0\nkq = 1.0")),
+            "controller.pid.kq"
+        );
+        assert_eq!(
+            key_of(&OK.replace(
+                "poles = [-1.0, -3.0, -5.0]",
+                "poles = [[-1.0, 2.0], -3.0, -5.0]"
+            )),
+            "controller.poles"
+        );
+        assert_eq!(
+            key_of(&OK.replace("model_delay = 0.25", "model_delay = -0.25")),
+            "controller.model_delay"
+        );
+        let no_plant = OK.replace(
+            "[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\ndelay = 0.28\n",
+            "",
+        );
+        assert!(matches!(
+            Scenario::from_toml_str(&no_plant),
+            Err(Error::Scenario { .. })
+        ));
+        assert!(
+            Scenario::from_toml_str(&no_plant)
+                .unwrap_err()
+                .to_string()
+                .contains("plant")
+        );
     }
 
     #[test]
     fn conjugate_pairs() {
         use num_complex::Complex64 as C;
-        assert!(conjugate_closed(&[C::new(-1.0, 2.0), C::new(-3.0, 0.0), C::new(-1.0, -2.0)]));
+        assert!(conjugate_closed(&[
+            C::new(-1.0, 2.0),
+            C::new(-3.0, 0.0),
+            C::new(-1.0, -2.0)
+        ]));
         assert!(!conjugate_closed(&[C::new(-1.0, 2.0), C::new(-3.0, 0.0)]));
     }
 }

@@ -32,7 +32,12 @@ pub struct PlantArg {
     #[arg(value_name = "PLANT", allow_hyphen_values = true)]
     pub expr: Option<String>,
     /// First-order form α/(s−a)·e^(−τs), eq. (5): ALPHA,A,TAU.
-    #[arg(long, value_name = "ALPHA,A,TAU", conflicts_with = "expr", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "ALPHA,A,TAU",
+        conflicts_with = "expr",
+        allow_hyphen_values = true
+    )]
     pub first_order: Option<String>,
     /// Third-order form α/((s−a)(s²+2ζω_n s+ω_n²))·e^(−τs), eq. (9): ALPHA,A,ZETA,WN,TAU.
     #[arg(long, value_name = "ALPHA,A,ZETA,WN,TAU", conflicts_with_all = ["expr", "first_order"], allow_hyphen_values = true)]
@@ -42,9 +47,15 @@ pub struct PlantArg {
 impl PlantArg {
     pub fn plant(&self) -> Result<Plant> {
         match (&self.expr, &self.first_order, &self.third_order) {
-            (Some(e), None, None) => parse_plant(e).with_context(|| format!("in the plant expression {e:?}")),
-            (None, Some(f), None) => delaystab::lti::parse::parse_first_order(f).context("in --first-order"),
-            (None, None, Some(t)) => delaystab::lti::parse::parse_third_order(t).context("in --third-order"),
+            (Some(e), None, None) => {
+                parse_plant(e).with_context(|| format!("in the plant expression {e:?}"))
+            }
+            (None, Some(f), None) => {
+                delaystab::lti::parse::parse_first_order(f).context("in --first-order")
+            }
+            (None, None, Some(t)) => {
+                delaystab::lti::parse::parse_third_order(t).context("in --third-order")
+            }
             _ => Err(delaystab::Error::invalid(
                 "PLANT",
                 "give the plant as an expression or with --first-order / --third-order",

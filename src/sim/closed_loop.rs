@@ -1,0 +1,483 @@
+//! Closed-loop experiments: a [`Scenario`] assembled into a delay equation, integrated, and
+//! summarised (issue 3, item 6).
+//!
+//! State layout of the assembled system (documented because `--csv` users see its effects):
+//! `[x (plant, n) | x̂ (predictor, n, if any) | PID states (if any)]`.
+//!
+//! Signals, with every input right-continuous at its step time:
+//! - plant `x' = A x + B (u + d)`, measured output `y(t) = C x(t − τ)`;
+//! - static: `u = r − k y`;
+//! - PID alone: `u = PID(r − y)`;
+//! - predictor (paper Fig. 2, eq. 13): `x̂' = A_m x̂ + B_m u + B_m k (y − C_m x̂(t − τ̂))`,
+//!   `u = N̄ v − F x̂` with `v = r`, or `v = PID(r − y)` when `[controller.pid]` is given.
+//!
+//! The initial history is constant: the plant state is `y₀·x_dc` where `x_dc = −A⁻¹B/G(0)` is
+//! the equilibrium direction with unit output (so `y = initial_output` on the whole history);
+//! everything else starts at zero. With `initial_output ≠ 0` the predictor therefore starts
+//! with a nonzero error `x̂ − x`, the situation of the paper's Fig. 5.
+
+use crate::design::place::{PlacementMethod, place, reference_gain};
+use crate::error::{Error, Result};
+use crate::lti::Plant;
+use crate::lti::ss::{Realization, StateSpace};
+use crate::sim::dde::{
+    DdeSolver, DdeSystem, History, Observer, SolverOptions, SolverStats, solve_observed,
+};
+use crate::sim::scenario::{ControllerKind, InputKind, ReferenceGain, Scenario};
+
+/// The predictor–controller part of an assembled loop.
+#[derive(Debug, Clone)]
+pub struct PredictorPart {
+    /// The predictor's model (A_m, B_m, C_m).
+    pub model: StateSpace,
+    /// Injection gain k.
+    pub k: f64,
+    /// State feedback F (u = N̄ v − F x̂).
+    pub f: Vec<f64>,
+    /// Reference gain N̄ (1 when `reference_gain = "none"`).
+    pub nbar: f64,
+    /// Model delay τ̂.
+    pub model_delay: f64,
+}
+
+/// A scenario turned into a delay equation.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    /// The true plant (linear), as a realisation.
+    pub plant: StateSpace,
+    /// The true plant as a transfer function with its delay.
+    pub plant_tf: Plant,
+    /// True delay τ.
+    pub delay: f64,
+    /// Controller structure.
+    pub kind: ControllerKind,
+    /// Static gain (type = "static").
+    pub static_gain: f64,
+    /// Predictor part (type = "predictor").
+    pub predictor: Option<PredictorPart>,
+    steps: Vec<(f64, InputKind, f64)>,
+    delays: Vec<f64>,
+    /// Index into `delays` of τ and τ̂ (`usize::MAX` when that delay is zero).
+    idx_tau: usize,
+    idx_tau_hat: usize,
+    n: usize,
+    x0: Vec<f64>,
+}
+
+/// One row of the output table.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Time.
+    pub t: f64,
+    /// Reference r.
+    pub r: f64,
+    /// Measured output y = C x(t − τ).
+    pub y: f64,
+    /// Plant input u (without the disturbance).
+    pub u: f64,
+    /// Disturbance d.
+    pub d: f64,
+    /// Predictor output ŷ = C x̂(t − τ̂) (NaN without a predictor).
+    pub y_hat: f64,
+    /// Prediction error e_y = ŷ − y (NaN without a predictor).
+    pub e_y: f64,
+}
+
+/// Step-response figures of merit.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ResponseSummary {
+    /// Largest value of y.
+    pub peak: f64,
+    /// Time of the peak.
+    pub peak_time: f64,
+    /// Last time y is outside ±2 % of its final change (None if it never settles inside the run).
+    pub settling_time: Option<f64>,
+    /// r − y at the end of the run.
+    pub steady_state_error: f64,
+    /// ∫|r − y| dt.
+    pub iae: f64,
+    /// ∫(r − y)² dt.
+    pub ise: f64,
+}
+
+/// Result of [`simulate`].
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SimulationResult {
+    /// The output table.
+    pub samples: Vec<Sample>,
+    /// Figures of merit.
+    pub summary: ResponseSummary,
+    /// Integrator counters.
+    #[serde(skip)]
+    pub stats: SolverStats,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected_steps: usize,
+}
+
+impl ClosedLoop {
+    /// Assembles the loop described by `scenario` (linear plants only; `model = "cstr"`
+    /// scenarios are assembled by the CSTR module).
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the key for an unparsable transfer function or a design that
+    /// cannot be built (uncontrollable model, wrong number of poles), or an unsupported
+    /// combination.
+    pub fn from_scenario(sc: &Scenario) -> Result<ClosedLoop> {
+        let transfer = sc.plant.transfer.as_deref().ok_or_else(|| {
+            Error::scenario(
+                "plant.transfer",
+                "a linear transfer function is required here",
+            )
+        })?;
+        let at_key = |key: &str| {
+            let key = key.to_string();
+            move |e: Error| Error::scenario(key.clone(), e.to_string())
+        };
+        let plant_tf = crate::lti::parse_plant(transfer)
+            .and_then(|p| p.with_delay(sc.plant.delay))
+            .map_err(at_key("plant.transfer"))?;
+        let realization: Realization = match &sc.controller.realization {
+            Some(r) => r.parse().map_err(at_key("controller.realization"))?,
+            None => Realization::Controllable,
+        };
+        let plant =
+            StateSpace::from_plant(&plant_tf, realization).map_err(at_key("plant.transfer"))?;
+        let n = plant.order();
+        let c = &sc.controller;
+        let tau = sc.plant.delay;
+        let mut predictor = None;
+        let mut tau_hat = tau;
+        match c.kind {
+            ControllerKind::Predictor => {
+                let model_tf = match &c.model_transfer {
+                    Some(m) => {
+                        crate::lti::parse_plant(m).map_err(at_key("controller.model_transfer"))?
+                    }
+                    None => plant_tf.clone(),
+                };
+                let model = StateSpace::from_plant(&model_tf, realization)
+                    .map_err(at_key("controller.model_transfer"))?;
+                if model.order() != n {
+                    return Err(Error::scenario(
+                        "controller.model_transfer",
+                        format!(
+                            "model order {} differs from the plant's order {n}",
+                            model.order()
+                        ),
+                    ));
+                }
+                let poles: Vec<_> = c.poles.iter().map(|p| p.to_complex()).collect();
+                let placed = place(&model, &poles, PlacementMethod::Auto)
+                    .map_err(at_key("controller.poles"))?;
+                let nbar = match c.reference_gain {
+                    ReferenceGain::None => 1.0,
+                    ReferenceGain::UnityDc => reference_gain(&model, &placed.f)
+                        .map_err(at_key("controller.reference_gain"))?,
+                };
+                tau_hat = c.model_delay.unwrap_or(tau);
+                predictor = Some(PredictorPart {
+                    model,
+                    k: c.gain.unwrap_or(0.0),
+                    f: placed.f,
+                    nbar,
+                    model_delay: tau_hat,
+                });
+            }
+            ControllerKind::Static => {}
+            ControllerKind::Pid => {
+                return Err(Error::scenario(
+                    "controller.type",
+                    "\"pid\" is not supported yet",
+                ));
+            }
+        }
+        if c.pid.is_some() {
+            return Err(Error::scenario(
+                "controller.pid",
+                "the PID outer loop is not supported yet",
+            ));
+        }
+        let mut delays = Vec::new();
+        let mut push = |d: f64| -> usize {
+            if d == 0.0 {
+                return usize::MAX;
+            }
+            if let Some(i) = delays.iter().position(|&x| x == d) {
+                return i;
+            }
+            delays.push(d);
+            delays.len() - 1
+        };
+        let idx_tau = push(tau);
+        let idx_tau_hat = if predictor.is_some() {
+            push(tau_hat)
+        } else {
+            usize::MAX
+        };
+        let mut steps: Vec<_> = sc.input.iter().map(|i| (i.at, i.kind, i.value)).collect();
+        steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let dim = n + if predictor.is_some() { n } else { 0 };
+        let mut x0 = vec![0.0; dim];
+        if sc.plant.initial_output != 0.0 {
+            let xdc = dc_direction(&plant).map_err(at_key("plant.initial_output"))?;
+            for i in 0..n {
+                x0[i] = sc.plant.initial_output * xdc[i];
+            }
+        }
+        Ok(ClosedLoop {
+            plant,
+            plant_tf,
+            delay: tau,
+            kind: c.kind,
+            static_gain: c.gain.unwrap_or(0.0),
+            predictor,
+            steps,
+            delays,
+            idx_tau,
+            idx_tau_hat,
+            n,
+            x0,
+        })
+    }
+
+    /// Reference and disturbance at time `t` (steps are right-continuous).
+    pub fn inputs(&self, t: f64) -> (f64, f64) {
+        let (mut r, mut d) = (0.0, 0.0);
+        for &(at, kind, v) in &self.steps {
+            if at > t {
+                break;
+            }
+            match kind {
+                InputKind::Reference => r += v,
+                InputKind::Disturbance => d += v,
+            }
+        }
+        (r, d)
+    }
+
+    /// All signals at time `t` from the state `z(t)` and the delayed states.
+    fn signals(&self, t: f64, z: &[f64], z_tau: &[f64], z_tau_hat: &[f64]) -> Sample {
+        let n = self.n;
+        let (r, d) = self.inputs(t);
+        let y = dot(&self.plant.c, &z_tau[..n]);
+        let (u, y_hat) = match (&self.kind, &self.predictor) {
+            (ControllerKind::Predictor, Some(p)) => {
+                let xh = &z[n..2 * n];
+                let y_hat = dot(&p.model.c, &z_tau_hat[n..2 * n]);
+                (p.nbar * r - dot(&p.f, xh), y_hat)
+            }
+            _ => (r - self.static_gain * y, f64::NAN),
+        };
+        Sample {
+            t,
+            r,
+            y,
+            u,
+            d,
+            y_hat,
+            e_y: y_hat - y,
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `x_dc = −A⁻¹B / G(0)`: the equilibrium state direction with unit output.
+fn dc_direction(ss: &StateSpace) -> Result<Vec<f64>> {
+    let n = ss.order();
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| -ss.a[(i, j)]);
+    let x = crate::lti::ss::solve(&m, &ss.b).ok_or_else(|| {
+        Error::invalid(
+            "initial_output",
+            "the plant has a pole at s = 0: no equilibrium state",
+        )
+    })?;
+    let g0 = dot(&ss.c, &x);
+    if g0 == 0.0 {
+        return Err(Error::invalid(
+            "initial_output",
+            "G(0) = 0: no equilibrium with a nonzero output",
+        ));
+    }
+    Ok(x.iter().map(|v| v / g0).collect())
+}
+
+impl DdeSystem for ClosedLoop {
+    fn dim(&self) -> usize {
+        self.x0.len()
+    }
+
+    fn delays(&self) -> &[f64] {
+        &self.delays
+    }
+
+    fn rhs(&self, t: f64, z: &[f64], delayed: &[&[f64]], dz: &mut [f64]) {
+        let z_tau = if self.idx_tau == usize::MAX {
+            z
+        } else {
+            delayed[self.idx_tau]
+        };
+        let z_tau_hat = if self.idx_tau_hat == usize::MAX {
+            z
+        } else {
+            delayed[self.idx_tau_hat]
+        };
+        let s = self.signals(t, z, z_tau, z_tau_hat);
+        let n = self.n;
+        let a = &self.plant.a;
+        for i in 0..n {
+            let mut v = self.plant.b[i] * (s.u + s.d);
+            for j in 0..n {
+                v += a[(i, j)] * z[j];
+            }
+            dz[i] = v;
+        }
+        if let Some(p) = &self.predictor {
+            let xh = &z[n..2 * n];
+            let inj = p.k * (s.y - s.y_hat);
+            for i in 0..n {
+                let mut v = p.model.b[i] * (s.u + inj);
+                for j in 0..n {
+                    v += p.model.a[(i, j)] * xh[j];
+                }
+                dz[n + i] = v;
+            }
+        }
+    }
+
+    fn discontinuities(&self) -> Vec<f64> {
+        self.steps.iter().map(|s| s.0).collect()
+    }
+}
+
+/// Samples every signal on the output grid, evaluating the delayed states from the dense
+/// output.
+struct SignalSampler<'a> {
+    lp: &'a ClosedLoop,
+    dt: f64,
+    t_end: f64,
+    next: usize,
+    samples: Vec<Sample>,
+    buf: [Vec<f64>; 3],
+}
+
+impl SignalSampler<'_> {
+    fn sample(&mut self, solver: &DdeSolver<'_>, t: f64) -> Result<()> {
+        let [z, zt, zh] = &mut self.buf;
+        solver.eval(t, z)?;
+        solver.eval(t - self.lp.delay, zt)?;
+        let th = self
+            .lp
+            .predictor
+            .as_ref()
+            .map_or(self.lp.delay, |p| p.model_delay);
+        solver.eval(t - th, zh)?;
+        self.samples.push(self.lp.signals(t, z, zt, zh));
+        Ok(())
+    }
+}
+
+impl Observer for SignalSampler<'_> {
+    fn observe(&mut self, solver: &DdeSolver<'_>) -> Result<()> {
+        loop {
+            let tg = (self.next as f64 * self.dt).min(self.t_end);
+            if tg > solver.t()
+                || (self.next > 0 && self.samples.last().is_some_and(|s| s.t >= self.t_end))
+            {
+                return Ok(());
+            }
+            self.sample(solver, tg)?;
+            self.next += 1;
+        }
+    }
+}
+
+/// Runs a scenario with a linear plant.
+///
+/// # Errors
+/// As [`ClosedLoop::from_scenario`], or an integrator failure.
+pub fn simulate(sc: &Scenario) -> Result<(ClosedLoop, SimulationResult)> {
+    let lp = ClosedLoop::from_scenario(sc)?;
+    let res = simulate_loop(&lp, sc)?;
+    Ok((lp, res))
+}
+
+/// Integrates an assembled loop on the scenario's grid.
+///
+/// # Errors
+/// Integrator failures.
+pub fn simulate_loop(lp: &ClosedLoop, sc: &Scenario) -> Result<SimulationResult> {
+    let sim = &sc.simulation;
+    let opts = SolverOptions {
+        rtol: sim.rtol,
+        atol: sim.atol,
+        ..Default::default()
+    };
+    let history = History::Constant(lp.x0.clone());
+    let dim = lp.dim();
+    let mut sampler = SignalSampler {
+        lp,
+        dt: sim.output_step,
+        t_end: sim.t_end,
+        next: 0,
+        samples: Vec::with_capacity((sim.t_end / sim.output_step) as usize + 2),
+        buf: [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]],
+    };
+    // t = 0 itself, from the history.
+    let solver = solve_observed(lp, &history, 0.0, sim.t_end, &opts, &mut sampler)?;
+    let stats = solver.stats();
+    let summary = summarize(&sampler.samples);
+    Ok(SimulationResult {
+        samples: sampler.samples,
+        summary,
+        stats,
+        steps: stats.steps,
+        rejected_steps: stats.rejected,
+    })
+}
+
+/// Figures of merit of a sampled response.
+pub fn summarize(s: &[Sample]) -> ResponseSummary {
+    let mut peak = f64::NEG_INFINITY;
+    let mut peak_time = 0.0;
+    let (mut iae, mut ise) = (0.0, 0.0);
+    for (i, x) in s.iter().enumerate() {
+        if x.y > peak {
+            peak = x.y;
+            peak_time = x.t;
+        }
+        if i > 0 {
+            let p = &s[i - 1];
+            let h = x.t - p.t;
+            let (e0, e1) = (p.r - p.y, x.r - x.y);
+            iae += 0.5 * h * (e0.abs() + e1.abs());
+            ise += 0.5 * h * (e0 * e0 + e1 * e1);
+        }
+    }
+    let last = s.last().copied();
+    let first = s.first().copied();
+    let settling_time = match (first, last) {
+        (Some(f), Some(l)) => {
+            let band = 0.02 * (l.y - f.y).abs().max(1e-300);
+            let outside = s.iter().rposition(|x| (x.y - l.y).abs() > band);
+            match outside {
+                None => Some(f.t),
+                Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
+                Some(_) => None,
+            }
+        }
+        _ => None,
+    };
+    ResponseSummary {
+        peak,
+        peak_time,
+        settling_time,
+        steady_state_error: last.map_or(f64::NAN, |l| l.r - l.y),
+        iae,
+        ise,
+    }
+}
