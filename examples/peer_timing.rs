@@ -1,0 +1,264 @@
+//! Our side of the peer benchmarks (`bench/run_peers.sh`, issues 3 and 5): prints JSON timings.
+//!
+//! ```text
+//! cargo run --release --example peer_timing -- [--reference bench/results/fig7_reference.csv]
+//!     [--tol RTOL:ATOL]... [--min-time SECONDS] [--skip-fig7]
+//! ```
+//!
+//! 1. **Rightmost roots** of the paper's static loop `D(s) + k N(s) e^(−τs)`
+//!    (G(s) = 0.0646/((s − 1.1772)(s² + 10.51 s + 29.26)), k = 600, τ = 0.25) with
+//!    [`closed_loop_roots`]: mean time per call over at least `--min-time` seconds, the roots
+//!    and their residuals (the peers' script compares them with its reference set).
+//! 2. **Fig. 7 scenario** (predictor–controller k = 600, poles {−1, −3, −5}, τ̂ = τ = 0.25, outer
+//!    PID kp = 108, ki = 0.3, kd = 0.8 on the measurement; r = 1 from t = 0, d = −2 from t = 50;
+//!    t ∈ [0, 100], output grid 0.01) with our Dormand–Prince integrator at each tolerance, its
+//!    wall time, steps, and the max error of y and u against the jitcdde reference CSV written
+//!    by `bench/jitcdde_fig7.py` (skipped with a note if the file is missing).
+//!
+//! TODO(lead): the scenario runner of `src/sim/` does not exist yet. Until it does, the Fig. 7
+//! loop is written here directly as a [`DdeSystem`] (controllable canonical form, the same
+//! equations as `bench/jitcdde_fig7.py`) and integrated with [`dde::solve`], so the timing is
+//! that of our integrator on this closed loop. When the runner lands, replace `Fig7` by loading
+//! `examples/fig7.toml` (or the equivalent `Scenario`) and calling the runner, keeping the
+//! output JSON keys.
+
+use std::time::Instant;
+
+use delaystab::lti::Plant;
+use delaystab::poly::Poly;
+use delaystab::sim::dde::{self, DdeSystem, History, SolverOptions};
+use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
+
+const NUM: f64 = 0.0646;
+const K_INJ: f64 = 600.0;
+const TAU: f64 = 0.25;
+const TAU_HAT: f64 = 0.25;
+const KP: f64 = 108.0;
+const KI: f64 = 0.3;
+const KD: f64 = 0.8;
+const T_DIST: f64 = 50.0;
+const D_STEP: f64 = -2.0;
+const R_STEP: f64 = 1.0;
+const T_END: f64 = 100.0;
+const DT_OUT: f64 = 0.01;
+
+/// Monic denominator (s − 1.1772)(s² + 10.51 s + 29.26), ascending `[d0, d1, d2, 1]`.
+fn denominator() -> [f64; 4] {
+    let (a, b1, b0) = (-1.1772, 10.51, 29.26);
+    [a * b0, b0 + a * b1, b1 + a, 1.0]
+}
+
+/// The Fig. 7 closed loop, state `[x (3), x̂ (3), ∫e]`, controllable canonical form.
+struct Fig7 {
+    d: [f64; 4],
+    f: [f64; 3],
+    delays: Vec<f64>,
+}
+
+impl Fig7 {
+    fn new() -> Self {
+        let d = denominator();
+        // eig(A − BF) = {−1, −3, −5}: desired s³ + 9s² + 23s + 15.
+        let f = [15.0 - d[0], 23.0 - d[1], 9.0 - d[2]];
+        let delays = if TAU == TAU_HAT {
+            vec![TAU]
+        } else {
+            vec![TAU, TAU_HAT]
+        };
+        Fig7 { d, f, delays }
+    }
+
+    /// `A z` for the companion matrix, component i.
+    fn a_row(&self, z: &[f64], i: usize) -> f64 {
+        match i {
+            0 => z[1],
+            1 => z[2],
+            _ => -self.d[0] * z[0] - self.d[1] * z[1] - self.d[2] * z[2],
+        }
+    }
+
+    /// `u = v − F x̂` from the current state and the delayed plant state.
+    fn control(&self, x: &[f64], x_del: &[f64]) -> f64 {
+        let y = NUM * x_del[0];
+        let dy = NUM * x_del[1]; // y' = C A x(t − τ), since CB = 0
+        let v = KP * (R_STEP - y) + KI * x[6] - KD * dy;
+        v - (self.f[0] * x[3] + self.f[1] * x[4] + self.f[2] * x[5])
+    }
+}
+
+impl DdeSystem for Fig7 {
+    fn dim(&self) -> usize {
+        7
+    }
+    fn delays(&self) -> &[f64] {
+        &self.delays
+    }
+    fn rhs(&self, t: f64, x: &[f64], delayed: &[&[f64]], dx: &mut [f64]) {
+        let x_del = delayed[0];
+        let xh_del = delayed[delayed.len() - 1];
+        let dist = if t >= T_DIST { D_STEP } else { 0.0 };
+        let u = self.control(x, x_del);
+        let y = NUM * x_del[0];
+        let innov = K_INJ * (y - NUM * xh_del[3]);
+        for i in 0..3 {
+            let b = if i == 2 { 1.0 } else { 0.0 };
+            dx[i] = self.a_row(&x[0..3], i) + b * (u + dist);
+            dx[3 + i] = self.a_row(&x[3..6], i) + b * (u + innov);
+        }
+        dx[6] = R_STEP - y;
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        vec![T_DIST]
+    }
+}
+
+/// y(t) = C x(t − τ) and u(t) on the output grid (τ is a whole number of grid steps).
+fn outputs(sys: &Fig7, x: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+    let lag = (TAU / DT_OUT).round() as usize;
+    let zero = [0.0; 7];
+    let mut y = Vec::with_capacity(x.len());
+    let mut u = Vec::with_capacity(x.len());
+    for i in 0..x.len() {
+        let xd: &[f64] = if i >= lag { &x[i - lag] } else { &zero };
+        y.push(NUM * xd[0]);
+        u.push(sys.control(&x[i], xd));
+    }
+    (y, u)
+}
+
+/// `(t, y, u)` columns of the reference CSV (`#` comment lines and a header are skipped).
+fn read_reference(path: &str) -> Option<(Vec<f64>, Vec<f64>)> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let (mut y, mut u) = (Vec::new(), Vec::new());
+    for line in text.lines() {
+        if line.starts_with('#') || line.starts_with('t') || line.trim().is_empty() {
+            continue;
+        }
+        let cols: Vec<f64> = line
+            .split(',')
+            .filter_map(|c| c.trim().parse().ok())
+            .collect();
+        if cols.len() != 3 {
+            return None;
+        }
+        y.push(cols[1]);
+        u.push(cols[2]);
+    }
+    Some((y, u))
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Calls `f` repeatedly for at least `min_time` seconds (and at least 3 times); mean seconds.
+fn time_it<T>(min_time: f64, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut last = f(); // warm-up
+    let start = Instant::now();
+    let mut n = 0u32;
+    while n < 3 || start.elapsed().as_secs_f64() < min_time {
+        last = f();
+        n += 1;
+    }
+    (start.elapsed().as_secs_f64() / f64::from(n), last)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut reference = String::from("bench/results/fig7_reference.csv");
+    let mut tols: Vec<(f64, f64)> = Vec::new();
+    let mut min_time = 0.5;
+    let mut skip_fig7 = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--reference" => reference = args.next().ok_or("--reference needs a path")?,
+            "--tol" => {
+                let v = args.next().ok_or("--tol needs RTOL:ATOL")?;
+                let (r, t) = v.split_once(':').ok_or("--tol needs RTOL:ATOL")?;
+                tols.push((r.parse()?, t.parse()?));
+            }
+            "--min-time" => min_time = args.next().ok_or("--min-time needs seconds")?.parse()?,
+            "--skip-fig7" => skip_fig7 = true,
+            other => return Err(format!("unknown argument {other}").into()),
+        }
+    }
+    if tols.is_empty() {
+        tols = vec![(1e-6, 1e-9), (1e-9, 1e-12)];
+    }
+
+    // 1. Rightmost roots of the static loop.
+    let d = denominator();
+    let plant = Plant::new(Poly::constant(NUM), Poly::new(d.to_vec()), TAU)?;
+    let opts = RootsOptions {
+        count: 6,
+        ..RootsOptions::default()
+    };
+    let (t_roots, rr) = time_it(min_time, || closed_loop_roots(&plant, K_INJ, &opts));
+    let rr = rr?;
+    let max_res = rr.roots.iter().map(|c| c.residual).fold(0.0, f64::max);
+    let roots_json = serde_json::json!({
+        "time_s": t_roots,
+        "nodes": rr.nodes,
+        "count": rr.roots.len(),
+        "max_residual": max_res,
+        "roots": rr.roots.iter().map(|c| [c.s.re, c.s.im]).collect::<Vec<_>>(),
+    });
+
+    // 2. Fig. 7 scenario.
+    let fig7_json = if skip_fig7 {
+        serde_json::json!({"skipped": "--skip-fig7"})
+    } else {
+        let sys = Fig7::new();
+        let history = History::Constant(vec![0.0; 7]);
+        let refdata = read_reference(&reference);
+        let mut runs = Vec::new();
+        for &(rtol, atol) in &tols {
+            let so = SolverOptions {
+                rtol,
+                atol,
+                ..SolverOptions::default()
+            };
+            let (wall, res) = time_it(min_time, || {
+                dde::solve(&sys, &history, 0.0, T_END, DT_OUT, &so)
+            });
+            let res = res?;
+            let (y, u) = outputs(&sys, &res.x);
+            let mut run = serde_json::json!({
+                "rtol": rtol, "atol": atol, "wall_s": wall,
+                "steps": res.stats.steps, "rejected": res.stats.rejected,
+                "rhs_evals": res.stats.rhs_evals,
+                "steps_per_s": res.stats.steps as f64 / wall,
+                "y_final": y.last().copied().unwrap_or(f64::NAN),
+            });
+            if let Some((yr, ur)) = &refdata {
+                if yr.len() == y.len() {
+                    run["max_err_y"] = max_abs_diff(&y, yr).into();
+                    run["max_err_u"] = max_abs_diff(&u, ur).into();
+                } else {
+                    run["max_err_y"] = serde_json::Value::Null;
+                    run["note"] =
+                        format!("reference has {} rows, run {}", yr.len(), y.len()).into();
+                }
+            }
+            runs.push(run);
+        }
+        serde_json::json!({
+            "via": "direct DdeSystem + sim::dde::solve (TODO(lead): scenario runner)",
+            "method": "Dormand-Prince 5(4), 4th-order continuous extension, breaking points",
+            "reference": if refdata.is_some() { reference.clone() } else { format!("{reference} (missing: no errors)") },
+            "runs": runs,
+        })
+    };
+
+    let out = serde_json::json!({
+        "crate": "delaystab",
+        "version": env!("CARGO_PKG_VERSION"),
+        "roots": roots_json,
+        "fig7": fig7_json,
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
