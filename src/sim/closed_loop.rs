@@ -481,3 +481,147 @@ pub fn summarize(s: &[Sample]) -> ResponseSummary {
         ise,
     }
 }
+
+impl ClosedLoop {
+    /// The linear delay equation `z' = A₀ z + Σ_j A_j z(t − τ_j)` of the assembled loop with
+    /// its inputs at zero, read off the right-hand side column by column (exact for a linear
+    /// loop: the system that is simulated is the system whose spectrum is reported).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if the matrices are not finite.
+    pub fn delay_equation(&self) -> Result<crate::stability::roots::DelayEquation> {
+        let m = self.dim();
+        let nd = self.delays.len();
+        let zero = vec![0.0; m];
+        let t = -1.0; // before every step input: r = d = 0
+        let mut col = vec![0.0; m];
+        let mut probe = |which: Option<usize>, i: usize, out: &mut faer::Mat<f64>| {
+            let mut e = vec![0.0; m];
+            e[i] = 1.0;
+            let z: &[f64] = if which.is_none() { &e } else { &zero };
+            let delayed: Vec<&[f64]> = (0..nd)
+                .map(|j| if which == Some(j) { &e[..] } else { &zero[..] })
+                .collect();
+            self.rhs(t, z, &delayed, &mut col);
+            for (r, v) in col.iter().enumerate() {
+                out[(r, i)] = *v;
+            }
+        };
+        let mut a0 = faer::Mat::<f64>::zeros(m, m);
+        for i in 0..m {
+            probe(None, i, &mut a0);
+        }
+        let mut terms = Vec::with_capacity(nd);
+        for j in 0..nd {
+            let mut aj = faer::Mat::<f64>::zeros(m, m);
+            for i in 0..m {
+                probe(Some(j), i, &mut aj);
+            }
+            terms.push((self.delays[j], aj));
+        }
+        crate::stability::roots::DelayEquation::new(a0, terms)
+    }
+}
+
+/// A scenario that has been run: the loop, its exact spectrum, and the sampled signals.
+#[derive(Debug, Clone)]
+pub struct ScenarioRun {
+    /// The assembled loop.
+    pub closed_loop: ClosedLoop,
+    /// Rightmost roots of the loop's characteristic equation.
+    pub spectrum: crate::stability::roots::RightmostRoots,
+    /// Signals and figures of merit.
+    pub result: SimulationResult,
+}
+
+/// The `simulate --json` summary.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ScenarioReport {
+    /// Stable by the exact spectrum (spectral abscissa < 0), not by the trajectory.
+    pub stable: bool,
+    /// Spectral abscissa of the closed loop.
+    pub spectral_abscissa: f64,
+    /// The rightmost closed-loop roots.
+    pub rightmost_roots: Vec<crate::stability::roots::CharRoot>,
+    /// Figures of merit of y.
+    #[serde(flatten)]
+    pub summary: ResponseSummary,
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// Rejected integrator steps.
+    pub rejected_steps: usize,
+    /// Rows in the output table.
+    pub rows: usize,
+    /// Predictor gain F (predictor only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f: Option<Vec<f64>>,
+    /// Reference gain N̄ (predictor only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nbar: Option<f64>,
+}
+
+/// Assembles, analyses and simulates a scenario.
+///
+/// # Errors
+/// As [`ClosedLoop::from_scenario`], the spectral method, or the integrator.
+pub fn run_scenario(sc: &Scenario) -> Result<ScenarioRun> {
+    let lp = ClosedLoop::from_scenario(sc)?;
+    let eq = lp.delay_equation()?;
+    let spectrum = crate::stability::roots::rightmost_roots(
+        &eq,
+        &crate::stability::roots::RootsOptions {
+            count: 6,
+            nodes: None,
+        },
+    )?;
+    let result = simulate_loop(&lp, sc)?;
+    Ok(ScenarioRun {
+        closed_loop: lp,
+        spectrum,
+        result,
+    })
+}
+
+impl ScenarioRun {
+    /// Stable by the exact spectrum.
+    pub fn stable(&self) -> bool {
+        self.spectrum.spectral_abscissa < 0.0
+    }
+
+    /// The summary printed by `simulate`.
+    pub fn report(&self) -> ScenarioReport {
+        let p = self.closed_loop.predictor.as_ref();
+        ScenarioReport {
+            stable: self.stable(),
+            spectral_abscissa: self.spectrum.spectral_abscissa,
+            rightmost_roots: self.spectrum.roots.clone(),
+            summary: self.result.summary,
+            steps: self.result.steps,
+            rejected_steps: self.result.rejected_steps,
+            rows: self.result.samples.len(),
+            f: p.map(|p| p.f.clone()),
+            nbar: p.map(|p| p.nbar),
+        }
+    }
+
+    /// The output table as CSV with a header line: `t,r,y,u,d` plus `y_hat,e_y` for the
+    /// predictor.
+    pub fn csv(&self) -> String {
+        let pred = self.closed_loop.predictor.is_some();
+        let mut s = String::with_capacity(self.result.samples.len() * 64);
+        s.push_str(if pred {
+            "t,r,y,u,d,y_hat,e_y\n"
+        } else {
+            "t,r,y,u,d\n"
+        });
+        for x in &self.result.samples {
+            use std::fmt::Write;
+            let _ = write!(s, "{},{},{},{},{}", x.t, x.r, x.y, x.u, x.d);
+            if pred {
+                let _ = write!(s, ",{},{}", x.y_hat, x.e_y);
+            }
+            s.push('\n');
+        }
+        s
+    }
+}

@@ -23,6 +23,45 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The N rightmost characteristic roots of the static loop u = r − k·y.
+    Roots {
+        #[command(flatten)]
+        plant: PlantArg,
+        /// Static feedback gain k.
+        #[arg(long, allow_hyphen_values = true)]
+        gain: f64,
+        /// Number of roots (conjugates both listed).
+        #[arg(long, default_value_t = 6)]
+        count: usize,
+        /// Chebyshev discretisation size N (default: automatic).
+        #[arg(long)]
+        nodes: Option<usize>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Gain, phase and delay margins of the static loop at gain k.
+    Margins {
+        #[command(flatten)]
+        plant: PlantArg,
+        /// Static feedback gain k.
+        #[arg(long, allow_hyphen_values = true)]
+        gain: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a closed-loop scenario (TOML) and summarise it.
+    Simulate {
+        /// The scenario file.
+        scenario: std::path::PathBuf,
+        /// Write the sampled signals to this CSV file.
+        #[arg(long)]
+        csv: Option<std::path::PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// A plant: an expression, or one of the paper's parametric forms.
@@ -94,12 +133,83 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
     match cmd {
         Command::Analyze { plant, json } => {
             let p = plant.plant()?;
+            let a = delaystab::stability::gains::analyze(&p)?;
             if *json {
-                writeln!(out, "{}", serde_json::to_string(&p)?)?;
+                writeln!(out, "{}", serde_json::to_string_pretty(&a)?)?;
             } else {
-                writeln!(out, "plant: {p}")?;
+                crate::text::analysis(out, &p, &a)?;
             }
         }
+        Command::Roots {
+            plant,
+            gain,
+            count,
+            nodes,
+            json,
+        } => {
+            let p = plant.plant()?;
+            check_gain(*gain)?;
+            if *count == 0 {
+                return Err(delaystab::Error::invalid("--count", "must be at least 1").into());
+            }
+            let opts = delaystab::stability::roots::RootsOptions {
+                count: *count,
+                nodes: *nodes,
+            };
+            let r = delaystab::stability::roots::closed_loop_roots(&p, *gain, &opts)?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
+            } else {
+                crate::text::roots(out, &p, *gain, &r)?;
+            }
+        }
+        Command::Margins { plant, gain, json } => {
+            let p = plant.plant()?;
+            check_gain(*gain)?;
+            let m = delaystab::freq::margins::margins(&p, *gain)?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&m)?)?;
+            } else {
+                crate::text::margins(out, &p, &m)?;
+            }
+        }
+        Command::Simulate {
+            scenario,
+            csv,
+            json,
+        } => {
+            let sc = delaystab::sim::scenario::Scenario::from_file(scenario)?;
+            let run = delaystab::sim::closed_loop::run_scenario(&sc)?;
+            if let Some(path) = csv {
+                std::fs::write(path, run.csv()).map_err(|e| {
+                    delaystab::Error::Io(format!("cannot write {}: {e}", path.display()))
+                })?;
+            }
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&run.report())?)?;
+            } else {
+                crate::text::simulation(out, &run)?;
+                if let Some(path) = csv {
+                    writeln!(
+                        out,
+                        "wrote {} rows to {}",
+                        run.result.samples.len(),
+                        path.display()
+                    )?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_gain(k: f64) -> Result<()> {
+    if !k.is_finite() {
+        return Err(delaystab::Error::invalid(
+            "--gain",
+            format!("must be a finite number, got {k}"),
+        )
+        .into());
     }
     Ok(())
 }

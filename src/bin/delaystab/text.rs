@@ -1,0 +1,192 @@
+//! Human-readable output of the commands (formatting only).
+
+use anyhow::Result;
+use delaystab::lti::Plant;
+use delaystab::sim::closed_loop::ScenarioRun;
+use delaystab::stability::gains::{Analysis, GainInterval};
+use delaystab::stability::roots::RightmostRoots;
+use std::fmt::Write;
+
+fn interval(i: &GainInterval) -> String {
+    let lo = i.lo.map_or("−∞".to_string(), |x| format!("{x:.6}"));
+    let hi = i.hi.map_or("+∞".to_string(), |x| format!("{x:.6}"));
+    format!("{lo} < k < {hi}")
+}
+
+fn complex(re: f64, im: f64) -> String {
+    if im == 0.0 {
+        format!("{re:.6}")
+    } else {
+        format!(
+            "{re:.6} {} {:.6}j",
+            if im < 0.0 { "−" } else { "+" },
+            im.abs()
+        )
+    }
+}
+
+pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
+    writeln!(out, "Plant      G(s)·e^(−τs) = {p}")?;
+    writeln!(
+        out,
+        "  order {}, delay τ = {}, open-loop RHP poles: {}",
+        a.plant.order, a.plant.delay, a.plant.unstable_poles
+    )?;
+    let poles: Vec<String> = a.plant.poles.iter().map(|z| complex(z[0], z[1])).collect();
+    writeln!(out, "  poles: {}", poles.join(", "))?;
+    if !a.plant.zeros.is_empty() {
+        let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z[0], z[1])).collect();
+        writeln!(out, "  zeros: {}", zeros.join(", "))?;
+    }
+    if let Some(g) = a.plant.dc_gain {
+        writeln!(out, "  DC gain G(0) = {g:.6e}")?;
+    }
+    writeln!(out)?;
+    writeln!(out, "Paper's conditions (Lemma 1 / Lemma 2 + Corollary 1)")?;
+    let pc = &a.paper_condition;
+    if pc.applies {
+        if let Some(tb) = pc.tau_bound {
+            writeln!(
+                out,
+                "  delay bound τ* = {tb:.4}: τ = {} {}",
+                a.plant.delay,
+                if pc.satisfied == Some(true) {
+                    "satisfies it"
+                } else {
+                    "violates it"
+                }
+            )?;
+        }
+        if let Some([k1, k2]) = pc.gain_interval {
+            writeln!(
+                out,
+                "  Corollary 1 interval (with the α scaling, ERRATA 2): {k1:.4} < k < {k2:.4}"
+            )?;
+        }
+    } else {
+        writeln!(
+            out,
+            "  not applicable: the plant is not in the paper's class (one unstable real pole, two stable poles, constant numerator)"
+        )?;
+    }
+    writeln!(out)?;
+    writeln!(
+        out,
+        "Exact stabilising gain set (D-subdivision, confirmed by the spectral method: {})",
+        if a.exact.confirmed { "yes" } else { "NO" }
+    )?;
+    if a.stabilizing_gains.is_empty() {
+        writeln!(out, "  none: no static gain stabilises this plant")?;
+    }
+    for i in &a.stabilizing_gains {
+        writeln!(out, "  {}", interval(i))?;
+    }
+    if let Some(b) = &a.best_gain {
+        writeln!(
+            out,
+            "  best gain k = {:.6}: spectral abscissa {:.6} (decay e^({:.4}·t))",
+            b.k, b.spectral_abscissa, b.spectral_abscissa
+        )?;
+    }
+    writeln!(out)?;
+    let ag = &a.agreement;
+    match ag.existence_agrees {
+        Some(true) if ag.note.is_empty() => writeln!(out, "Paper vs exact: agree")?,
+        Some(_) | None if !ag.note.is_empty() => writeln!(out, "Paper vs exact: {}", ag.note)?,
+        _ => {}
+    }
+    Ok(())
+}
+
+pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<()> {
+    writeln!(
+        out,
+        "Rightmost roots of D(s) + k·N(s)·e^(−τs), k = {k}, plant {p}"
+    )?;
+    writeln!(out, "  {:>22} {:>22} {:>10}", "Re s", "Im s", "residual")?;
+    for c in &r.roots {
+        writeln!(
+            out,
+            "  {:>22.15} {:>22.15} {:>10.1e}",
+            c.s.re, c.s.im, c.residual
+        )?;
+    }
+    writeln!(
+        out,
+        "spectral abscissa {:.12} ({}), discretisation N = {}",
+        r.spectral_abscissa,
+        if r.spectral_abscissa < 0.0 {
+            "stable"
+        } else {
+            "unstable"
+        },
+        r.nodes
+    )?;
+    Ok(())
+}
+
+pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margins) -> Result<()> {
+    writeln!(out, "Margins of the static loop, k = {}, plant {p}", m.k)?;
+    writeln!(
+        out,
+        "  closed loop {}",
+        if m.stable { "stable" } else { "UNSTABLE" }
+    )?;
+    if let Some(g) = &m.gain_margin {
+        let lo = g.lower_factor.map_or("−∞".into(), |x| format!("{x:.6}"));
+        let hi = g.upper_factor.map_or("+∞".into(), |x| format!("{x:.6}"));
+        writeln!(
+            out,
+            "  gain margin: factors {lo} < f < {hi} keep it stable (interval {})",
+            interval(&g.interval)
+        )?;
+    }
+    for pm in &m.phase_margins {
+        writeln!(
+            out,
+            "  phase margin {:.4}° at ω = {:.6} rad/unit time (extra delay to reach −1: {:.6})",
+            pm.degrees, pm.omega, pm.delay_to_instability
+        )?;
+    }
+    if let Some(d) = &m.delay_margin {
+        match (d.delay, d.omega) {
+            (Some(dm), Some(w)) => writeln!(
+                out,
+                "  delay margin {dm:.6} (roots reach the axis at ω = {w:.6})"
+            )?,
+            _ => writeln!(out, "  delay margin: unlimited")?,
+        }
+    }
+    Ok(())
+}
+
+pub fn simulation(out: &mut String, run: &ScenarioRun) -> Result<()> {
+    let r = run.report();
+    writeln!(
+        out,
+        "closed loop: {} (spectral abscissa {:.6}, from the exact spectrum)",
+        if r.stable { "stable" } else { "UNSTABLE" },
+        r.spectral_abscissa
+    )?;
+    if let (Some(f), Some(nbar)) = (&r.f, r.nbar) {
+        writeln!(out, "predictor: F = {f:?}, N̄ = {nbar}")?;
+    }
+    let s = &r.summary;
+    writeln!(out, "peak y = {:.6} at t = {:.4}", s.peak, s.peak_time)?;
+    match s.settling_time {
+        Some(t) => writeln!(out, "settling time (2 %) = {t:.4}")?,
+        None => writeln!(out, "settling time (2 %): not settled within the run")?,
+    }
+    writeln!(
+        out,
+        "steady-state error r − y = {:.6e}",
+        s.steady_state_error
+    )?;
+    writeln!(out, "IAE = {:.6}, ISE = {:.6}", s.iae, s.ise)?;
+    writeln!(
+        out,
+        "integrator: {} steps, {} rejected; {} output rows",
+        r.steps, r.rejected_steps, r.rows
+    )?;
+    Ok(())
+}
