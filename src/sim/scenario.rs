@@ -223,10 +223,12 @@ impl Scenario {
     /// Reads and parses a scenario file.
     ///
     /// # Errors
-    /// [`Error::Io`] if the file cannot be read, otherwise as [`Scenario::from_toml_str`].
+    /// [`Error::InvalidParameter`] if the file cannot be read (a bad path is bad input),
+    /// otherwise as [`Scenario::from_toml_str`].
     pub fn from_file(path: &std::path::Path) -> Result<Scenario> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::invalid("SCENARIO", format!("cannot read {}: {e}", path.display()))
+        })?;
         Scenario::from_toml_str(&text)
     }
 
