@@ -317,8 +317,9 @@ impl Segments {
         let (r2, rest) = rest.split_at(n);
         let (r3, rest) = rest.split_at(n);
         let (r4, r5) = rest.split_at(n);
-        for i in 0..n {
-            out[i] = r1[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
+        let it = out.iter_mut().zip(r1).zip(r2).zip(r3).zip(r4).zip(r5);
+        for (((((o, a), b), c), d), e) in it {
+            *o = a + th * (b + th1 * (c + th * (d + th1 * e)));
         }
     }
 
@@ -568,7 +569,7 @@ impl<'a> DdeSolver<'a> {
     }
 
     /// Writes the computed solution `x(s)` into `out`, for `s ≤ t0` (the history) or
-    /// `s ∈ [t − τ_max, t]` (the stored dense output; at least the last step).
+    /// `s ∈ [t_prev − τ_max, t]` (the stored dense output; at least the last step).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `s` is outside the stored range or `out` has the wrong
@@ -850,8 +851,9 @@ impl<'a> DdeSolver<'a> {
         self.t_prev = t;
         self.t = t_new;
         self.stats.steps += 1;
-        // Drop segments no longer reachable by any delay (keep at least the last step).
-        let keep_from = t_new - self.tau_max;
+        // Drop segments no longer reachable by any delay from within the last step (so
+        // observers can evaluate x(s − τ) for every s in the last step; keep at least one).
+        let keep_from = t - self.tau_max;
         let mut dropped = 0;
         while self.segs.len > 1 && self.segs.end_of(0) < keep_from {
             self.segs.pop_front();
@@ -1122,4 +1124,113 @@ pub fn solve(
         x: grid.x,
         stats: solver.stats(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Lags {
+        delays: Vec<f64>,
+        jumps: Vec<f64>,
+    }
+    impl DdeSystem for Lags {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn delays(&self) -> &[f64] {
+            &self.delays
+        }
+        fn rhs(&self, t: f64, _x: &[f64], _d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = 4.0 * t * t * t;
+        }
+        fn discontinuities(&self) -> Vec<f64> {
+            self.jumps.clone()
+        }
+    }
+
+    /// Source: definition (Bellen & Zennaro 2003, §4.1): from t0 = 0 with delays 1 and 1.5,
+    /// depth 2, the points are n₁·1 + n₂·1.5 with n₁ + n₂ ∈ {1, 2}: 1, 1.5, 2, 2.5, 3; an
+    /// input step at 0.2 adds 0.2, 1.2, 1.7, 2.2, 2.7, 3.2 (all ≤ t_end = 3.5).
+    #[test]
+    fn breaking_points_enumerated_merged_and_flagged() {
+        let sys = Lags {
+            delays: vec![1.0, 1.5],
+            jumps: vec![0.2, -1.0, 9.0],
+        };
+        let b = breaking_points(&sys, &sys.delays, 0.0, 3.5, 2, 1e-12).unwrap();
+        let t: Vec<f64> = b.iter().map(|p| p.0).collect();
+        let want = [0.2, 1.0, 1.2, 1.5, 1.7, 2.0, 2.2, 2.5, 2.7, 3.0, 3.2, 3.5];
+        assert_eq!(t.len(), want.len(), "{t:?}");
+        for (a, w) in t.iter().zip(want) {
+            assert!((a - w).abs() < 1e-14, "{t:?}");
+        }
+        // only the declared input step is flagged
+        assert!(b[0].1 && b.iter().skip(1).all(|p| !p.1));
+        // a duplicate within tolerance is merged
+        let sys = Lags {
+            delays: vec![1.0],
+            jumps: vec![1.0 + 1e-15],
+        };
+        let b = breaking_points(&sys, &sys.delays, 0.0, 1.5, 3, 1e-12).unwrap();
+        assert_eq!(b.len(), 2);
+        assert!(b[0].1);
+    }
+
+    /// Source: Hairer, Nørsett & Wanner, §II.6: the DOPRI5 continuous extension has order 4,
+    /// so it reproduces a quartic solution (x' = 4t³, x = t⁴) exactly inside each step.
+    #[test]
+    fn dense_output_exact_for_quartic() {
+        let sys = Lags {
+            delays: vec![],
+            jumps: vec![],
+        };
+        let h = History::Constant(vec![0.0]);
+        let opts = SolverOptions {
+            h_init: Some(0.3),
+            rtol: 1.0,
+            atol: 1.0,
+            ..Default::default()
+        };
+        let mut s = DdeSolver::new(&sys, &h, 0.0, 2.0, &opts).unwrap();
+        let mut out = [0.0];
+        while s.step().unwrap() != StepOutcome::Finished {
+            let (a, b) = (s.t_prev(), s.t());
+            for th in [0.1, 0.37, 0.5, 0.9] {
+                let t = a + th * (b - a);
+                s.eval(t, &mut out).unwrap();
+                assert!(
+                    (out[0] - t.powi(4)).abs() < 1e-13 * (1.0 + t.powi(4)),
+                    "t={t}"
+                );
+            }
+        }
+        assert!(s.eval(-1.0, &mut out).is_ok() && out[0] == 0.0);
+        assert!(s.eval(5.0, &mut out).is_err());
+    }
+
+    /// Source: ring-buffer invariants: FIFO order survives growth and wrap-around.
+    #[test]
+    fn segment_ring_grows_and_wraps() {
+        let mut r = Segments::new(1, 4);
+        for i in 0..3 {
+            r.push(i as f64, 1.0).fill(i as f64);
+        }
+        r.pop_front();
+        r.pop_front();
+        for i in 3..20 {
+            r.push(i as f64, 1.0).fill(i as f64);
+        }
+        assert_eq!(r.len, 18);
+        let mut out = [0.0];
+        for i in 0..r.len {
+            assert_eq!(r.start_of(i), (i + 2) as f64);
+            r.eval(i, r.start_of(i), &mut out);
+            assert_eq!(out[0], (i + 2) as f64);
+        }
+        let mut cur = 0;
+        assert_eq!(r.locate(&mut cur, 10.5), 8);
+        assert_eq!(r.search(10.5), 8);
+        assert_eq!(r.locate(&mut cur, 2.1), 0);
+    }
 }
