@@ -409,7 +409,8 @@ fn mackey_glass_matches_differential_equations_crate() {
 }
 
 /// Source: bound by construction — only segments ending after `t − τ_max` are kept, so the
-/// stored count never exceeds the number of steps in any window of length τ_max, plus one.
+/// stored count never exceeds the number of steps in any window of length τ_max, plus two
+/// (the last step and the one reaching back past `t_prev − τ_max`).
 /// `x' = −(π/2) x(t − 1)` has the undamped roots `±iπ/2`, so the solution keeps oscillating.
 #[test]
 fn memory_stays_bounded_on_long_horizon() {
@@ -434,10 +435,10 @@ fn memory_stays_bounded_on_long_horizon() {
     let stats = solver.stats();
     assert!(stats.steps > 10_000);
     assert!(
-        stats.max_history <= window_max + 1,
+        stats.max_history <= window_max + 2,
         "{} > {}",
         stats.max_history,
-        window_max + 1
+        window_max + 2
     );
     assert!(stats.max_history < 100);
     assert!(solver.history_len() <= stats.max_history);
@@ -558,7 +559,7 @@ fn blow_up_reports_time() {
             let t: f64 = msg
                 .split("t = ")
                 .nth(1)
-                .and_then(|s| s.split(|c: char| c == ' ' || c == ')').next())
+                .and_then(|s| s.split([' ', ')']).next())
                 .and_then(|s| s.parse().ok())
                 .unwrap_or_else(|| panic!("no time in `{msg}`"));
             assert!((t - 1.0).abs() < 1e-3, "{msg}");

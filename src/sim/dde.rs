@@ -23,8 +23,8 @@
 //!   method stays explicit (no iteration). With loop delays of the order of the plant's
 //!   time constants this cap rarely binds at the tolerances of interest.
 //! - **Lookup**: segments live in a ring buffer; each delay keeps a moving cursor, so a
-//!   lookup is O(1) amortised. Segments that end before `t − τ_max` are dropped, so memory is
-//!   bounded by `τ_max / h` segments on any horizon (see [`SolverStats::max_history`]).
+//!   lookup is O(1) amortised. Segments that end before `t_prev − τ_max` (start of the last
+//!   step) are dropped, so memory is bounded by about `τ_max / h + 2` segments on any horizon (see [`SolverStats::max_history`]).
 //!
 //! ## Error control
 //! Hairer's scaled RMS norm `err = sqrt(1/n Σ (e_i / (atol + rtol·max(|x_i|, |x̃_i|)))²)` of the
@@ -569,7 +569,8 @@ impl<'a> DdeSolver<'a> {
     }
 
     /// Writes the computed solution `x(s)` into `out`, for `s ≤ t0` (the history) or
-    /// `s ∈ [t_prev − τ_max, t]` (the stored dense output; at least the last step).
+    /// `s ∈ [t_prev − τ_max, t]` (the stored dense output: everything an observer of the last
+    /// step may need at `[t_prev, t] − τ_j`).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `s` is outside the stored range or `out` has the wrong
