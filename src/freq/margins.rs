@@ -1,1 +1,194 @@
-//! (in progress)
+//! Stability margins of the static loop `k·G(s)e^(−τs)` at a chosen gain.
+//!
+//! - **Gain margin**: the interval of factors `f` for which `k·f` stays in the exact
+//!   stabilising set ([`crate::stability::gains::stabilizing_gains`]); with several intervals
+//!   or negative gains a single "dB" number would be misleading, so both ends are reported.
+//! - **Phase margins**: at every gain crossover `|kG(jω)| = 1` (the positive roots of the
+//!   even polynomial `k²|N(jω)|² − |D(jω)|²`), `PM = arg(kG(jω)e^(−jωτ)) + 180°` wrapped to
+//!   `(−180°, 180°]`.
+//! - **Delay margin**: an extra delay Δ rotates the loop clockwise by `ωΔ`; the loop first
+//!   reaches −1 at a crossover, so `Δ = min_c φ_c/ω_c` with `φ_c = arg L(jω_c) + π` reduced to
+//!   `[0, 2π)` (the 2π wrap: the rotation needed is always taken clockwise and less than one
+//!   turn). Starting from a stable loop, the first axis crossing as the delay grows can only
+//!   move roots into the right half-plane, so Δ is the largest extra delay keeping stability.
+//!   Without crossovers `|kG| < 1` for all ω > 0 and the loop is stable for every extra delay.
+//!
+//! ## References
+//! - K. Gu, V. L. Kharitonov, J. Chen, *Stability of Time-Delay Systems*, Birkhäuser, 2003,
+//!   §2.2 (delay margin of single-delay systems).
+//! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10.3.
+
+use crate::error::{Error, Result};
+use crate::lti::Plant;
+use crate::poly::Poly;
+use crate::stability::gains::{GainInterval, stabilizing_gains};
+use std::f64::consts::PI;
+
+/// Gain factors `f` with `k·f` stabilising: `lower < f < upper` (`None` = unbounded).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct GainMargin {
+    /// Lower factor (`None`: −∞).
+    pub lower_factor: Option<f64>,
+    /// Upper factor (`None`: +∞).
+    pub upper_factor: Option<f64>,
+    /// `20·log10(upper_factor)` when finite and positive.
+    pub upper_db: Option<f64>,
+    /// `20·log10(lower_factor)` when finite and positive.
+    pub lower_db: Option<f64>,
+    /// The stabilising interval containing `k`.
+    pub interval: GainInterval,
+}
+
+/// Phase margin at one gain crossover.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PhaseMargin {
+    /// Crossover frequency (`|kG(jω)| = 1`).
+    pub omega: f64,
+    /// Phase margin in degrees, in `(−180, 180]`.
+    pub degrees: f64,
+    /// Extra delay that brings this crossover onto −1: `φ/ω`, `φ ∈ [0, 2π)`.
+    pub delay_to_instability: f64,
+}
+
+/// The delay margin and where it occurs.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DelayMargin {
+    /// Largest extra delay keeping the loop stable (`None`: any extra delay).
+    pub delay: Option<f64>,
+    /// Frequency of the roots reaching the axis (`None` with `delay`).
+    pub omega: Option<f64>,
+}
+
+/// All margins at gain `k`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Margins {
+    /// The gain.
+    pub k: f64,
+    /// The loop is stable at `k` (exact gain set).
+    pub stable: bool,
+    /// Gain margin (`None` when unstable or `k = 0`).
+    pub gain_margin: Option<GainMargin>,
+    /// Phase margins at every gain crossover, by increasing frequency.
+    pub phase_margins: Vec<PhaseMargin>,
+    /// Delay margin (`None` when unstable).
+    pub delay_margin: Option<DelayMargin>,
+}
+
+/// Gain crossovers `|kG(jω)| = 1`, ω > 0, ascending.
+///
+/// # Errors
+/// Numerical failure of the polynomial root finder.
+pub fn gain_crossovers(plant: &Plant, k: f64) -> Result<Vec<f64>> {
+    let (ne, no) = plant.num().jw_parts();
+    let (de, do_) = plant.den().jw_parts();
+    let n2 = &(&ne * &ne) + &(&no * &no);
+    let d2 = &(&de * &de) + &(&do_ * &do_);
+    let q = &n2.scale(k * k) - &d2;
+    if q.is_zero() {
+        return Ok(vec![]);
+    }
+    // q is even in ω: q(ω) = r(ω²).
+    let r = Poly::new(q.coeffs().iter().step_by(2).copied().collect());
+    if r.degree() == 0 {
+        return Ok(vec![]);
+    }
+    let mut ws: Vec<f64> = Vec::new();
+    for x in r.real_roots()? {
+        if x <= 0.0 {
+            continue;
+        }
+        // Polish ω on ln|kG(jω)| = 0 by Newton with a numerical derivative.
+        let mut w = x.sqrt();
+        let f = |w: f64| {
+            (k * plant.g(num_complex::Complex64::new(0.0, w)))
+                .norm()
+                .ln()
+        };
+        for _ in 0..4 {
+            let h = 1e-6 * w;
+            let d = (f(w + h) - f(w - h)) / (2.0 * h);
+            let step = f(w) / d;
+            if !step.is_finite() {
+                break;
+            }
+            w -= step;
+        }
+        if w.is_finite() && w > 0.0 {
+            ws.push(w);
+        }
+    }
+    ws.sort_by(f64::total_cmp);
+    ws.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    Ok(ws)
+}
+
+/// Gain, phase and delay margins at gain `k`.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a non-finite `k`; errors of the gain-set computation.
+///
+/// # Example
+/// ```
+/// use delaystab::{freq::margins::margins, lti::Plant};
+/// // 1/(s − 1)e^(−0.2 s) at k = 2: ω_c = √3, DM = atan(√3)/√3 − 0.2.
+/// let m = margins(&Plant::first_order(1.0, 1.0, 0.2).unwrap(), 2.0).unwrap();
+/// let w = 3f64.sqrt();
+/// let dm = m.delay_margin.unwrap().delay.unwrap();
+/// assert!((dm - ((w.atan()) / w - 0.2)).abs() < 1e-9);
+/// ```
+pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
+    if !k.is_finite() {
+        return Err(Error::invalid("k", format!("gain must be finite, got {k}")));
+    }
+    let set = stabilizing_gains(plant)?;
+    let interval = set.interval_containing(k);
+    let stable = interval.is_some();
+    let gain_margin = match interval {
+        Some(iv) if k != 0.0 => {
+            let (a, b) = (iv.lo.map(|l| l / k), iv.hi.map(|h| h / k));
+            let (lower, upper) = if k > 0.0 { (a, b) } else { (b, a) };
+            let db = |f: Option<f64>| f.filter(|&x| x > 0.0).map(|x| 20.0 * x.log10());
+            Some(GainMargin {
+                lower_factor: lower,
+                upper_factor: upper,
+                upper_db: db(upper),
+                lower_db: db(lower),
+                interval: iv,
+            })
+        }
+        _ => None,
+    };
+    let mut phase_margins = Vec::new();
+    for w in gain_crossovers(plant, k)? {
+        let l = plant.freq_response(w) * k;
+        let phi = (l.arg() + PI).rem_euclid(2.0 * PI);
+        let pm = if phi > PI { phi - 2.0 * PI } else { phi };
+        phase_margins.push(PhaseMargin {
+            omega: w,
+            degrees: pm.to_degrees(),
+            delay_to_instability: phi / w,
+        });
+    }
+    let delay_margin = stable.then(|| {
+        match phase_margins
+            .iter()
+            .min_by(|a, b| a.delay_to_instability.total_cmp(&b.delay_to_instability))
+        {
+            Some(p) => DelayMargin {
+                delay: Some(p.delay_to_instability),
+                omega: Some(p.omega),
+            },
+            None => DelayMargin {
+                delay: None,
+                omega: None,
+            },
+        }
+    });
+    Ok(Margins {
+        k,
+        stable,
+        gain_margin,
+        phase_margins,
+        delay_margin,
+    })
+}

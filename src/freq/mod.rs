@@ -1,3 +1,4 @@
 //! Frequency response: Nyquist data and stability margins.
 
 pub mod margins;
+pub mod nyquist;

@@ -602,34 +602,40 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     } else {
         let omega1 = rmax + (n + num.degree()) as f64 / tau;
         add_freqs(&mut phase, 0.0, omega1, &mut roots)?;
-        let k_low_pos = roots
-            .iter()
-            .filter(|r| r.gain > 0.0)
-            .map(|r| r.gain)
-            .fold(0.0, f64::max);
-        let k_low_neg = roots
-            .iter()
-            .filter(|r| r.gain < 0.0)
-            .map(|r| -r.gain)
-            .fold(0.0, f64::max);
+        // Roots that low-frequency crossings can take out of the RHP as |k| grows, per side
+        // (a degenerate crossing counts as a pair).
+        let out_of_rhp = |pos: bool| -> i64 {
+            roots
+                .iter()
+                .filter(|r| if pos { r.gain > 0.0 } else { r.gain < 0.0 })
+                .map(|r| match r.before_after {
+                    Some((b, a)) => (if pos { b - a } else { a - b }).max(0),
+                    None => 2,
+                })
+                .sum()
+        };
+        let need = [out_of_rhp(false) / 2 + 1, out_of_rhp(true) / 2 + 1];
         let mut omega = omega1;
         let mut iter = 0;
-        loop {
+        let limits = loop {
+            // Complete below b; every crossing beyond Ω₁ adds a pair as |k| grows, so after
+            // `need` of them (in gain order) the count stays positive.
             let b = lower_gain(omega);
-            if b > k_low_pos.max(k_low_neg) * (1.0 + 1e-9) {
-                let known: Vec<CrossRoot> =
-                    roots.iter().copied().filter(|r| r.gain.abs() < b).collect();
-                if let Some(counts) = segment_counts(c0, &known) {
-                    let (first, last) = (counts.1.first().copied(), counts.1.last().copied());
-                    if first.is_some_and(|c| c > 0) && last.is_some_and(|c| c > 0) {
-                        gain_limit = Some(b);
-                        break;
-                    }
-                } else {
-                    // Degenerate crossing: counts need the spectral method; stop here.
-                    gain_limit = Some(b);
-                    break;
-                }
+            let mut high: [Vec<f64>; 2] = [vec![], vec![]];
+            for r in roots
+                .iter()
+                .filter(|r| r.omega > omega1 && r.gain.abs() < b)
+            {
+                high[usize::from(r.gain > 0.0)].push(r.gain.abs());
+            }
+            let mut lim = [None, None];
+            for side in 0..2 {
+                high[side].sort_by(f64::total_cmp);
+                lim[side] = high[side].get(need[side] as usize - 1).copied();
+            }
+            if let [Some(kn), Some(kp)] = lim {
+                gain_limit = Some(b);
+                break [kn, kp];
             }
             iter += 1;
             if iter > 60 {
@@ -639,10 +645,10 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
             }
             add_freqs(&mut phase, omega, 2.0 * omega, &mut roots)?;
             omega *= 2.0;
-        }
+        };
+        let tol = 1e-12;
+        roots.retain(|r| r.gain >= -limits[0] * (1.0 + tol) && r.gain <= limits[1] * (1.0 + tol));
         search_limit = omega;
-        let b = gain_limit.unwrap_or(f64::INFINITY);
-        roots.retain(|r| r.gain.abs() < b);
     }
     assemble(plant, c0, roots, search_limit, gain_limit)
 }
