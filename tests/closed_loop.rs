@@ -84,3 +84,82 @@ fn prediction_error_decays_at_the_static_loops_spectral_abscissa() {
         "decay rate {rate} vs spectral abscissa {sigma}"
     );
 }
+
+fn pid_scenario(kind: &str, kp: f64, ki: f64, kd: f64) -> String {
+    let pred = if kind == "predictor" {
+        "gain = 600.0\npoles = [-1.0, -3.0, -5.0]\n"
+    } else {
+        ""
+    };
+    format!(
+        r#"
+[plant]
+transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
+delay = 0.25
+[controller]
+type = "{kind}"
+{pred}[controller.pid]
+kp = {kp}
+ki = {ki}
+kd = {kd}
+[[input]]
+kind = "reference"
+at = 0.0
+value = 1.0
+[simulation]
+t_end = 1.0
+"#
+    )
+}
+
+/// Spectral abscissa of s·P(s) + (kd s² + kp s + ki)·N(s)·e^{−τs}, the characteristic function
+/// of a PID around the loop P(s)/N(s) (the derivative's position, error or measurement, does
+/// not change it), computed as the static loop k = 1 of an equivalent strictly proper plant.
+fn pid_loop_abscissa(n: &Poly, p: &Poly, kp: f64, ki: f64, kd: f64, tau: f64) -> f64 {
+    let c = Poly::new(vec![ki, kp, kd]);
+    let plant = delaystab::lti::Plant::new(&c * n, &Poly::s() * p, tau).unwrap();
+    delaystab::stability::roots::spectral_abscissa(&plant, 1.0).unwrap()
+}
+
+/// Source: closed form of the characteristic equation — for the PID alone,
+/// s·D(s) + (kd s² + kp s + ki) N(s) e^{−τs}; the scenario's spectrum is read off the assembled
+/// state equations, the reference from the scalar quasi-polynomial (a second algorithm).
+#[test]
+fn pid_alone_spectrum_matches_the_characteristic_quasi_polynomial() {
+    for (kp, ki, kd) in [(69.0, 0.3973, 0.4), (600.0, 50.0, 10.0), (700.0, 5.0, 0.0)] {
+        let sc = Scenario::from_toml_str(&pid_scenario("pid", kp, ki, kd)).unwrap();
+        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
+        let p = &run.closed_loop.plant_tf;
+        let want = pid_loop_abscissa(p.num(), p.den(), kp, ki, kd, 0.25);
+        let got = run.spectrum.spectral_abscissa;
+        assert!(
+            (got - want).abs() < 1e-8 * (1.0 + want.abs()),
+            "kp={kp}: {got} vs {want}"
+        );
+    }
+}
+
+/// Source: separation with τ̂ = τ — the predictor + outer PID has the roots of the error
+/// dynamics (the static loop D + k N e^{−τs}, eq. 15) together with those of the PID around
+/// the delay-free design N(s)/P_F(s), P_F = (s+1)(s+3)(s+5).
+#[test]
+fn predictor_with_outer_pid_spectrum_separates() {
+    for (kp, ki, kd) in [
+        (108.0, 0.3, 0.8),
+        (69.0, 0.3973, 0.4),
+        (2000.0, 300.0, 50.0),
+    ] {
+        let sc = Scenario::from_toml_str(&pid_scenario("predictor", kp, ki, kd)).unwrap();
+        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
+        let p = &run.closed_loop.plant_tf;
+        let pf = Poly::from_roots(&[-1.0, -3.0, -5.0].map(|x| Complex64::new(x, 0.0)));
+        let outer = pid_loop_abscissa(p.num(), &pf, kp, ki, kd, 0.25);
+        let inner = delaystab::stability::roots::spectral_abscissa(p, 600.0).unwrap();
+        let want = outer.max(inner);
+        let got = run.spectrum.spectral_abscissa;
+        assert!(
+            (got - want).abs() < 1e-8 * (1.0 + want.abs()),
+            "kp={kp}: {got} vs {want}"
+        );
+    }
+}

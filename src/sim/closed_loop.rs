@@ -2,12 +2,14 @@
 //! summarised (issue 3, item 6).
 //!
 //! State layout of the assembled system (documented because `--csv` users see its effects):
-//! `[x (plant, n) | x̂ (predictor, n, if any) | PID states (if any)]`.
+//! `[x (plant, n) | x̂ (predictor, n, if any) | PID integral | PID filter state (with a filter)]`.
+//! The spectrum reported beside a run is that of the loop without output limits.
 //!
 //! Signals, with every input right-continuous at its step time:
 //! - plant `x' = A x + B (u + d)`, measured output `y(t) = C x(t − τ)`;
 //! - static: `u = r − k y`;
-//! - PID alone: `u = PID(r − y)`;
+//! - PID alone: `u = PID(r − y)` (parallel form, derivative on the measurement: without a
+//!   filter `y' = C A x(t − τ)`, which needs relative degree ≥ 2; see [`crate::design::pid`]);
 //! - predictor (paper Fig. 2, eq. 13): `x̂' = A_m x̂ + B_m u + B_m k (y − C_m x̂(t − τ̂))`,
 //!   `u = N̄ v − F x̂` with `v = r`, or `v = PID(r − y)` when `[controller.pid]` is given.
 //!
@@ -16,6 +18,7 @@
 //! everything else starts at zero. With `initial_output ≠ 0` the predictor therefore starts
 //! with a nonzero error `x̂ − x`, the situation of the paper's Fig. 5.
 
+use crate::design::pid::{Pid, PidInputs, PidState};
 use crate::design::place::{PlacementMethod, place, reference_gain};
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -55,6 +58,12 @@ pub struct ClosedLoop {
     pub static_gain: f64,
     /// Predictor part (type = "predictor").
     pub predictor: Option<PredictorPart>,
+    /// PID: alone (type = "pid") or the predictor's outer loop.
+    pub pid: Option<Pid>,
+    /// Offset of the PID states `(integral, filter)` in the state vector.
+    pid_offset: usize,
+    /// `C A` of the true plant: `y' = C A x(t − τ)` for the unfiltered derivative.
+    ca: Vec<f64>,
     steps: Vec<(f64, InputKind, f64)>,
     delays: Vec<f64>,
     /// Index into `delays` of τ and τ̂ (`usize::MAX` when that delay is zero).
@@ -185,20 +194,38 @@ impl ClosedLoop {
                     model_delay: tau_hat,
                 });
             }
-            ControllerKind::Static => {}
-            ControllerKind::Pid => {
-                return Err(Error::scenario(
-                    "controller.type",
-                    "\"pid\" is not supported yet",
-                ));
+            ControllerKind::Static | ControllerKind::Pid => {}
+        }
+        let pid = match &c.pid {
+            None => None,
+            Some(spec) => {
+                let mut pid =
+                    Pid::new(spec.kp, spec.ki, spec.kd).map_err(at_key("controller.pid"))?;
+                if let Some(nf) = spec.filter {
+                    pid = pid
+                        .with_filter(nf)
+                        .map_err(at_key("controller.pid.filter"))?;
+                }
+                if spec.u_min.is_some() || spec.u_max.is_some() {
+                    let lo = spec.u_min.unwrap_or(f64::NEG_INFINITY);
+                    let hi = spec.u_max.unwrap_or(f64::INFINITY);
+                    pid = pid
+                        .with_limits(lo, hi)
+                        .map_err(at_key("controller.pid.u_min"))?;
+                }
+                if pid.kd != 0.0 && pid.filter_time().is_none() && dot(&plant.c, &plant.b) != 0.0 {
+                    return Err(Error::scenario(
+                        "controller.pid.kd",
+                        "an unfiltered derivative needs a plant of relative degree ≥ 2 \
+                         (y' = C A x(t − τ)); give [controller.pid] filter = N",
+                    ));
+                }
+                Some(pid)
             }
-        }
-        if c.pid.is_some() {
-            return Err(Error::scenario(
-                "controller.pid",
-                "the PID outer loop is not supported yet",
-            ));
-        }
+        };
+        let ca: Vec<f64> = (0..n)
+            .map(|j| (0..n).map(|i| plant.c[i] * plant.a[(i, j)]).sum())
+            .collect();
         let mut delays = Vec::new();
         let mut push = |d: f64| -> usize {
             if d == 0.0 {
@@ -218,12 +245,19 @@ impl ClosedLoop {
         };
         let mut steps: Vec<_> = sc.input.iter().map(|i| (i.at, i.kind, i.value)).collect();
         steps.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let dim = n + if predictor.is_some() { n } else { 0 };
+        let pid_offset = n + if predictor.is_some() { n } else { 0 };
+        // PID states: the integral, plus the derivative-filter state only when there is a filter
+        // (an unused state would add a spurious root at s = 0).
+        let pid_states = pid.map_or(0, |p| if p.filter_time().is_some() { 2 } else { 1 });
+        let dim = pid_offset + pid_states;
         let mut x0 = vec![0.0; dim];
         if sc.plant.initial_output != 0.0 {
             let xdc = dc_direction(&plant).map_err(at_key("plant.initial_output"))?;
             for i in 0..n {
                 x0[i] = sc.plant.initial_output * xdc[i];
+            }
+            if pid_states == 2 {
+                x0[pid_offset + 1] = sc.plant.initial_output; // bumpless filter start
             }
         }
         Ok(ClosedLoop {
@@ -233,6 +267,9 @@ impl ClosedLoop {
             kind: c.kind,
             static_gain: c.gain.unwrap_or(0.0),
             predictor,
+            pid,
+            pid_offset,
+            ca,
             steps,
             delays,
             idx_tau,
@@ -262,12 +299,18 @@ impl ClosedLoop {
         let n = self.n;
         let (r, d) = self.inputs(t);
         let y = dot(&self.plant.c, &z_tau[..n]);
+        let pid_out = self.pid.as_ref().map(|pid| {
+            pid.output(&self.pid_state(z), &self.pid_inputs(r, y, z_tau))
+                .u
+        });
         let (u, y_hat) = match (&self.kind, &self.predictor) {
             (ControllerKind::Predictor, Some(p)) => {
                 let xh = &z[n..2 * n];
                 let y_hat = dot(&p.model.c, &z_tau_hat[n..2 * n]);
-                (p.nbar * r - dot(&p.f, xh), y_hat)
+                let v = pid_out.unwrap_or(r);
+                (p.nbar * v - dot(&p.f, xh), y_hat)
             }
+            (ControllerKind::Pid, _) => (pid_out.unwrap_or(0.0), f64::NAN),
             _ => (r - self.static_gain * y, f64::NAN),
         };
         Sample {
@@ -278,6 +321,21 @@ impl ClosedLoop {
             d,
             y_hat,
             e_y: y_hat - y,
+        }
+    }
+
+    fn pid_state(&self, z: &[f64]) -> PidState {
+        PidState {
+            integral: z[self.pid_offset],
+            filter: z.get(self.pid_offset + 1).copied().unwrap_or(0.0),
+        }
+    }
+
+    fn pid_inputs(&self, r: f64, y: f64, z_tau: &[f64]) -> PidInputs {
+        PidInputs {
+            r,
+            y,
+            dy: dot(&self.ca, &z_tau[..self.n]),
         }
     }
 }
@@ -345,6 +403,13 @@ impl DdeSystem for ClosedLoop {
                     v += p.model.a[(i, j)] * xh[j];
                 }
                 dz[n + i] = v;
+            }
+        }
+        if let Some(pid) = &self.pid {
+            let ds = pid.state_derivative(&self.pid_state(z), &self.pid_inputs(s.r, s.y, z_tau));
+            dz[self.pid_offset] = ds.integral;
+            if let Some(w) = dz.get_mut(self.pid_offset + 1) {
+                *w = ds.filter;
             }
         }
     }
@@ -490,6 +555,15 @@ impl ClosedLoop {
     /// # Errors
     /// [`Error::InvalidParameter`] if the matrices are not finite.
     pub fn delay_equation(&self) -> Result<crate::stability::roots::DelayEquation> {
+        // Output limits make the loop nonlinear: the spectrum is that of the unsaturated loop.
+        let mut unsat = self.clone();
+        if let Some(p) = unsat.pid.as_mut() {
+            p.limits = None;
+        }
+        unsat.delay_equation_linear()
+    }
+
+    fn delay_equation_linear(&self) -> Result<crate::stability::roots::DelayEquation> {
         let m = self.dim();
         let nd = self.delays.len();
         let zero = vec![0.0; m];
