@@ -191,13 +191,13 @@ def write_reference(path, tgrid, yv, u, meta):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tol", action="append", default=None,
-                    help="RTOL:ATOL to time (repeatable); default 1e-6:1e-9 and 1e-9:1e-12")
+                    help="RTOL:ATOL to time (repeatable); default a ladder 1e-4:1e-7 ... 1e-11:1e-14")
     ap.add_argument("--ref-tol", default="1e-13:1e-16", help="RTOL:ATOL of the reference run")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per tolerance (best kept)")
     ap.add_argument("--reference", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                         "results", "fig7_reference.csv"))
     args = ap.parse_args()
-    tols = args.tol or ["1e-6:1e-9", "1e-9:1e-12"]
+    tols = args.tol or [f"1e-{p}:1e-{p + 3}" for p in range(4, 12)]
 
     import jitcdde
     from importlib.metadata import version

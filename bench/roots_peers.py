@@ -16,7 +16,7 @@ Peers, each timed to the same accuracy (relative residual <= 1e-12 on every retu
       all found (checked against a reference set computed at large N).
 
 Relative residual: |q(s)| / (sum_i |d_i| |s|^i + |k| sum_i |n_i| |s|^i |e^(-tau s)|).
-Timing: best of `--repeat` runs of `--inner` calls each (time.perf_counter). Prints JSON.
+Timing: fastest of `--repeat` x `--inner` calls after a warm-up (time.perf_counter). Prints JSON.
 
 References: D. Breda, S. Maset, R. Vermiglio, Pseudospectral differencing methods for
 characteristic roots of delay differential equations, SIAM J. Sci. Comput. 27(2) 482-495 (2005).
@@ -173,13 +173,15 @@ def qpmr_roots(region, e=1e-6):
     return pick_rightmost(converged(newton(roots)))
 
 
-def bench(fn, repeat, inner):
+def bench(fn, repeat, inner, warm=True):
+    """Fastest of repeat * inner timed calls (after one warm-up call), in seconds."""
+    if warm:
+        fn()
     best = None
-    for _ in range(repeat):
+    for _ in range(repeat * inner):
         t0 = time.perf_counter()
-        for _ in range(inner):
-            r = fn()
-        dt = (time.perf_counter() - t0) / inner
+        r = fn()
+        dt = time.perf_counter() - t0
         best = dt if best is None else min(best, dt)
     return best, r
 
@@ -231,8 +233,8 @@ def main():
     for name, region in (("tight_region", tight), ("heuristic_region", None)):
         try:
             # the heuristic region (100 roots) takes seconds: timed once
-            reps, inner = (max(1, args.repeat // 2), max(1, args.inner // 4)) if region else (1, 1)
-            t, r = bench(lambda: qpmr_roots(region), reps, inner)
+            reps, inner = (args.repeat, max(1, args.inner // 4)) if region else (1, 1)
+            t, r = bench(lambda: qpmr_roots(region), reps, inner, warm=region is not None)
             qp[name] = {"region": list(region) if region else "qpmr.region_heuristic (100 roots)",
                         "time_s": t, **describe(r, ref)}
         except Exception as exc:  # report, do not hide

@@ -7,7 +7,7 @@
 //!
 //! 1. **Rightmost roots** of the paper's static loop `D(s) + k N(s) e^(−τs)`
 //!    (G(s) = 0.0646/((s − 1.1772)(s² + 10.51 s + 29.26)), k = 600, τ = 0.25) with
-//!    [`closed_loop_roots`]: mean time per call over at least `--min-time` seconds, the roots
+//!    [`closed_loop_roots`]: fastest call over at least `--min-time` seconds, the roots
 //!    and their residuals (the peers' script compares them with its reference set).
 //! 2. **Fig. 7 scenario** (predictor–controller k = 600, poles {−1, −3, −5}, τ̂ = τ = 0.25, outer
 //!    PID kp = 108, ki = 0.3, kd = 0.8 on the measurement; r = 1 from t = 0, d = −2 from t = 50;
@@ -15,18 +15,22 @@
 //!    wall time, steps, and the max error of y and u against the jitcdde reference CSV written
 //!    by `bench/jitcdde_fig7.py` (skipped with a note if the file is missing).
 //!
-//! TODO(lead): the scenario runner of `src/sim/` does not exist yet. Until it does, the Fig. 7
-//! loop is written here directly as a [`DdeSystem`] (controllable canonical form, the same
-//! equations as `bench/jitcdde_fig7.py`) and integrated with [`dde::solve`], so the timing is
-//! that of our integrator on this closed loop. When the runner lands, replace `Fig7` by loading
-//! `examples/fig7.toml` (or the equivalent `Scenario`) and calling the runner, keeping the
-//! output JSON keys.
+//! The Fig. 7 run goes through the scenario runner ([`closed_loop::simulate`] on the TOML of
+//! [`fig7_toml`], the issue-3 contract) when the runner accepts it. TODO(lead): the runner does
+//! not support the outer PID (`[controller.pid]`) yet; until it does, the runner's error is
+//! reported in the JSON (`fig7.runner_error`) and the loop is integrated from a direct
+//! [`DdeSystem`] (`Fig7` below: controllable canonical form, the same equations as
+//! `bench/jitcdde_fig7.py`) with [`dde::solve`] — the same integrator, so the timing is that of
+//! our solver on this loop. Once the PID lands the runner is used with no change here (both
+//! paths are then run and `fig7.direct_vs_runner_max_diff_y` cross-checks them).
 
 use std::time::Instant;
 
 use delaystab::lti::Plant;
 use delaystab::poly::Poly;
+use delaystab::sim::closed_loop;
 use delaystab::sim::dde::{self, DdeSystem, History, SolverOptions};
+use delaystab::sim::scenario::Scenario;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
 const NUM: f64 = 0.0646;
@@ -41,6 +45,42 @@ const D_STEP: f64 = -2.0;
 const R_STEP: f64 = 1.0;
 const T_END: f64 = 100.0;
 const DT_OUT: f64 = 0.01;
+
+/// The Fig. 7 scenario in the scenario-file format of issue 3, at the given tolerances.
+fn fig7_toml(rtol: f64, atol: f64) -> String {
+    format!(
+        r#"[plant]
+transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
+delay = {TAU}
+
+[controller]
+type = "predictor"
+gain = {K_INJ}
+poles = [-1.0, -3.0, -5.0]
+model_delay = {TAU_HAT}
+reference_gain = "none"
+[controller.pid]
+kp = {KP}
+ki = {KI}
+kd = {KD}
+
+[[input]]
+kind = "reference"
+at = 0.0
+value = {R_STEP}
+[[input]]
+kind = "disturbance"
+at = {T_DIST}
+value = {D_STEP}
+
+[simulation]
+t_end = {T_END}
+output_step = {DT_OUT}
+rtol = {rtol:e}
+atol = {atol:e}
+"#
+    )
+}
 
 /// Monic denominator (s − 1.1772)(s² + 10.51 s + 29.26), ascending `[d0, d1, d2, 1]`.
 fn denominator() -> [f64; 4] {
@@ -154,16 +194,20 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Calls `f` repeatedly for at least `min_time` seconds (and at least 3 times); mean seconds.
+/// Calls `f` repeatedly for at least `min_time` seconds (and at least 3 times after a
+/// warm-up); returns the fastest call in seconds (robust against load from other processes).
 fn time_it<T>(min_time: f64, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut last = f(); // warm-up
     let start = Instant::now();
     let mut n = 0u32;
+    let mut best = f64::INFINITY;
     while n < 3 || start.elapsed().as_secs_f64() < min_time {
+        let t0 = Instant::now();
         last = f();
+        best = best.min(t0.elapsed().as_secs_f64());
         n += 1;
     }
-    (start.elapsed().as_secs_f64() / f64::from(n), last)
+    (best, last)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -215,22 +259,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let history = History::Constant(vec![0.0; 7]);
         let refdata = read_reference(&reference);
         let mut runs = Vec::new();
+        let mut runner_error = None;
+        let mut cross_check = 0.0_f64;
         for &(rtol, atol) in &tols {
             let so = SolverOptions {
                 rtol,
                 atol,
                 ..SolverOptions::default()
             };
-            let (wall, res) = time_it(min_time, || {
+            // Direct system (always run: fallback and cross-check).
+            let (wall_d, res) = time_it(min_time, || {
                 dde::solve(&sys, &history, 0.0, T_END, DT_OUT, &so)
             });
             let res = res?;
-            let (y, u) = outputs(&sys, &res.x);
+            let (y_d, u_d) = outputs(&sys, &res.x);
+            let mut stats = (wall_d, res.stats.steps, res.stats.rejected, "direct");
+            let (mut y, mut u) = (y_d.clone(), u_d);
+            // Scenario runner, when it supports the scenario.
+            let sc = Scenario::from_toml_str(&fig7_toml(rtol, atol))?;
+            match closed_loop::simulate(&sc) {
+                Err(e) => runner_error = Some(e.to_string()),
+                Ok(_) => {
+                    let (wall_r, rr) = time_it(min_time, || closed_loop::simulate(&sc));
+                    let (_, rr) = rr?;
+                    y = rr.samples.iter().map(|s| s.y).collect();
+                    u = rr.samples.iter().map(|s| s.u).collect();
+                    if y.len() == y_d.len() {
+                        cross_check = cross_check.max(max_abs_diff(&y, &y_d));
+                    }
+                    stats = (wall_r, rr.steps, rr.rejected_steps, "runner");
+                }
+            }
+            let (wall, steps, rejected, via) = stats;
             let mut run = serde_json::json!({
-                "rtol": rtol, "atol": atol, "wall_s": wall,
-                "steps": res.stats.steps, "rejected": res.stats.rejected,
-                "rhs_evals": res.stats.rhs_evals,
-                "steps_per_s": res.stats.steps as f64 / wall,
+                "rtol": rtol, "atol": atol, "wall_s": wall, "via": via,
+                "steps": steps, "rejected": rejected,
+                "steps_per_s": steps as f64 / wall,
                 "y_final": y.last().copied().unwrap_or(f64::NAN),
             });
             if let Some((yr, ur)) = &refdata {
@@ -245,12 +309,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             runs.push(run);
         }
-        serde_json::json!({
-            "via": "direct DdeSystem + sim::dde::solve (TODO(lead): scenario runner)",
+        let mut j = serde_json::json!({
             "method": "Dormand-Prince 5(4), 4th-order continuous extension, breaking points",
             "reference": if refdata.is_some() { reference.clone() } else { format!("{reference} (missing: no errors)") },
             "runs": runs,
-        })
+        });
+        match runner_error {
+            Some(e) => j["runner_error"] = e.into(),
+            None => j["direct_vs_runner_max_diff_y"] = cross_check.into(),
+        }
+        j
     };
 
     let out = serde_json::json!({
