@@ -1,1 +1,3 @@
 //! The `reproduce` report.
+
+pub mod figures;
