@@ -30,6 +30,10 @@ Discontinuities (see jitcdde's docs, "Dealing with initial discontinuities"):
   The stepping loop is jitcdde's own `integrate` loop (try_single_step / accept_step) with
   each step shortened to end on the next stop, so the cost per step is jitcdde's.
 
+Sampling: both jitcdde's usual loop (advance + get_recent_state per output time) and a dense
+variant (all anchors kept, jitcdde's cubic Hermite interpolant evaluated on the grid in numpy)
+are timed; the faster is reported as the peer's time (`sampling` in the JSON).
+
 Outputs: y(t) = C x(t - tau) and u(t) are reconstructed from the sampled state on the 0.01
 grid (tau = 25 grid steps), so no extra interpolation is involved.
 
@@ -129,12 +133,32 @@ def _step_to(dde, target, stops):
 steps = [0, 0]
 
 
-def simulate(dde, rtol, atol):
-    """Run the scenario once; returns (t grid, full state samples, stats)."""
+def _hermite(anchors, tq):
+    """jitcdde's history interpolant (cubic Hermite between anchors), vectorised over tq."""
+    ts = np.array([a[0] for a in anchors])
+    ys = np.array([a[1] for a in anchors])  # copies out of the integrator's memory
+    ds = np.array([a[2] for a in anchors])
+    i = np.clip(np.searchsorted(ts, tq, side="left") - 1, 0, len(ts) - 2)
+    h = (ts[i + 1] - ts[i])[:, None]
+    th = ((tq - ts[i]) / (ts[i + 1] - ts[i]))[:, None]
+    h00 = (1 + 2 * th) * (1 - th) ** 2
+    h10 = th * (1 - th) ** 2
+    h01 = th**2 * (3 - 2 * th)
+    h11 = th**2 * (th - 1)
+    return h00 * ys[i] + h10 * h * ds[i] + h01 * ys[i + 1] + h11 * h * ds[i + 1]
+
+
+def simulate(dde, rtol, atol, sampling="dense"):
+    """Run the scenario once; returns (t grid, full state samples, stats).
+
+    sampling = "integrate": the usual jitcdde loop, one `integrate`-style advance and
+    `get_recent_state` per output time (10 001 Python-level calls).
+    sampling = "dense": step straight through, keep every anchor, and evaluate jitcdde's own
+    cubic Hermite interpolant on the whole grid at once in numpy (same values, far fewer
+    Python calls: the faster way to use jitcdde here, so the fairer peer)."""
     steps[0] = steps[1] = 0
     n_out = int(round(T_END / DT_OUT)) + 1
     tgrid = np.arange(n_out) * DT_OUT
-    X = np.zeros((n_out, 7))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "spline already contains points": intended reset
         dde.constant_past(np.zeros(7), time=0.0)
@@ -145,6 +169,19 @@ def simulate(dde, rtol, atol):
     dde.adjust_diff()
     stops = [j * TAU for j in (1, 2, 3)] + [T_DIST] + [T_DIST + j * TAU for j in (1, 2, 3)]
     stops = sorted(set(stops))
+    if sampling == "dense":
+        _step_to(dde, T_DIST, stops)
+        # adjust_diff (via get_state) forgets anchors older than max_delay: save them first.
+        first = [(a[0], np.array(a[1]), np.array(a[2])) for a in dde.DDE.get_full_state()]
+        dde.set_parameters(D_STEP)
+        dde.adjust_diff()
+        _step_to(dde, T_END, stops)
+        second = dde.DDE.get_full_state()
+        t_join = second[0][0]
+        anchors = [a for a in first if a[0] < t_join] + list(second)
+        X = _hermite(anchors, tgrid)[:, :7]
+        return tgrid, X, {"steps": steps[0], "rejected": steps[1]}
+    X = np.zeros((n_out, 7))
     X[0] = dde.DDE.get_current_state()[:7]
     switched = False
     for i in range(1, n_out):
@@ -193,7 +230,7 @@ def main():
     ap.add_argument("--tol", action="append", default=None,
                     help="RTOL:ATOL to time (repeatable); default a ladder 1e-4:1e-7 ... 1e-11:1e-14")
     ap.add_argument("--ref-tol", default="1e-13:1e-16", help="RTOL:ATOL of the reference run")
-    ap.add_argument("--repeat", type=int, default=3, help="timed runs per tolerance (best kept)")
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs per tolerance (best kept)")
     ap.add_argument("--reference", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                         "results", "fig7_reference.csv"))
     args = ap.parse_args()
@@ -221,20 +258,28 @@ def main():
     runs = []
     for spec in tols:
         rtol, atol = (float(s) for s in spec.split(":"))
-        best = None
-        for _ in range(max(1, args.repeat)):
-            t0 = time.perf_counter()
-            tgi, X, st = simulate(dde, rtol, atol)
-            wall = time.perf_counter() - t0
-            best = wall if best is None else min(best, wall)
-        yv, u = outputs(tgi, X)
-        runs.append({
-            "rtol": rtol, "atol": atol, "wall_s": best,
+        row = {"rtol": rtol, "atol": atol}
+        for sampling in ("dense", "integrate"):
+            best = None
+            for _ in range(max(1, args.repeat)):
+                t0 = time.perf_counter()
+                tgi, X, st = simulate(dde, rtol, atol, sampling)
+                wall = time.perf_counter() - t0
+                best = wall if best is None else min(best, wall)
+            yv, u = outputs(tgi, X)
+            row[sampling] = {
+                "wall_s": best,
+                "max_err_y": float(np.max(np.abs(yv - y_ref))),
+                "max_err_u": float(np.max(np.abs(u - u_ref))),
+            }
+        fast = min(("dense", "integrate"), key=lambda k: row[k]["wall_s"])
+        row.update({
+            "wall_s": row[fast]["wall_s"], "sampling": fast,
             "steps": st["steps"], "rejected": st["rejected"],
-            "steps_per_s": st["steps"] / best,
-            "max_err_y": float(np.max(np.abs(yv - y_ref))),
-            "max_err_u": float(np.max(np.abs(u - u_ref))),
+            "steps_per_s": st["steps"] / row[fast]["wall_s"],
+            "max_err_y": row[fast]["max_err_y"], "max_err_u": row[fast]["max_err_u"],
         })
+        runs.append(row)
     out = {
         "peer": "jitcdde",
         "version": version("jitcdde"),
