@@ -1,3 +1,4 @@
-//! The `reproduce` report.
+//! The `reproduce` report and the figure builders it uses.
 
 pub mod figures;
+pub mod reproduce;

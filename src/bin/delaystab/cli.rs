@@ -51,6 +51,12 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Regenerate every number and figure of the paper into DIR/index.html (the main job).
+    Reproduce {
+        /// Output folder.
+        #[arg(long, default_value = "reproduce-out")]
+        out: std::path::PathBuf,
+    },
     /// Run a closed-loop scenario (TOML) and summarise it.
     Simulate {
         /// The scenario file.
@@ -172,6 +178,10 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             } else {
                 crate::text::margins(out, &p, &m)?;
             }
+        }
+        Command::Reproduce { out: dir } => {
+            let summary = delaystab::report::reproduce::reproduce(dir)?;
+            crate::text::reproduce(out, dir, &summary)?;
         }
         Command::Simulate {
             scenario,

@@ -190,3 +190,29 @@ pub fn simulation(out: &mut String, run: &ScenarioRun) -> Result<()> {
     )?;
     Ok(())
 }
+
+pub fn reproduce(
+    out: &mut String,
+    dir: &std::path::Path,
+    s: &delaystab::report::reproduce::ReproduceSummary,
+) -> Result<()> {
+    writeln!(
+        out,
+        "The paper, reproduced: {} claims checked",
+        s.claims.len()
+    )?;
+    for c in &s.claims {
+        writeln!(
+            out,
+            "  [{:?}] {}\n      paper: {}\n      here:  {}",
+            c.verdict, c.claim, c.paper, c.computed
+        )?;
+    }
+    writeln!(
+        out,
+        "wrote {} (open it in a browser), {} figures with CSV data, summary.json",
+        dir.join("index.html").display(),
+        s.figures.len()
+    )?;
+    Ok(())
+}
