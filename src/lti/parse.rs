@@ -666,6 +666,15 @@ struct Parser {
     depth: usize,
 }
 
+/// `'x'` for a token, `end of input` for the end.
+fn found(t: &Token) -> String {
+    if t.kind == Tok::End {
+        t.text.clone()
+    } else {
+        format!("'{}'", t.text)
+    }
+}
+
 impl Parser {
     fn peek(&self) -> &Token {
         // The token list always ends with `End`, and `i` never passes it.
@@ -830,7 +839,10 @@ impl Parser {
             _ => {
                 return Err(perr(
                     t.pos,
-                    format!("expected an integer exponent after '^', found '{}'", t.text),
+                    format!(
+                        "expected an integer exponent after '^', found {}",
+                        found(&t)
+                    ),
                 ));
             }
         };
@@ -863,8 +875,9 @@ impl Parser {
             return Err(perr(
                 close.pos,
                 format!(
-                    "expected '{want}' to close '{oc}' at {}, found '{}'",
-                    open.pos, close.text
+                    "expected '{want}' to close '{oc}' at {}, found {}",
+                    open.pos,
+                    found(&close)
                 ),
             ));
         }
