@@ -472,28 +472,3 @@ fn fixed_small_n_fails_visibly_or_is_right() {
         }
     }
 }
-
-#[test]
-#[ignore]
-fn zz_diag() {
-    let den = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
-    let plant = Plant::new(Poly::constant(0.0646), den, 0.25).unwrap();
-    let mut best = std::time::Duration::MAX;
-    for _ in 0..3000 {
-        let t = std::time::Instant::now();
-        let _ = closed_loop_roots(&plant, 600.0, &RootsOptions::default());
-        best = best.min(t.elapsed());
-    }
-    eprintln!("closed_loop_roots min {best:?}");
-    for n in [15, 19, 27, 35] {
-        let mut rng = SplitMix64(7);
-        let m = Mat::<f64>::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));
-        let mut best = std::time::Duration::MAX;
-        for _ in 0..300 {
-            let t = std::time::Instant::now();
-            let _ = m.eigenvalues();
-            best = best.min(t.elapsed());
-        }
-        eprintln!("  eig {n}: min {best:?}");
-    }
-}

@@ -634,19 +634,17 @@ fn cauchy_bound(
     let c: Vec<f64> = (0..n)
         .map(|i| den.coeff(i).abs() + e * num.coeff(i).abs())
         .collect();
-    // g(ρ) = Σ c_i ρ^(i−n) is decreasing; find g(ρ) = 1.
+    // g(ρ) = Σ c_i ρ^(i−n) = Σ c_i u^(n−i), u = 1/ρ, is decreasing in ρ; find g(ρ) = 1.
     let g = |r: f64| {
-        c.iter()
-            .enumerate()
-            .map(|(i, ci)| ci * r.powi(i as i32 - n as i32))
-            .sum::<f64>()
+        let u = 1.0 / r;
+        c.iter().fold(0.0, |acc, ci| (acc + ci) * u)
     };
     let mut hi = 1.0 + c.iter().fold(0.0f64, |a, b| a.max(*b));
     if !hi.is_finite() {
         return f64::INFINITY;
     }
     let mut lo = 0.0;
-    for _ in 0..80 {
+    for _ in 0..48 {
         let mid = 0.5 * (lo + hi);
         if g(mid) > 1.0 {
             lo = mid;
@@ -952,13 +950,13 @@ fn seg_phase<F: CharFn>(
     fb: Complex64,
     depth: u32,
 ) -> Option<f64> {
-    let (na, nb) = (fa.norm(), fb.norm());
+    let (na, nb) = (fa.norm_sqr(), fb.norm_sqr());
     if !(na > 0.0 && nb > 0.0 && na.is_finite() && nb.is_finite()) {
         return None;
     }
-    let dphi = (fb / fa).arg();
-    if dphi.abs() < 0.5 && (fb - fa).norm() < 0.5 * na.min(nb) {
-        return Some(dphi);
+    // |f_b − f_a| < |f|/2 keeps the chord away from 0 and the turn below 0.52 rad.
+    if (fb - fa).norm_sqr() < 0.25 * na.min(nb) {
+        return Some((fb / fa).arg());
     }
     if depth == 0 {
         return None;
