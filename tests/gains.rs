@@ -385,3 +385,37 @@ fn delay_margin_confirmed_exactly() {
         }
     }
 }
+
+/// Source: closed forms — s² + k e^(−τs) (double integrator) is stabilised by no static gain;
+/// s² + k s − 1 (+ delay) has F(0) = −1 < 0 < F(+∞), a real RHP root for every k; a zero
+/// numerator leaves the (unstable) poles in place.
+#[test]
+fn degenerate_plants_do_not_panic() {
+    for tau in [0.0, 0.3] {
+        let g = stabilizing_gains(&plant(&[1.0], &[1.0, 0.0, 0.0], tau)).unwrap();
+        assert!(g.intervals.is_empty(), "1/s², τ = {tau}: {:?}", g.intervals);
+        let g = stabilizing_gains(&plant(&[1.0, 0.0], &[1.0, 0.0, -1.0], tau)).unwrap();
+        assert!(
+            g.intervals.is_empty(),
+            "s/(s² − 1), τ = {tau}: {:?}",
+            g.intervals
+        );
+    }
+    let z = Plant::new(Poly::zero(), Poly::from_descending(&[1.0, -1.0]), 0.1).unwrap();
+    assert!(stabilizing_gains(&z).unwrap().intervals.is_empty());
+    let z = Plant::new(Poly::zero(), Poly::from_descending(&[1.0, 1.0]), 0.1).unwrap();
+    assert_eq!(
+        stabilizing_gains(&z).unwrap().intervals,
+        vec![GainInterval { lo: None, hi: None }]
+    );
+    // An axis zero pair and an axis pole pair: s²+1 over s(s² + 4)(s + 1).
+    let p = plant(&[1.0, 0.0, 1.0], &[1.0, 1.0, 4.0, 4.0, 0.0], 0.2);
+    let g = stabilizing_gains(&p).unwrap();
+    for s in &g.segments {
+        let a = spectral_abscissa(&p, s.sample).unwrap();
+        assert!(
+            a.abs() < 1e-9 || (a < 0.0) == (s.rhp_roots == 0),
+            "{s:?}: {a}"
+        );
+    }
+}

@@ -444,7 +444,7 @@ mod tests {
     /// Source: closed form — Note 2 (corrected) equals Lemma 2 with ζω_n = b, ω_n² = b² + b_i².
     #[test]
     fn note2_matches_lemma2() {
-        let (a, b, bi) = (1.3, 0.7, 2.1);
+        let (a, b, bi): (f64, f64, f64) = (1.3, 0.7, 2.1);
         let wn = (b * b + bi * bi).sqrt();
         let zeta = b / wn;
         assert!((note2_tau_bound(a, b, bi) - lemma2_tau_bound(a, zeta, wn)).abs() < 1e-14);
