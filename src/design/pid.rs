@@ -344,7 +344,7 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
                     break;
                 }
             }
-            let w = 0.5 * (a + b);
+            let w = refine_crossing(plant, 0.5 * (a + b));
             let k = 1.0 / mag(w);
             best = best.min(k);
             out.push(UltimateGain {
@@ -362,6 +362,30 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
     }
     out.sort_by(|a, b| a.ku.total_cmp(&b.ku));
     Ok(out)
+}
+
+/// Polishes a crossing with the exact frequency response: bisection on
+/// `arg(−G(jω)e^(−jωτ))`, which is smooth and near 0 there (the pole/zero phase above can be
+/// off for clustered roots).
+fn refine_crossing(plant: &Plant, w: f64) -> f64 {
+    let h = |w: f64| (-plant.freq_response(w)).arg();
+    let (mut a, mut b) = (w * (1.0 - 1e-3), w * (1.0 + 1e-3));
+    let (ha, hb) = (h(a), h(b));
+    if !(ha * hb < 0.0 && ha.abs() < 1.0 && hb.abs() < 1.0) {
+        return w;
+    }
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if h(m) * h(a) <= 0.0 {
+            b = m;
+        } else {
+            a = m;
+        }
+        if b - a <= 4.0 * f64::EPSILON * b {
+            break;
+        }
+    }
+    0.5 * (a + b)
 }
 
 fn mag_decreasing(mag: &impl Fn(f64) -> f64, w: f64) -> bool {

@@ -266,13 +266,15 @@ impl StateSpace {
         let n = self.order();
         let den = char_poly(&self.a)?;
         let abc = Mat::<f64>::from_fn(n, n, |i, j| self.a[(i, j)] - self.b[i] * self.c[j]);
-        let mut num = &char_poly(&abc)? - &den;
-        // The leading sⁿ terms cancel exactly; drop rounding noise relative to the scale.
-        let scale = num.norm1().max(f64::MIN_POSITIVE);
+        let cabc = char_poly(&abc)?;
+        let mut num = &cabc - &den;
+        // The leading sⁿ terms cancel exactly; the rest is a difference of two characteristic
+        // polynomials, so rounding noise scales with their coefficients: drop it.
+        let scale = den.norm1().max(cabc.norm1());
         let mut c = num.coeffs().to_vec();
         c.truncate(n);
         for x in c.iter_mut() {
-            if x.abs() < 64.0 * f64::EPSILON * scale * (n as f64) {
+            if x.abs() <= 64.0 * (n as f64) * f64::EPSILON * scale {
                 *x = 0.0;
             }
         }
