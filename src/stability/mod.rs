@@ -4,4 +4,6 @@
 pub mod chart;
 pub mod gains;
 pub mod paper;
+pub mod region;
 pub mod roots;
+pub mod robust;
