@@ -14,7 +14,7 @@
 //! expr      = term , { ( "+" | "-" ) , term } ;
 //! term      = product , { ( "*" | "/" ) , product | delay-product } ;
 //! product   = signed , { power } ;            (* juxtaposition = implicit "*"          *)
-//! delay-product = delay-power , { power } ;   (* a juxtaposed delay acts as "*"        *)
+//! delay-product = delay , [ "^" , exponent ] , { power } ;  (* juxtaposed: acts as "*" *)
 //! signed    = ( "+" | "-" ) , signed | power ;
 //! power     = primary , [ "^" , exponent ] ;  (* one "^" only: s^2^3 is rejected       *)
 //! exponent  = { "+" | "-" } , ( number | open , expr , close ) ;  (* a constant integer *)
@@ -62,9 +62,11 @@
 //! function; degrees above [`MAX_DEGREE`]; nesting deeper than [`MAX_DEPTH`]; coefficients that
 //! overflow to infinity.
 //!
-//! `Plant`'s `Display` form `(N)/(D)*exp(-T*s)` is read back exactly: Rust prints each `f64`
-//! with the shortest digits that round-trip, and the parser's arithmetic on that form
-//! (monomials with disjoint powers, multiplication by 1) is exact.
+//! `Plant`'s `Display` form `(N)/(D)*exp(-T*s)` is read back to the same `N`, `D` and τ:
+//! Rust prints each `f64` with the shortest digits that round-trip, and the parser's
+//! arithmetic on that form (monomials with disjoint powers, multiplication by 1) is exact.
+//! Only [`Plant::new`]'s re-normalisation can move coefficients by an ulp, when the stored
+//! leading coefficient `l·(1/l)` is not exactly 1 (tested to 1e-12 relative).
 //!
 //! ## References
 //! - L. A. Márquez-Martínez et al., *Stabilization of third-order systems with possible complex
