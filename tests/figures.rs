@@ -319,7 +319,7 @@ fn fig1_loop_shrinks_to_extinction() {
         "as β grows",
         "ω_n = 5.41",
         "no loop",
-        "around −1",
+        "−1 inside",
         "critical point",
     ] {
         assert!(svg.contains(label), "{label}");
@@ -375,7 +375,7 @@ fn stability_chart_figure_labels() {
     std::fs::write(out_dir().join("chart.svg"), &svg).unwrap();
     for label in [
         "bound τ* = 0.4903",
-        "Corollary 1: 533.20 &lt; k &lt; 926.70",
+        "interval: 533.20 &lt; k &lt; 926.70",
         "exactly stable",
         "D-subdivision curves",
         "(τ, k) = (0.25, 600)",
@@ -448,7 +448,7 @@ fn response_figures_from_samples() {
         "ŷ (predictor), predictor",
         "u, static k = 600",
         "e_y = ŷ − y, predictor",
-        "disturbance step to d = -2",
+        "disturbance step to d = −2",
         "t [h]",
     ] {
         assert!(svg.contains(label), "{label}");
@@ -466,4 +466,33 @@ fn response_figures_from_samples() {
     assert!(response_figure(&runs[..1], &e_only).is_ok());
     assert!(response_figure(&runs[1..], &e_only).is_err());
     assert!(response_figure(&[], &ResponseOptions::default()).is_err());
+}
+
+/// A column centred exactly on τ* = 1/a − 2ζ/ω_n (a double root at s = 0 for k = −1/G(0)):
+/// the chart still comes out, evaluated a hair away. Source: ERRATA 2 (τ* = 0.4903).
+#[test]
+fn chart_survives_a_column_at_tau_star() {
+    let p = cstr();
+    let ts = 1.0 / 1.1772 - 10.51 / 29.26;
+    let d = stability_chart_data(
+        &p,
+        &ChartOptions::new((0.0, 1.6 * ts), (0.0, 1500.0))
+            .raster(20, 4)
+            .unconfirmed(),
+    )
+    .unwrap();
+    assert!((d.columns[12].tau - ts).abs() < 1e-6 * ts);
+}
+
+/// Source: the paper's printed transfer function (Section 4), expanded by hand.
+#[test]
+fn plant_labels_are_compact() {
+    assert_eq!(
+        plant_label(&cstr()),
+        "0.0646/(s^3 + 9.3328s^2 + 16.8876s − 34.4449)·e^(−0.25s)"
+    );
+    assert_eq!(
+        plant_label(&Plant::first_order(2.0, 1.0, 0.0).unwrap()),
+        "2/(s − 1)"
+    );
 }

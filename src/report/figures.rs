@@ -191,7 +191,8 @@ pub fn nyquist_figure(plant: &Plant, k: f64, band: Option<(f64, f64)>) -> Result
     spec.y_label = "Im L(jω) [-]".into();
     let cross = axis_crossings(&set, k);
     let mut caption = format!(
-        "Nyquist diagram of k·G(jω)e^(−jωτ) for G = {plant}, k = {}. ",
+        "Nyquist diagram of k·G(jω)e^(−jωτ) for G(s)e^(−τs) = {}, k = {}. ",
+        plant_label(plant),
         fmt_g(k)
     );
     let (x_lo, x_hi) = spec.x_range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
@@ -210,19 +211,20 @@ pub fn nyquist_figure(plant: &Plant, k: f64, band: Option<(f64, f64)>) -> Result
                 marker_size: 6,
                 ..Style::markers(Marker::Circle).color(Rgb::BLACK)
             }));
-        shown.push(format!("{:.4} (ω = {:.4})", x, w));
+        shown.push(format!("{} (ω = {:.4})", minus(&format!("{x:.4}")), w));
     }
     // Text labels of the crossings, staggered above the axis.
     let (y_lo, y_hi) = spec.y_range.unwrap_or((-1.0, 1.0));
     let dy = 0.06 * (y_hi - y_lo);
+    let dx = 0.012 * (x_hi - x_lo);
     for (i, &(_, x)) in cross
         .iter()
         .filter(|c| c.1 >= x_lo && c.1 <= x_hi)
         .enumerate()
     {
         spec.annotations.push(Annotation::text(
-            (x, -(1.0 + i as f64) * dy),
-            format!("{:.3}", x),
+            (x + dx, -(1.0 + i as f64) * dy),
+            minus(&format!("{:.3}", x)),
         ));
     }
     if !shown.is_empty() {
@@ -338,8 +340,12 @@ pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
         let tau_star = 1.0 / fam.a - 2.0 * m.zeta / m.wn;
         let loop_exists = fam.tau < tau_star;
         let what = match close {
-            Some(x) if loop_exists && x > -1.0 => format!("loop to {x:.2}, around −1"),
-            Some(x) if loop_exists => format!("loop to {x:.2}, misses −1"),
+            Some(x) if loop_exists && x > -1.0 => {
+                format!("loop closes at {}, −1 inside", minus(&format!("{x:.2}")))
+            }
+            Some(x) if loop_exists => {
+                format!("loop closes at {}, −1 outside", minus(&format!("{x:.2}")))
+            }
             _ => "no loop".to_string(),
         };
         let label = format!(
@@ -354,10 +360,10 @@ pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
     }
     let opts = NyquistOptions {
         title: "Nyquist diagrams as β grows (ζ fixed, ω_n decreasing)".into(),
-        x_range: Some((-1.55 * fam.level, 0.25 * fam.level)),
-        y_range: Some((-0.5 * fam.level, 0.5 * fam.level)),
+        x_range: Some((-1.1 * fam.level, 0.08 * fam.level)),
+        y_range: Some((-0.3 * fam.level, 0.56 * fam.level)),
         arrows: 2,
-        legend: LegendPos::LowerLeft,
+        legend: LegendPos::UpperLeft,
         ..NyquistOptions::default()
     };
     let mut spec = nyquist_spec(&curves, &opts)?;
@@ -410,20 +416,20 @@ pub fn root_map_figure(plant: &Plant, gains: &[f64], count: usize) -> Result<Fig
         ..RootsOptions::default()
     };
     let mut sets = Vec::new();
-    let mut first_abscissa = None;
+    let mut first_abscissa: Option<(f64, f64)> = None;
     let mut notes = Vec::new();
     for &k in gains {
         let r = closed_loop_roots(plant, k, &opts)?;
-        first_abscissa.get_or_insert(r.spectral_abscissa);
+        first_abscissa.get_or_insert((k, r.spectral_abscissa));
         let verdict = if r.spectral_abscissa < 0.0 {
             "stable"
         } else {
             "unstable"
         };
         notes.push(format!(
-            "k = {}: spectral abscissa {:.4} ({verdict})",
+            "k = {}: spectral abscissa {} ({verdict})",
             fmt_g(k),
-            r.spectral_abscissa
+            minus(&format!("{:.4}", r.spectral_abscissa))
         ));
         sets.push(RootSet::new(
             format!("k = {} ({verdict})", fmt_g(k)),
@@ -437,13 +443,27 @@ pub fn root_map_figure(plant: &Plant, gains: &[f64], count: usize) -> Result<Fig
         ),
         x_label: "Re s [1/time]".into(),
         y_label: "Im s [rad/time]".into(),
-        spectral_abscissa: first_abscissa,
         ..RootMapOptions::default()
     };
-    let spec = root_map_spec(&sets, &ropts)?;
+    let mut spec = root_map_spec(&sets, &ropts)?;
+    if let Some((k, a)) = first_abscissa.filter(|p| p.1.is_finite()) {
+        spec.annotations.push(
+            Annotation::vline(
+                a,
+                format!(
+                    "spectral abscissa at k = {}: {}",
+                    fmt_g(k),
+                    minus(&format!("{a:.4}"))
+                ),
+            )
+            .styled(Style::dashed().color(Rgb::RED)),
+        );
+    }
     let caption = format!(
         "The {count} rightmost roots of the closed-loop characteristic quasi-polynomial \
-         D(s) + k·N(s)e^(−τs) for G = {plant} (spectral discretisation refined by Newton). {}.",
+         D(s) + k·N(s)e^(−τs) for G(s)e^(−τs) = {} (spectral discretisation refined by \
+         Newton). {}.",
+        plant_label(plant),
         notes.join("; ")
     );
     Ok(Figure {
@@ -549,7 +569,7 @@ pub fn stability_chart_figure(
                 c.tau,
                 c.k1,
                 c.k2,
-                format!("Corollary 1: {:.2} < k < {:.2}", c.k1, c.k2),
+                format!("paper's interval: {:.2} < k < {:.2}", c.k1, c.k2),
             )
             .styled(Style {
                 width: 4,
@@ -560,8 +580,8 @@ pub fn stability_chart_figure(
         );
         let _ = write!(
             caption,
-            " Blue: Corollary 1's interval {:.3} < k < {:.3} at τ = {} (α scaling included, \
-             ERRATA 2).",
+            " Blue: the paper's gain interval {:.3} < k < {:.3} at τ = {} (Corollary 1, or \
+             Lemma 1 for a first-order plant; α scaling included, ERRATA 2).",
             c.k1,
             c.k2,
             fmt_g(c.tau)
@@ -751,10 +771,10 @@ pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Resu
         .filter(|w| w[1].d != w[0].d)
         .map(|w| (w[1].t, w[1].d))
         .collect();
-    for p in &mut panels {
+    for (pi, p) in panels.iter_mut().enumerate() {
         for (i, &(t, d)) in steps.iter().enumerate() {
-            let lbl = if i == 0 {
-                format!("disturbance step to d = {}", fmt_g(d))
+            let lbl = if i == 0 && pi == 0 {
+                format!("disturbance step to d = {}", minus(&fmt_g(d)))
             } else {
                 String::new()
             };
@@ -787,6 +807,57 @@ pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Resu
         )),
         caption,
     })
+}
+
+/// `N(s)/D(s)·e^(−τs)` with 6 significant digits, descending powers.
+pub fn plant_label(plant: &Plant) -> String {
+    let poly = |c: &[f64]| -> String {
+        let mut out = String::new();
+        for (i, &a) in c.iter().enumerate().rev() {
+            if a == 0.0 {
+                continue;
+            }
+            let mag = fmt_g(a.abs());
+            let sign = if a < 0.0 {
+                "−"
+            } else if out.is_empty() {
+                ""
+            } else {
+                "+"
+            };
+            let term = match (i, mag.as_str()) {
+                (0, m) => m.to_string(),
+                (1, "1") => "s".to_string(),
+                (1, m) => format!("{m}s"),
+                (_, "1") => format!("s^{i}"),
+                (_, m) => format!("{m}s^{i}"),
+            };
+            if out.is_empty() {
+                out = format!("{sign}{term}");
+            } else {
+                out = format!("{out} {sign} {term}");
+            }
+        }
+        if out.is_empty() { "0".into() } else { out }
+    };
+    let (n, d) = (plant.num().coeffs(), plant.den().coeffs());
+    let num = poly(n);
+    let num = if n.iter().filter(|c| **c != 0.0).count() > 1 {
+        format!("({num})")
+    } else {
+        num
+    };
+    let delay = if plant.delay() > 0.0 {
+        format!("·e^(−{}s)", fmt_g(plant.delay()))
+    } else {
+        String::new()
+    };
+    format!("{num}/({}){delay}", poly(d))
+}
+
+/// A label with typographic minus signs.
+fn minus(s: &str) -> String {
+    s.replace('-', "−")
 }
 
 /// Compact number for labels: up to 6 significant digits, no trailing zeros.

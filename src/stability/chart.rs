@@ -145,7 +145,8 @@ pub struct Corollary1Mark {
 /// One τ column of the raster: the exact stabilising intervals at its centre.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ChartColumn {
-    /// The column-centre delay.
+    /// The delay at which the gain set was computed: the column centre, or a delay 10⁻⁷
+    /// (relative) away when the centre is degenerate for the gain-set computation.
     pub tau: f64,
     /// The stabilising gain intervals at `tau` (ascending).
     pub intervals: Vec<GainInterval>,
@@ -626,11 +627,40 @@ pub fn stability_chart_data(plant: &Plant, opts: &ChartOptions) -> Result<Stabil
         confirm: opts.confirm,
         ..GainOptions::default()
     };
+    // The delay of the double root at s = 0 (τ = −φ′(0), the end of the branch on the
+    // line k = −1/G(0)).
+    let ph = Phase::of(plant)?;
+    let (d0, n0) = (plant.den().coeff(0), plant.num().coeff(0));
+    let tau_double = (d0 != 0.0 && n0 != 0.0 && ph.axis.is_empty()).then(|| -ph.dphi(0.0));
     let columns: Vec<ChartColumn> = (0..nx)
         .into_par_iter()
         .map(|i| {
-            let tau = t0 + (i as f64 + 0.5) * (t1 - t0) / nx as f64;
-            let set = stabilizing_gains_with(&plant.with_delay(tau)?, &gopts)?;
+            let centre = t0 + (i as f64 + 0.5) * (t1 - t0) / nx as f64;
+            // A degenerate crossing exactly at the centre (e.g. a double root at s = 0 when
+            // τ = τ*) can defeat the gain-set computation; a delay 10⁻⁷ (relative) away is
+            // then used — still inside the cell.
+            // The known one is where the branch ending at ω = 0 meets k = −1/G(0): avoid it
+            // up front (the failing attempt is slow).
+            let centre = match tau_double {
+                Some(td) if (centre - td).abs() <= 1e-9 * td.abs().max(1e-300) => {
+                    centre * (1.0 + 1e-7)
+                }
+                _ => centre,
+            };
+            let mut last = None;
+            let mut found = None;
+            for tau in [centre, centre * (1.0 + 1e-7), centre * (1.0 - 1e-7)] {
+                match stabilizing_gains_with(&plant.with_delay(tau)?, &gopts) {
+                    Ok(set) => {
+                        found = Some((tau, set));
+                        break;
+                    }
+                    Err(e) => last = Some(e),
+                }
+            }
+            let Some((tau, set)) = found else {
+                return Err(last.unwrap_or_else(|| Error::Numerical("gain set failed".into())));
+            };
             Ok(ChartColumn {
                 tau,
                 intervals: set.intervals,

@@ -1,0 +1,312 @@
+//! `delaystab plot nyquist|roots|chart|response ... --out FILE.svg`: one figure per call, SVG
+//! (PNG when FILE ends in `.png`). The figures are built by `delaystab::report::figures`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use delaystab::report::figures::{
+    ChartFigureOptions, Figure, ResponseOptions, ResponseRun, nyquist_figure, response_figure,
+    root_map_figure, stability_chart_figure,
+};
+use delaystab::sim::closed_loop::simulate;
+use delaystab::sim::scenario::Scenario;
+use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
+
+/// Draw a figure: Nyquist diagram, root map, (τ, k) stability chart, or a scenario's response.
+#[derive(Args, Debug)]
+pub struct PlotCommand {
+    #[command(subcommand)]
+    pub kind: PlotKind,
+}
+
+/// The figure kinds.
+#[derive(Subcommand, Debug)]
+pub enum PlotKind {
+    /// Nyquist diagram of k·G(jω)e^(−jωτ) with −1, the direction of travel and the real-axis
+    /// crossings (the paper's Fig. 4 for the CSTR and --gain 600).
+    Nyquist {
+        #[command(flatten)]
+        plant: crate::cli::PlantArg,
+        /// Static gain k of u = r − k·y.
+        #[arg(long, allow_hyphen_values = true)]
+        gain: f64,
+        /// Lowest frequency (default: 10⁻³ × the smallest pole modulus).
+        #[arg(long, allow_hyphen_values = true)]
+        w_min: Option<f64>,
+        /// Highest frequency (default: 10² × the largest pole modulus).
+        #[arg(long, allow_hyphen_values = true)]
+        w_max: Option<f64>,
+        /// Output file (.svg, or .png for PNG).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Rightmost closed-loop roots of D(s) + k·N(s)e^(−τs) in the complex plane (repeat
+    /// --gain to compare gains).
+    Roots {
+        #[command(flatten)]
+        plant: crate::cli::PlantArg,
+        /// Static gain k (repeatable).
+        #[arg(long = "gain", required = true, allow_hyphen_values = true)]
+        gains: Vec<f64>,
+        /// Number of rightmost roots per gain.
+        #[arg(long, default_value_t = 8)]
+        count: usize,
+        /// Output file (.svg, or .png for PNG).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Stability chart in the (τ, k) plane: D-subdivision curves, the exactly stable region,
+    /// the paper's bound τ* and Corollary 1's interval. The plant's delay is varied; its own
+    /// delay only places Corollary 1's interval (and the --gain mark).
+    Chart {
+        #[command(flatten)]
+        plant: crate::cli::PlantArg,
+        /// Largest delay shown (default: 1.6 × the paper's bound, or a plant-based scale).
+        #[arg(long, allow_hyphen_values = true)]
+        tau_max: Option<f64>,
+        /// Lowest gain shown (default from the exact gain sets).
+        #[arg(long, allow_hyphen_values = true)]
+        k_min: Option<f64>,
+        /// Highest gain shown.
+        #[arg(long, allow_hyphen_values = true)]
+        k_max: Option<f64>,
+        /// Raster columns (along τ).
+        #[arg(long, default_value_t = 200)]
+        nx: usize,
+        /// Raster rows (along k).
+        #[arg(long, default_value_t = 200)]
+        ny: usize,
+        /// Mark the operating point (plant's delay, K).
+        #[arg(long, allow_hyphen_values = true)]
+        gain: Option<f64>,
+        /// Output file (.svg, or .png for PNG).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Time response of a scenario file: y, r and ŷ; u; and the prediction error ŷ − y when
+    /// the controller has a predictor.
+    Response {
+        /// The scenario (TOML).
+        #[arg(value_name = "SCENARIO.toml")]
+        scenario: PathBuf,
+        /// Output file (.svg, or .png for PNG).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+}
+
+/// Builds and writes the figure; returns the text to print ("wrote FILE" and the caption).
+///
+/// # Errors
+/// Invalid plants, gains, windows or scenarios (input errors: exit status 2), and I/O errors.
+pub fn run(cmd: &PlotCommand) -> Result<String> {
+    let (fig, out): (Figure, &PathBuf) = match &cmd.kind {
+        PlotKind::Nyquist {
+            plant,
+            gain,
+            w_min,
+            w_max,
+            out,
+        } => {
+            let p = plant.plant()?;
+            let band = match (w_min, w_max) {
+                (None, None) => None,
+                (lo, hi) => {
+                    let auto = default_band(&p)?;
+                    Some((lo.unwrap_or(auto.0), hi.unwrap_or(auto.1)))
+                }
+            };
+            (nyquist_figure(&p, *gain, band)?, out)
+        }
+        PlotKind::Roots {
+            plant,
+            gains,
+            count,
+            out,
+        } => (root_map_figure(&plant.plant()?, gains, *count)?, out),
+        PlotKind::Chart {
+            plant,
+            tau_max,
+            k_min,
+            k_max,
+            nx,
+            ny,
+            gain,
+            out,
+        } => {
+            let p = plant.plant()?;
+            let ((t0, t_auto), (k_lo, k_hi)) = default_window(&p)?;
+            let mut opts = ChartOptions::new(
+                (t0, tau_max.unwrap_or(t_auto)),
+                (k_min.unwrap_or(k_lo), k_max.unwrap_or(k_hi)),
+            )
+            .raster(*nx, *ny);
+            if opts.k_range.0 >= opts.k_range.1 {
+                // Only one end given and it lies beyond the automatic other end.
+                let span = (opts.k_range.0.abs() + opts.k_range.1.abs()).max(1.0);
+                match (k_min, k_max) {
+                    (Some(_), None) => opts.k_range.1 = opts.k_range.0 + span,
+                    (None, Some(_)) => opts.k_range.0 = opts.k_range.1 - span,
+                    _ => {}
+                }
+            }
+            let data = stability_chart_data(&p, &opts)?;
+            let fopts = ChartFigureOptions {
+                operating_point: gain.map(|k| (p.delay(), k)),
+                ..ChartFigureOptions::default()
+            };
+            (stability_chart_figure(&data, &fopts)?, out)
+        }
+        PlotKind::Response { scenario, out } => {
+            let sc = Scenario::from_file(scenario)?;
+            let (_, res) =
+                simulate(&sc).with_context(|| format!("simulating {}", scenario.display()))?;
+            let name = scenario
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into());
+            let opts = ResponseOptions {
+                title: format!("Closed-loop response: {name}"),
+                error: true,
+                ..ResponseOptions::default()
+            };
+            let run = ResponseRun {
+                label: &name,
+                samples: &res.samples,
+            };
+            (response_figure(&[run], &opts)?, out)
+        }
+    };
+    fig.write(out)
+        .with_context(|| format!("writing {}", out.display()))?;
+    Ok(format!("wrote {}\n{}\n", out.display(), fig.caption))
+}
+
+/// The Nyquist figure's automatic band, for filling in one missing end.
+fn default_band(p: &delaystab::lti::Plant) -> Result<(f64, f64)> {
+    let mods: Vec<f64> = p
+        .poles()?
+        .iter()
+        .map(|q| q.norm())
+        .filter(|m| *m > 0.0)
+        .collect();
+    let lo = mods.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = mods.iter().copied().fold(0.0, f64::max);
+    Ok(if lo.is_finite() && hi > 0.0 {
+        (1e-3 * lo, 1e2 * hi)
+    } else {
+        (1e-3, 1e2)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct T {
+        #[command(subcommand)]
+        kind: PlotKind,
+    }
+
+    fn parse(args: &[&str]) -> PlotCommand {
+        let t = T::try_parse_from(std::iter::once("plot").chain(args.iter().copied())).unwrap();
+        PlotCommand { kind: t.kind }
+    }
+
+    const CSTR: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
+
+    fn tmp(name: &str) -> String {
+        let d = std::env::temp_dir().join("delaystab-plot-cmd-test");
+        d.join(name).to_string_lossy().into_owned()
+    }
+
+    #[test]
+    fn nyquist_roots_chart_write_files() {
+        for (args, file, label) in [
+            (vec!["nyquist", CSTR, "--gain", "600"], "n.svg", "k = 600"),
+            (
+                vec![
+                    "roots", CSTR, "--gain", "600", "--gain", "1000", "--count", "4",
+                ],
+                "r.svg",
+                "k = 1000",
+            ),
+            (
+                vec!["chart", CSTR, "--nx", "20", "--ny", "20", "--gain", "600"],
+                "c.svg",
+                "τ* = 0.4903",
+            ),
+            (
+                vec![
+                    "chart",
+                    "--first-order",
+                    "1,1,0.3",
+                    "--k-min",
+                    "-1",
+                    "--tau-max",
+                    "2",
+                    "--nx",
+                    "8",
+                    "--ny",
+                    "8",
+                ],
+                "c1.png",
+                "",
+            ),
+        ] {
+            let out = tmp(file);
+            let mut a = args.clone();
+            a.extend(["--out", &out]);
+            let msg = run(&parse(&a)).unwrap();
+            assert!(msg.starts_with(&format!("wrote {out}")), "{msg}");
+            let bytes = std::fs::read(&out).unwrap();
+            if file.ends_with(".png") {
+                assert_eq!(&bytes[..4], b"\x89PNG");
+            } else {
+                assert!(String::from_utf8(bytes).unwrap().contains(label), "{file}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_an_input_error() {
+        let out = tmp("bad.svg");
+        for args in [
+            vec!["nyquist", CSTR, "--gain", "nan"],
+            vec!["nyquist", CSTR, "--gain", "600", "--w-min", "-1"],
+            vec!["chart", CSTR, "--tau-max", "-1"],
+            vec!["chart", CSTR, "--nx", "0"],
+            vec!["roots", CSTR, "--gain", "600", "--count", "0"],
+            vec!["response", "/nonexistent/scenario.toml"],
+        ] {
+            let mut a = args.clone();
+            a.extend(["--out", &out]);
+            let e = run(&parse(&a)).unwrap_err();
+            let input = e
+                .chain()
+                .find_map(|c| c.downcast_ref::<delaystab::Error>())
+                .is_some_and(|d| d.is_input_error());
+            assert!(input, "{args:?}: {e:#}");
+        }
+    }
+
+    #[test]
+    fn response_from_scenario_file() {
+        let sc = tmp("s.toml");
+        std::fs::create_dir_all(std::path::Path::new(&sc).parent().unwrap()).unwrap();
+        std::fs::write(
+            &sc,
+            "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.2\n[controller]\ntype = \"static\"\n\
+             gain = 2.0\n[[input]]\nkind = \"reference\"\nat = 0.0\nvalue = 1.0\n\
+             [simulation]\nt_end = 5.0\n",
+        )
+        .unwrap();
+        let out = tmp("resp.svg");
+        run(&parse(&["response", &sc, "--out", &out])).unwrap();
+        let svg = std::fs::read_to_string(&out).unwrap();
+        assert!(svg.contains("input u") && svg.contains("Closed-loop response: s"));
+    }
+}
