@@ -127,3 +127,28 @@ fn outside_the_class() {
     let c = PaperCondition::of(&p).unwrap();
     assert!(!c.applies && c.tau_bound.is_none() && c.gain_interval.is_none());
 }
+
+/// Source: second algorithm — the CSTR's best gain lies inside Corollary 1's interval and no
+/// point of a fine scan has a smaller spectral abscissa.
+#[test]
+fn cstr_best_gain() {
+    let a = delaystab::stability::gains::analyze(&cstr()).unwrap();
+    let b = a.best_gain.unwrap();
+    eprintln!(
+        "CSTR best gain k = {:.4}, spectral abscissa = {:.6}",
+        b.k, b.spectral_abscissa
+    );
+    assert!(b.k > 533.20 && b.k < 926.70 && b.spectral_abscissa < 0.0);
+    for j in 1..40 {
+        let k = 533.2 + (926.7 - 533.2) * j as f64 / 40.0;
+        let s = delaystab::stability::roots::spectral_abscissa(&cstr(), k).unwrap();
+        assert!(
+            s >= b.spectral_abscissa - 1e-6,
+            "k = {k}: {s} < {}",
+            b.spectral_abscissa
+        );
+    }
+    assert_eq!(a.agreement.existence_agrees, Some(true));
+    assert_eq!(a.agreement.interval_agrees, Some(true));
+    println!("{}", serde_json::to_string(&a.paper_condition).unwrap());
+}
