@@ -3,3 +3,4 @@
 pub mod pid;
 pub mod place;
 pub mod predictor;
+pub mod summary;

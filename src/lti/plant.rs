@@ -257,6 +257,54 @@ fn nonzero_gain(alpha: f64) -> Result<()> {
     Ok(())
 }
 
+impl Plant {
+    /// A readable form with coefficients rounded to `digits` significant digits, factored as
+    /// the paper writes it when the plant is in its class (`α/((s − a)(s² + c₁s + c₀))`).
+    /// For display only: it does not round-trip exactly (use `Display` for that).
+    pub fn pretty(&self, digits: usize) -> String {
+        let r = |x: f64| round_sig(x, digits);
+        let delay = if self.delay > 0.0 {
+            format!("·e^(−{}s)", r(self.delay))
+        } else {
+            String::new()
+        };
+        if let Some(PaperClass::ThirdOrder { alpha, a, zeta, wn }) = self.paper_class() {
+            return format!(
+                "{}/((s − {})(s² + {}s + {})){delay}",
+                r(alpha),
+                r(a),
+                r(2.0 * zeta * wn),
+                r(wn * wn)
+            );
+        }
+        let poly = |p: &Poly| {
+            Poly::new(
+                p.coeffs()
+                    .iter()
+                    .map(|&c| round_sig(c, digits).parse().unwrap_or(c))
+                    .collect(),
+            )
+            .to_string()
+        };
+        format!("({})/({}){delay}", poly(&self.num), poly(&self.den))
+    }
+}
+
+/// `x` rounded to `digits` significant digits, without trailing zeros.
+fn round_sig(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let dec = (digits as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{x:.dec$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 impl std::fmt::Display for Plant {
     /// `(N)/(D)*exp(-τ*s)`, re-parseable by [`crate::lti::parse_plant`].
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -286,6 +334,23 @@ mod tests {
             }
             other => panic!("not recognised: {other:?}"),
         }
+    }
+
+    #[test]
+    fn pretty_rounds_and_factors() {
+        let d = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
+        let p = Plant::new(Poly::constant(0.0646), d, 0.25).unwrap();
+        assert_eq!(
+            p.pretty(5),
+            "0.0646/((s − 1.1772)(s² + 10.51s + 29.26))·e^(−0.25s)"
+        );
+        let q = Plant::new(
+            Poly::new(vec![1.0, 2.0]),
+            Poly::new(vec![3.0, 1.000000001, 1.0]),
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(q.pretty(4), "(2*s + 1)/(s^2 + s + 3)");
     }
 
     #[test]

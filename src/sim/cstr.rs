@@ -1243,3 +1243,45 @@ fn paper_form(f: &OperatingPointFit) -> String {
         _ => f.plant.clone(),
     }
 }
+
+/// What `delaystab cstr` prints: the steady states, the linearisation T_jf → C_A at the chosen
+/// one, and the comparison with the paper's printed transfer function.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CstrReport {
+    /// The parameters and inputs used.
+    pub parameters: CstrParams,
+    /// All steady states, by increasing T.
+    pub steady_states: Vec<SteadyState>,
+    /// Index of the steady state linearised.
+    pub chosen: usize,
+    /// `T_jf → C_A` at the chosen state, with the measurement delay.
+    pub transfer_function: String,
+    /// Its numerator (ascending).
+    pub num: Vec<f64>,
+    /// Its denominator (ascending, monic).
+    pub den: Vec<f64>,
+    /// Comparison with the paper's printed transfer function (at the Table values).
+    pub paper_comparison: PaperComparison,
+}
+
+/// Builds the `delaystab cstr` report.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when `chosen` is not a steady state index; numerical failures.
+pub fn cstr_report(p: &CstrParams, chosen: usize) -> Result<CstrReport> {
+    let ss = steady_states(p)?;
+    let n = ss.steady_states.len();
+    let st = ss.steady_states.get(chosen).cloned().ok_or_else(|| {
+        Error::invalid("--state", format!("there are {n} steady states (0..{}), got {chosen}", n.saturating_sub(1)))
+    })?;
+    let g = transfer_function(p, &st.x(), CstrInput::Tjf, CstrOutput::CA, MEASUREMENT_DELAY)?;
+    Ok(CstrReport {
+        parameters: p.clone(),
+        steady_states: ss.steady_states,
+        chosen,
+        transfer_function: g.pretty(5),
+        num: g.num().coeffs().to_vec(),
+        den: g.den().coeffs().to_vec(),
+        paper_comparison: compare_with_paper(&CstrParams::default(), MEASUREMENT_DELAY)?,
+    })
+}

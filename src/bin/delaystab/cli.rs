@@ -51,6 +51,36 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Design the predictor–controller: realisation, F by pole placement, its spectrum.
+    Design {
+        #[command(flatten)]
+        plant: PlantArg,
+        /// Predictor injection gain k.
+        #[arg(long, allow_hyphen_values = true)]
+        gain: f64,
+        /// Closed-loop poles for F, comma separated; complex as RE+IMj / RE-IMj.
+        #[arg(long, allow_hyphen_values = true)]
+        poles: String,
+        /// State-space realisation.
+        #[arg(long, default_value = "controllable")]
+        realization: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The nonlinear CSTR of Section 4: steady states, linearisation, comparison with the paper.
+    Cstr {
+        /// Override a parameter or input: NAME=VALUE (V, E, U, dH, A, k0, R, Vj, rho_cp,
+        /// rhoj_cpj, CAf, F, Fjf, Tf, Tjf).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Which steady state (0-based, by increasing T) to linearise at.
+        #[arg(long, default_value_t = 0)]
+        state: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Regenerate every number and figure of the paper into DIR/index.html (the main job).
     Reproduce {
         /// Output folder.
@@ -179,6 +209,36 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
                 crate::text::margins(out, &p, &m)?;
             }
         }
+        Command::Design {
+            plant,
+            gain,
+            poles,
+            realization,
+            json,
+        } => {
+            let p = plant.plant()?;
+            check_gain(*gain)?;
+            let poles = parse_poles(poles)?;
+            let r: delaystab::lti::ss::Realization = realization.parse()?;
+            let d = delaystab::design::summary::design_report(&p, r, *gain, &poles)?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&d)?)?;
+            } else {
+                crate::text::design(out, &p, &d)?;
+            }
+        }
+        Command::Cstr { set, state, json } => {
+            let mut params = delaystab::sim::cstr::CstrParams::default();
+            for a in set {
+                params.apply_assignment(a)?;
+            }
+            let report = delaystab::sim::cstr::cstr_report(&params, *state)?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
+            } else {
+                crate::text::cstr(out, &report)?;
+            }
+        }
         Command::Reproduce { out: dir } => {
             let summary = delaystab::report::reproduce::reproduce(dir)?;
             crate::text::reproduce(out, dir, &summary)?;
@@ -211,6 +271,55 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `-1,-3,-5` or `-1+2j,-1-2j,-3`.
+fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
+    let mut out = Vec::new();
+    for (i, item) in text.split(',').enumerate() {
+        let t: String = item.chars().filter(|c| !c.is_whitespace()).collect();
+        let bad = || {
+            delaystab::Error::invalid(
+                "--poles",
+                format!("entry {} ({item:?}) is not a number or RE±IMj", i + 1),
+            )
+        };
+        let z = if let Some(body) = t.strip_suffix(['j', 'i']) {
+            let split = body
+                .char_indices()
+                .skip(1)
+                .filter(|(_, c)| *c == '+' || *c == '-')
+                .map(|(k, _)| k)
+                .filter(|&k| !body[..k].ends_with(['e', 'E']))
+                .last();
+            match split {
+                Some(k) => {
+                    let re: f64 = body[..k].parse().map_err(|_| bad())?;
+                    let im: f64 = match &body[k..] {
+                        "+" => 1.0,
+                        "-" => -1.0,
+                        s => s.parse().map_err(|_| bad())?,
+                    };
+                    num_complex::Complex64::new(re, im)
+                }
+                None => num_complex::Complex64::new(
+                    0.0,
+                    match body {
+                        "" | "+" => 1.0,
+                        "-" => -1.0,
+                        s => s.parse().map_err(|_| bad())?,
+                    },
+                ),
+            }
+        } else {
+            num_complex::Complex64::new(t.parse().map_err(|_| bad())?, 0.0)
+        };
+        if !(z.re.is_finite() && z.im.is_finite()) {
+            return Err(bad().into());
+        }
+        out.push(z);
+    }
+    Ok(out)
 }
 
 fn check_gain(k: f64) -> Result<()> {

@@ -216,3 +216,84 @@ pub fn reproduce(
     )?;
     Ok(())
 }
+
+pub fn design(
+    out: &mut String,
+    p: &Plant,
+    d: &delaystab::design::summary::DesignReport,
+) -> Result<()> {
+    writeln!(
+        out,
+        "Predictor–controller design for {} ({} realisation), k = {}",
+        p.pretty(6),
+        d.realization,
+        d.k
+    )?;
+    writeln!(out, "  A = {:?}\n  B = {:?}\n  C = {:?}", d.a, d.b, d.c)?;
+    writeln!(
+        out,
+        "  F = {:?}  (u = N̄·v − F·x̂, N̄ = {:.6})",
+        d.f, d.reference_gain
+    )?;
+    let poles: Vec<String> = d
+        .closed_loop_poles
+        .iter()
+        .map(|z| complex(z.re, z.im))
+        .collect();
+    writeln!(out, "  eig(A − BF) = {}", poles.join(", "))?;
+    let e = &d.existence;
+    writeln!(
+        out,
+        "  error dynamics (15): spectral abscissa {:.6}; k in the exact stabilising set: {}",
+        e.error_spectral_abscissa, e.k_in_stabilizing_set
+    )?;
+    if let (true, Some(tb)) = (e.paper.applies, e.paper.tau_bound) {
+        writeln!(
+            out,
+            "  paper's condition (Theorem 1): τ < {tb:.4}: {}",
+            if e.paper.satisfied == Some(true) {
+                "holds"
+            } else {
+                "fails"
+            }
+        )?;
+    }
+    writeln!(
+        out,
+        "  whole scheme (τ̂ = τ): {} (spectral abscissa {:.6})",
+        if d.predictor_stable {
+            "stable"
+        } else {
+            "UNSTABLE"
+        },
+        d.spectrum.spectral_abscissa
+    )?;
+    Ok(())
+}
+
+pub fn cstr(out: &mut String, r: &delaystab::sim::cstr::CstrReport) -> Result<()> {
+    writeln!(out, "CSTR steady states (by increasing T):")?;
+    for (i, s) in r.steady_states.iter().enumerate() {
+        let ev: Vec<String> = s.eigenvalues.iter().map(|e| complex(e.re, e.im)).collect();
+        writeln!(
+            out,
+            "  [{i}] C_A = {:.6} lbmol/ft³, T = {:.4} °F, T_j = {:.4} °F, {}; eigenvalues {}",
+            s.ca,
+            s.t,
+            s.tj,
+            if s.stable { "stable" } else { "unstable" },
+            ev.join(", ")
+        )?;
+    }
+    writeln!(
+        out,
+        "Linearisation T_jf → C_A at [{}]: {}",
+        r.chosen, r.transfer_function
+    )?;
+    writeln!(
+        out,
+        "Paper prints: 0.0646/((s − 1.1772)(s² + 10.51s + 29.26))·e^(−0.25s)"
+    )?;
+    writeln!(out, "{}", r.paper_comparison.verdict)?;
+    Ok(())
+}
