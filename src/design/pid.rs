@@ -153,13 +153,13 @@ impl Pid {
                 ));
             }
         }
-        if let Some((lo, hi)) = self.limits {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(Error::invalid(
-                    "limits",
-                    format!("need u_min < u_max, got [{lo}, {hi}]"),
-                ));
-            }
+        if let Some((lo, hi)) = self.limits
+            && !(lo.is_finite() && hi.is_finite() && lo < hi)
+        {
+            return Err(Error::invalid(
+                "limits",
+                format!("need u_min < u_max, got [{lo}, {hi}]"),
+            ));
         }
         Ok(self)
     }
@@ -412,10 +412,10 @@ pub fn ultimate_gain(plant: &Plant) -> Result<UltimateGain> {
     let crossings = phase_crossings(plant, None)?;
     // Candidate breakpoints: 0, the real-axis crossing −1/G(0) if positive, the pair crossings.
     let mut cuts: Vec<(f64, Option<UltimateGain>)> = vec![(0.0, None)];
-    if let Some(g0) = plant.dc_gain() {
-        if g0 < 0.0 {
-            cuts.push((-1.0 / g0, None));
-        }
+    if let Some(g0) = plant.dc_gain()
+        && g0 < 0.0
+    {
+        cuts.push((-1.0 / g0, None));
     }
     cuts.extend(crossings.iter().map(|c| (c.ku, Some(*c))));
     cuts.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -32,6 +32,13 @@
 //! as `[…; z; w]` (integral, filter). Limits/anti-windup are nonlinear and not part of the
 //! linear spectrum (valid while unsaturated).
 //!
+//! ## The paper's F (ERRATA 7)
+//! The printed `F = [−3.33 −5.88 40.43]` does not place {−1, −3, −5} in any of the
+//! realisations of [`Realization`]. It matches MATLAB's `tf2ss` ordering with the poles
+//! {−1, −2, −3}: there `F = [−3.3328, −5.8876, 40.4449]` (the last entry is 0.015 off the
+//! printed one), and `eig(A − B F_printed)` = {−0.990, −2.019, −2.994}. The project places
+//! the poles the paper states; the input–output behaviour does not depend on the realisation.
+//!
 //! ## References
 //! - L. A. Márquez-Martínez et al., *Stabilization of third-order systems with possible
 //!   complex conjugate poles and time delay* (the paper): Fig. 2, eqs. (10)–(15), Lemma 3,
@@ -485,8 +492,8 @@ impl Blocks {
                     ));
                 }
                 // y' = C_p A_p x_p(t − τ)
-                for j in 0..m {
-                    h[j] += pid.kd * (0..m).map(|i| p.c[i] * p.a[(i, j)]).sum::<f64>();
+                for (j, hj) in h.iter_mut().enumerate() {
+                    *hj += pid.kd * (0..m).map(|i| p.c[i] * p.a[(i, j)]).sum::<f64>();
                 }
             }
             None => {}
@@ -503,8 +510,8 @@ impl Blocks {
             if pid.filter_time().is_some() {
                 self.a0[(i, w)] += bi * g_w;
             }
-            for j in 0..m {
-                self.a_tau[(i, j)] -= bi * h[j];
+            for (j, hj) in h.iter().enumerate() {
+                self.a_tau[(i, j)] -= bi * hj;
             }
         }
         Ok(())

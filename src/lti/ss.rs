@@ -303,9 +303,9 @@ impl StateSpace {
             .to_owned()
     }
 
-    /// Controllability test: SVD of the controllability matrix with columns scaled to unit
-    /// norm; rank = number of `σ_i > tol·σ_max` with `tol = 16·n·ε·cond`-free threshold
-    /// `tol = 1e3·n·ε` (documented in [`RankTest::tolerance`]).
+    /// Controllability test: SVD of the controllability matrix with its columns scaled to unit
+    /// norm; the rank counts `σ_i > tol·σ_max` with `tol = 1e3·n·ε` ([`RankTest::tolerance`]),
+    /// and `σ_min/σ_max` is the conditioning figure (distance to rank deficiency).
     ///
     /// # Errors
     /// [`Error::Numerical`] if the SVD fails.
