@@ -415,7 +415,7 @@ output_step = 0.02
 #[test]
 fn response_figures_from_samples() {
     let (_, pred) = simulate(&scenario(
-        "type = \"predictor\"\ngain = 600.0\npoles = [-1.0, -3.0, -5.0]",
+        "type = \"predictor\"\ngain = 600.0\npoles = [-1.0, -3.0, -5.0]\nreference_gain = \"unity-dc\"",
     ))
     .unwrap();
     let (_, stat) = simulate(&scenario("type = \"static\"\ngain = 600.0")).unwrap();
@@ -445,7 +445,7 @@ fn response_figures_from_samples() {
     let svg = fig.svg().unwrap();
     for label in [
         "y, predictor",
-        "ŷ (predictor), predictor",
+        "ŷ, predictor",
         "u, static k = 600",
         "e_y = ŷ − y, predictor",
         "disturbance step to d = −2",

@@ -712,11 +712,12 @@ pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Resu
             ));
             let yh = col(run.samples, |x| x.y_hat);
             if opts.prediction && finite(&yh) {
-                series.push(Series::new(
-                    name("ŷ (predictor)", run),
-                    yh,
-                    Style::dotted().color(c.lighten(0.3)),
-                ));
+                let lbl = if many {
+                    name("ŷ", run)
+                } else {
+                    "ŷ (predictor output)".to_string()
+                };
+                series.push(Series::new(lbl, yh, Style::dotted().color(c.lighten(0.3))));
             }
             if !shared_r || i == 0 {
                 let lbl = if shared_r {
