@@ -1,0 +1,206 @@
+//! `delaystab robust SCENARIO.toml [--tau-max T] [--points N] [--factor-range LO:HI]
+//! [--out DIR] [--json]`: the exact stable sets of the true delay and of factors on the plant's
+//! unstable pole and gain, with the controller (and the predictor's model and τ̂) fixed
+//! (`delaystab::stability::robust`). Writes `robust_{delay,pole,gain}.svg` (spectral abscissa
+//! against the mismatch, boundaries marked) and `robust.csv` into DIR.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use clap::Args;
+use delaystab::plot::{Annotation, ChartSpec, Series, Style, chart};
+use delaystab::sim::scenario::Scenario;
+use delaystab::stability::robust::{
+    Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, robustness,
+};
+
+/// Arguments of `delaystab robust`.
+#[derive(Args, Debug, Clone)]
+pub struct RobustArgs {
+    /// The scenario (TOML); its controller is the design under test.
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// Largest true delay searched (default: the delay beyond which instability is proven).
+    #[arg(long, allow_hyphen_values = true)]
+    pub tau_max: Option<f64>,
+    /// Grid points per parameter.
+    #[arg(long, default_value_t = 401)]
+    pub points: usize,
+    /// Range of the pole and gain factors, LO:HI with 0 < LO < HI.
+    #[arg(long, value_name = "LO:HI", default_value = "0.05:3")]
+    pub factor_range: String,
+    /// Output folder for the SVG charts and the CSV.
+    #[arg(long, default_value = "robust-out")]
+    pub out: PathBuf,
+    /// Print JSON instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the analysis, writes the charts and the CSV, and returns the text to print.
+///
+/// # Errors
+/// Bad arguments ([`delaystab::Error::InvalidParameter`], exit status 2), scenario errors,
+/// numerical failures and I/O errors.
+pub fn run(args: &RobustArgs) -> Result<String> {
+    let opts = options(args)?;
+    let sc = Scenario::from_file(&args.scenario)?;
+    let rep = robustness(&sc, &opts)?;
+    write_outputs(&rep, &args.out)?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&rep)? + "\n");
+    }
+    text(&rep, &args.out)
+}
+
+fn options(args: &RobustArgs) -> Result<RobustOptions> {
+    if let Some(t) = args.tau_max {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(
+                delaystab::Error::invalid("--tau-max", format!("must be > 0, got {t}")).into(),
+            );
+        }
+    }
+    if !(3..=100_000).contains(&args.points) {
+        return Err(delaystab::Error::invalid("--points", "must be between 3 and 100000").into());
+    }
+    let bad = || delaystab::Error::invalid("--factor-range", "expected LO:HI with 0 < LO < HI");
+    let (lo, hi) = args.factor_range.split_once(':').ok_or_else(bad)?;
+    let (lo, hi): (f64, f64) = (
+        lo.trim().parse().map_err(|_| bad())?,
+        hi.trim().parse().map_err(|_| bad())?,
+    );
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+        return Err(bad().into());
+    }
+    Ok(RobustOptions {
+        tau_max: args.tau_max,
+        points: args.points,
+        factor_range: (lo, hi),
+    })
+}
+
+fn sections(rep: &RobustnessReport) -> Vec<&ParameterRobustness> {
+    let mut v = vec![&rep.delay];
+    v.extend(rep.pole.as_ref());
+    v.push(&rep.gain);
+    v
+}
+
+fn symbol(m: Mismatch) -> &'static str {
+    match m {
+        Mismatch::Delay => "τ",
+        Mismatch::Pole => "a/a₀",
+        Mismatch::Gain => "α/α₀",
+    }
+}
+
+fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| delaystab::Error::Io(format!("cannot create {}: {e}", dir.display())))?;
+    let mut csv = String::from("parameter,value,spectral_abscissa\n");
+    for p in sections(rep) {
+        for (x, s) in &p.curve {
+            writeln!(csv, "{},{x},{s}", p.parameter.name())?;
+        }
+        let sym = symbol(p.parameter);
+        let (title, xl) = match p.parameter {
+            Mismatch::Delay => (
+                format!(
+                    "Spectral abscissa against the true delay (τ̂ = {})",
+                    rep.tau_hat
+                ),
+                "true delay τ".to_string(),
+            ),
+            Mismatch::Pole => (
+                "Spectral abscissa against a factor on the unstable pole".to_string(),
+                "pole factor a/a₀".to_string(),
+            ),
+            Mismatch::Gain => (
+                "Spectral abscissa against a factor on the plant gain".to_string(),
+                "gain factor α/α₀".to_string(),
+            ),
+        };
+        let mut spec = ChartSpec::new(title, xl, "spectral abscissa σ");
+        spec.series
+            .push(Series::new("σ", p.curve.clone(), Style::line().width(2)));
+        spec.annotations.push(Annotation::hline(0.0, ""));
+        spec.annotations.push(
+            Annotation::vline(p.nominal, format!("nominal {sym} = {:.4}", p.nominal))
+                .styled(Style::dotted()),
+        );
+        for b in &p.boundaries {
+            spec.annotations.push(Annotation::vline(
+                b.value,
+                format!("{sym} = {:.6} (ω = {:.4})", b.value, b.omega),
+            ));
+        }
+        let file = dir.join(format!("robust_{}.svg", p.parameter.name()));
+        chart(&spec, &file)?;
+    }
+    let path = dir.join("robust.csv");
+    std::fs::write(&path, csv)
+        .map_err(|e| delaystab::Error::Io(format!("cannot write {}: {e}", path.display())))?;
+    Ok(())
+}
+
+fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
+    let mut o = String::new();
+    writeln!(
+        o,
+        "Robustness of the loop: true delay τ = {}, model delay τ̂ = {}",
+        rep.tau, rep.tau_hat
+    )?;
+    for p in sections(rep) {
+        let sym = symbol(p.parameter);
+        writeln!(
+            o,
+            "\n{} mismatch ({sym} searched in [{}, {}]):",
+            p.parameter.name(),
+            p.range.0,
+            p.range.1
+        )?;
+        if p.intervals.is_empty() {
+            writeln!(o, "  unstable on the whole range")?;
+        }
+        for iv in &p.intervals {
+            let lo = match iv.lo_omega {
+                Some(w) => format!("{:.12} (ω = {w:.6})", iv.lo),
+                None => format!("{} (range start)", iv.lo),
+            };
+            let hi = match (iv.hi, iv.hi_omega) {
+                (Some(h), Some(w)) => format!("{h:.12} (ω = {w:.6})"),
+                (Some(h), None) => format!("{h:.12}"),
+                _ => "end of range (stable there)".into(),
+            };
+            writeln!(o, "  stable for {sym} in [{lo}, {hi}]")?;
+        }
+        if let Some(iv) = p.nominal_interval {
+            let n = p.nominal;
+            let down = (n - iv.lo) / n * 100.0;
+            match iv.hi {
+                Some(h) => writeln!(
+                    o,
+                    "  around the nominal {n}: −{down:.2} % … +{:.2} %",
+                    (h - n) / n * 100.0
+                )?,
+                None => writeln!(o, "  around the nominal {n}: −{down:.2} % … (end of range)")?,
+            }
+        } else {
+            writeln!(o, "  the nominal value {} is not stable", p.nominal)?;
+        }
+        if let Some(t) = p.unstable_beyond {
+            writeln!(o, "  unstable for every τ ≥ {t:.4} (proof: module docs)")?;
+        }
+    }
+    if rep.pole.is_none() {
+        writeln!(o, "\npole mismatch: the plant has no real unstable pole")?;
+    }
+    writeln!(
+        o,
+        "\nwrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
+        dir.display()
+    )?;
+    Ok(o)
+}

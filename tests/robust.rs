@@ -1,0 +1,301 @@
+//! Robustness intervals of the predictor–controller (issue 5, item 2): boundaries checked by
+//! simulation on both sides, against closed forms, and against an independent construction of
+//! the two-delay loop (`PredictorController::closed_loop`).
+
+#[path = "../src/bin/delaystab/robust_cmd.rs"]
+#[allow(dead_code)]
+mod robust_cmd;
+
+use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+use delaystab::lti::parse_plant;
+use delaystab::lti::ss::Realization;
+use delaystab::sim::closed_loop::{ClosedLoop, simulate_loop};
+use delaystab::sim::scenario::Scenario;
+use delaystab::stability::robust::*;
+use delaystab::stability::roots::{RootsOptions, rightmost_roots};
+use num_complex::Complex64;
+
+const PLANT: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))";
+
+/// The paper's design (Section 4): k = 600, poles {−1, −3, −5}, τ̂ = 0.25.
+fn paper() -> Scenario {
+    Scenario::from_toml_str(include_str!("../examples/fig6_nominal.toml")).unwrap()
+}
+
+fn opts(points: usize) -> RobustOptions {
+    RobustOptions {
+        points,
+        ..Default::default()
+    }
+}
+
+/// Growth rate of |y| from a simulation started off equilibrium (y₀ = 1, no inputs): the
+/// log-ratio of the envelopes max|y| on two windows of one slow period, over their distance.
+fn measured_rate(transfer: &str, tau: f64) -> f64 {
+    let mut sc = paper();
+    sc.plant.transfer = Some(transfer.into());
+    sc.plant.delay = tau;
+    sc.plant.initial_output = 1.0;
+    sc.input.clear();
+    sc.controller.model_delay = Some(0.25);
+    sc.controller.model_transfer = Some(PLANT.into());
+    sc.simulation.t_end = 60.0;
+    sc.simulation.output_step = 0.05;
+    sc.simulation.rtol = 1e-8;
+    sc.simulation.atol = 1e-12;
+    let lp = ClosedLoop::from_scenario(&sc).unwrap();
+    let res = simulate_loop(&lp, &sc).unwrap();
+    let env = |a: f64, b: f64| {
+        res.samples
+            .iter()
+            .filter(|x| x.t >= a && x.t <= b)
+            .map(|x| x.y.abs())
+            .fold(0.0, f64::max)
+    };
+    (env(44.0, 60.0) / env(20.0, 36.0)).ln() / 24.0
+}
+
+/// Exact σ of the simulated loop at (transfer, τ).
+fn sigma(transfer: &str, tau: f64) -> f64 {
+    let mut sc = paper();
+    sc.plant.transfer = Some(transfer.into());
+    sc.plant.delay = tau;
+    sc.controller.model_delay = Some(0.25);
+    sc.controller.model_transfer = Some(PLANT.into());
+    let eq = ClosedLoop::from_scenario(&sc)
+        .unwrap()
+        .delay_equation()
+        .unwrap();
+    rightmost_roots(
+        &eq,
+        &RootsOptions {
+            count: 1,
+            nodes: None,
+        },
+    )
+    .unwrap()
+    .spectral_abscissa
+}
+
+/// Checks one boundary by simulation: just inside the trajectory decays, just outside it
+/// grows, at about the rate σ of the exact spectrum. The margin is chosen so that |σ| ≈ 0.1
+/// (measurable in 60 time units).
+fn check_by_simulation(b: &Boundary, transfer_at: impl Fn(f64) -> (String, f64)) {
+    let margin = 0.1 / b.crossing_speed.abs();
+    for side in [-1.0, 1.0] {
+        let p = b.value + side * margin;
+        let (tf, tau) = transfer_at(p);
+        let rate = measured_rate(&tf, tau);
+        let s = sigma(&tf, tau);
+        let expect_stable = match b.direction {
+            Direction::Destabilizing => side < 0.0,
+            Direction::Stabilizing => side > 0.0,
+        };
+        assert_eq!(s < 0.0, expect_stable, "σ at {p}: {s}");
+        assert_eq!(
+            rate < 0.0,
+            expect_stable,
+            "measured rate at {p}: {rate} (σ = {s})"
+        );
+        assert!(
+            (rate - s).abs() < 0.35 * s.abs(),
+            "rate {rate} vs σ {s} at {p}"
+        );
+    }
+}
+
+#[test]
+fn delay_interval_checked_by_simulation() {
+    let r = delay_robustness(&paper(), &opts(121)).unwrap();
+    assert_eq!(r.nominal, 0.25);
+    let iv = r.nominal_interval.expect("τ = τ̂ is stable");
+    // Stable down to τ = 0 (no boundary below): check inside at the range start.
+    assert_eq!(iv.lo, 0.0);
+    assert!(iv.lo_omega.is_none());
+    assert!(sigma(PLANT, 0.0) < 0.0);
+    assert!(measured_rate(PLANT, 0.0) < 0.0);
+    // Paper Fig. 6 (dashed): 12 % more delay is tolerated.
+    assert!(iv.contains(0.28));
+    for b in &r.boundaries {
+        assert!(b.refined && b.residual < 1e-13, "{b:?}");
+        check_by_simulation(b, |tau| (PLANT.to_string(), tau));
+    }
+    // The tail is provably unstable and the search reached it.
+    let tail = r.unstable_beyond.expect("unstable plant: τ* exists");
+    assert!(r.range.1 >= tail);
+    assert!(iv.hi.is_some_and(|h| h < tail));
+}
+
+#[test]
+fn gain_and_pole_intervals_checked_by_simulation() {
+    let sc = paper();
+    let g = gain_robustness(&sc, &opts(61)).unwrap();
+    let p = pole_robustness(&sc, &opts(61)).unwrap().unwrap();
+    assert!(g.nominal_interval.is_some() && p.nominal_interval.is_some());
+    for b in &g.boundaries {
+        assert!(b.refined && b.residual < 1e-13, "{b:?}");
+        check_by_simulation(b, |f| {
+            (format!("{f}*0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"), 0.25)
+        });
+    }
+    for b in &p.boundaries {
+        assert!(b.refined && b.residual < 1e-13, "{b:?}");
+        check_by_simulation(b, |f| {
+            (format!("0.0646/((s-{f}*1.1772)*(s^2+10.51*s+29.26))"), 0.25)
+        });
+    }
+}
+
+/// Source: closed form. The loop's characteristic function in transfer-function form is
+/// `χ(s) = D_p (D_c + k N e^(−sτ̂)) + k N_F N_p e^(−sτ)` with `D_c = (s+1)(s+3)(s+5)` and
+/// `N_F = D_c − D` (the model's); at s = 0 it does not depend on the delays, so the real-root
+/// boundaries solve `χ(0) = 0` in closed form: `g = −D(0)(D_c(0) + kN(0)) / (k N_F(0) N(0))`
+/// for a gain factor and `f = k N_F(0) N(0) / (−D(0)(D_c(0) + kN(0)))` for a pole factor.
+#[test]
+fn real_root_boundaries_match_closed_form() {
+    let sc = paper();
+    let (k, n0, d0, dc0) = (600.0, 0.0646, -1.1772 * 29.26, 15.0);
+    let nf0 = dc0 - d0;
+    let g_star = -d0 * (dc0 + k * n0) / (k * nf0 * n0);
+    let f_star = k * nf0 * n0 / (-d0 * (dc0 + k * n0));
+    let g = gain_robustness(&sc, &opts(61)).unwrap();
+    let p = pole_robustness(&sc, &opts(61)).unwrap().unwrap();
+    let bg = g.boundaries.iter().find(|b| b.omega == 0.0).unwrap();
+    let bp = p.boundaries.iter().find(|b| b.omega == 0.0).unwrap();
+    assert!(
+        (bg.value - g_star).abs() < 1e-13,
+        "{} vs {g_star}",
+        bg.value
+    );
+    assert!(
+        (bp.value - f_star).abs() < 1e-13,
+        "{} vs {f_star}",
+        bp.value
+    );
+    assert_eq!(bg.direction, Direction::Stabilizing);
+    assert_eq!(bp.direction, Direction::Destabilizing);
+    // The crossing speed's sign agrees with the grid's direction everywhere.
+    for b in g.boundaries.iter().chain(&p.boundaries) {
+        assert_eq!(
+            b.crossing_speed > 0.0,
+            b.direction == Direction::Destabilizing
+        );
+    }
+}
+
+/// Source: closed form for `1/(s − 1)`, `u = −2y`: the root `jω` with `ω = √3` crosses at
+/// `τ = arccos(1/2)/√3`.
+#[test]
+fn static_first_order_boundary_closed_form() {
+    let sc = Scenario::from_toml_str(
+        "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n[controller]\ntype = \"static\"\n\
+         gain = 2.0\n[simulation]\nt_end = 1.0\n",
+    )
+    .unwrap();
+    let r = delay_robustness(&sc, &opts(41)).unwrap();
+    assert_eq!(r.intervals.len(), 1);
+    let b = r.boundaries[0];
+    let tau = std::f64::consts::FRAC_PI_3 / 3f64.sqrt();
+    assert!((b.value - tau).abs() < 1e-14 && (b.omega - 3f64.sqrt()).abs() < 1e-13);
+    assert_eq!(b.direction, Direction::Destabilizing);
+}
+
+/// Two independent constructions of the two-delay loop (τ ≠ τ̂) agree: the scenario
+/// assembly (`ClosedLoop::delay_equation`) and `PredictorController::closed_loop`, and the
+/// crossing found on the first is a root of the second.
+#[test]
+fn two_delay_spectrum_matches_predictor_controller() {
+    let model = parse_plant(PLANT).unwrap().with_delay(0.25).unwrap();
+    let poles: Vec<Complex64> = [-1.0, -3.0, -5.0]
+        .iter()
+        .map(|&p| Complex64::new(p, 0.0))
+        .collect();
+    let pc = PredictorController::design(
+        &model,
+        Realization::Controllable,
+        600.0,
+        &poles,
+        ReferenceScaling::UnityDc,
+    )
+    .unwrap();
+    let ro = RootsOptions {
+        count: 4,
+        nodes: None,
+    };
+    for tau in [0.05, 0.28, 0.4] {
+        let a = rightmost_roots(&pc.closed_loop(&pc.ss, tau).unwrap(), &ro).unwrap();
+        let s = sigma(PLANT, tau);
+        assert!(
+            (a.spectral_abscissa - s).abs() < 1e-10,
+            "τ = {tau}: {} vs {s}",
+            a.spectral_abscissa
+        );
+    }
+    let r = delay_robustness(&paper(), &opts(81)).unwrap();
+    let b = r.boundaries[0];
+    let eq = pc.closed_loop(&pc.ss, b.value).unwrap();
+    let m = eq.char_matrix(Complex64::new(0.0, b.omega));
+    // Smallest singular value of Δ(jω) relative to its norm: ≈ 0 at a root.
+    let svd = m.singular_values().unwrap();
+    let (smax, smin) = (svd[0], svd[svd.len() - 1]);
+    assert!(smin / smax < 1e-12, "σ_min/σ_max = {}", smin / smax);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let sc = paper();
+    let bad = RobustOptions {
+        factor_range: (0.0, 2.0),
+        ..opts(11)
+    };
+    assert!(matches!(
+        gain_robustness(&sc, &bad),
+        Err(delaystab::Error::InvalidParameter { .. })
+    ));
+    let bad = RobustOptions {
+        tau_max: Some(-1.0),
+        ..opts(11)
+    };
+    assert!(delay_robustness(&sc, &bad).is_err());
+    assert!(delay_robustness(&sc, &opts(2)).is_err());
+}
+
+#[test]
+fn cli_writes_charts_and_rejects_bad_arguments() {
+    let dir = std::env::temp_dir().join(format!("delaystab_robust_{}", std::process::id()));
+    let args = robust_cmd::RobustArgs {
+        scenario: "examples/fig6_nominal.toml".into(),
+        tau_max: Some(0.6),
+        points: 31,
+        factor_range: "0.5:1.5".into(),
+        out: dir.clone(),
+        json: false,
+    };
+    let text = robust_cmd::run(&args).unwrap();
+    assert!(text.contains("stable for τ in [0 (range start)"), "{text}");
+    for f in [
+        "robust_delay.svg",
+        "robust_pole.svg",
+        "robust_gain.svg",
+        "robust.csv",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
+    }
+    let json = robust_cmd::run(&robust_cmd::RobustArgs {
+        json: true,
+        ..args.clone()
+    })
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert!(v["delay"]["intervals"][0]["hi"].is_number());
+    let bad = robust_cmd::RobustArgs {
+        factor_range: "2:1".into(),
+        ..args.clone()
+    };
+    let e = robust_cmd::run(&bad).unwrap_err();
+    assert!(matches!(
+        e.downcast_ref::<delaystab::Error>(),
+        Some(delaystab::Error::InvalidParameter { .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
