@@ -163,3 +163,50 @@ fn predictor_with_outer_pid_spectrum_separates() {
         );
     }
 }
+
+/// Source: a second, independent construction of the same loop — `PredictorController::
+/// closed_loop` builds plant + predictor from block matrices, the scenario runner reads its
+/// matrices off the simulated right-hand side; with a ±16 % parameter mismatch (model kept
+/// nominal) and τ ≠ τ̂ both spectra must coincide.
+#[test]
+fn mismatched_plant_spectrum_agrees_with_the_block_construction() {
+    use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+    use delaystab::lti::ss::{Realization, StateSpace};
+    let model = delaystab::lti::parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")
+        .unwrap();
+    let poles = [-1.0, -3.0, -5.0].map(|x| Complex64::new(x, 0.0));
+    let pc = PredictorController::design(
+        &model,
+        Realization::Controllable,
+        600.0,
+        &poles,
+        ReferenceScaling::None,
+    )
+    .unwrap();
+    for (truth, tau) in [
+        ("0.0646/((s-1.365552)*(s^2+10.51*s+29.26))", 0.25),
+        ("0.054264/((s-1.1772)*(s^2+10.51*s+29.26))", 0.25),
+        ("0.0646/((s-1.1772)*(s^2+12.1916*s+29.26))", 0.27),
+        ("0.0646/((s-1.1772)*(s^2+10.51*s+24.5784))", 0.22),
+    ] {
+        let sc = Scenario::from_toml_str(&predictor_scenario("", 1.0).replace(
+            "transfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\ndelay = 0.25",
+            &format!("transfer = \"{truth}\"\ndelay = {tau}"),
+        )
+        .replace("[[input]]", "model_delay = 0.25\nmodel_transfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\n[[input]]"))
+        .unwrap();
+        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
+        let true_ss =
+            StateSpace::from_plant(&run.closed_loop.plant_tf, Realization::Controllable).unwrap();
+        let other = pc
+            .spectrum(&true_ss, tau, 2)
+            .unwrap()
+            .rightmost
+            .spectral_abscissa;
+        let got = run.spectrum.spectral_abscissa;
+        assert!(
+            (got - other).abs() < 1e-8 * (1.0 + other.abs()),
+            "{truth}, τ = {tau}: {got} vs {other}"
+        );
+    }
+}

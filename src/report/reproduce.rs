@@ -215,8 +215,15 @@ fn samples_csv(runs: &[(&str, &[Sample])]) -> String {
         for x in samples.iter() {
             let _ = writeln!(
                 s,
-                "{label},{},{},{},{},{},{},{}",
-                x.t, x.r, x.y, x.u, x.d, x.y_hat, x.e_y
+                "{},{},{},{},{},{},{},{}",
+                label.replace(',', ";"),
+                x.t,
+                x.r,
+                x.y,
+                x.u,
+                x.d,
+                x.y_hat,
+                x.e_y
             );
         }
     }
@@ -460,24 +467,40 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
         );
     }
     b.number("F_by_realization", serde_json::Value::Object(fs));
+    // The printed F in MATLAB's tf2ss coordinates for the poles {−1, −2, −3} instead.
+    let alt_poles = [-1.0, -2.0, -3.0].map(|x| Complex64::new(x, 0.0));
+    let tf2ss = StateSpace::from_plant(plant, Realization::MatlabTf2ss)?;
+    let f_alt = place(&tf2ss, &alt_poles, PlacementMethod::Auto)?.f;
+    let alt_dist = f_alt
+        .iter()
+        .zip(PAPER_F)
+        .map(|(a, p)| (a - p).abs())
+        .fold(0.0, f64::max);
+    b.number("F_tf2ss_poles_123", &f_alt);
     b.claim(
         "F",
         "F = [−3.33 −5.88 40.43] places the poles at {−1, −3, −5} (Section 4)",
         "[−3.33, −5.88, 40.43]",
         match any {
             Some(r) => format!("matches the {} realisation", r.name()),
-            None => "none of the standard realisations gives it (table below)".into(),
+            None => format!(
+                "no standard realisation gives it for {{−1, −3, −5}}; MATLAB tf2ss with poles {{−1, −2, −3}} gives [{}] (max difference {:.3})",
+                f_alt.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", "),
+                alt_dist
+            ),
         },
-        if any.is_some() { Verdict::Holds } else { Verdict::NotReproducible },
+        if any.is_some() { Verdict::Holds } else { Verdict::Differs },
         "F depends on the state coordinates and the paper does not say which realisation it used (ERRATA 7); \
-         every F in the table places eig(A − BF) at {−1, −3, −5} (pole error shown) and gives the same \
-         input–output behaviour."
+         every F in the table below places eig(A − BF) at {−1, −3, −5} (pole error shown) and gives the same \
+         input–output behaviour. The printed F is, to within 0.015, the tf2ss-coordinate gain for the poles \
+         {−1, −2, −3}: most likely the paper's F was computed for other poles than it states."
             .into(),
     );
     let html = format!(
         "<table><tr><th>realisation</th><th>F</th><th>max pole error</th></tr>{rows}</table>\
-         <p>The paper's F = [−3.33, −5.88, 40.43] is not among them (nor reversed); its closed loop \
-         with the controllable realisation is checked below by simulation instead.</p>"
+         <p>The paper's F = [−3.33, −5.88, 40.43] is not among them (nor reversed). In MATLAB's tf2ss \
+         coordinates it is, within {alt_dist:.3}, the gain for the poles {{−1, −2, −3}}. The figures below use the \
+         controllable realisation with the stated poles {{−1, −3, −5}}.</p>"
     );
     b.section("Pole placement: F for {−1, −3, −5}", html);
     Ok(())
@@ -535,10 +558,12 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     let nominal = run(FIG6_NOMINAL)?;
     let plus = run(FIG6_DELAY12)?;
     let minus = run(&with_line(FIG6_DELAY12, "delay", "delay = 0.22"))?;
-    let (worst_text, worst_run, n_stable) = parameter_corners()?;
-    b.number("fig6_nominal", nominal.report());
+    let var = parameter_variations()?;
     b.number("fig6_delay_plus12", plus.report());
     b.number("fig6_delay_minus12", minus.report());
+    b.number("fig6_nominal", nominal.report());
+    b.number("fig6_single_variations_stable", var.singles_stable);
+    b.number("fig6_corners_stable", var.corners_stable);
     b.claim(
         "fig6_delay",
         "Fig. 6: the scheme stays stable with 12 % uncertainty in the delay",
@@ -562,11 +587,16 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
         "fig6_params",
         "Fig. 6: stability is preserved under parameter variations up to 16 %",
         "stable",
-        format!("{n_stable} of 16 corners stable; worst: {worst_text}"),
-        if n_stable == 16 { Verdict::Holds } else { Verdict::Differs },
+        format!(
+            "one parameter at a time: {} of 8 stable (worst: {}); all four together: {} of 16 corners stable (worst: {})",
+            var.singles_stable, var.worst_single, var.corners_stable, var.worst_corner
+        ),
+        if var.singles_stable == 8 && var.corners_stable == 16 { Verdict::Holds } else { Verdict::Differs },
         "The paper does not say which parameters move or in which direction (ERRATA 9): here α, a, 2ζω_n and \
-         ω_n² of the true plant each move by ±16 % (all 16 corners) while the predictor keeps the nominal \
-         model; each corner is decided by its exact spectrum, and the worst one is simulated."
+         ω_n² of the true plant move by ±16 %, one at a time and at all 16 corners, while the predictor keeps \
+         the nominal model; each case is decided by its exact spectrum. k = 600 sits close to the lower end \
+         533.2 of the stabilising interval, so a 16 % lower α (effective gain 504) already destabilises the \
+         error dynamics. Fig. 6 shows the worst corner that is still stable."
             .into(),
     );
     let opts6 = ResponseOptions {
@@ -591,9 +621,11 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
             samples: &minus.result.samples,
         },
     ];
-    if let Some(w) = &worst_run {
+    let worst_label;
+    if let Some((d, w)) = &var.worst_stable_corner {
+        worst_label = format!("worst stable ±16 % corner: {d}");
         runs6.push(ResponseRun {
-            label: "worst ±16 % corner",
+            label: &worst_label,
             samples: &w.result.samples,
         });
     }
@@ -676,54 +708,96 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     Ok(())
 }
 
-/// All 16 ±16 % corners of (α, a, 2ζω_n, ω_n²): (worst description, its run, count stable).
-fn parameter_corners() -> Result<(String, Option<ScenarioRun>, usize)> {
+/// The ±16 % study of Fig. 6: every single-parameter variation (8 cases) and all 16 corners
+/// of (α, a, 2ζω_n, ω_n²), each decided by its exact spectrum.
+struct Variations {
+    singles_stable: usize,
+    corners_stable: usize,
+    worst_single: String,
+    worst_corner: String,
+    /// The worst corner that is still stable, simulated (if any).
+    worst_stable_corner: Option<(String, ScenarioRun)>,
+}
+
+const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
+
+fn variation_text(factors: &[f64; 4]) -> String {
     let nominal = [0.0646, 1.1772, 10.51, 29.26];
-    let mut worst: Option<(f64, String, String)> = None;
-    let mut n_stable = 0;
-    for mask in 0..16u32 {
-        let v: Vec<f64> = (0..4)
-            .map(|i| nominal[i] * if mask & (1 << i) != 0 { 1.16 } else { 0.84 })
-            .collect();
-        let transfer = format!("{}/((s-{})*(s^2+{}*s+{}))", v[0], v[1], v[2], v[3]);
-        let text = with_line(
-            FIG6_NOMINAL,
-            "transfer",
-            &format!("transfer = \"{transfer}\""),
-        )
-        .replace(
-            "reference_gain = \"unity-dc\"",
-            &format!("reference_gain = \"unity-dc\"\nmodel_transfer = \"{PAPER_TRANSFER}\""),
-        );
-        let sc = scenario(&text)?;
-        let lp = crate::sim::closed_loop::ClosedLoop::from_scenario(&sc)?;
-        let sigma = rightmost_roots(
-            &lp.delay_equation()?,
-            &RootsOptions {
-                count: 2,
-                nodes: None,
-            },
-        )?
-        .spectral_abscissa;
-        if sigma < 0.0 {
-            n_stable += 1;
-        }
-        let desc = format!(
-            "α {}, a {}, 2ζω_n {}, ω_n² {} (σ = {:.4})",
-            if mask & 1 != 0 { "+16 %" } else { "−16 %" },
-            if mask & 2 != 0 { "+16 %" } else { "−16 %" },
-            if mask & 4 != 0 { "+16 %" } else { "−16 %" },
-            if mask & 8 != 0 { "+16 %" } else { "−16 %" },
-            sigma
-        );
-        if worst.as_ref().is_none_or(|w| sigma > w.0) {
-            worst = Some((sigma, desc, text));
+    let v: Vec<f64> = (0..4).map(|i| nominal[i] * factors[i]).collect();
+    let transfer = format!("{}/((s-{})*(s^2+{}*s+{}))", v[0], v[1], v[2], v[3]);
+    with_line(
+        FIG6_NOMINAL,
+        "transfer",
+        &format!("transfer = \"{transfer}\""),
+    )
+    .replace(
+        "reference_gain = \"unity-dc\"",
+        &format!("reference_gain = \"unity-dc\"\nmodel_transfer = \"{PAPER_TRANSFER}\""),
+    )
+}
+
+fn variation_sigma(text: &str) -> Result<f64> {
+    let lp = crate::sim::closed_loop::ClosedLoop::from_scenario(&scenario(text)?)?;
+    Ok(rightmost_roots(
+        &lp.delay_equation()?,
+        &RootsOptions {
+            count: 2,
+            nodes: None,
+        },
+    )?
+    .spectral_abscissa)
+}
+
+fn describe(factors: &[f64; 4], sigma: f64) -> String {
+    let parts: Vec<String> = (0..4)
+        .filter(|&i| factors[i] != 1.0)
+        .map(|i| format!("{} {:+.0} %", NAMES[i], (factors[i] - 1.0) * 100.0))
+        .collect();
+    format!("{} (σ = {sigma:.4})", parts.join(", "))
+}
+
+fn parameter_variations() -> Result<Variations> {
+    let mut singles_stable = 0;
+    let mut worst_single = (f64::NEG_INFINITY, String::new());
+    for i in 0..4 {
+        for f in [0.84, 1.16] {
+            let mut fac = [1.0; 4];
+            fac[i] = f;
+            let sigma = variation_sigma(&variation_text(&fac))?;
+            singles_stable += usize::from(sigma < 0.0);
+            if sigma > worst_single.0 {
+                worst_single = (sigma, describe(&fac, sigma));
+            }
         }
     }
-    let (_, desc, text) = worst.ok_or_else(|| Error::Numerical("no corner".into()))?;
-    let r = run(&text)?;
-    let keep = r.stable();
-    Ok((desc, keep.then_some(r), n_stable))
+    let mut corners_stable = 0;
+    let mut worst_corner = (f64::NEG_INFINITY, String::new());
+    let mut worst_stable: Option<(f64, String, String)> = None;
+    for mask in 0..16u32 {
+        let fac: [f64; 4] = std::array::from_fn(|i| if mask & (1 << i) != 0 { 1.16 } else { 0.84 });
+        let text = variation_text(&fac);
+        let sigma = variation_sigma(&text)?;
+        if sigma > worst_corner.0 {
+            worst_corner = (sigma, describe(&fac, sigma));
+        }
+        if sigma < 0.0 {
+            corners_stable += 1;
+            if worst_stable.as_ref().is_none_or(|w| sigma > w.0) {
+                worst_stable = Some((sigma, describe(&fac, sigma), text));
+            }
+        }
+    }
+    let worst_stable_corner = match worst_stable {
+        Some((_, d, text)) => Some((d, run(&text)?)),
+        None => None,
+    };
+    Ok(Variations {
+        singles_stable,
+        corners_stable,
+        worst_single: worst_single.1,
+        worst_corner: worst_corner.1,
+        worst_stable_corner,
+    })
 }
 
 fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
@@ -800,7 +874,7 @@ fn cstr(b: &mut Builder) -> Result<()> {
         "cstr_linearisation",
         "Linearising the CSTR of Table 1 at Table 2 gives 0.0646/((s − 1.1772)(s² + 10.51 s + 29.26))e^(−0.25s)",
         "0.0646/((s−1.1772)(s²+10.51s+29.26))",
-        esc(&cmp.table2_temperature.plant),
+        table2_plant_pretty(&cmp.table2_temperature),
         Verdict::NotReproducible,
         cmp.verdict.clone(),
     );
@@ -822,7 +896,7 @@ fn cstr(b: &mut Builder) -> Result<()> {
             g(f.state.t),
             g(f.state.tj),
             f.state.stable,
-            esc(&f.plant)
+            esc(&table2_plant_pretty(f))
         );
     }
     let _ = write!(html, "</table><p>{}</p>", esc(&cmp.verdict));
@@ -831,6 +905,16 @@ fn cstr(b: &mut Builder) -> Result<()> {
         html,
     );
     Ok(())
+}
+
+fn table2_plant_pretty(f: &crate::sim::cstr::OperatingPointFit) -> String {
+    Plant::new(
+        crate::poly::Poly::new(f.num.clone()),
+        crate::poly::Poly::new(f.den.clone()),
+        PAPER_DELAY,
+    )
+    .map(|p| p.pretty(5))
+    .unwrap_or_else(|_| f.plant.clone())
 }
 
 fn html(b: &Builder) -> String {

@@ -81,6 +81,8 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw a figure (SVG, or PNG when FILE ends in .png).
+    Plot(crate::plot_cmd::PlotCommand),
     /// Regenerate every number and figure of the paper into DIR/index.html (the main job).
     Reproduce {
         /// Output folder.
@@ -239,6 +241,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
                 crate::text::cstr(out, &report)?;
             }
         }
+        Command::Plot(c) => out.push_str(&crate::plot_cmd::run(c)?),
         Command::Reproduce { out: dir } => {
             let summary = delaystab::report::reproduce::reproduce(dir)?;
             crate::text::reproduce(out, dir, &summary)?;

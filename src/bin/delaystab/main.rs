@@ -2,6 +2,7 @@
 //! Numerics never live here.
 
 mod cli;
+mod plot_cmd;
 mod text;
 
 use std::process::ExitCode;

@@ -71,7 +71,7 @@ pub fn parse_grid(flag: &str, s: &str) -> Result<GridSpec, Error> {
             if n == 0 {
                 return Err(bad("N must be ≥ 1".into()));
             }
-            if !(lo < hi) {
+            if lo >= hi {
                 return Err(bad(format!("needs LO < HI, got {lo}:{hi}")));
             }
             Ok(GridSpec { lo, hi, n })

@@ -1,0 +1,148 @@
+//! `delaystab sweep SCENARIO.toml --samples N --spread S [--seed K] [--threads T] [--json]
+//! [--no-sim]`: Monte Carlo over relative spreads of the plant's parameters
+//! (`delaystab::sim::sweep`), with a progress bar on stderr when it is a terminal.
+
+use std::fmt::Write;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use delaystab::sim::scenario::Scenario;
+use delaystab::sim::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
+
+/// Arguments of `delaystab sweep`.
+#[derive(Args, Debug, Clone)]
+pub struct SweepArgs {
+    /// The scenario (TOML): nominal plant, controller, inputs, horizon.
+    #[arg(value_name = "SCENARIO.toml")]
+    pub scenario: PathBuf,
+    /// Number of samples.
+    #[arg(long, default_value_t = 1000)]
+    pub samples: usize,
+    /// Relative spread: each parameter uniform in [1 − S, 1 + S] × nominal.
+    #[arg(long, default_value_t = 0.16, allow_hyphen_values = true)]
+    pub spread: f64,
+    /// Seed of the random streams (results are identical for a seed, whatever the threads).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Skip the simulations (no settling times).
+    #[arg(long)]
+    pub no_sim: bool,
+    /// Print JSON instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the sweep and returns the text to print.
+///
+/// # Errors
+/// Bad arguments ([`delaystab::Error::InvalidParameter`], exit status 2), scenario errors and
+/// numerical failures.
+pub fn run(args: &SweepArgs) -> Result<String> {
+    if args.samples == 0 {
+        return Err(delaystab::Error::invalid("--samples", "must be at least 1").into());
+    }
+    if !(args.spread.is_finite() && (0.0..1.0).contains(&args.spread)) {
+        return Err(delaystab::Error::invalid(
+            "--spread",
+            format!("must be in [0, 1), got {}", args.spread),
+        )
+        .into());
+    }
+    if args.threads == Some(0) {
+        return Err(delaystab::Error::invalid("--threads", "must be at least 1").into());
+    }
+    let sc = Scenario::from_file(&args.scenario)?;
+    let opts = SweepOptions {
+        samples: args.samples,
+        spread: args.spread,
+        seed: args.seed,
+        simulate: !args.no_sim,
+        threads: args.threads,
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(args.samples as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{spinner} sweep [{bar:40}] {pos}/{len} samples, {elapsed} (eta {eta})",
+        ) {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let tick = |_: usize| bar.inc(1);
+    let rep = sweep(&sc, &opts, Some(&tick));
+    bar.finish_and_clear();
+    let rep = rep?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&rep)? + "\n");
+    }
+    text(&rep)
+}
+
+fn quant(o: &mut String, name: &str, q: &Quantiles) -> std::fmt::Result {
+    writeln!(
+        o,
+        "{name}: min {:.6}, p5 {:.6}, median {:.6}, p95 {:.6}, max {:.6}",
+        q.min, q.p5, q.p50, q.p95, q.max
+    )
+}
+
+fn text(r: &SweepReport) -> Result<String> {
+    let mut o = String::new();
+    writeln!(
+        o,
+        "Monte Carlo sweep: {} samples, spread ±{} %, seed {}",
+        r.samples,
+        r.spread * 100.0,
+        r.seed
+    )?;
+    let names: Vec<String> = r
+        .parameters
+        .iter()
+        .map(|p| format!("{} = {}", p.name, p.nominal))
+        .collect();
+    writeln!(o, "uncertain parameters: {}", names.join(", "))?;
+    writeln!(
+        o,
+        "nominal spectral abscissa: {:.6}",
+        r.nominal_spectral_abscissa
+    )?;
+    let ok = r.samples - r.failed;
+    writeln!(
+        o,
+        "stable: {} / {ok} ({:.2} %)",
+        r.stable,
+        100.0 * r.fraction_stable
+    )?;
+    if r.failed > 0 {
+        writeln!(o, "failed samples (excluded): {}", r.failed)?;
+    }
+    quant(&mut o, "spectral abscissa", &r.spectral_abscissa)?;
+    match &r.settling_time {
+        Some(q) => quant(&mut o, "settling time (2 %)", q)?,
+        None => writeln!(o, "settling time (2 %): none")?,
+    }
+    if r.unsettled > 0 {
+        writeln!(o, "stable but not settled by t_end: {}", r.unsettled)?;
+    }
+    let w: Vec<String> = r
+        .worst_case
+        .parameters
+        .iter()
+        .map(|p| format!("{} = {:.6} (×{:.4})", p.name, p.value, p.factor))
+        .collect();
+    writeln!(
+        o,
+        "worst case (sample {}, σ = {:.6}): {}",
+        r.worst_case.index,
+        r.worst_case.spectral_abscissa,
+        w.join(", ")
+    )?;
+    Ok(o)
+}
