@@ -209,7 +209,7 @@ enum Family {
         hat: Option<(f64, Mat<f64>)>,
     },
     Plant {
-        base: Scenario,
+        base: Box<Scenario>,
         mismatch: Mismatch,
         num: Poly,
         den: Poly,
@@ -683,11 +683,9 @@ fn refine_boundary(fam: &Family, a: GridPoint, b: GridPoint) -> Result<Boundary>
         };
         let w0 = unstable.root.im;
         let real = w0 <= 1e-7 * (1.0 + unstable.root.norm());
-        if real {
-            if let Some(p) = real_crossing(fam, cell)? {
-                found = Some((0.0, p));
-                break;
-            }
+        if real && let Some(p) = real_crossing(fam, cell)? {
+            found = Some((0.0, p));
+            break;
         }
         if let Some(x) = newton_crossing(fam, w0.max(0.0), guess, cell)? {
             found = Some(x);
@@ -927,7 +925,7 @@ pub fn pole_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<Option<Par
         return Ok(None);
     };
     let fam = Family::Plant {
-        base: pinned(sc),
+        base: Box::new(pinned(sc)),
         mismatch: Mismatch::Pole,
         num,
         den,
@@ -945,7 +943,7 @@ pub fn gain_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<ParameterR
     let range = factor_range(opts)?;
     let (num, den) = true_plant(sc)?;
     let fam = Family::Plant {
-        base: pinned(sc),
+        base: Box::new(pinned(sc)),
         mismatch: Mismatch::Gain,
         num,
         den,

@@ -1,0 +1,557 @@
+//! Monte Carlo uncertainty sweeps (issue 5, item 3): the true plant's parameters are drawn
+//! around their nominal values, the controller (and the predictor's model and τ̂) stays as
+//! designed, and each sample's loop is judged by its exact spectrum and, when stable, by the
+//! settling time of a simulation.
+//!
+//! ## Which parameters (the paper's "up to 16 %", ERRATA 9)
+//! - Paper class, third order `α/((s − a)(s² + 2ζω_n s + ω_n²))·e^(−τs)`: the five physical
+//!   coefficients `α, a, 2ζω_n, ω_n², τ` (so ζ and ω_n move together through the two
+//!   coefficients of the stable factor, as a coefficient uncertainty would).
+//! - Paper class, first order `α/(s − a)·e^(−τs)`: `α, a, τ`.
+//! - Any other transfer function `N(s)/D(s)`: every nonzero coefficient of N and of D except
+//!   D's monic leading one (named `n0, n1, …`, `d0, d1, …` by power of s), and τ.
+//!
+//! Each parameter is multiplied by its own factor, uniform in `[1 − spread, 1 + spread]`,
+//! independently. The predictor keeps the nominal model and τ̂.
+//!
+//! ## Reproducibility
+//! Sample i's factors come from a SplitMix64 generator seeded with a hash of `(seed, i)`
+//! alone, and results are collected in index order, so a sweep is bit-identical for a fixed
+//! seed whatever the number of threads or the scheduling.
+//!
+//! ## Per sample
+//! The loop [`ClosedLoop::from_scenario`] builds (the one that is simulated), its delay
+//! equation, the spectral abscissa σ by [`rightmost_roots`] (stable ⇔ σ < 0), and for stable
+//! samples the 2 % settling time of y from [`simulate_loop`] on the scenario's horizon and
+//! inputs (`None`, counted as *unsettled*, if y has not settled by `t_end`). Quantiles are
+//! linear interpolations of the order statistics (Hyndman–Fan type 7).
+//!
+//! ## References
+//! - G. Steele, D. Lea, C. Flood, "Fast splittable pseudorandom number generators",
+//!   *OOPSLA 2014* (SplitMix64).
+//! - R. J. Hyndman, Y. Fan, "Sample quantiles in statistical packages", *The American
+//!   Statistician* 50(4), 361–365, 1996.
+
+use crate::error::{Error, Result};
+use crate::lti::PaperClass;
+use crate::poly::Poly;
+use crate::sim::closed_loop::{ClosedLoop, simulate_loop};
+use crate::sim::scenario::{ControllerKind, Scenario};
+use crate::stability::roots::{RootsOptions, rightmost_roots};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Options of [`sweep`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepOptions {
+    /// Number of samples (≥ 1).
+    pub samples: usize,
+    /// Relative spread s: factors uniform in `[1 − s, 1 + s]`, `0 ≤ s < 1`.
+    pub spread: f64,
+    /// PRNG seed.
+    pub seed: u64,
+    /// Simulate stable samples for the settling time.
+    pub simulate: bool,
+    /// Worker threads (`None`: rayon's global pool).
+    pub threads: Option<usize>,
+}
+
+impl Default for SweepOptions {
+    /// 1000 samples, spread 0.16 (the paper's 16 %), seed 1, with simulation.
+    fn default() -> Self {
+        SweepOptions {
+            samples: 1000,
+            spread: 0.16,
+            seed: 1,
+            simulate: true,
+            threads: None,
+        }
+    }
+}
+
+/// An uncertain parameter.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepParameter {
+    /// Name (`alpha`, `a`, `2zeta_wn`, `wn2`, `tau`, or `n<i>`/`d<i>`).
+    pub name: String,
+    /// Nominal value.
+    pub nominal: f64,
+}
+
+/// One Monte Carlo sample.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepSample {
+    /// Sample index (its RNG stream).
+    pub index: usize,
+    /// Parameter values (in the order of [`SweepReport::parameters`]).
+    pub values: Vec<f64>,
+    /// Spectral abscissa of the loop (NaN if the sample failed).
+    pub spectral_abscissa: f64,
+    /// σ < 0.
+    pub stable: bool,
+    /// 2 % settling time (stable, simulated samples that settled).
+    pub settling_time: Option<f64>,
+    /// Why the sample failed (a numerical failure), if it did.
+    pub error: Option<String>,
+}
+
+/// Five-number summary.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Quantiles {
+    /// Minimum.
+    pub min: f64,
+    /// 5 % quantile.
+    pub p5: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95 % quantile.
+    pub p95: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Quantiles {
+    /// Type-7 quantiles of `v` (None if empty or any value is NaN).
+    pub fn of(v: &[f64]) -> Option<Quantiles> {
+        if v.is_empty() || v.iter().any(|x| x.is_nan()) {
+            return None;
+        }
+        let mut s = v.to_vec();
+        s.sort_by(|a, b| a.total_cmp(b));
+        let q = |p: f64| {
+            let h = (s.len() - 1) as f64 * p;
+            let i = h.floor() as usize;
+            let j = (i + 1).min(s.len() - 1);
+            s[i] + (h - i as f64) * (s[j] - s[i])
+        };
+        Some(Quantiles {
+            min: s[0],
+            p5: q(0.05),
+            p50: q(0.5),
+            p95: q(0.95),
+            max: s[s.len() - 1],
+        })
+    }
+}
+
+/// The least stable sample.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WorstCase {
+    /// Its index.
+    pub index: usize,
+    /// `(name, value, factor)` of every parameter.
+    pub parameters: Vec<WorstParameter>,
+    /// Its spectral abscissa.
+    pub spectral_abscissa: f64,
+}
+
+/// One parameter of the worst case.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WorstParameter {
+    /// Name.
+    pub name: String,
+    /// Value in the sample.
+    pub value: f64,
+    /// value / nominal.
+    pub factor: f64,
+}
+
+/// Result of [`sweep`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepReport {
+    /// Number of samples drawn.
+    pub samples: usize,
+    /// The spread.
+    pub spread: f64,
+    /// The seed.
+    pub seed: u64,
+    /// The uncertain parameters.
+    pub parameters: Vec<SweepParameter>,
+    /// σ of the nominal loop.
+    pub nominal_spectral_abscissa: f64,
+    /// Samples with σ < 0.
+    pub stable: usize,
+    /// stable / (samples − failed).
+    pub fraction_stable: f64,
+    /// Quantiles of σ over the samples that did not fail.
+    pub spectral_abscissa: Quantiles,
+    /// Quantiles of the settling time over stable samples that settled (None without any).
+    pub settling_time: Option<Quantiles>,
+    /// Stable samples whose output had not settled by `t_end`.
+    pub unsettled: usize,
+    /// Samples whose analysis failed (excluded from the statistics).
+    pub failed: usize,
+    /// The sample with the largest σ.
+    pub worst_case: WorstCase,
+    /// Every sample, in index order (not serialised).
+    #[serde(skip)]
+    pub records: Vec<SweepSample>,
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014).
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator with the given state.
+    pub fn new(state: u64) -> Self {
+        SplitMix64(state)
+    }
+
+    /// The generator of sample `index` of a sweep with `seed`: a pure function of both.
+    pub fn for_sample(seed: u64, index: u64) -> Self {
+        SplitMix64(mix(seed ^ 0x6A09_E667_F3BC_C909) ^ mix(index.wrapping_add(0x9E37_79B9)))
+    }
+
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        mix(self.0)
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// How the plant is parametrised.
+#[derive(Debug, Clone)]
+enum Param {
+    Third,
+    First,
+    Coeffs {
+        num_idx: Vec<usize>,
+        den_idx: Vec<usize>,
+        n: usize,
+        m: usize,
+    },
+}
+
+/// The uncertain parameters of a scenario's plant (module docs).
+///
+/// # Errors
+/// [`Error::Scenario`] if the plant is not a linear transfer function.
+pub fn sweep_parameters(sc: &Scenario) -> Result<Vec<SweepParameter>> {
+    Ok(parametrise(sc)?.1)
+}
+
+fn parametrise(sc: &Scenario) -> Result<(Param, Vec<SweepParameter>)> {
+    let t = sc.plant.transfer.as_deref().ok_or_else(|| {
+        Error::scenario(
+            "plant.transfer",
+            "a linear transfer function is required here",
+        )
+    })?;
+    let plant =
+        crate::lti::parse_plant(t).map_err(|e| Error::scenario("plant.transfer", e.to_string()))?;
+    let p = |name: &str, nominal: f64| SweepParameter {
+        name: name.into(),
+        nominal,
+    };
+    let tau = sc.plant.delay;
+    Ok(match plant.paper_class() {
+        Some(PaperClass::ThirdOrder { alpha, a, zeta, wn }) => (
+            Param::Third,
+            vec![
+                p("alpha", alpha),
+                p("a", a),
+                p("2zeta_wn", 2.0 * zeta * wn),
+                p("wn2", wn * wn),
+                p("tau", tau),
+            ],
+        ),
+        Some(PaperClass::FirstOrder { alpha, a }) => (
+            Param::First,
+            vec![p("alpha", alpha), p("a", a), p("tau", tau)],
+        ),
+        None => {
+            let (num, den) = (plant.num(), plant.den());
+            let num_idx: Vec<usize> = (0..num.coeffs().len())
+                .filter(|&i| num.coeff(i) != 0.0)
+                .collect();
+            let den_idx: Vec<usize> = (0..den.degree()).filter(|&i| den.coeff(i) != 0.0).collect();
+            let mut ps: Vec<SweepParameter> = num_idx
+                .iter()
+                .map(|&i| p(&format!("n{i}"), num.coeff(i)))
+                .chain(den_idx.iter().map(|&i| p(&format!("d{i}"), den.coeff(i))))
+                .collect();
+            ps.push(p("tau", tau));
+            (
+                Param::Coeffs {
+                    num_idx,
+                    den_idx,
+                    n: num.coeffs().len(),
+                    m: den.degree(),
+                },
+                ps,
+            )
+        }
+    })
+}
+
+/// The sample's scenario: the true plant from `values`, the controller pinned to the nominal
+/// model and τ̂.
+fn sample_scenario(base: &Scenario, param: &Param, values: &[f64]) -> Scenario {
+    let (num, den) = match param {
+        Param::Third => {
+            let [alpha, a, c1, c0, _] = [values[0], values[1], values[2], values[3], values[4]];
+            (
+                Poly::constant(alpha),
+                &Poly::new(vec![-a, 1.0]) * &Poly::new(vec![c0, c1, 1.0]),
+            )
+        }
+        Param::First => (Poly::constant(values[0]), Poly::new(vec![-values[1], 1.0])),
+        Param::Coeffs {
+            num_idx,
+            den_idx,
+            n,
+            m,
+        } => {
+            let mut nc = vec![0.0; *n];
+            for (k, &i) in num_idx.iter().enumerate() {
+                nc[i] = values[k];
+            }
+            let mut dc = vec![0.0; m + 1];
+            dc[*m] = 1.0;
+            for (k, &i) in den_idx.iter().enumerate() {
+                dc[i] = values[num_idx.len() + k];
+            }
+            (Poly::new(nc), Poly::new(dc))
+        }
+    };
+    let mut sc = base.clone();
+    sc.plant.transfer = Some(crate::stability::robust::rational_expr(&num, &den));
+    sc.plant.delay = values[values.len() - 1].max(0.0);
+    sc
+}
+
+/// The scenario with the predictor's model and τ̂ pinned to the nominal plant.
+fn pinned(sc: &Scenario) -> Scenario {
+    let mut b = sc.clone();
+    if b.controller.kind == ControllerKind::Predictor {
+        b.controller.model_delay = Some(b.controller.model_delay.unwrap_or(sc.plant.delay));
+        if b.controller.model_transfer.is_none() {
+            b.controller.model_transfer = b.plant.transfer.clone();
+        }
+    }
+    b
+}
+
+fn spectral_abscissa(lp: &ClosedLoop) -> Result<f64> {
+    let eq = lp.delay_equation()?;
+    Ok(rightmost_roots(
+        &eq,
+        &RootsOptions {
+            count: 1,
+            nodes: None,
+        },
+    )?
+    .spectral_abscissa)
+}
+
+fn run_sample(
+    base: &Scenario,
+    param: &Param,
+    nominal: &[f64],
+    opts: &SweepOptions,
+    index: usize,
+) -> SweepSample {
+    let mut rng = SplitMix64::for_sample(opts.seed, index as u64);
+    let values: Vec<f64> = nominal
+        .iter()
+        .map(|v| v * (1.0 - opts.spread + 2.0 * opts.spread * rng.next_f64()))
+        .collect();
+    let sc = sample_scenario(base, param, &values);
+    let outcome = (|| -> Result<(f64, Option<f64>)> {
+        let lp = ClosedLoop::from_scenario(&sc)?;
+        let sigma = spectral_abscissa(&lp)?;
+        let settling = if sigma < 0.0 && opts.simulate {
+            simulate_loop(&lp, &sc)?.summary.settling_time
+        } else {
+            None
+        };
+        Ok((sigma, settling))
+    })();
+    match outcome {
+        Ok((sigma, settling_time)) => SweepSample {
+            index,
+            values,
+            spectral_abscissa: sigma,
+            stable: sigma < 0.0,
+            settling_time,
+            error: None,
+        },
+        Err(e) => SweepSample {
+            index,
+            values,
+            spectral_abscissa: f64::NAN,
+            stable: false,
+            settling_time: None,
+            error: Some(e.to_string()),
+        },
+    }
+}
+
+/// Runs a Monte Carlo sweep over the plant's parameters (module docs). `progress`, if given,
+/// is called with the number of samples finished so far after each sample (from worker
+/// threads, in no particular order).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for `samples = 0`, a spread outside `[0, 1)`, or 0 threads;
+/// scenario errors (a nonlinear model, a design that cannot be built) of the nominal loop;
+/// [`Error::Numerical`] if every sample fails.
+///
+/// # Example
+/// ```
+/// use delaystab::sim::scenario::Scenario;
+/// use delaystab::sim::sweep::{sweep, SweepOptions};
+/// let sc = Scenario::from_toml_str("[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
+///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 1.0\n").unwrap();
+/// let opts = SweepOptions { samples: 8, spread: 0.1, simulate: false, ..Default::default() };
+/// let r = sweep(&sc, &opts, None).unwrap();
+/// assert_eq!(r.samples, 8);
+/// assert_eq!(r.fraction_stable, 1.0); // τ ≤ 0.11 < π/(3√3)·(bounds of the spread): stable
+/// ```
+pub fn sweep(
+    sc: &Scenario,
+    opts: &SweepOptions,
+    progress: Option<&(dyn Fn(usize) + Sync)>,
+) -> Result<SweepReport> {
+    if opts.samples == 0 {
+        return Err(Error::invalid("samples", "must be at least 1"));
+    }
+    if !(opts.spread.is_finite() && (0.0..1.0).contains(&opts.spread)) {
+        return Err(Error::invalid(
+            "spread",
+            format!("must be in [0, 1), got {}", opts.spread),
+        ));
+    }
+    if opts.threads == Some(0) {
+        return Err(Error::invalid("threads", "must be at least 1"));
+    }
+    let (param, parameters) = parametrise(sc)?;
+    let base = pinned(sc);
+    let nominal_loop = ClosedLoop::from_scenario(&base)?;
+    let nominal_spectral_abscissa = spectral_abscissa(&nominal_loop)?;
+    let nominal: Vec<f64> = parameters.iter().map(|p| p.nominal).collect();
+    let done = AtomicUsize::new(0);
+    let work = || -> Vec<SweepSample> {
+        (0..opts.samples)
+            .into_par_iter()
+            .map(|i| {
+                let s = run_sample(&base, &param, &nominal, opts, i);
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(cb) = progress {
+                    cb(k);
+                }
+                s
+            })
+            .collect()
+    };
+    let records = match opts.threads {
+        None => work(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::Numerical(format!("cannot start {n} threads: {e}")))?
+            .install(work),
+    };
+    summarise(opts, parameters, nominal_spectral_abscissa, records)
+}
+
+fn summarise(
+    opts: &SweepOptions,
+    parameters: Vec<SweepParameter>,
+    nominal_spectral_abscissa: f64,
+    records: Vec<SweepSample>,
+) -> Result<SweepReport> {
+    let ok: Vec<&SweepSample> = records.iter().filter(|r| r.error.is_none()).collect();
+    let failed = records.len() - ok.len();
+    let sigmas: Vec<f64> = ok.iter().map(|r| r.spectral_abscissa).collect();
+    let spectral_abscissa = Quantiles::of(&sigmas).ok_or_else(|| {
+        Error::Numerical(format!(
+            "every sample failed; first: {}",
+            records
+                .first()
+                .and_then(|r| r.error.clone())
+                .unwrap_or_default()
+        ))
+    })?;
+    let stable = ok.iter().filter(|r| r.stable).count();
+    let settle: Vec<f64> = ok.iter().filter_map(|r| r.settling_time).collect();
+    let unsettled = if opts.simulate {
+        ok.iter()
+            .filter(|r| r.stable && r.settling_time.is_none())
+            .count()
+    } else {
+        0
+    };
+    // Largest σ; ties go to the lowest index (deterministic).
+    let worst = ok
+        .iter()
+        .copied()
+        .reduce(|w, r| {
+            if r.spectral_abscissa > w.spectral_abscissa {
+                r
+            } else {
+                w
+            }
+        })
+        .ok_or_else(|| Error::Numerical("no sample".into()))?;
+    let worst_case = WorstCase {
+        index: worst.index,
+        parameters: parameters
+            .iter()
+            .zip(&worst.values)
+            .map(|(p, v)| WorstParameter {
+                name: p.name.clone(),
+                value: *v,
+                factor: if p.nominal != 0.0 { v / p.nominal } else { 1.0 },
+            })
+            .collect(),
+        spectral_abscissa: worst.spectral_abscissa,
+    };
+    Ok(SweepReport {
+        samples: records.len(),
+        spread: opts.spread,
+        seed: opts.seed,
+        parameters,
+        nominal_spectral_abscissa,
+        stable,
+        fraction_stable: stable as f64 / ok.len() as f64,
+        spectral_abscissa,
+        settling_time: Quantiles::of(&settle),
+        unsettled,
+        failed,
+        worst_case,
+        records,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Source: Steele, Lea & Flood's reference output for seed 0 (first value
+    /// 0xE220A8397B1DCDAF, as in Vigna's splitmix64.c).
+    #[test]
+    fn splitmix_reference_value() {
+        let mut r = SplitMix64::new(0);
+        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
+    }
+
+    /// Source: closed form of type-7 quantiles of 1..=5 (p5 = 1.2, p95 = 4.8).
+    #[test]
+    fn quantiles_type7() {
+        let q = Quantiles::of(&[5.0, 1.0, 3.0, 2.0, 4.0]).unwrap();
+        assert_eq!((q.min, q.p50, q.max), (1.0, 3.0, 5.0));
+        assert!((q.p5 - 1.2).abs() < 1e-15 && (q.p95 - 4.8).abs() < 1e-15);
+    }
+}
