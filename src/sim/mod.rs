@@ -4,3 +4,4 @@ pub mod closed_loop;
 pub mod cstr;
 pub mod dde;
 pub mod scenario;
+pub mod sweep;
