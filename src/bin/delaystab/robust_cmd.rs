@@ -55,12 +55,10 @@ pub fn run(args: &RobustArgs) -> Result<String> {
 }
 
 fn options(args: &RobustArgs) -> Result<RobustOptions> {
-    if let Some(t) = args.tau_max {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(
-                delaystab::Error::invalid("--tau-max", format!("must be > 0, got {t}")).into(),
-            );
-        }
+    if let Some(t) = args.tau_max
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(delaystab::Error::invalid("--tau-max", format!("must be > 0, got {t}")).into());
     }
     if !(3..=100_000).contains(&args.points) {
         return Err(delaystab::Error::invalid("--points", "must be between 3 and 100000").into());
