@@ -52,12 +52,19 @@
 //! ends (to find islands), and snaps each boundary to the closed-form candidate when the two
 //! agree (the difference is reported as [`Boundary::equation_gap`]).
 //!
-//! # Results (see the tests and `delaystab region`)
-//! Lemma 2 is the `InterlacingAtZero` mechanism only. It is exact where `|D(jω)| > |D(0)|`
-//! for all `ω > 0` near the first crossing; for `w² + 4ζ² < 2` (and wherever the quadratic
-//! above has a positive root) the gain of the first crossing dips below `κ₁` and the exact
-//! limit is a `FiniteFrequency` one, below `1 − 2ζ/w`. For `2ζw ≤ 1` not even `θ = 0`
-//! is stabilisable (Routh–Hurwitz on `σ³ + (2ζw − 1)σ² + (w² − 2ζw)σ + κ − w²`).
+//! # Results (200 × 200 grid, ζ ∈ [0, 2], w ∈ [0.2, 20]; see the tests and `delaystab region`)
+//! - Where θ = 0 is stabilisable — Routh–Hurwitz on `σ³ + (2ζw − 1)σ² + (w² − 2ζw)σ + κ − w²`:
+//!   `2ζw > 1` and `w > 2ζ` — the exact set is `[0, 1 − 2ζ/w)`: Lemma 2 is exact there
+//!   (mechanism `InterlacingAtZero`).
+//! - Where `2ζw ≤ 1 < w/(2ζ)` Lemma 2 claims `[0, 1 − 2ζ/w)` but θ = 0 is not stabilisable:
+//!   either no θ is (e.g. ζ = 0.3, w = 1) or only an interval `(θ_lo, θ_hi)` away from 0
+//!   (delay helps; e.g. ζ = 0.1, w = 2: `(0.5589, 0.9)`), and for lightly damped pairs
+//!   (ζ ≲ 0.07, large w) a union of up to four intervals (e.g. ζ = 0.02, w = 15). The lower
+//!   ends are `FiniteFrequency` boundaries; the sup equals Lemma 2's bound except for
+//!   ζ ≲ 0.07, where it is a `FiniteFrequency` limit below it (by up to 0.47 at ζ = 0,
+//!   w ≈ 8.3). The paper is never conservative on the grid.
+//! - The first-order class gives θ* = 1 (Lemma 1) and the n-real-pole class gives exactly
+//!   `1 − Σ a/p_i` (`|D(jω)|` increases in ω, so only the interlacing mechanism occurs).
 //!
 //! ## References
 //! - L. A. Márquez-Martínez et al., *Stabilization of third-order systems with possible complex
@@ -266,10 +273,10 @@ fn positive_roots(c: &[f64]) -> Vec<f64> {
             }
             continue;
         }
-        if fa * fb < 0.0 {
-            if let Ok(r) = bracketed_root(|x| peval(c, x), a, b, 4.0 * f64::EPSILON * b) {
-                out.push(r);
-            }
+        if fa * fb < 0.0
+            && let Ok(r) = bracketed_root(|x| peval(c, x), a, b, 4.0 * f64::EPSILON * b)
+        {
+            out.push(r);
         }
     }
     out
@@ -360,13 +367,13 @@ impl UnstableClass {
         };
         let b_poly = prod_except(None);
         let mut a_poly = pmul(&ns[0], &prod_except(Some(0)));
-        for i in 1..ns.len() {
-            a_poly = padd(&a_poly, &pmul(&ns[i], &prod_except(Some(i))), -1.0);
+        for (i, n) in ns.iter().enumerate().skip(1) {
+            a_poly = padd(&a_poly, &pmul(n, &prod_except(Some(i))), -1.0);
         }
         let jumps = factors
             .iter()
             .filter_map(|f| match *f {
-                StableFactor::Pair { zeta, w } if zeta == 0.0 => Some(w),
+                StableFactor::Pair { zeta: 0.0, w } => Some(w),
                 _ => None,
             })
             .collect();
@@ -423,9 +430,6 @@ impl UnstableClass {
         for x in positive_roots(&self.equal_gain_poly) {
             let om = x.sqrt();
             for right in [false, true] {
-                if !right && !self.jumps.contains(&om) {
-                    // continuous: one evaluation
-                }
                 let p = self.psi(om, right);
                 // θ = (ψ − 2πm)/ω ∈ [0, 1): m from ceil((ψ − ω)/2π) to floor(ψ/2π).
                 let m_hi = (p / TWO_PI).floor() as i64;
@@ -811,7 +815,8 @@ pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
     }
     // Refine: (θ_a, P_a, sig_a, θ_b, P_b, sig_b, depth).
     let mut raw: Vec<(f64, f64, bool)> = Vec::new(); // (θ stable side, θ unstable side, rising)
-    let mut stack: Vec<(f64, (bool, Vec<i32>), f64, (bool, Vec<i32>), usize)> = Vec::new();
+    type Cell = (f64, (bool, Vec<i32>), f64, (bool, Vec<i32>), usize);
+    let mut stack: Vec<Cell> = Vec::new();
     for i in (0..nodes.len() - 1).rev() {
         stack.push((
             nodes[i],
@@ -871,6 +876,28 @@ pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
             set.push(ThetaInterval { lo, hi: b.theta });
         }
     }
+    // A grid node exactly at a boundary can leave a zero-length interval: drop it and its ends.
+    let tiny = |i: &ThetaInterval| i.hi - i.lo <= 8.0 * f64::EPSILON * i.hi.max(1.0);
+    let dropped: Vec<ThetaInterval> = set.iter().copied().filter(|i| tiny(i)).collect();
+    set.retain(|i| !tiny(i));
+    boundaries.retain(|b| {
+        !dropped
+            .iter()
+            .any(|i| (b.rising && b.theta == i.lo) || (!b.rising && b.theta == i.hi))
+    });
+    // Merge touching intervals (a falling and a rising boundary at the same θ).
+    let mut merged: Vec<ThetaInterval> = Vec::with_capacity(set.len());
+    for i in set {
+        match merged.last_mut() {
+            Some(l) if i.lo - l.hi <= 8.0 * f64::EPSILON * i.lo.max(1.0) => {
+                let t = l.hi;
+                boundaries.retain(|b| !(b.theta == t || b.theta == i.lo));
+                l.hi = i.hi;
+            }
+            _ => merged.push(i),
+        }
+    }
+    let set = merged;
     Ok(ClassLimit {
         factors: factors.to_vec(),
         theta_exact: set.last().map(|i| i.hi),
@@ -1060,10 +1087,11 @@ impl RegionPoint {
 /// let p = stabilizability_limit(1.0, 4.0).unwrap();
 /// assert_eq!(p.mechanism, LimitMechanism::InterlacingAtZero);
 /// assert!((p.theta_exact.unwrap() - 0.5).abs() < 1e-15);
-/// // w = 1, ζ = 0.3: w² + 4ζ² < 2, the exact limit is below the paper's 0.4.
-/// let q = stabilizability_limit(0.3, 1.0).unwrap();
-/// assert_eq!(q.mechanism, LimitMechanism::FiniteFrequency);
-/// assert!(q.theta_exact.unwrap() < 0.4);
+/// // ζ = 0.1, w = 2: 2ζw < 1, so θ = 0 is not stabilisable (Routh), yet Lemma 2 claims
+/// // every θ < 0.9; the exact set is an interval away from 0.
+/// let q = stabilizability_limit(0.1, 2.0).unwrap();
+/// assert!(!q.is_interval_from_zero && q.set.len() == 1 && q.set[0].lo > 0.5);
+/// assert_eq!(q.boundaries[0].mechanism, LimitMechanism::FiniteFrequency);
 /// ```
 pub fn stabilizability_limit(zeta: f64, w: f64) -> Result<RegionPoint> {
     let l = class_limit(&[StableFactor::Pair { zeta, w }])?;
@@ -1128,7 +1156,7 @@ fn check_range(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Resul
     if n == 0 {
         return Err(Error::invalid(name, "needs at least one point (N ≥ 1)"));
     }
-    if n > 1 && !(lo < hi) {
+    if n > 1 && lo >= hi {
         return Err(Error::invalid(
             name,
             format!("needs LO < HI, got {lo}:{hi}"),
