@@ -874,3 +874,55 @@ fn fmt_g(x: f64) -> String {
         s
     }
 }
+
+/// Spectral abscissa against one mismatch (issue 5, item 2): the curve, σ = 0, the nominal
+/// value and every exact boundary with its crossing frequency.
+pub fn robustness_chart(
+    p: &crate::stability::robust::ParameterRobustness,
+    tau_hat: f64,
+) -> ChartSpec {
+    use crate::stability::robust::Mismatch;
+    let (title, xl, sym) = match p.parameter {
+        Mismatch::Delay => (
+            format!("Spectral abscissa against the true delay (τ̂ = {tau_hat})"),
+            "true delay τ".to_string(),
+            "τ",
+        ),
+        Mismatch::Pole => (
+            "Spectral abscissa against a factor on the unstable pole".to_string(),
+            "pole factor a/a₀".to_string(),
+            "a/a₀",
+        ),
+        Mismatch::Gain => (
+            "Spectral abscissa against a factor on the plant gain".to_string(),
+            "gain factor α/α₀".to_string(),
+            "α/α₀",
+        ),
+    };
+    let mut spec = ChartSpec::new(title, xl, "spectral abscissa σ");
+    spec.series
+        .push(Series::new("σ", p.curve.clone(), Style::line().width(2)));
+    spec.annotations.push(Annotation::hline(0.0, ""));
+    spec.annotations.push(
+        Annotation::vline(p.nominal, format!("nominal {sym} = {:.4}", p.nominal))
+            .styled(Style::dotted()),
+    );
+    for b in &p.boundaries {
+        spec.annotations.push(Annotation::vline(
+            b.value,
+            format!("{sym} = {:.6} (ω = {:.4})", b.value, b.omega),
+        ));
+    }
+    spec
+}
+
+/// The curves of [`robustness_chart`] as CSV: `parameter,value,spectral_abscissa`.
+pub fn robustness_csv(parts: &[&crate::stability::robust::ParameterRobustness]) -> String {
+    let mut csv = String::from("parameter,value,spectral_abscissa\n");
+    for p in parts {
+        for (x, s) in &p.curve {
+            let _ = writeln!(csv, "{},{x},{s}", p.parameter.name());
+        }
+    }
+    csv
+}

@@ -83,6 +83,12 @@ pub enum Command {
     },
     /// Draw a figure (SVG, or PNG when FILE ends in .png).
     Plot(crate::plot_cmd::PlotCommand),
+    /// Exact stable sets of the true delay, the unstable pole and the gain for a scenario's design.
+    Robust(crate::robust_cmd::RobustArgs),
+    /// Monte Carlo over relative spreads of the plant's parameters.
+    Sweep(crate::sweep_cmd::SweepArgs),
+    /// Exact stabilisability region of the paper's class in (ζ, ω_n/a, a·τ) against Lemma 2.
+    Region(crate::region_cmd::RegionArgs),
     /// Regenerate every number and figure of the paper into DIR/index.html (the main job).
     Reproduce {
         /// Output folder.
@@ -242,6 +248,9 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             }
         }
         Command::Plot(c) => out.push_str(&crate::plot_cmd::run(c)?),
+        Command::Robust(a) => out.push_str(&crate::robust_cmd::run(a)?),
+        Command::Sweep(a) => out.push_str(&crate::sweep_cmd::run(a)?),
+        Command::Region(a) => out.push_str(&crate::region_cmd::run(a)?),
         Command::Reproduce { out: dir } => {
             let summary = delaystab::report::reproduce::reproduce(dir)?;
             crate::text::reproduce(out, dir, &summary)?;

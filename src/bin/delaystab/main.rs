@@ -3,6 +3,9 @@
 
 mod cli;
 mod plot_cmd;
+mod region_cmd;
+mod robust_cmd;
+mod sweep_cmd;
 mod text;
 
 use std::process::ExitCode;

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::Args;
-use delaystab::plot::{Annotation, ChartSpec, Series, Style, chart};
+use delaystab::plot::chart;
+use delaystab::report::figures::{robustness_chart, robustness_csv};
 use delaystab::sim::scenario::Scenario;
 use delaystab::stability::robust::{
     Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, robustness,
@@ -97,48 +98,12 @@ fn symbol(m: Mismatch) -> &'static str {
 fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .map_err(|e| delaystab::Error::Io(format!("cannot create {}: {e}", dir.display())))?;
-    let mut csv = String::from("parameter,value,spectral_abscissa\n");
     for p in sections(rep) {
-        for (x, s) in &p.curve {
-            writeln!(csv, "{},{x},{s}", p.parameter.name())?;
-        }
-        let sym = symbol(p.parameter);
-        let (title, xl) = match p.parameter {
-            Mismatch::Delay => (
-                format!(
-                    "Spectral abscissa against the true delay (τ̂ = {})",
-                    rep.tau_hat
-                ),
-                "true delay τ".to_string(),
-            ),
-            Mismatch::Pole => (
-                "Spectral abscissa against a factor on the unstable pole".to_string(),
-                "pole factor a/a₀".to_string(),
-            ),
-            Mismatch::Gain => (
-                "Spectral abscissa against a factor on the plant gain".to_string(),
-                "gain factor α/α₀".to_string(),
-            ),
-        };
-        let mut spec = ChartSpec::new(title, xl, "spectral abscissa σ");
-        spec.series
-            .push(Series::new("σ", p.curve.clone(), Style::line().width(2)));
-        spec.annotations.push(Annotation::hline(0.0, ""));
-        spec.annotations.push(
-            Annotation::vline(p.nominal, format!("nominal {sym} = {:.4}", p.nominal))
-                .styled(Style::dotted()),
-        );
-        for b in &p.boundaries {
-            spec.annotations.push(Annotation::vline(
-                b.value,
-                format!("{sym} = {:.6} (ω = {:.4})", b.value, b.omega),
-            ));
-        }
         let file = dir.join(format!("robust_{}.svg", p.parameter.name()));
-        chart(&spec, &file)?;
+        chart(&robustness_chart(p, rep.tau_hat), &file)?;
     }
     let path = dir.join("robust.csv");
-    std::fs::write(&path, csv)
+    std::fs::write(&path, robustness_csv(&sections(rep)))
         .map_err(|e| delaystab::Error::Io(format!("cannot write {}: {e}", path.display())))?;
     Ok(())
 }

@@ -1,0 +1,207 @@
+//! Figures and tables of the exact stabilisability region (issue 5, item 1): data from
+//! [`crate::stability::region`], drawn by [`crate::plot`].
+
+use std::fmt::Write as _;
+
+use crate::error::Result;
+use crate::plot::{Annotation, Raster, RegionChart, Rgb, Style};
+use crate::stability::region::{RegionGrid, RegionPoint};
+
+/// The stabilisable a·τ set of one point as text, intervals joined by `sep`.
+pub fn region_set_text(p: &RegionPoint, sep: &str) -> String {
+    if p.set.is_empty() {
+        return "empty".into();
+    }
+    p.set
+        .iter()
+        .map(|i| format!("[{:.6} {:.6})", i.lo, i.hi))
+        .collect::<Vec<_>>()
+        .join(sep)
+}
+
+/// `region.csv`: the contract columns, then details.
+/// The region grid as CSV (`zeta, wn_over_a, theta_exact, theta_paper, difference, mechanism, ...`).
+pub fn region_csv(g: &RegionGrid) -> String {
+    let mut s = String::from(
+        "zeta,wn_over_a,theta_exact,theta_paper,difference,mechanism,omega_at_limit,disagreement,set\n",
+    );
+    for p in &g.points {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{}",
+            p.zeta,
+            p.w,
+            p.theta_exact.map_or(String::new(), |v| v.to_string()),
+            p.theta_paper,
+            p.difference,
+            p.mechanism.name(),
+            p.omega_at_limit.map_or(String::new(), |v| v.to_string()),
+            p.disagreement,
+            region_set_text(p, " ")
+        );
+    }
+    s
+}
+
+/// Indices of at most four w nodes, evenly spread.
+fn shown_w(n: usize) -> Vec<usize> {
+    if n <= 4 {
+        (0..n).collect()
+    } else {
+        let mut v: Vec<usize> = (0..4).map(|i| i * (n - 1) / 3).collect();
+        v.dedup();
+        v
+    }
+}
+
+/// Half-cell-widened range of nodes (rasters are sampled at cell centres).
+fn cell_range(nodes: &[f64]) -> (f64, f64) {
+    let (lo, hi) = (nodes[0], nodes[nodes.len() - 1]);
+    if nodes.len() < 2 {
+        return (lo - 0.5, hi + 0.5);
+    }
+    let h = 0.5 * (hi - lo) / (nodes.len() - 1) as f64;
+    (lo - h, hi + h)
+}
+
+/// The (ζ, θ) chart: exact sup θ*(ζ) and Lemma 2's line for up to four w, the θ where the
+/// paper claims stabilisability but no gain stabilises shaded red, the reverse green.
+/// The (ζ, a·τ) chart: the exact limit against Lemma 2's line for a few ω_n/a, disagreement shaded.
+///
+/// # Errors
+/// Raster size mismatches.
+pub fn region_theta_chart(g: &RegionGrid) -> Result<RegionChart> {
+    let nz = g.zeta.len();
+    let ws = shown_w(g.w.len());
+    let mut exact = Vec::new();
+    let mut paper = Vec::new();
+    let mut notes = Vec::new();
+    for (c, &iw) in ws.iter().enumerate() {
+        let pts: Vec<&RegionPoint> = (0..nz).filter_map(|iz| g.point(iz, iw)).collect();
+        exact.push(
+            pts.iter()
+                .map(|p| (p.zeta, p.theta_exact.unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>(),
+        );
+        paper.push(
+            pts.iter()
+                .map(|p| (p.zeta, p.theta_paper.max(0.0)))
+                .collect::<Vec<_>>(),
+        );
+        let w = g.w[iw];
+        let z0 = g.zeta[0];
+        notes.push(
+            Annotation::text(
+                (z0, (1.0 - 2.0 * z0 / w).clamp(0.03, 0.97) - 0.03 * c as f64),
+                format!("w = {w:.3}"),
+            )
+            .styled(Style::line().color(Rgb::palette(c + 2))),
+        );
+    }
+    let (ny, xr) = (120usize, cell_range(&g.zeta));
+    let mut opt_cells = vec![false; nz * ny];
+    let mut cons_cells = vec![false; nz * ny];
+    for j in 0..ny {
+        let th = (j as f64 + 0.5) / ny as f64;
+        for iz in 0..nz {
+            for &iw in &ws {
+                if let Some(p) = g.point(iz, iw) {
+                    let exact_in = p.set.iter().any(|i| th > i.lo && th < i.hi);
+                    let paper_in = th < p.theta_paper;
+                    opt_cells[j * nz + iz] |= paper_in && !exact_in;
+                    cons_cells[j * nz + iz] |= exact_in && !paper_in;
+                }
+            }
+        }
+    }
+    let mut shaded = Vec::new();
+    if opt_cells.iter().any(|&c| c) {
+        shaded.push(
+            Raster::new(
+                "paper claims stabilisable, no gain stabilises",
+                xr,
+                (0.0, 1.0),
+                nz,
+                ny,
+                opt_cells,
+            )?
+            .color(Rgb::RED),
+        );
+    }
+    if cons_cells.iter().any(|&c| c) {
+        shaded.push(
+            Raster::new(
+                "stabilisable, paper says not",
+                xr,
+                (0.0, 1.0),
+                nz,
+                ny,
+                cons_cells,
+            )?
+            .color(Rgb(44, 160, 44)),
+        );
+    }
+    Ok(RegionChart {
+        title: "Largest stabilisable a·τ: exact vs Lemma 2".into(),
+        x_label: "ζ".into(),
+        y_label: "a·τ".into(),
+        exact,
+        exact_label: "exact sup a·τ (D-subdivision)".into(),
+        paper,
+        paper_label: "Lemma 2: 1 − 2ζa/ω_n".into(),
+        shaded,
+        annotations: notes,
+        x_range: Some(xr),
+        y_range: Some((0.0, 1.0)),
+        ..RegionChart::default()
+    })
+}
+
+/// The (ζ, w) map: cells where the paper's θ set differs from the exact one, darker where no
+/// θ is stabilisable although the paper claims some; the paper's existence line w = 2ζ.
+/// The (ζ, ω_n/a) map of where Lemma 2 is wrong.
+///
+/// # Errors
+/// Raster size mismatches.
+pub fn region_map_chart(g: &RegionGrid) -> Result<RegionChart> {
+    let (nz, nw) = (g.zeta.len(), g.w.len());
+    let xr = cell_range(&g.zeta);
+    let yr = cell_range(&g.w);
+    let differs: Vec<bool> = g.points.iter().map(|p| p.disagreement > 1e-9).collect();
+    let never: Vec<bool> = g
+        .points
+        .iter()
+        .map(|p| p.theta_exact.is_none() && p.theta_paper > 0.0)
+        .collect();
+    let sup_low: Vec<bool> = g.points.iter().map(|p| p.difference > 1e-9).collect();
+    let mut shaded = vec![
+        Raster::new("θ sets differ", xr, yr, nz, nw, differs)?.color(Rgb(255, 127, 14)),
+        Raster::new("paper claims θ, none stabilisable", xr, yr, nz, nw, never)?.color(Rgb::RED),
+    ];
+    if sup_low.iter().any(|&c| c) {
+        let mut r = Raster::new("exact sup below paper's", xr, yr, nz, nw, sup_low)?
+            .color(Rgb(148, 103, 189));
+        r.lighten = 0.3;
+        shaded.push(r);
+    }
+    let line: Vec<(f64, f64)> = g.zeta.iter().map(|&z| (z, 2.0 * z)).collect();
+    let routh: Vec<(f64, f64)> = g
+        .zeta
+        .iter()
+        .filter(|&&z| z > 0.0)
+        .map(|&z| (z, 0.5 / z))
+        .collect();
+    Ok(RegionChart {
+        title: "Where Lemma 2 is wrong".into(),
+        x_label: "ζ".into(),
+        y_label: "ω_n/a".into(),
+        exact: vec![routh],
+        exact_label: "2ζω_n = a (θ = 0 stabilisable only above)".into(),
+        paper: vec![line],
+        paper_label: "Lemma 2: ω_n = 2ζa (paper: stabilisable above)".into(),
+        shaded,
+        x_range: Some(xr),
+        y_range: Some(yr),
+        ..RegionChart::default()
+    })
+}
