@@ -210,3 +210,60 @@ fn mismatched_plant_spectrum_agrees_with_the_block_construction() {
         );
     }
 }
+
+/// Source: linearisation round trip in closed loop — the nonlinear reactor (`model = "cstr"`)
+/// under the predictor designed on its linearisation behaves, for small set-point steps, like
+/// the linear loop built from that linearisation as a transfer function (an independent path:
+/// parser + controllable realisation instead of the Jacobian); the difference relative to the
+/// step shrinks linearly with the step size. The spectra of both loops coincide.
+#[test]
+fn nonlinear_cstr_loop_matches_its_linearisation_for_small_steps() {
+    let base = |step: f64| {
+        format!(
+            "[plant]\nmodel = \"cstr\"\ndelay = 0.25\nsteady_state = 1\n[plant.cstr]\nTjf = 0.037322\n\
+             [controller]\ntype = \"predictor\"\ngain = -1560.0\npoles = [-1.0, -3.0, -5.0]\nreference_gain = \"unity-dc\"\n\
+             [[input]]\nkind = \"reference\"\nat = 0.0\nvalue = {step}\n[simulation]\nt_end = 15.0\noutput_step = 0.05\n"
+        )
+    };
+    let nl0 =
+        delaystab::sim::closed_loop::run_scenario(&Scenario::from_toml_str(&base(1e-5)).unwrap())
+            .unwrap();
+    let g = &nl0.closed_loop.plant_tf;
+    let f = |c: &[f64]| {
+        c.iter()
+            .enumerate()
+            .map(|(i, x)| format!("({x:e})*s^{i}"))
+            .collect::<Vec<_>>()
+            .join("+")
+    };
+    let transfer = format!("({})/({})", f(g.num().coeffs()), f(g.den().coeffs()));
+    let mut rel = Vec::new();
+    for step in [1e-5, 1e-4] {
+        let nl = delaystab::sim::closed_loop::run_scenario(
+            &Scenario::from_toml_str(&base(step)).unwrap(),
+        )
+        .unwrap();
+        let lin_text = base(step)
+            .replace("model = \"cstr\"", &format!("transfer = \"{transfer}\""))
+            .replace("steady_state = 1\n[plant.cstr]\nTjf = 0.037322\n", "");
+        let lin =
+            delaystab::sim::closed_loop::run_scenario(&Scenario::from_toml_str(&lin_text).unwrap())
+                .unwrap();
+        assert!((nl.spectrum.spectral_abscissa - lin.spectrum.spectral_abscissa).abs() < 1e-5);
+        assert!(lin.stable());
+        let worst = nl
+            .result
+            .samples
+            .iter()
+            .zip(&lin.result.samples)
+            .map(|(a, b)| (a.y - b.y).abs())
+            .fold(0.0, f64::max);
+        rel.push(worst / step);
+    }
+    assert!(rel[0] < 0.01, "relative difference {} at step 1e-5", rel[0]);
+    let ratio = rel[1] / rel[0];
+    assert!(
+        ratio > 5.0 && ratio < 20.0,
+        "difference should scale ~linearly: {rel:?}"
+    );
+}

@@ -41,6 +41,8 @@ pub const FIG6_DELAY12: &str = include_str!("../../examples/fig6_delay12.toml");
 pub const FIG7_PID_PREDICTOR: &str = include_str!("../../examples/fig7_pid_predictor.toml");
 /// Fig. 7: See et al.'s PID around the predictor–controller.
 pub const FIG7_SEE_PREDICTOR: &str = include_str!("../../examples/fig7_see_predictor.toml");
+/// The nonlinear CSTR under the predictor designed on its linearisation.
+pub const CSTR_PREDICTOR: &str = include_str!("../../examples/cstr_predictor.toml");
 /// Fig. 7: See et al.'s PID alone.
 pub const FIG7_SEE_ALONE: &str = include_str!("../../examples/fig7_see_pid_alone.toml");
 
@@ -1029,6 +1031,43 @@ fn cstr(b: &mut Builder) -> Result<()> {
         );
     }
     let _ = write!(html, "</table><p>{}</p>", esc(&cmp.verdict));
+    let nl = run(CSTR_PREDICTOR)?;
+    b.number("cstr_predictor", nl.report());
+    b.claim(
+        "cstr_closed_loop",
+        "(not in the paper) the nonlinear reactor under a predictor designed on its own linearisation",
+        "—",
+        format!(
+            "at Table 2's C_A, T (T_jf = 0.0373 °F, open-loop unstable): {} (σ = {:.4}); tracks a +0.0005 set-point step",
+            if nl.stable() { "stable" } else { "UNSTABLE" },
+            nl.spectrum.spectral_abscissa
+        ),
+        Verdict::Beyond,
+        "examples/cstr_predictor.toml: deviation variables around the middle steady state, k = −1560 (best gain of \
+         the linearisation, whose stabilising set is −2571.9 < k < −1497.8), F for {−1, −3, −5}. A +0.01 °F feed-\
+         temperature step leaves an offset (no integral action); larger set-point steps (0.002) already drift \
+         away: the reactor is close to a fold."
+            .into(),
+    );
+    let opts = ResponseOptions {
+        title: "Nonlinear CSTR under the predictor–controller (deviation variables)".into(),
+        t_label: "t [h]".into(),
+        y_label: "C_A − C_A,ss [lbmol/ft³]".into(),
+        u_label: "T_jf − T_jf,ss [°F]".into(),
+        ..ResponseOptions::default()
+    };
+    let fig = response_figure(
+        &[ResponseRun {
+            label: "nonlinear CSTR",
+            samples: &nl.result.samples,
+        }],
+        &opts,
+    )?;
+    html.push_str(&b.figure(
+        "cstr_predictor",
+        &fig,
+        samples_csv(&[("cstr", &nl.result.samples)]),
+    )?);
     b.section(
         "The CSTR model and its linearisation (Section 4, Tables 1–2)",
         html,

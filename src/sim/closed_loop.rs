@@ -23,6 +23,7 @@ use crate::design::place::{PlacementMethod, place, reference_gain};
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
+use crate::sim::cstr::{CstrInput, CstrOutput, CstrParams};
 use crate::sim::dde::{
     DdeSolver, DdeSystem, History, Observer, SolverOptions, SolverStats, solve_observed,
 };
@@ -41,6 +42,72 @@ pub struct PredictorPart {
     pub nbar: f64,
     /// Model delay τ̂.
     pub model_delay: f64,
+}
+
+/// The nonlinear CSTR of Section 4 as the true plant, in deviation variables around one of
+/// its steady states (`[plant] model = "cstr"`): state `x − x_ss` (C_A, T, T_j), input
+/// `u = T_jf − T_jf,ss`, measured output `y(t) = C_A(t − τ) − C_A,ss`.
+#[derive(Debug, Clone)]
+pub struct CstrPlant {
+    /// Parameters and steady inputs.
+    pub params: CstrParams,
+    /// The operating point (C_A, T, T_j).
+    pub steady: [f64; 3],
+}
+
+impl CstrPlant {
+    /// Builds the reactor, its operating point and its linearisation T_jf → C_A.
+    fn from_scenario(sc: &Scenario) -> Result<(Plant, StateSpace, CstrPlant)> {
+        let mut params = CstrParams::default();
+        for (k, v) in &sc.plant.cstr {
+            params
+                .set(k, *v)
+                .map_err(|e| Error::scenario(format!("plant.cstr.{k}"), e.to_string()))?;
+        }
+        let states = crate::sim::cstr::steady_states(&params)
+            .map_err(|e| Error::scenario("plant.cstr", e.to_string()))?
+            .steady_states;
+        let idx = sc.plant.steady_state.unwrap_or(0);
+        let st = states.get(idx).ok_or_else(|| {
+            Error::scenario(
+                "plant.steady_state",
+                format!(
+                    "the reactor has {} steady state(s) for these inputs, got index {idx}",
+                    states.len()
+                ),
+            )
+        })?;
+        let x = st.x();
+        let tf = crate::sim::cstr::transfer_function(
+            &params,
+            &x,
+            CstrInput::Tjf,
+            CstrOutput::CA,
+            sc.plant.delay,
+        )
+        .map_err(|e| Error::scenario("plant.model", e.to_string()))?;
+        let j = crate::sim::cstr::jacobian(&params, &x);
+        let a = faer::Mat::<f64>::from_fn(3, 3, |r, c| j[r][c]);
+        let b = crate::sim::cstr::input_column(&params, &x, CstrInput::Tjf).to_vec();
+        let ss = StateSpace::new(a, b, vec![1.0, 0.0, 0.0], 0.0)?;
+        Ok((tf, ss, CstrPlant { params, steady: x }))
+    }
+
+    /// Deviation dynamics with input offsets `off` (T_jf, F, F_jf, C_Af, T_f) plus `u` on T_jf.
+    fn rhs(&self, off: &[f64; 5], u: f64, dx: &[f64]) -> [f64; 3] {
+        let mut p = self.params.clone();
+        p.Tjf += u + off[0];
+        p.F += off[1];
+        p.Fjf += off[2];
+        p.CAf += off[3];
+        p.Tf += off[4];
+        let x = [
+            self.steady[0] + dx[0],
+            self.steady[1] + dx[1],
+            self.steady[2] + dx[2],
+        ];
+        crate::sim::cstr::rhs(&p, &x)
+    }
 }
 
 /// A scenario turned into a delay equation.
@@ -64,7 +131,10 @@ pub struct ClosedLoop {
     pid_offset: usize,
     /// `C A` of the true plant: `y' = C A x(t − τ)` for the unfiltered derivative.
     ca: Vec<f64>,
-    steps: Vec<(f64, InputKind, f64)>,
+    /// The nonlinear CSTR as the true plant (`model = "cstr"`); `plant` is then its
+    /// linearisation at the operating point.
+    pub cstr: Option<CstrPlant>,
+    steps: Vec<(f64, InputKind, f64, Option<CstrInput>)>,
     delays: Vec<f64>,
     /// Index into `delays` of τ and τ̂ (`usize::MAX` when that delay is zero).
     idx_tau: usize,
@@ -134,25 +204,28 @@ impl ClosedLoop {
     /// cannot be built (uncontrollable model, wrong number of poles), or an unsupported
     /// combination.
     pub fn from_scenario(sc: &Scenario) -> Result<ClosedLoop> {
-        let transfer = sc.plant.transfer.as_deref().ok_or_else(|| {
-            Error::scenario(
-                "plant.transfer",
-                "a linear transfer function is required here",
-            )
-        })?;
         let at_key = |key: &str| {
             let key = key.to_string();
             move |e: Error| Error::scenario(key.clone(), e.to_string())
         };
-        let plant_tf = crate::lti::parse_plant(transfer)
-            .and_then(|p| p.with_delay(sc.plant.delay))
-            .map_err(at_key("plant.transfer"))?;
         let realization: Realization = match &sc.controller.realization {
             Some(r) => r.parse().map_err(at_key("controller.realization"))?,
             None => Realization::Controllable,
         };
-        let plant =
-            StateSpace::from_plant(&plant_tf, realization).map_err(at_key("plant.transfer"))?;
+        let (plant_tf, plant, cstr) = match (&sc.plant.transfer, &sc.plant.model) {
+            (Some(transfer), _) => {
+                let plant_tf = crate::lti::parse_plant(transfer)
+                    .and_then(|p| p.with_delay(sc.plant.delay))
+                    .map_err(at_key("plant.transfer"))?;
+                let plant = StateSpace::from_plant(&plant_tf, realization)
+                    .map_err(at_key("plant.transfer"))?;
+                (plant_tf, plant, None)
+            }
+            (None, _) => {
+                let (tf, ss, cp) = CstrPlant::from_scenario(sc)?;
+                (tf, ss, Some(cp))
+            }
+        };
         let n = plant.order();
         let c = &sc.controller;
         let tau = sc.plant.delay;
@@ -243,7 +316,18 @@ impl ClosedLoop {
         } else {
             usize::MAX
         };
-        let mut steps: Vec<_> = sc.input.iter().map(|i| (i.at, i.kind, i.value)).collect();
+        let mut steps: Vec<_> = sc
+            .input
+            .iter()
+            .map(|i| {
+                (
+                    i.at,
+                    i.kind,
+                    i.value,
+                    i.input.as_deref().and_then(|n| n.parse().ok()),
+                )
+            })
+            .collect();
         steps.sort_by(|a, b| a.0.total_cmp(&b.0));
         let pid_offset = n + if predictor.is_some() { n } else { 0 };
         // PID states: the integral, plus the derivative-filter state only when there is a filter
@@ -270,6 +354,7 @@ impl ClosedLoop {
             pid,
             pid_offset,
             ca,
+            cstr,
             steps,
             delays,
             idx_tau,
@@ -282,13 +367,14 @@ impl ClosedLoop {
     /// Reference and disturbance at time `t` (steps are right-continuous).
     pub fn inputs(&self, t: f64) -> (f64, f64) {
         let (mut r, mut d) = (0.0, 0.0);
-        for &(at, kind, v) in &self.steps {
+        for &(at, kind, v, named) in &self.steps {
             if at > t {
                 break;
             }
-            match kind {
-                InputKind::Reference => r += v,
-                InputKind::Disturbance => d += v,
+            match (kind, named) {
+                (InputKind::Reference, _) => r += v,
+                (InputKind::Disturbance, None | Some(CstrInput::Tjf)) => d += v,
+                (InputKind::Disturbance, Some(_)) => {}
             }
         }
         (r, d)
@@ -300,7 +386,7 @@ impl ClosedLoop {
         let (r, d) = self.inputs(t);
         let y = dot(&self.plant.c, &z_tau[..n]);
         let pid_out = self.pid.as_ref().map(|pid| {
-            pid.output(&self.pid_state(z), &self.pid_inputs(r, y, z_tau))
+            pid.output(&self.pid_state(z), &self.pid_inputs(t, r, y, z_tau))
                 .u
         });
         let (u, y_hat) = match (&self.kind, &self.predictor) {
@@ -331,12 +417,31 @@ impl ClosedLoop {
         }
     }
 
-    fn pid_inputs(&self, r: f64, y: f64, z_tau: &[f64]) -> PidInputs {
-        PidInputs {
-            r,
-            y,
-            dy: dot(&self.ca, &z_tau[..self.n]),
+    fn pid_inputs(&self, t: f64, r: f64, y: f64, z_tau: &[f64]) -> PidInputs {
+        // y'(t) = C x'(t − τ): C A x(t − τ) for a linear plant (C B = 0), the reactor's own
+        // dC_A/dt at t − τ for the CSTR (T_jf does not enter it).
+        let dy = match &self.cstr {
+            Some(c) => c.rhs(&self.model_inputs(t - self.delay), 0.0, &z_tau[..3])[0],
+            None => dot(&self.ca, &z_tau[..self.n]),
+        };
+        PidInputs { r, y, dy }
+    }
+
+    /// Offsets of the reactor's inputs (T_jf, F, F_jf, C_Af, T_f) from their steady values at
+    /// time `t`, from the `input = "..."` disturbance steps.
+    fn model_inputs(&self, t: f64) -> [f64; 5] {
+        let mut off = [0.0; 5];
+        for &(at, kind, v, named) in &self.steps {
+            if at > t {
+                break;
+            }
+            if let (InputKind::Disturbance, Some(u)) = (kind, named) {
+                if u != CstrInput::Tjf {
+                    off[CstrInput::ALL.iter().position(|&x| x == u).unwrap_or(0)] += v;
+                }
+            }
         }
+        off
     }
 }
 
@@ -386,13 +491,18 @@ impl DdeSystem for ClosedLoop {
         };
         let s = self.signals(t, z, z_tau, z_tau_hat);
         let n = self.n;
-        let a = &self.plant.a;
-        for i in 0..n {
-            let mut v = self.plant.b[i] * (s.u + s.d);
-            for j in 0..n {
-                v += a[(i, j)] * z[j];
+        if let Some(c) = &self.cstr {
+            let f = c.rhs(&self.model_inputs(t), s.u + s.d, &z[..3]);
+            dz[..3].copy_from_slice(&f);
+        } else {
+            let a = &self.plant.a;
+            for i in 0..n {
+                let mut v = self.plant.b[i] * (s.u + s.d);
+                for j in 0..n {
+                    v += a[(i, j)] * z[j];
+                }
+                dz[i] = v;
             }
-            dz[i] = v;
         }
         if let Some(p) = &self.predictor {
             let xh = &z[n..2 * n];
@@ -406,7 +516,7 @@ impl DdeSystem for ClosedLoop {
             }
         }
         if let Some(pid) = &self.pid {
-            let ds = pid.state_derivative(&self.pid_state(z), &self.pid_inputs(s.r, s.y, z_tau));
+            let ds = pid.state_derivative(&self.pid_state(z), &self.pid_inputs(t, s.r, s.y, z_tau));
             dz[self.pid_offset] = ds.integral;
             if let Some(w) = dz.get_mut(self.pid_offset + 1) {
                 *w = ds.filter;
@@ -569,16 +679,27 @@ impl ClosedLoop {
         let zero = vec![0.0; m];
         let t = -1.0; // before every step input: r = d = 0
         let mut col = vec![0.0; m];
+        let mut col2 = vec![0.0; m];
+        // Central differences: exact for a linear loop with any step (1 is used); for the
+        // nonlinear reactor a small relative step gives its Jacobian (the linearisation).
+        let step = |i: usize| match &self.cstr {
+            Some(c) if i < 3 => 1e-6 * c.steady[i].abs().max(1e-3),
+            Some(_) => 1e-6,
+            None => 1.0,
+        };
         let mut probe = |which: Option<usize>, i: usize, out: &mut faer::Mat<f64>| {
-            let mut e = vec![0.0; m];
-            e[i] = 1.0;
-            let z: &[f64] = if which.is_none() { &e } else { &zero };
-            let delayed: Vec<&[f64]> = (0..nd)
-                .map(|j| if which == Some(j) { &e[..] } else { &zero[..] })
-                .collect();
-            self.rhs(t, z, &delayed, &mut col);
-            for (r, v) in col.iter().enumerate() {
-                out[(r, i)] = *v;
+            let h = step(i);
+            for (sign, buf) in [(1.0, &mut col), (-1.0, &mut col2)] {
+                let mut e = vec![0.0; m];
+                e[i] = sign * h;
+                let z: &[f64] = if which.is_none() { &e } else { &zero };
+                let delayed: Vec<&[f64]> = (0..nd)
+                    .map(|j| if which == Some(j) { &e[..] } else { &zero[..] })
+                    .collect();
+                self.rhs(t, z, &delayed, buf);
+            }
+            for r in 0..m {
+                out[(r, i)] = (col[r] - col2[r]) / (2.0 * h);
             }
         };
         let mut a0 = faer::Mat::<f64>::zeros(m, m);

@@ -1272,9 +1272,21 @@ pub fn cstr_report(p: &CstrParams, chosen: usize) -> Result<CstrReport> {
     let ss = steady_states(p)?;
     let n = ss.steady_states.len();
     let st = ss.steady_states.get(chosen).cloned().ok_or_else(|| {
-        Error::invalid("--state", format!("there are {n} steady states (0..{}), got {chosen}", n.saturating_sub(1)))
+        Error::invalid(
+            "--state",
+            format!(
+                "there are {n} steady states (0..{}), got {chosen}",
+                n.saturating_sub(1)
+            ),
+        )
     })?;
-    let g = transfer_function(p, &st.x(), CstrInput::Tjf, CstrOutput::CA, MEASUREMENT_DELAY)?;
+    let g = transfer_function(
+        p,
+        &st.x(),
+        CstrInput::Tjf,
+        CstrOutput::CA,
+        MEASUREMENT_DELAY,
+    )?;
     Ok(CstrReport {
         parameters: p.clone(),
         steady_states: ss.steady_states,

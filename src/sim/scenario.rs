@@ -40,6 +40,9 @@ pub struct PlantSpec {
     /// CSTR parameter overrides (`model = "cstr"`), names as in `delaystab cstr --set`.
     #[serde(default)]
     pub cstr: std::collections::BTreeMap<String, f64>,
+    /// `model = "cstr"`: which steady state (0-based, by increasing T) is the operating point;
+    /// the loop runs in deviation variables around it (default 0).
+    pub steady_state: Option<usize>,
 }
 
 /// `[controller]`.
@@ -131,7 +134,7 @@ pub struct PidSpec {
 }
 
 /// `[[input]]`: a step.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
     /// `"reference"` (step in r) or `"disturbance"` (step added to the plant input).
@@ -140,6 +143,9 @@ pub struct InputStep {
     pub at: f64,
     /// Size of the step (added to the signal's previous value).
     pub value: f64,
+    /// `model = "cstr"` disturbances only: which reactor input steps (`Tjf`, `F`, `Fjf`, `CAf`,
+    /// `Tf`); default: added to the manipulated input T_jf like any disturbance.
+    pub input: Option<String>,
 }
 
 /// Which signal a step acts on.
@@ -286,6 +292,18 @@ impl Scenario {
         if !p.initial_output.is_finite() {
             return Err(Error::scenario("plant.initial_output", "must be finite"));
         }
+        if p.model.is_none() && p.steady_state.is_some() {
+            return Err(Error::scenario(
+                "plant.steady_state",
+                "only allowed with model = \"cstr\"",
+            ));
+        }
+        if p.model.is_some() && p.initial_output != 0.0 {
+            return Err(Error::scenario(
+                "plant.initial_output",
+                "not supported with model = \"cstr\" (the reactor starts at its steady state)",
+            ));
+        }
         let c = &self.controller;
         if let Some(k) = c.gain {
             if !k.is_finite() {
@@ -371,6 +389,21 @@ impl Scenario {
         }
         for (i, inp) in self.input.iter().enumerate() {
             nonneg(&format!("input[{i}].at"), inp.at)?;
+            if let Some(name) = &inp.input {
+                let ok = p.model.is_some() && inp.kind == InputKind::Disturbance;
+                if !ok {
+                    return Err(Error::scenario(
+                        format!("input[{i}].input"),
+                        "only for kind = \"disturbance\" with model = \"cstr\"",
+                    ));
+                }
+                if name.parse::<crate::sim::cstr::CstrInput>().is_err() {
+                    return Err(Error::scenario(
+                        format!("input[{i}].input"),
+                        format!("unknown CSTR input `{name}` (known: Tjf, F, Fjf, CAf, Tf)"),
+                    ));
+                }
+            }
             if !inp.value.is_finite() {
                 return Err(Error::scenario(
                     format!("input[{i}].value"),
