@@ -445,83 +445,36 @@ struct Lu {
 
 impl Lu {
     fn new(mut m: Vec<Complex64>, d: usize) -> Option<Lu> {
-        let mut piv: Vec<usize> = (0..d).collect();
-        let mut det = Complex64::new(1.0, 0.0);
-        for k in 0..d {
-            let p = (k..d).max_by(|&a, &b| m[a * d + k].norm().total_cmp(&m[b * d + k].norm()))?;
-            if m[p * d + k].norm() == 0.0 {
-                return None;
-            }
-            if p != k {
-                for j in 0..d {
-                    m.swap(k * d + j, p * d + j);
-                }
-                piv.swap(k, p);
-                det = -det;
-            }
-            let pk = m[k * d + k];
-            det *= pk;
-            for i in k + 1..d {
-                let l = m[i * d + k] / pk;
-                m[i * d + k] = l;
-                for j in k + 1..d {
-                    let v = m[k * d + j];
-                    m[i * d + j] -= l * v;
-                }
-            }
-        }
+        let (det, piv) = crate::stability::roots::lu_in_place(&mut m, d)?;
         Some(Lu { m, piv, d, det })
+    }
+
+    /// Column `col` of `Δ⁻¹ B` for row-major `B`, into `x`.
+    fn solve_column(&self, b: &[Complex64], col: usize, x: &mut [Complex64]) {
+        let d = self.d;
+        for i in 0..d {
+            x[i] = b[self.piv[i] * d + col];
+        }
+        crate::stability::roots::lu_solve(&self.m, d, x);
     }
 
     /// `trace(Δ⁻¹ B)` for row-major `B`.
     fn trace_solve(&self, b: &[Complex64]) -> Complex64 {
-        let d = self.d;
-        let mut tr = Complex64::new(0.0, 0.0);
-        let mut x = vec![Complex64::new(0.0, 0.0); d];
-        for col in 0..d {
-            for i in 0..d {
-                x[i] = b[self.piv[i] * d + col];
-            }
-            for i in 0..d {
-                for j in 0..i {
-                    let v = self.m[i * d + j] * x[j];
-                    x[i] -= v;
-                }
-            }
-            for i in (0..d).rev() {
-                for j in i + 1..d {
-                    let v = self.m[i * d + j] * x[j];
-                    x[i] -= v;
-                }
-                x[i] /= self.m[i * d + i];
-            }
-            tr += x[col];
-        }
-        tr
+        let mut x = vec![Complex64::new(0.0, 0.0); self.d];
+        (0..self.d)
+            .map(|col| {
+                self.solve_column(b, col, &mut x);
+                x[col]
+            })
+            .sum()
     }
 
     /// Frobenius norm of `Δ⁻¹ B`.
     fn solve_norm(&self, b: &[Complex64]) -> f64 {
-        let d = self.d;
+        let mut x = vec![Complex64::new(0.0, 0.0); self.d];
         let mut sum = 0.0;
-        let mut x = vec![Complex64::new(0.0, 0.0); d];
-        for col in 0..d {
-            for i in 0..d {
-                x[i] = b[self.piv[i] * d + col];
-            }
-            for i in 0..d {
-                for j in 0..i {
-                    let v = self.m[i * d + j] * x[j];
-                    x[i] -= v;
-                }
-            }
-            for i in (0..d).rev() {
-                for j in i + 1..d {
-                    let v = self.m[i * d + j] * x[j];
-                    x[i] -= v;
-                }
-                x[i] /= self.m[i * d + i];
-            }
+        for col in 0..self.d {
+            self.solve_column(b, col, &mut x);
             sum += x.iter().map(|v| v.norm_sqr()).sum::<f64>();
         }
         sum.sqrt()

@@ -170,24 +170,12 @@ impl DelayEquation {
                 "has no dynamics (constant denominator)",
             ));
         }
-        let den = plant.den();
-        let num = plant.num();
-        let a = Mat::<f64>::from_fn(n, n, |i, j| {
-            if i + 1 == n {
-                -den.coeff(j)
-            } else if j == i + 1 {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let bc = Mat::<f64>::from_fn(
-            n,
-            n,
-            |i, j| {
-                if i + 1 == n { -k * num.coeff(j) } else { 0.0 }
-            },
-        );
+        let ss = crate::lti::ss::StateSpace::from_plant(
+            plant,
+            crate::lti::ss::Realization::Controllable,
+        )?;
+        let bc = Mat::<f64>::from_fn(n, n, |i, j| -k * ss.b[i] * ss.c[j]);
+        let a = ss.a;
         DelayEquation::new(a, vec![(plant.delay(), bc)])
     }
 
@@ -572,7 +560,7 @@ impl CharFn for DetFn<'_> {
 
 /// LU with partial pivoting of a row-major d×d matrix; returns the determinant and the row
 /// permutation (`piv[i]` = original row now at i), or `None` if exactly singular.
-fn lu_in_place(m: &mut [Complex64], d: usize) -> Option<(Complex64, Vec<usize>)> {
+pub(crate) fn lu_in_place(m: &mut [Complex64], d: usize) -> Option<(Complex64, Vec<usize>)> {
     let mut piv: Vec<usize> = (0..d).collect();
     let mut det = Complex64::new(1.0, 0.0);
     for k in 0..d {
@@ -604,7 +592,7 @@ fn lu_in_place(m: &mut [Complex64], d: usize) -> Option<(Complex64, Vec<usize>)>
 }
 
 /// Solves `LU x = b` in place (b already permuted).
-fn lu_solve(m: &[Complex64], d: usize, b: &mut [Complex64]) {
+pub(crate) fn lu_solve(m: &[Complex64], d: usize, b: &mut [Complex64]) {
     for i in 0..d {
         for j in 0..i {
             let v = m[i * d + j] * b[j];
