@@ -268,7 +268,7 @@ fn chart_axes(spec: &ChartSpec) -> Result<(Axis, Axis, bool)> {
 }
 
 /// Liang–Barsky: the parameter interval of segment a→b inside the box, if any.
-fn clip_segment(
+pub(crate) fn clip_segment(
     a: (f64, f64),
     b: (f64, f64),
     bx: (f64, f64),

@@ -35,6 +35,7 @@
 
 mod charts;
 mod draw;
+pub(crate) use draw::clip_segment;
 mod nyquist;
 mod response;
 mod roots;

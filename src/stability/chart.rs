@@ -531,28 +531,7 @@ impl Window {
         if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
             return None;
         }
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let (mut u0, mut u1) = (0.0f64, 1.0f64);
-        for (p, q) in [
-            (-dx, a.0 - self.t0),
-            (dx, self.t1 - a.0),
-            (-dy, a.1 - self.k0),
-            (dy, self.k1 - a.1),
-        ] {
-            if p == 0.0 {
-                if q < 0.0 {
-                    return None;
-                }
-            } else {
-                let r = q / p;
-                if p < 0.0 {
-                    u0 = u0.max(r);
-                } else {
-                    u1 = u1.min(r);
-                }
-            }
-        }
-        (u0 <= u1).then_some((u0, u1))
+        crate::plot::clip_segment(a, b, (self.t0, self.t1), (self.k0, self.k1))
     }
 }
 
