@@ -419,3 +419,27 @@ fn degenerate_plants_do_not_panic() {
         );
     }
 }
+
+/// Source: Lemma 2 (τ* = 1/a − 2ζ/ω_n, a strict inequality), exact for this plant (the region
+/// analysis and the stability chart close there) — at τ = τ* exactly the ω = 0 crossing and
+/// the first positive-frequency crossing coincide (a double root at s = 0): the degenerate
+/// count must still answer, with no stabilising gain, and just below τ* an interval exists.
+#[test]
+fn exactly_at_the_stabilisability_limit_the_set_is_empty() {
+    use delaystab::poly::Poly;
+    let den = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
+    let c1 = 10.51;
+    let wn = 29.26f64.sqrt();
+    let tau_star = 1.0 / 1.1772 - c1 / (wn * wn);
+    let at = delaystab::lti::Plant::new(Poly::constant(0.0646), den.clone(), tau_star).unwrap();
+    let set = delaystab::stability::gains::stabilizing_gains(&at).unwrap();
+    assert!(set.intervals.is_empty(), "{:?}", set.intervals);
+    let below = delaystab::lti::Plant::new(Poly::constant(0.0646), den, tau_star - 1e-3).unwrap();
+    assert_eq!(
+        delaystab::stability::gains::stabilizing_gains(&below)
+            .unwrap()
+            .intervals
+            .len(),
+        1
+    );
+}

@@ -85,7 +85,7 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::Poly;
 use crate::stability::paper::{PaperCondition, bracketed_root};
-use crate::stability::roots::{RootsOptions, closed_loop_roots, spectral_abscissa};
+use crate::stability::roots::spectral_abscissa;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -418,19 +418,6 @@ fn crossing_direction(plant: &Plant, s0: Complex64, k0: f64, mult: i64) -> Optio
     Some(if dsdk.re > 0.0 { (0, mult) } else { (mult, 0) })
 }
 
-/// Number of closed-loop RHP roots at `k` by the spectral method (at most `max` are sought).
-fn spectral_rhp_count(plant: &Plant, k: f64, max: usize) -> Result<usize> {
-    let r = closed_loop_roots(
-        plant,
-        k,
-        &RootsOptions {
-            count: max.max(1),
-            nodes: None,
-        },
-    )?;
-    Ok(r.roots.iter().filter(|c| c.s.re > 0.0).count())
-}
-
 fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     let n = plant.order();
     if n == 0 {
@@ -736,14 +723,22 @@ fn assemble(
                     _ => g.push((r.gain, 0)),
                 }
             }
-            let bound = plant.order() + 2 * roots.len() + 2;
             let mut c = Vec::with_capacity(g.len() + 1);
             for j in 0..=g.len() {
                 let iv = GainInterval {
                     lo: (j > 0).then(|| g[j - 1].0),
                     hi: g.get(j).map(|x| x.0),
                 };
-                c.push(spectral_rhp_count(plant, iv.interior_point(kscale), bound)? as i64);
+                // Only the verdict matters here (0 = stable, 1 = at least one RHP root): one
+                // rightmost root is cheap even far out in k, where a full count is not. A segment
+                // the spectral method cannot certify (e.g. a sliver between almost coincident
+                // crossings at a double root s = 0, τ exactly at the stabilisability limit) is not
+                // claimed stable: the degenerate case is conservative.
+                let count = match spectral_abscissa(plant, iv.interior_point(kscale)) {
+                    Ok(a) if a < 0.0 => 0,
+                    _ => 1,
+                };
+                c.push(count);
             }
             for j in 0..g.len() {
                 g[j].1 = c[j + 1] - c[j];
