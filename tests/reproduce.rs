@@ -60,7 +60,7 @@ fn reproduce_writes_a_well_formed_report() {
     }
     let rows = doc.descendants().filter(|n| n.has_tag_name("tr")).count();
     assert!(rows > claims.len());
-    /// Source: ERRATA 2 — 533.20 < k < 926.70 with the α scaling.
+    // Source: ERRATA 2 — 533.20 < k < 926.70 with the α scaling.
     let c1 = summary["numbers"]["corollary1"].as_array().unwrap();
     assert!(
         (c1[0].as_f64().unwrap() - 533.20).abs() < 0.01
