@@ -5,5 +5,5 @@ pub mod chart;
 pub mod gains;
 pub mod paper;
 pub mod region;
-pub mod roots;
 pub mod robust;
+pub mod roots;
