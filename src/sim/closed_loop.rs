@@ -550,7 +550,11 @@ impl SignalSampler<'_> {
             .predictor
             .as_ref()
             .map_or(self.lp.delay, |p| p.model_delay);
-        solver.eval(t - th, zh)?;
+        if th == self.lp.delay {
+            zh.copy_from_slice(zt);
+        } else if self.lp.predictor.is_some() {
+            solver.eval(t - th, zh)?;
+        }
         self.samples.push(self.lp.signals(t, z, zt, zh));
         Ok(())
     }
