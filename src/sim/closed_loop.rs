@@ -543,7 +543,11 @@ struct SignalSampler<'a> {
 impl SignalSampler<'_> {
     fn sample(&mut self, solver: &DdeSolver<'_>, t: f64) -> Result<()> {
         let [z, zt, zh] = &mut self.buf;
-        solver.eval(t, z)?;
+        if t > solver.t_prev() {
+            solver.eval_last(t, z);
+        } else {
+            solver.eval(t, z)?;
+        }
         solver.eval(t - self.lp.delay, zt)?;
         let th = self
             .lp

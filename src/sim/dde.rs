@@ -868,8 +868,9 @@ impl<'a> DdeSolver<'a> {
         self.stats.max_history = self.stats.max_history.max(self.segs.len);
     }
 
-    /// Evaluates the last accepted step's dense output at `s ∈ [t_prev, t]`.
-    fn eval_last(&self, s: f64, out: &mut [f64]) {
+    /// Evaluates the last accepted step's dense output at `s ∈ [t_prev, t]` (no search: the
+    /// cheap path for observers sampling the step just taken; `out` must have length `n`).
+    pub fn eval_last(&self, s: f64, out: &mut [f64]) {
         if s >= self.t || self.segs.len == 0 {
             out.copy_from_slice(&self.x);
         } else {
