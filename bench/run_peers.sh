@@ -50,7 +50,7 @@ if "$BIN" region --help >/dev/null 2>&1; then
     "$BIN" "${CMD[@]}" >/dev/null
     T1="$(date +%s.%N)"
     rm -rf "$TMPD"
-    "$PY" - "$T0" "$T1" "$REGION_JSON" "delaystab ${CMD[*]:0:4} --out DIR" <<'PYEOF'
+    "$PY" - "$T0" "$T1" "$REGION_JSON" "delaystab ${CMD[*]:0:5} --out DIR" <<'PYEOF'
 import json, os, sys
 t0, t1, path, cmd = float(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
 json.dump({"points": 200 * 200, "wall_s": t1 - t0, "cores": os.cpu_count(), "command": cmd}, open(path, "w"))
