@@ -617,20 +617,8 @@ pub fn steady_state_range(p: &CstrParams) -> Result<TemperatureRange> {
     })
 }
 
-/// One eigenvalue, serialised as `{"re": x, "im": y}`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Eigenvalue {
-    /// Real part (1/h).
-    pub re: f64,
-    /// Imaginary part (rad/h).
-    pub im: f64,
-}
-
-impl From<Complex64> for Eigenvalue {
-    fn from(z: Complex64) -> Self {
-        Eigenvalue { re: z.re, im: z.im }
-    }
-}
+/// One eigenvalue (1/h), serialised as `{"re": x, "im": y}`.
+pub type Eigenvalue = crate::design::place::Complex64Json;
 
 /// A steady state with its local stability.
 #[derive(Debug, Clone, PartialEq, Serialize)]
