@@ -83,7 +83,7 @@ impl From<std::io::Error> for Error {
     }
 }
 
-/// `Result` with the crate's [`Error`].
+/// `Result` with the crate's [`enum@Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Checks that `x` is finite, naming it in the error.
