@@ -10,12 +10,80 @@
 //!
 //! ## A first session
 //!
+//! A control engineer has a reactor whose concentration measurement arrives 0.25 h late. The
+//! paper's linear model of it is `0.0646/((s − 1.1772)(s² + 10.51 s + 29.26))·e^(−0.25s)`:
+//! one unstable pole. Write it as on paper:
+//!
 //! ```
 //! use delaystab::lti::parse_plant;
-//! let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
-//! assert_eq!(plant.order(), 3);
-//! assert!((plant.delay() - 0.25).abs() < 1e-15);
+//! let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")?;
+//! assert_eq!((plant.order(), plant.unstable_poles()?), (3, 1));
+//! # Ok::<(), delaystab::Error>(())
 //! ```
+//!
+//! **Can a static gain stabilise it, and which gains work?** The exact answer (D-subdivision,
+//! confirmed by the spectral method) beside the paper's conditions (Lemma 2, Corollary 1):
+//!
+//! ```
+//! # use delaystab::lti::parse_plant;
+//! # let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")?;
+//! use delaystab::stability::gains::analyze;
+//! let a = analyze(&plant)?;
+//! let k = a.stabilizing_gains[0];                     // 533.20 < k < 926.70
+//! assert!((k.lo.unwrap() - 533.20).abs() < 0.01 && (k.hi.unwrap() - 926.70).abs() < 0.01);
+//! assert_eq!(a.paper_condition.satisfied, Some(true)); // τ = 0.25 < τ* = 0.4903
+//! let best = a.best_gain.unwrap();                     // fastest guaranteed decay
+//! assert!(best.spectral_abscissa < -0.39);
+//! # Ok::<(), delaystab::Error>(())
+//! ```
+//!
+//! **What does the closed loop do?** Its rightmost characteristic roots, refined to machine
+//! precision, and its margins:
+//!
+//! ```
+//! # use delaystab::lti::parse_plant;
+//! # let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")?;
+//! use delaystab::stability::roots::{closed_loop_roots, RootsOptions};
+//! let r = closed_loop_roots(&plant, 600.0, &RootsOptions::default())?;
+//! assert!((r.spectral_abscissa + 0.342920).abs() < 1e-6 && r.roots[0].residual < 1e-12);
+//! let m = delaystab::freq::margins::margins(&plant, 600.0)?;
+//! assert!(m.delay_margin.unwrap().delay.unwrap() > 0.18);
+//! # Ok::<(), delaystab::Error>(())
+//! ```
+//!
+//! **How do I design something better?** The predictor–controller of the paper's Fig. 2, with
+//! F placing {−1, −3, −5}; a scenario file runs it (here with the true delay 12 % longer than
+//! the predictor's), and stability is read from the exact spectrum of the simulated loop:
+//!
+//! ```
+//! use delaystab::sim::{closed_loop::run_scenario, scenario::Scenario};
+//! let sc = Scenario::from_toml_str(r#"
+//! [plant]
+//! transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
+//! delay = 0.28
+//! [controller]
+//! type = "predictor"
+//! gain = 600.0
+//! poles = [-1.0, -3.0, -5.0]
+//! model_delay = 0.25
+//! reference_gain = "unity-dc"
+//! [[input]]
+//! kind = "reference"
+//! at = 0.0
+//! value = 1.0
+//! [simulation]
+//! t_end = 20.0
+//! output_step = 0.1
+//! "#)?;
+//! let run = run_scenario(&sc)?;
+//! assert!(run.stable() && (run.result.samples.last().unwrap().y - 1.0).abs() < 0.05);
+//! # Ok::<(), delaystab::Error>(())
+//! ```
+//!
+//! **How robust is it?** [`stability::robust`] gives the exact sets of true delays, pole and
+//! gain mismatches the design tolerates, [`sim::sweep`] a Monte Carlo over parameter spreads,
+//! and [`stability::region`] the exact stabilisability region of the whole class. The command
+//! line (`delaystab reproduce`) puts all of it, and every claim of the paper, in one report.
 //!
 //! ## Layout
 //! - [`poly`]: polynomials and quasi-polynomials.
