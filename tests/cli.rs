@@ -177,3 +177,38 @@ fn simulate_writes_csv_and_summary() {
         .collect();
     assert!((last[2] - 1.0).abs() < 1e-3, "y(10) = {}", last[2]);
 }
+
+/// Bad input found in review: a delay factor inside a scenario's delay-free `transfer`, a delay
+/// far beyond every time constant, and a modal design of a repeated pole must be clear errors
+/// (exit 2), not silently wrong answers or hangs.
+#[test]
+fn review_findings_are_clear_errors() {
+    let dir = std::env::temp_dir().join(format!("delaystab-cli-rev-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sc = dir.join("d.toml");
+    std::fs::write(
+        &sc,
+        "[plant]\ntransfer = \"1/(s-1)*exp(-0.3*s)\"\ndelay = 0.1\n[controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 5.0\n",
+    )
+    .unwrap();
+    let (code, out, err) = run(&["simulate", sc.to_str().unwrap()]);
+    assert!(
+        code == 2 && out.is_empty() && err.contains("plant.transfer"),
+        "{err}"
+    );
+    let (code, out, err) = run(&["analyze", "1/(s-1)*exp(-1e10*s)"]);
+    assert!(
+        code == 2 && out.is_empty() && err.contains("delay"),
+        "{err}"
+    );
+    let (code, _, err) = run(&[
+        "design",
+        "1/((s-1)*(s+1)*(s-1))",
+        "--gain",
+        "1",
+        "--poles=-1,-2,-3",
+        "--realization",
+        "modal",
+    ]);
+    assert!(code == 2 && err.contains("distinct poles"), "{err}");
+}

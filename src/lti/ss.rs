@@ -344,7 +344,9 @@ fn modal(plant: &Plant) -> Result<StateSpace> {
     let n = plant.order();
     let poles = plant.poles()?;
     let scale = 1.0 + poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
-    let tol = 1e-8 * scale;
+    // A double root is computed only to ~√ε relative accuracy: treat poles this close as
+    // repeated (the modal form needs distinct poles).
+    let tol = 1e-6 * scale;
     for i in 0..n {
         for j in i + 1..n {
             if (poles[i] - poles[j]).norm() < tol {

@@ -214,9 +214,9 @@ impl ClosedLoop {
         };
         let (plant_tf, plant, cstr) = match (&sc.plant.transfer, &sc.plant.model) {
             (Some(transfer), _) => {
-                let plant_tf = crate::lti::parse_plant(transfer)
-                    .and_then(|p| p.with_delay(sc.plant.delay))
-                    .map_err(at_key("plant.transfer"))?;
+                let plant_tf = delay_free(transfer, "plant.transfer")?
+                    .with_delay(sc.plant.delay)
+                    .map_err(at_key("plant.delay"))?;
                 let plant = StateSpace::from_plant(&plant_tf, realization)
                     .map_err(at_key("plant.transfer"))?;
                 (plant_tf, plant, None)
@@ -234,9 +234,7 @@ impl ClosedLoop {
         match c.kind {
             ControllerKind::Predictor => {
                 let model_tf = match &c.model_transfer {
-                    Some(m) => {
-                        crate::lti::parse_plant(m).map_err(at_key("controller.model_transfer"))?
-                    }
+                    Some(m) => delay_free(m, "controller.model_transfer")?,
                     None => plant_tf.clone(),
                 };
                 let model = StateSpace::from_plant(&model_tf, realization)
@@ -443,6 +441,23 @@ impl ClosedLoop {
         }
         off
     }
+}
+
+/// Parses a scenario's delay-free `G(s)`; a delay factor in it is an error (the delays are
+/// `plant.delay` and `controller.model_delay`), not silently dropped.
+fn delay_free(text: &str, key: &str) -> Result<Plant> {
+    let g = crate::lti::parse_plant(text).map_err(|e| Error::scenario(key, e.to_string()))?;
+    if g.delay() != 0.0 {
+        return Err(Error::scenario(
+            key,
+            format!(
+                "is the delay-free part G(s) but contains a delay factor e^(−{}s); give the delay in \
+                 `plant.delay` (or `controller.model_delay`)",
+                g.delay()
+            ),
+        ));
+    }
+    Ok(g)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -798,7 +813,11 @@ impl ScenarioRun {
             stable: self.stable(),
             spectral_abscissa: self.spectrum.spectral_abscissa,
             rightmost_roots: self.spectrum.roots.clone(),
-            summary: self.result.summary,
+            summary: ResponseSummary {
+                // An unstable loop does not settle, whatever the trajectory did within the run.
+                settling_time: self.result.summary.settling_time.filter(|_| self.stable()),
+                ..self.result.summary
+            },
             steps: self.result.steps,
             rejected_steps: self.result.rejected_steps,
             rows: self.result.samples.len(),

@@ -434,6 +434,19 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
         .chain(zeros.iter())
         .map(|p| p.norm())
         .fold(0.0, f64::max);
+    // The crossings accumulate at spacing ≈ 2π/τ: the search visits ~τ·Ω/π of them, with Ω
+    // above the plant's largest pole/zero modulus. Beyond this the request is not a control
+    // problem any more (the delay dwarfs every time constant) and would take unbounded time.
+    if tau * (1.0 + rmax) > 1e6 {
+        return Err(Error::invalid(
+            "delay",
+            format!(
+                "τ = {tau} is {:.1e} times the plant's fastest time constant; the exact analysis \
+                 supports τ·max(1, |p|) ≤ 10⁶",
+                tau * (1.0 + rmax)
+            ),
+        ));
+    }
     let axis_tol = 1e-10 * (1.0 + rmax);
     let c0 = poles.iter().filter(|p| p.re > axis_tol).count();
     let num = plant.num();

@@ -30,7 +30,8 @@ pub enum Command {
         /// Static feedback gain k.
         #[arg(long, allow_hyphen_values = true)]
         gain: f64,
-        /// Number of roots (conjugates both listed).
+        /// Number of roots; conjugates are both listed and a pair is never split, so one more
+        /// root than asked may be printed.
         #[arg(long, default_value_t = 6)]
         count: usize,
         /// Chebyshev discretisation size N (default: automatic).
