@@ -220,7 +220,14 @@ impl Scenario {
             } else {
                 key
             };
-            Error::scenario(key, e.message().trim().to_string())
+            let msg = e.message().trim().to_string();
+            let msg = if msg.contains("untagged enum PoleSpec") {
+                "expected a pole as a number or an [re, im] pair, e.g. [-1.0, [-2.0, 1.5], [-2.0, -1.5]]"
+                    .to_string()
+            } else {
+                msg
+            };
+            Error::scenario(key, msg)
         })?;
         s.validate()?;
         Ok(s)

@@ -264,6 +264,11 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             let sc = delaystab::sim::scenario::Scenario::from_file(scenario)?;
             let run = delaystab::sim::closed_loop::run_scenario(&sc)?;
             if let Some(path) = csv {
+                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir).map_err(|e| {
+                        delaystab::Error::Io(format!("cannot create {}: {e}", dir.display()))
+                    })?;
+                }
                 std::fs::write(path, run.csv()).map_err(|e| {
                     delaystab::Error::Io(format!("cannot write {}: {e}", path.display()))
                 })?;

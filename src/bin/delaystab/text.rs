@@ -87,6 +87,16 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
             "  best gain k = {:.6}: spectral abscissa {:.6} (decay e^({:.4}·t))",
             b.k, b.spectral_abscissa, b.spectral_abscissa
         )?;
+        if a.stabilizing_gains.iter().any(|i| {
+            (i.lo.is_none() || i.hi.is_none())
+                && i.lo.is_none_or(|l| l < b.k)
+                && i.hi.is_none_or(|h| h > b.k)
+        }) {
+            writeln!(
+                out,
+                "  (its interval is unbounded: without delay the decay keeps improving with |k|; the gain shown is where the search stopped)"
+            )?;
+        }
     }
     writeln!(out)?;
     let ag = &a.agreement;
