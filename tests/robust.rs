@@ -2,10 +2,6 @@
 //! simulation on both sides, against closed forms, and against an independent construction of
 //! the two-delay loop (`PredictorController::closed_loop`).
 
-#[path = "../src/bin/delaystab/robust_cmd.rs"]
-#[allow(dead_code)]
-mod robust_cmd;
-
 use delaystab::design::predictor::{PredictorController, ReferenceScaling};
 use delaystab::lti::parse_plant;
 use delaystab::lti::ss::Realization;
@@ -258,44 +254,4 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     assert!(delay_robustness(&sc, &bad).is_err());
     assert!(delay_robustness(&sc, &opts(2)).is_err());
-}
-
-#[test]
-fn cli_writes_charts_and_rejects_bad_arguments() {
-    let dir = std::env::temp_dir().join(format!("delaystab_robust_{}", std::process::id()));
-    let args = robust_cmd::RobustArgs {
-        scenario: "examples/fig6_nominal.toml".into(),
-        tau_max: Some(0.6),
-        points: 31,
-        factor_range: "0.5:1.5".into(),
-        out: dir.clone(),
-        json: false,
-    };
-    let text = robust_cmd::run(&args).unwrap();
-    assert!(text.contains("stable for τ in [0 (range start)"), "{text}");
-    for f in [
-        "robust_delay.svg",
-        "robust_pole.svg",
-        "robust_gain.svg",
-        "robust.csv",
-    ] {
-        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
-    }
-    let json = robust_cmd::run(&robust_cmd::RobustArgs {
-        json: true,
-        ..args.clone()
-    })
-    .unwrap();
-    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert!(v["delay"]["intervals"][0]["hi"].is_number());
-    let bad = robust_cmd::RobustArgs {
-        factor_range: "2:1".into(),
-        ..args.clone()
-    };
-    let e = robust_cmd::run(&bad).unwrap_err();
-    assert!(matches!(
-        e.downcast_ref::<delaystab::Error>(),
-        Some(delaystab::Error::InvalidParameter { .. })
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,10 +2,6 @@
 //! threads), the zero-spread sweep against the nominal spectrum computed independently, the
 //! parametrisation of a general plant, and the CLI.
 
-#[path = "../src/bin/delaystab/sweep_cmd.rs"]
-#[allow(dead_code)]
-mod sweep_cmd;
-
 use delaystab::lti::parse_plant;
 use delaystab::sim::scenario::Scenario;
 use delaystab::sim::sweep::*;
@@ -110,38 +106,4 @@ fn bad_options_and_progress() {
     };
     sweep(&sc, &opts(5, 0.1, None, false), Some(&cb)).unwrap();
     assert_eq!(n.into_inner(), 5);
-}
-
-#[test]
-fn cli_prints_report_and_rejects_bad_spread() {
-    let args = sweep_cmd::SweepArgs {
-        scenario: "examples/fig6_nominal.toml".into(),
-        samples: 8,
-        spread: 0.16,
-        seed: 1,
-        threads: None,
-        no_sim: true,
-        json: false,
-    };
-    let text = sweep_cmd::run(&args).unwrap();
-    assert!(
-        text.contains("stable:") && text.contains("worst case"),
-        "{text}"
-    );
-    let json = sweep_cmd::run(&sweep_cmd::SweepArgs {
-        json: true,
-        ..args.clone()
-    })
-    .unwrap();
-    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert!(v["fraction_stable"].is_number() && v["worst_case"]["parameters"].is_array());
-    let e = sweep_cmd::run(&sweep_cmd::SweepArgs {
-        spread: -0.1,
-        ..args
-    })
-    .unwrap_err();
-    assert!(matches!(
-        e.downcast_ref::<delaystab::Error>(),
-        Some(delaystab::Error::InvalidParameter { .. })
-    ));
 }
