@@ -1,0 +1,279 @@
+"""delaystab: exact analysis, stabilisation and simulation of unstable plants with time delay.
+
+The plant is ``G(s)·e^(−τs)`` with G strictly proper. Where python-control approximates the
+delay (Padé), delaystab computes exactly: the stabilising gain set by D-subdivision confirmed
+by the spectral method, the rightmost characteristic roots to machine precision, margins with
+the delay.
+
+>>> import delaystab as ds
+>>> p = ds.Plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")
+>>> a = ds.analyze(p)
+>>> a.stabilizable, [round(x, 2) for x in a.stabilizing_gains[0]]
+(True, [533.2, 926.7])
+>>> r = ds.rightmost_roots(p, gain=600)
+>>> round(r.spectral_abscissa, 4)
+-0.3429
+
+Every result object has attributes, a readable ``repr`` and ``.to_dict()``, which equals the
+command line's ``--json`` output for the same call. Errors are typed: :class:`ParseError`
+(with ``.position``), :class:`InputError` (with ``.name``), :class:`NumericalError`.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from . import _native
+from ._native import InputError, InternalError, NumericalError, ParseError, Plant
+
+__all__ = [
+    "Plant",
+    "ParseError",
+    "InputError",
+    "NumericalError",
+    "InternalError",
+    "Analysis",
+    "GainSet",
+    "Roots",
+    "Margins",
+    "Design",
+    "CstrReport",
+    "analyze",
+    "analyze_many",
+    "stabilizing_gains",
+    "rightmost_roots",
+    "rightmost_roots_many",
+    "margins",
+    "design",
+    "cstr",
+    "from_control",
+    "to_control",
+]
+
+__version__ = "0.1.0"
+
+
+def _interval_text(iv: Sequence[Optional[float]]) -> str:
+    lo, hi = iv[0], iv[1]
+    lo_t = "-inf" if lo is None else f"{lo:.6g}"
+    hi_t = "inf" if hi is None else f"{hi:.6g}"
+    return f"{lo_t} < k < {hi_t}"
+
+
+class Result:
+    """A result: the library's value as attributes; ``to_dict()`` is the CLI's JSON."""
+
+    __slots__ = ("_data",)
+
+    def __init__(self, data: Dict[str, Any]):
+        object.__setattr__(self, "_data", data)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """A deep copy of the result as plain dicts, lists, floats and None."""
+        return copy.deepcopy(self._data)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__} has no attribute {name!r}; "
+                f"fields: {', '.join(self._data)}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(self._data))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other) and self._data == other._data  # type: ignore[attr-defined]
+
+    def __repr__(self) -> str:
+        keys = ", ".join(list(self._data)[:6])
+        return f"{type(self).__name__}({keys}{', …' if len(self._data) > 6 else ''})"
+
+
+class Analysis(Result):
+    """`analyze`: plant summary, the paper's conditions, the exact gain set, the best gain."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        gains = "; ".join(_interval_text(iv) for iv in self._data["stabilizing_gains"]) or "none"
+        best = self._data.get("best_gain")
+        best_t = (
+            f", best k = {best['k']:.6g} (σ = {best['spectral_abscissa']:.4g})" if best else ""
+        )
+        return f"Analysis(stabilizable={self._data['stabilizable']}, gains: {gains}{best_t})"
+
+
+class GainSet(Result):
+    """`stabilizing_gains`: the exact stabilising set and how it was decided."""
+
+    __slots__ = ()
+
+    @property
+    def intervals(self) -> List[List[Optional[float]]]:
+        return self._data["intervals"]
+
+    def contains(self, k: float) -> bool:
+        """True when the static gain k stabilises the loop (open interval ends)."""
+        for lo, hi in self.intervals:
+            if (lo is None or k > lo) and (hi is None or k < hi):
+                return True
+        return False
+
+    def __repr__(self) -> str:
+        ivs = "; ".join(_interval_text(iv) for iv in self.intervals) or "empty"
+        return f"GainSet({ivs}, confirmed={self._data.get('confirmed')})"
+
+
+class Roots(Result):
+    """`rightmost_roots`: ``roots`` (numpy complex), ``residuals``, ``spectral_abscissa``."""
+
+    __slots__ = ("roots", "residuals")
+
+    def __init__(self, data: Dict[str, Any], roots: np.ndarray, residuals: np.ndarray):
+        super().__init__(data)
+        object.__setattr__(self, "roots", roots)
+        object.__setattr__(self, "residuals", residuals)
+
+    def __repr__(self) -> str:
+        return (
+            f"Roots(spectral_abscissa={self._data['spectral_abscissa']:.6g}, "
+            f"n={len(self.roots)}, max residual={float(np.max(self.residuals)):.1e})"
+        )
+
+
+class Margins(Result):
+    """`margins`: gain, phase and delay margins of the static loop (with the delay)."""
+
+    __slots__ = ()
+
+
+class Design(Result):
+    """`design`: the predictor–controller's realisation, F, N̄ and its spectrum."""
+
+    __slots__ = ()
+
+
+class CstrReport(Result):
+    """`cstr`: steady states of the nonlinear reactor, the linearisation, the paper's values."""
+
+    __slots__ = ()
+
+
+def analyze(plant: Plant) -> Analysis:
+    """Can a static gain stabilise ``plant``, which gains, and the best one.
+
+    >>> a = analyze(Plant.first_order(1.0, 1.0, 0.5))
+    >>> a.stabilizable
+    True
+    """
+    return Analysis(_native.analyze(plant))
+
+
+def analyze_many(plants: Sequence[Plant], *, errors: str = "raise") -> List[Any]:
+    """``analyze`` for many plants, in parallel on all cores (same results for any thread
+    count). ``errors="raise"`` raises the first failure; ``errors="return"`` puts the
+    exception object in its place."""
+    out = []
+    for r in _native.analyze_many(list(plants)):
+        if isinstance(r, BaseException):
+            if errors == "raise":
+                raise r
+            out.append(r)
+        else:
+            out.append(Analysis(r))
+    return out
+
+
+def stabilizing_gains(plant: Plant) -> GainSet:
+    """The exact set of static gains k that stabilise ``u = r − k·y`` (any sign).
+
+    >>> g = stabilizing_gains(Plant.first_order(1.0, 1.0, 0.5))
+    >>> g.contains(1.5), g.contains(0.5)
+    (True, False)
+    """
+    return GainSet(_native.stabilizing_gains(plant))
+
+
+def rightmost_roots(
+    plant: Plant, gain: float, count: int = 6, nodes: Optional[int] = None
+) -> Roots:
+    """The ``count`` rightmost characteristic roots of ``D(s) + k·N(s)·e^(−τs)``, Newton-refined
+    and certified complete by the argument principle."""
+    data, roots, residuals = _native.rightmost_roots(plant, float(gain), int(count), nodes)
+    return Roots(data, roots, residuals)
+
+
+def rightmost_roots_many(
+    plants: Sequence[Plant], gains: Sequence[float], count: int = 6, *, errors: str = "raise"
+) -> List[Any]:
+    """``rightmost_roots`` for many (plant, gain) pairs in parallel. Each item is a
+    ``(roots, residuals, spectral_abscissa)`` tuple (or the exception, ``errors="return"``)."""
+    out = []
+    for r in _native.rightmost_roots_many(list(plants), [float(k) for k in gains], int(count)):
+        if isinstance(r, BaseException) and errors == "raise":
+            raise r
+        out.append(r)
+    return out
+
+
+def margins(plant: Plant, gain: float) -> Margins:
+    """Gain, phase and delay margins of the static loop at gain k, with the exact delay."""
+    return Margins(_native.margins(plant, float(gain)))
+
+
+def design(
+    plant: Plant, gain: float, poles: Sequence[complex], realization: str = "controllable"
+) -> Design:
+    """Design the predictor–controller of the paper's Fig. 2: F places ``poles``."""
+    return Design(_native.design(plant, float(gain), list(poles), realization))
+
+
+def cstr(overrides: Optional[Dict[str, float]] = None, state: int = 0) -> CstrReport:
+    """The nonlinear CSTR of Section 4 (Table 1 parameters, overridable by name)."""
+    return CstrReport(_native.cstr(overrides, int(state)))
+
+
+def _control():
+    try:
+        import control  # type: ignore
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "python-control is needed for this: pip install 'delaystab[control]'"
+        ) from e
+    return control
+
+
+def from_control(tf: Any, delay: float = 0.0) -> Plant:
+    """A :class:`Plant` from a SISO python-control ``TransferFunction`` and a delay."""
+    control = _control()
+    if not isinstance(tf, control.TransferFunction):
+        raise InputError(f"expected a python-control TransferFunction, got {type(tf).__name__}")
+    if tf.ninputs != 1 or tf.noutputs != 1:
+        raise InputError(f"expected a SISO transfer function, got {tf.noutputs}×{tf.ninputs}")
+    if not tf.isctime():
+        raise InputError("expected a continuous-time transfer function (dt = 0)")
+    num = np.asarray(tf.num_array[0, 0] if hasattr(tf, "num_array") else tf.num[0][0], float)
+    den = np.asarray(tf.den_array[0, 0] if hasattr(tf, "den_array") else tf.den[0][0], float)
+    return Plant.from_coeffs(num, den, delay=float(delay))
+
+
+def to_control(plant: Plant) -> Any:
+    """The delay-free part G(s) as a python-control ``TransferFunction`` (the delay is
+    ``plant.delay``; python-control has no exact delay)."""
+    control = _control()
+    return control.tf(np.asarray(plant.num), np.asarray(plant.den))
+
+
+# python-control interop as methods of the plant: `Plant.from_control(tf, delay=…)`,
+# `plant.to_control()`.
+Plant.from_control = staticmethod(from_control)  # type: ignore[attr-defined]
+Plant.to_control = to_control  # type: ignore[attr-defined]

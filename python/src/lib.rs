@@ -1,0 +1,472 @@
+//! `delaystab._native`: the PyO3 extension behind the `delaystab` Python package.
+//!
+//! Thin by design: every function parses its arguments into library values, calls the
+//! library with the GIL released, and hands back either numpy arrays or the library's own
+//! serde value as a Python dict (so `.to_dict()` in Python equals the CLI's `--json` for the
+//! same call). The Python layer (`python/delaystab/__init__.py`) wraps those dicts into result
+//! objects. No numerics live here.
+
+use delaystab::Error;
+use delaystab::lti::Plant;
+use num_complex::Complex64;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyArithmeticError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+
+pyo3::create_exception!(
+    _native,
+    ParseError,
+    PyValueError,
+    "A plant expression or other text could not be parsed; `.position` is the 0-based character offset."
+);
+pyo3::create_exception!(
+    _native,
+    InputError,
+    PyValueError,
+    "An impossible or out-of-range input (the CLI's exit status 2); `.name` names the parameter or key."
+);
+pyo3::create_exception!(
+    _native,
+    NumericalError,
+    PyArithmeticError,
+    "A numerical method failed (no convergence, not certified, singular)."
+);
+pyo3::create_exception!(
+    _native,
+    InternalError,
+    PyRuntimeError,
+    "A bug in delaystab (a Rust panic, caught). Please report it with the call that caused it."
+);
+
+/// Maps the library's typed error onto the package's exceptions.
+fn to_py(e: Error) -> PyErr {
+    Python::attach(|py| {
+        let msg = e.to_string();
+        let (err, attrs): (PyErr, Vec<(&str, Py<PyAny>)>) = match &e {
+            Error::Parse { position, .. } => (
+                ParseError::new_err(msg),
+                vec![(
+                    "position",
+                    position.into_pyobject(py).unwrap().into_any().unbind(),
+                )],
+            ),
+            Error::InvalidParameter { name, .. } => (
+                InputError::new_err(msg),
+                vec![("name", name.into_pyobject(py).unwrap().into_any().unbind())],
+            ),
+            Error::Scenario { key, .. } => (
+                InputError::new_err(msg),
+                vec![("name", key.into_pyobject(py).unwrap().into_any().unbind())],
+            ),
+            _ if e.is_input_error() => (InputError::new_err(msg), vec![]),
+            Error::Io(_) => (PyOSError::new_err(msg), vec![]),
+            _ => (NumericalError::new_err(msg), vec![]),
+        };
+        for (k, v) in attrs {
+            let _ = err.value(py).setattr(k, v);
+        }
+        err
+    })
+}
+
+/// Runs `f` without the GIL, turning a library error into an exception and a panic into
+/// [`InternalError`] (never an aborted interpreter).
+fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> delaystab::Result<T> + Send) -> PyResult<T> {
+    let out = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+    match out {
+        Ok(r) => r.map_err(to_py),
+        Err(p) => {
+            let what = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(InternalError::new_err(format!("internal error (panic): {what}")))
+        }
+    }
+}
+
+/// A serde value as a Python object (dicts, lists, floats, None), through `json.loads` so the
+/// result is exactly the CLI's JSON.
+fn to_dict<T: serde::Serialize>(py: Python<'_>, v: &T) -> PyResult<Py<PyAny>> {
+    let text = serde_json::to_string(v)
+        .map_err(|e| InternalError::new_err(format!("serialising a result: {e}")))?;
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+/// The plant `G(s)·e^(−τs)` (G strictly proper, τ ≥ 0).
+#[pyclass(name = "Plant", module = "delaystab", frozen)]
+#[derive(Clone)]
+pub struct PyPlant {
+    inner: Plant,
+}
+
+fn finite_vec(name: &str, v: &[f64]) -> PyResult<()> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(to_py(Error::invalid(name, "coefficients must be finite numbers")))
+    }
+}
+
+fn complex_list(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Complex64>> {
+    let mut out = Vec::new();
+    for item in obj.try_iter()? {
+        let c: Complex64 = item?.extract().map_err(|_| {
+            to_py(Error::invalid(name, "expected a sequence of real or complex numbers"))
+        })?;
+        out.push(c);
+    }
+    Ok(out)
+}
+
+#[pymethods]
+impl PyPlant {
+    /// `Plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")`: the expression syntax of
+    /// the CLI (implicit multiplication, `^`, one delay factor `exp(-T*s)`).
+    #[new]
+    fn new(py: Python<'_>, expr: &str) -> PyResult<Self> {
+        let e = expr.to_owned();
+        let inner = run(py, move || delaystab::lti::parse_plant(&e))?;
+        Ok(PyPlant { inner })
+    }
+
+    /// From coefficient vectors, highest power first (as numpy and python-control).
+    #[staticmethod]
+    #[pyo3(signature = (num, den, delay = 0.0))]
+    fn from_coeffs(
+        py: Python<'_>,
+        num: PyReadonlyArray1<'_, f64>,
+        den: PyReadonlyArray1<'_, f64>,
+        delay: f64,
+    ) -> PyResult<Self> {
+        let (n, d) = (num.as_slice()?.to_vec(), den.as_slice()?.to_vec());
+        finite_vec("num", &n)?;
+        finite_vec("den", &d)?;
+        let inner = run(py, move || {
+            use delaystab::poly::Poly;
+            Plant::new(Poly::from_descending(&n), Poly::from_descending(&d), delay)
+        })?;
+        Ok(PyPlant { inner })
+    }
+
+    /// From zeros, poles and gain: `gain·Π(s − z)/Π(s − p)·e^(−delay·s)`; complex values come in
+    /// conjugate pairs.
+    #[staticmethod]
+    #[pyo3(signature = (zeros, poles, gain, delay = 0.0))]
+    fn from_zpk(
+        py: Python<'_>,
+        zeros: &Bound<'_, PyAny>,
+        poles: &Bound<'_, PyAny>,
+        gain: f64,
+        delay: f64,
+    ) -> PyResult<Self> {
+        let z = complex_list("zeros", zeros)?;
+        let p = complex_list("poles", poles)?;
+        let inner = run(py, move || {
+            use delaystab::poly::Poly;
+            for (name, v) in [("zeros", &z), ("poles", &p)] {
+                if v.iter().any(|c| !c.re.is_finite() || !c.im.is_finite()) {
+                    return Err(Error::invalid(name, "must be finite numbers"));
+                }
+                let unpaired = v.iter().filter(|c| c.im != 0.0).any(|c| {
+                    !v.iter().any(|d| (d.re - c.re).abs() <= 1e-12 * (1.0 + c.norm()) && (d.im + c.im).abs() <= 1e-12 * (1.0 + c.norm()))
+                });
+                if unpaired {
+                    return Err(Error::invalid(name, "complex values must come in conjugate pairs"));
+                }
+            }
+            if !gain.is_finite() || gain == 0.0 {
+                return Err(Error::invalid("gain", "must be a finite nonzero number"));
+            }
+            Plant::new(Poly::from_roots(&z).scale(gain), Poly::from_roots(&p), delay)
+        })?;
+        Ok(PyPlant { inner })
+    }
+
+    /// The paper's first-order form α/(s − a)·e^(−τs), eq. (5).
+    #[staticmethod]
+    fn first_order(py: Python<'_>, alpha: f64, a: f64, tau: f64) -> PyResult<Self> {
+        let inner = run(py, move || Plant::first_order(alpha, a, tau))?;
+        Ok(PyPlant { inner })
+    }
+
+    /// The paper's third-order form α/((s − a)(s² + 2ζω_n s + ω_n²))·e^(−τs), eq. (9).
+    #[staticmethod]
+    fn third_order(
+        py: Python<'_>,
+        alpha: f64,
+        a: f64,
+        zeta: f64,
+        wn: f64,
+        tau: f64,
+    ) -> PyResult<Self> {
+        let inner = run(py, move || Plant::third_order(alpha, a, zeta, wn, tau))?;
+        Ok(PyPlant { inner })
+    }
+
+    /// The same G with another delay.
+    fn with_delay(&self, py: Python<'_>, delay: f64) -> PyResult<Self> {
+        let p = self.inner.clone();
+        let inner = run(py, move || p.with_delay(delay))?;
+        Ok(PyPlant { inner })
+    }
+
+    /// The delay τ.
+    #[getter]
+    fn delay(&self) -> f64 {
+        self.inner.delay()
+    }
+
+    /// Order of the denominator.
+    #[getter]
+    fn order(&self) -> usize {
+        self.inner.order()
+    }
+
+    /// Numerator coefficients, highest power first.
+    #[getter]
+    fn num<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        descending(self.inner.num()).into_pyarray(py)
+    }
+
+    /// Denominator coefficients (monic), highest power first.
+    #[getter]
+    fn den<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        descending(self.inner.den()).into_pyarray(py)
+    }
+
+    /// Open-loop poles (complex numpy array).
+    fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let p = self.inner.clone();
+        Ok(run(py, move || p.poles())?.into_pyarray(py))
+    }
+
+    /// Open-loop zeros (complex numpy array).
+    fn zeros<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let p = self.inner.clone();
+        Ok(run(py, move || p.zeros())?.into_pyarray(py))
+    }
+
+    /// G(s)·e^(−τs) at complex points (a numpy array in, a numpy array out).
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        s: PyReadonlyArray1<'py, Complex64>,
+    ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let s = s.as_slice()?.to_vec();
+        let p = &self.inner;
+        let v: Vec<Complex64> = s
+            .iter()
+            .map(|&z| p.g(z) * (-z * p.delay()).exp())
+            .collect();
+        Ok(v.into_pyarray(py))
+    }
+
+    /// Frequency response G(jω)e^(−jωτ) at real frequencies ω.
+    fn freq_response<'py>(
+        &self,
+        py: Python<'py>,
+        w: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let w = w.as_slice()?;
+        let v: Vec<Complex64> = w.iter().map(|&w| self.inner.freq_response(w)).collect();
+        Ok(v.into_pyarray(py))
+    }
+
+    /// Number of open-loop right-half-plane poles.
+    fn unstable_poles(&self, py: Python<'_>) -> PyResult<usize> {
+        let p = self.inner.clone();
+        run(py, move || p.unstable_poles())
+    }
+
+    /// The exact expression (round-trips through `Plant(str(p))`).
+    fn __str__(&self) -> String {
+        self.inner.to_string()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Plant('{}')", self.inner.pretty(6))
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+}
+
+fn descending(p: &delaystab::poly::Poly) -> Vec<f64> {
+    p.coeffs().iter().rev().copied().collect()
+}
+
+/// `analyze(plant)` as a dict (the CLI's `analyze --json`).
+#[pyfunction]
+fn analyze(py: Python<'_>, plant: &PyPlant) -> PyResult<Py<PyAny>> {
+    let p = plant.inner.clone();
+    let a = run(py, move || delaystab::stability::gains::analyze(&p))?;
+    to_dict(py, &a)
+}
+
+/// Batch `analyze`, in parallel on all cores; the same results whatever the thread count.
+/// Each item is a dict, or the exception object for a plant that failed.
+#[pyfunction]
+fn analyze_many(py: Python<'_>, plants: Vec<PyRef<'_, PyPlant>>) -> PyResult<Py<PyList>> {
+    let ps: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
+    let results = run(py, move || {
+        Ok(ps
+            .par_iter()
+            .map(delaystab::stability::gains::analyze)
+            .collect::<Vec<_>>())
+    })?;
+    let out = PyList::empty(py);
+    for r in results {
+        match r {
+            Ok(a) => out.append(to_dict(py, &a)?)?,
+            Err(e) => out.append(to_py(e).into_value(py))?,
+        }
+    }
+    Ok(out.unbind())
+}
+
+/// `stabilizing_gains(plant)` as a dict (the exact gain set with its crossings and the
+/// spectral confirmations).
+#[pyfunction]
+fn stabilizing_gains(py: Python<'_>, plant: &PyPlant) -> PyResult<Py<PyAny>> {
+    let p = plant.inner.clone();
+    let g = run(py, move || delaystab::stability::gains::stabilizing_gains(&p))?;
+    to_dict(py, &g)
+}
+
+fn roots_opts(count: usize, nodes: Option<usize>) -> delaystab::stability::roots::RootsOptions {
+    delaystab::stability::roots::RootsOptions { count, nodes }
+}
+
+/// Rightmost roots of the static loop: `(dict, roots, residuals)`, the arrays as numpy.
+#[pyfunction]
+#[pyo3(signature = (plant, gain, count = 6, nodes = None))]
+#[allow(clippy::type_complexity)]
+fn rightmost_roots<'py>(
+    py: Python<'py>,
+    plant: &PyPlant,
+    gain: f64,
+    count: usize,
+    nodes: Option<usize>,
+) -> PyResult<(
+    Py<PyAny>,
+    Bound<'py, PyArray1<Complex64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let p = plant.inner.clone();
+    let r = run(py, move || {
+        delaystab::stability::roots::closed_loop_roots(&p, gain, &roots_opts(count, nodes))
+    })?;
+    let s: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
+    let res: Vec<f64> = r.roots.iter().map(|c| c.residual).collect();
+    Ok((to_dict(py, &r)?, s.into_pyarray(py), res.into_pyarray(py)))
+}
+
+/// Batch rightmost roots (one gain per plant), in parallel; each item is `(roots, residuals,
+/// spectral_abscissa)` or the exception object.
+#[pyfunction]
+#[pyo3(signature = (plants, gains, count = 6))]
+fn rightmost_roots_many(
+    py: Python<'_>,
+    plants: Vec<PyRef<'_, PyPlant>>,
+    gains: Vec<f64>,
+    count: usize,
+) -> PyResult<Py<PyList>> {
+    if plants.len() != gains.len() {
+        return Err(to_py(Error::invalid(
+            "gains",
+            format!("{} gains for {} plants", gains.len(), plants.len()),
+        )));
+    }
+    let ps: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
+    let results = run(py, move || {
+        Ok(ps
+            .par_iter()
+            .zip(gains.par_iter())
+            .map(|(p, &k)| {
+                delaystab::stability::roots::closed_loop_roots(p, k, &roots_opts(count, None))
+            })
+            .collect::<Vec<_>>())
+    })?;
+    let out = PyList::empty(py);
+    for r in results {
+        match r {
+            Ok(r) => {
+                let s: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
+                let res: Vec<f64> = r.roots.iter().map(|c| c.residual).collect();
+                out.append((s.into_pyarray(py), res.into_pyarray(py), r.spectral_abscissa))?;
+            }
+            Err(e) => out.append(to_py(e).into_value(py))?,
+        }
+    }
+    Ok(out.unbind())
+}
+
+/// Gain, phase and delay margins of the static loop at gain k (the CLI's `margins --json`).
+#[pyfunction]
+fn margins(py: Python<'_>, plant: &PyPlant, gain: f64) -> PyResult<Py<PyAny>> {
+    let p = plant.inner.clone();
+    let m = run(py, move || delaystab::freq::margins::margins(&p, gain))?;
+    to_dict(py, &m)
+}
+
+/// The predictor–controller design (the CLI's `design --json`).
+#[pyfunction]
+#[pyo3(signature = (plant, gain, poles, realization = "controllable"))]
+fn design(
+    py: Python<'_>,
+    plant: &PyPlant,
+    gain: f64,
+    poles: &Bound<'_, PyAny>,
+    realization: &str,
+) -> PyResult<Py<PyAny>> {
+    let p = plant.inner.clone();
+    let poles = complex_list("poles", poles)?;
+    let r: delaystab::lti::ss::Realization = realization.parse().map_err(to_py)?;
+    let d = run(py, move || {
+        delaystab::design::summary::design_report(&p, r, gain, &poles)
+    })?;
+    to_dict(py, &d)
+}
+
+/// The nonlinear CSTR: steady states, linearisation, comparison with the paper (the CLI's
+/// `cstr --json`). `overrides` maps parameter names to values.
+#[pyfunction]
+#[pyo3(signature = (overrides = None, state = 0))]
+fn cstr(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>, state: usize) -> PyResult<Py<PyAny>> {
+    let mut params = delaystab::sim::cstr::CstrParams::default();
+    if let Some(o) = overrides {
+        for (k, v) in o.iter() {
+            let k: String = k.extract()?;
+            let v: f64 = v
+                .extract()
+                .map_err(|_| to_py(Error::invalid(k.clone(), "expected a number")))?;
+            params.set(&k, v).map_err(to_py)?;
+        }
+    }
+    let r = run(py, move || delaystab::sim::cstr::cstr_report(&params, state))?;
+    to_dict(py, &r)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ParseError", py.get_type::<ParseError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("NumericalError", py.get_type::<NumericalError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    m.add_class::<PyPlant>()?;
+    m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze_many, m)?)?;
+    m.add_function(wrap_pyfunction!(stabilizing_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(rightmost_roots, m)?)?;
+    m.add_function(wrap_pyfunction!(rightmost_roots_many, m)?)?;
+    m.add_function(wrap_pyfunction!(margins, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(cstr, m)?)?;
+    Ok(())
+}
