@@ -138,11 +138,11 @@ impl PyPlant {
     #[pyo3(signature = (num, den, delay = 0.0))]
     fn from_coeffs(
         py: Python<'_>,
-        num: PyReadonlyArray1<'_, f64>,
-        den: PyReadonlyArray1<'_, f64>,
+        num: Vec<f64>,
+        den: Vec<f64>,
         delay: f64,
     ) -> PyResult<Self> {
-        let (n, d) = (num.as_slice()?.to_vec(), den.as_slice()?.to_vec());
+        let (n, d) = (num, den);
         finite_vec("num", &n)?;
         finite_vec("den", &d)?;
         let inner = run(py, move || {
