@@ -9,7 +9,7 @@
 use delaystab::Error;
 use delaystab::lti::Plant;
 use num_complex::Complex64;
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyArithmeticError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -250,28 +250,24 @@ impl PyPlant {
         Ok(run(py, move || p.zeros())?.into_pyarray(py))
     }
 
-    /// G(s)·e^(−τs) at complex points (a numpy array in, a numpy array out).
-    fn __call__<'py>(
-        &self,
-        py: Python<'py>,
-        s: PyReadonlyArray1<'py, Complex64>,
-    ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
-        let s = s.as_slice()?.to_vec();
+    /// G(s)·e^(−τs) at complex points `s` (a scalar, or any sequence / numpy array → a numpy
+    /// array).
+    fn __call__(&self, py: Python<'_>, s: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let p = &self.inner;
-        let v: Vec<Complex64> = s
-            .iter()
-            .map(|&z| p.g(z) * (-z * p.delay()).exp())
-            .collect();
-        Ok(v.into_pyarray(py))
+        let f = |z: Complex64| p.g(z) * (-z * p.delay()).exp();
+        if let Ok(z) = s.extract::<Complex64>() {
+            return Ok(f(z).into_pyobject(py)?.into_any().unbind());
+        }
+        let v: Vec<Complex64> = complex_list("s", s)?.into_iter().map(f).collect();
+        Ok(v.into_pyarray(py).into_any().unbind())
     }
 
-    /// Frequency response G(jω)e^(−jωτ) at real frequencies ω.
+    /// Frequency response G(jω)e^(−jωτ) at real frequencies ω (a sequence or numpy array).
     fn freq_response<'py>(
         &self,
         py: Python<'py>,
-        w: PyReadonlyArray1<'py, f64>,
+        w: Vec<f64>,
     ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
-        let w = w.as_slice()?;
         let v: Vec<Complex64> = w.iter().map(|&w| self.inner.freq_response(w)).collect();
         Ok(v.into_pyarray(py))
     }

@@ -211,3 +211,12 @@ def test_repr_reads_well():
     a = ds.analyze(ds.Plant(PAPER))
     assert "533.202 < k < 926.697" in repr(a)
     assert repr(ds.Plant("1/(s-1)*exp(-0.5*s)")).startswith("Plant(")
+
+
+def test_plant_is_callable_on_scalars_lists_and_arrays():
+    """Source: closed form 1/(s + 2)·e^(−s) at s = j and s = 1."""
+    p = ds.Plant("1/(s+2)*exp(-1*s)")
+    expect = np.array([1 / (1j + 2) * np.exp(-1j), 1 / 3 * np.exp(-1)])
+    assert np.allclose(p([1j, 1.0]), expect, rtol=1e-15, atol=0)
+    assert np.allclose(p(np.array([1j, 1.0])), expect, rtol=1e-15, atol=0)
+    assert abs(p(1j) - expect[0]) < 1e-15
