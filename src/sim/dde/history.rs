@@ -1,0 +1,184 @@
+//! Initial history `φ` and the stored solution: a ring buffer of dense-output segments.
+
+/// Boxed history function: `phi(t, out)` writes `x(t)` for `t ≤ t0`.
+pub type HistoryFn = Box<dyn Fn(f64, &mut [f64]) + Send + Sync>;
+
+/// Initial history `x(t) = φ(t)`, `t ≤ t0`. The initial state is `φ(t0)`.
+pub enum History {
+    /// `φ(t) = c` for all `t ≤ t0`.
+    Constant(Vec<f64>),
+    /// `φ(t)` given by a function writing into its output slice.
+    Function(HistoryFn),
+}
+
+impl History {
+    pub(super) fn eval(&self, t: f64, out: &mut [f64]) {
+        match self {
+            History::Constant(c) => out.copy_from_slice(c),
+            History::Function(f) => f(t, out),
+        }
+    }
+}
+
+impl std::fmt::Debug for History {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            History::Constant(c) => f.debug_tuple("Constant").field(c).finish(),
+            History::Function(_) => f.write_str("Function(..)"),
+        }
+    }
+}
+
+/// Ring buffer of dense-output segments `[t_start, t_start + h]`, 5 coefficient vectors each.
+pub(super) struct Segments {
+    n: usize,
+    start: Vec<f64>,
+    h: Vec<f64>,
+    coef: Vec<f64>,
+    head: usize,
+    pub(super) len: usize,
+}
+
+impl Segments {
+    pub(super) fn new(n: usize, cap: usize) -> Self {
+        let cap = cap.max(4);
+        Segments {
+            n,
+            start: vec![0.0; cap],
+            h: vec![0.0; cap],
+            coef: vec![0.0; cap * 5 * n],
+            head: 0,
+            len: 0,
+        }
+    }
+
+    fn cap(&self) -> usize {
+        self.start.len()
+    }
+
+    fn slot(&self, i: usize) -> usize {
+        let p = self.head + i;
+        if p >= self.cap() { p - self.cap() } else { p }
+    }
+
+    pub(super) fn start_of(&self, i: usize) -> f64 {
+        self.start[self.slot(i)]
+    }
+
+    pub(super) fn end_of(&self, i: usize) -> f64 {
+        let s = self.slot(i);
+        self.start[s] + self.h[s]
+    }
+
+    /// Doubles the capacity, linearising the ring (rare: amortised O(1)).
+    fn grow(&mut self) {
+        let (cap, w) = (self.cap(), 5 * self.n);
+        let mut start = vec![0.0; 2 * cap];
+        let mut h = vec![0.0; 2 * cap];
+        let mut coef = vec![0.0; 2 * cap * w];
+        for i in 0..self.len {
+            let s = self.slot(i);
+            start[i] = self.start[s];
+            h[i] = self.h[s];
+            coef[i * w..(i + 1) * w].copy_from_slice(&self.coef[s * w..(s + 1) * w]);
+        }
+        self.start = start;
+        self.h = h;
+        self.coef = coef;
+        self.head = 0;
+    }
+
+    /// Appends a segment; returns the mutable coefficient block to fill.
+    pub(super) fn push(&mut self, t: f64, h: f64) -> &mut [f64] {
+        if self.len == self.cap() {
+            self.grow();
+        }
+        let s = self.slot(self.len);
+        self.len += 1;
+        self.start[s] = t;
+        self.h[s] = h;
+        let w = 5 * self.n;
+        &mut self.coef[s * w..(s + 1) * w]
+    }
+
+    pub(super) fn pop_front(&mut self) {
+        if self.len > 0 {
+            self.head = self.slot(1);
+            self.len -= 1;
+        }
+    }
+
+    /// Evaluates segment `i` (logical index) at time `s`.
+    pub(super) fn eval(&self, i: usize, s: f64, out: &mut [f64]) {
+        let n = self.n;
+        let k = self.slot(i);
+        let th = (s - self.start[k]) / self.h[k];
+        let th1 = 1.0 - th;
+        let c = &self.coef[k * 5 * n..(k + 1) * 5 * n];
+        let (r1, rest) = c.split_at(n);
+        let (r2, rest) = rest.split_at(n);
+        let (r3, rest) = rest.split_at(n);
+        let (r4, r5) = rest.split_at(n);
+        let it = out.iter_mut().zip(r1).zip(r2).zip(r3).zip(r4).zip(r5);
+        for (((((o, a), b), c), d), e) in it {
+            *o = a + th * (b + th1 * (c + th * (d + th1 * e)));
+        }
+    }
+
+    /// Index of the segment containing `s`, searched from `cursor` (moved there).
+    pub(super) fn locate(&self, cursor: &mut usize, s: f64) -> usize {
+        let mut c = (*cursor).min(self.len - 1);
+        while c > 0 && s < self.start_of(c) {
+            c -= 1;
+        }
+        while c + 1 < self.len && s > self.end_of(c) {
+            c += 1;
+        }
+        *cursor = c;
+        c
+    }
+
+    /// Index of the segment containing `s` by binary search.
+    pub(super) fn search(&self, s: f64) -> usize {
+        let (mut lo, mut hi) = (0, self.len);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.end_of(mid) < s {
+                lo = mid + 1
+            } else {
+                hi = mid
+            }
+        }
+        lo.min(self.len - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Source: ring-buffer invariants: FIFO order survives growth and wrap-around.
+    #[test]
+    fn segment_ring_grows_and_wraps() {
+        let mut r = Segments::new(1, 4);
+        for i in 0..3 {
+            r.push(i as f64, 1.0).fill(i as f64);
+        }
+        r.pop_front();
+        r.pop_front();
+        for i in 3..20 {
+            r.push(i as f64, 1.0).fill(i as f64);
+        }
+        assert_eq!(r.len, 18);
+        let mut out = [0.0];
+        for i in 0..r.len {
+            assert_eq!(r.start_of(i), (i + 2) as f64);
+            r.eval(i, r.start_of(i), &mut out);
+            assert_eq!(out[0], (i + 2) as f64);
+        }
+        let mut cur = 0;
+        assert_eq!(r.locate(&mut cur, 10.5), 8);
+        assert_eq!(r.search(10.5), 8);
+        assert_eq!(r.locate(&mut cur, 2.1), 0);
+    }
+}

@@ -1,0 +1,599 @@
+//! One Dormand–Prince step of a DDE: stages with delayed lookups, error estimate, PI step
+//! control, landing on breaking points, and the dense-output segment of an accepted step.
+
+use super::breaks::breaking_points;
+use super::history::{History, Segments};
+use super::tableau::*;
+use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
+use crate::error::{Error, Result};
+
+/// One-step Dormand–Prince DDE solver (state of an integration).
+///
+/// Create with [`DdeSolver::new`], advance with [`DdeSolver::step`]; between steps the
+/// stored solution can be read with [`DdeSolver::eval`] on `[t − τ_max, t]`.
+pub struct DdeSolver<'a> {
+    sys: &'a dyn DdeSystem,
+    history: &'a History,
+    delays: Vec<f64>,
+    n: usize,
+    t0: f64,
+    t_end: f64,
+    t: f64,
+    t_prev: f64,
+    h: f64,
+    h_cap: f64,
+    h_min_scale: f64,
+    tau_max: f64,
+    rtol: f64,
+    atol: f64,
+    max_steps: usize,
+    x: Vec<f64>,
+    x_new: Vec<f64>,
+    xs: Vec<f64>,
+    k: [Vec<f64>; 7],
+    delayed: Vec<f64>,
+    cursors: Vec<usize>,
+    segs: Segments,
+    /// Breaking points (sorted, merged), ending with `t_end`; flag: declared input step.
+    breaks: Vec<(f64, bool)>,
+    next_break: usize,
+    restart: bool,
+    fac_old: f64,
+    last_rejected: bool,
+    nonfinite: usize,
+    tol_t: f64,
+    stats: SolverStats,
+}
+
+impl<'a> DdeSolver<'a> {
+    /// Prepares an integration of `sys` from `t0` to `t_end` with initial history `history`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `t_end ≤ t0`, non-finite times, non-positive or
+    /// non-finite delays, bad tolerances or options, a history of the wrong dimension;
+    /// [`Error::Numerical`] if the right-hand side is not finite at `t0`.
+    pub fn new(
+        sys: &'a dyn DdeSystem,
+        history: &'a History,
+        t0: f64,
+        t_end: f64,
+        opts: &SolverOptions,
+    ) -> Result<Self> {
+        crate::error::finite("t0", t0)?;
+        crate::error::finite("t_end", t_end)?;
+        if t_end <= t0 {
+            return Err(Error::invalid(
+                "t_end",
+                format!("must be greater than t0 = {t0}, got {t_end}"),
+            ));
+        }
+        let n = sys.dim();
+        if n == 0 {
+            return Err(Error::invalid("dim", "the system has no states"));
+        }
+        let delays = sys.delays().to_vec();
+        for (j, &tau) in delays.iter().enumerate() {
+            if !(tau.is_finite() && tau > 0.0) {
+                return Err(Error::invalid(
+                    format!("delays[{j}]"),
+                    format!("delays must be finite and positive, got {tau}"),
+                ));
+            }
+        }
+        if !(opts.rtol.is_finite() && opts.rtol > 0.0) {
+            return Err(Error::invalid(
+                "rtol",
+                format!("must be finite and > 0, got {}", opts.rtol),
+            ));
+        }
+        if !(opts.atol.is_finite() && opts.atol >= 0.0) {
+            return Err(Error::invalid(
+                "atol",
+                format!("must be finite and ≥ 0, got {}", opts.atol),
+            ));
+        }
+        if opts.rtol < 1e3 * f64::EPSILON && opts.atol == 0.0 {
+            return Err(Error::invalid(
+                "rtol",
+                "below 1000·ε with atol = 0: unattainable",
+            ));
+        }
+        for (name, v) in [("h_init", opts.h_init), ("h_max", opts.h_max)] {
+            if let Some(v) = v
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err(Error::invalid(
+                    name,
+                    format!("must be finite and > 0, got {v}"),
+                ));
+            }
+        }
+        if opts.max_steps == 0 {
+            return Err(Error::invalid("max_steps", "must be at least 1"));
+        }
+        if let History::Constant(c) = history
+            && c.len() != n
+        {
+            return Err(Error::invalid(
+                "history",
+                format!(
+                    "constant history has {} entries, the system has {n} states",
+                    c.len()
+                ),
+            ));
+        }
+        let m = delays.len();
+        let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
+        let tau_max = delays.iter().copied().fold(0.0, f64::max);
+        let h_cap = opts
+            .h_max
+            .unwrap_or(f64::INFINITY)
+            .min(tau_min)
+            .min(t_end - t0);
+        let scale = t0.abs().max(t_end.abs()).max(1.0);
+        let tol_t = 1e3 * f64::EPSILON * scale;
+
+        let breaks = breaking_points(
+            &sys.discontinuities(),
+            &delays,
+            t0,
+            t_end,
+            opts.breaking_depth,
+            tol_t,
+        )?;
+        let mut x = vec![0.0; n];
+        history.eval(t0, &mut x);
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                "history",
+                format!("state {i} is not finite at t0 = {t0}"),
+            ));
+        }
+        // Segment capacity: enough for τ_max at moderate steps; grows if needed.
+        let cap = if m == 0 { 4 } else { 64 };
+        let mut s = DdeSolver {
+            sys,
+            history,
+            delays,
+            n,
+            t0,
+            t_end,
+            t: t0,
+            t_prev: t0,
+            h: 0.0,
+            h_cap,
+            h_min_scale: 16.0 * f64::EPSILON,
+            tau_max,
+            rtol: opts.rtol,
+            atol: opts.atol,
+            max_steps: opts.max_steps,
+            x,
+            x_new: vec![0.0; n],
+            xs: vec![0.0; n],
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            delayed: vec![0.0; m * n],
+            cursors: vec![0; m],
+            segs: Segments::new(n, cap),
+            breaks,
+            next_break: 0,
+            restart: false,
+            fac_old: 1e-4,
+            last_rejected: false,
+            nonfinite: 0,
+            tol_t,
+            stats: SolverStats::default(),
+        };
+        s.first_stage()?;
+        s.h = match opts.h_init {
+            Some(h) => h.min(h_cap),
+            None => s.initial_step(),
+        };
+        Ok(s)
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Start of the last accepted step (`t0` before the first).
+    pub fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    /// Current state `x(t)`.
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Step size the next attempt will start from (before landing on breaking points).
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> SolverStats {
+        self.stats
+    }
+
+    /// Number of dense-output segments currently stored.
+    pub fn history_len(&self) -> usize {
+        self.segs.len
+    }
+
+    /// The breaking points (sorted, merged, up to `t_end` inclusive).
+    pub fn breaking_points(&self) -> Vec<f64> {
+        self.breaks.iter().map(|b| b.0).collect()
+    }
+
+    /// True when the integration has reached `t_end`.
+    pub fn finished(&self) -> bool {
+        self.t >= self.t_end
+    }
+
+    /// Writes the computed solution `x(s)` into `out`, for `s ≤ t0` (the history) or
+    /// `s ∈ [t_prev − τ_max, t]` (the stored dense output: everything an observer of the last
+    /// step may need at `[t_prev, t] − τ_j`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `s` is outside the stored range or `out` has the wrong
+    /// length.
+    pub fn eval(&self, s: f64, out: &mut [f64]) -> Result<()> {
+        if out.len() != self.n {
+            return Err(Error::invalid("out", format!("length must be {}", self.n)));
+        }
+        if s <= self.t0 {
+            self.history.eval(s, out);
+            return Ok(());
+        }
+        let ok = self.segs.len > 0
+            && s >= self.segs.start_of(0) - self.tol_t
+            && s <= self.t + self.tol_t;
+        if !ok {
+            return Err(Error::invalid(
+                "s",
+                format!("time {s} is outside the stored history (t = {})", self.t),
+            ));
+        }
+        let i = self.segs.search(s);
+        self.segs.eval(i, s, out);
+        Ok(())
+    }
+
+    /// Evaluates `f` at `(t, xs)` into `k[idx]`, looking delayed values up at `td − τ_j`.
+    fn rhs(&mut self, t: f64, td: f64, from_state: bool, idx: usize) {
+        let n = self.n;
+        for (j, &tau) in self.delays.iter().enumerate() {
+            let s = td - tau;
+            let out = &mut self.delayed[j * n..(j + 1) * n];
+            if s <= self.t0 || self.segs.len == 0 {
+                self.history.eval(s, out);
+            } else {
+                let i = self.segs.locate(&mut self.cursors[j], s);
+                self.segs.eval(i, s, out);
+            }
+        }
+        let x = if from_state { &self.x } else { &self.xs };
+        let m = self.delays.len();
+        const STACK: usize = 16;
+        if m <= STACK {
+            let mut refs: [&[f64]; STACK] = [&[]; STACK];
+            for (j, r) in refs.iter_mut().enumerate().take(m) {
+                *r = &self.delayed[j * n..(j + 1) * n];
+            }
+            self.sys.rhs(t, x, &refs[..m], &mut self.k[idx]);
+        } else {
+            let refs: Vec<&[f64]> = self.delayed.chunks_exact(n).collect();
+            self.sys.rhs(t, x, &refs, &mut self.k[idx]);
+        }
+        self.stats.rhs_evals += 1;
+    }
+
+    /// `k[0] = f(t, x(t), …)` at the current point (start or restart after an input step).
+    fn first_stage(&mut self) -> Result<()> {
+        let t = self.t;
+        self.rhs(t, t, true, 0);
+        if let Some(i) = self.k[0].iter().position(|v| !v.is_finite()) {
+            return Err(Error::Numerical(format!(
+                "right-hand side component {i} is not finite at t = {t}"
+            )));
+        }
+        Ok(())
+    }
+
+    fn sk(&self, a: f64, b: f64) -> f64 {
+        self.atol + self.rtol * a.abs().max(b.abs())
+    }
+
+    /// Hairer's initial step estimate (HINIT), capped by `τ_min` and `h_max`.
+    fn initial_step(&mut self) -> f64 {
+        let n = self.n;
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = self.sk(self.x[i], 0.0);
+            dnf += (self.k[0][i] / sk).powi(2);
+            dny += (self.x[i] / sk).powi(2);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(self.h_cap);
+        for i in 0..n {
+            self.xs[i] = self.x[i] + h * self.k[0][i];
+        }
+        let t = self.t0 + h;
+        self.rhs(t, t, false, 1);
+        let mut der2 = 0.0;
+        for i in 0..n {
+            let sk = self.sk(self.x[i], 0.0);
+            der2 += ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 || !der12.is_finite() {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(0.2)
+        };
+        (100.0 * h).min(h1).min(self.h_cap)
+    }
+
+    /// Attempts one step.
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] when `max_steps` is exceeded, the step size underflows, or the
+    /// state stays non-finite (the error names the time).
+    pub fn step(&mut self) -> Result<StepOutcome> {
+        if self.finished() {
+            return Ok(StepOutcome::Finished);
+        }
+        if self.stats.steps + self.stats.rejected >= self.max_steps {
+            return Err(Error::Numerical(format!(
+                "maximum number of steps ({}) exceeded at t = {}",
+                self.max_steps, self.t
+            )));
+        }
+        let t = self.t;
+        if self.restart {
+            self.first_stage()?;
+            self.restart = false;
+        }
+        // Next breaking point strictly ahead.
+        while self.next_break + 1 < self.breaks.len()
+            && self.breaks[self.next_break].0 <= t + self.tol_t
+        {
+            self.next_break += 1;
+        }
+        let (tb, input_jump) = self.breaks[self.next_break];
+        let h_prop = self.h.min(self.h_cap);
+        let mut h = h_prop;
+        let lands = t + h >= tb - self.tol_t;
+        if lands {
+            h = tb - t;
+        } else if t + 2.0 * h > tb {
+            h = 0.5 * (tb - t);
+        }
+        if h.is_nan() || h < self.h_min_scale * t.abs().max(1.0) {
+            return Err(Error::Numerical(format!(
+                "step size underflow (h = {h:e}) at t = {t}"
+            )));
+        }
+        let t_new = if lands { tb } else { t + h };
+        // Stages with c = 1 just left of an input step.
+        let t_c1 = if lands && input_jump {
+            tb.next_down()
+        } else {
+            t_new
+        };
+
+        let n = self.n;
+        macro_rules! stage {
+            ($idx:expr, $c:expr, $tc:expr, |$i:ident| $e:expr) => {{
+                for $i in 0..n {
+                    self.xs[$i] = $e;
+                }
+                self.rhs($tc, t + $c * h, false, $idx);
+            }};
+        }
+        stage!(1, C2, t + C2 * h, |i| self.x[i] + h * A21 * self.k[0][i]);
+        stage!(2, C3, t + C3 * h, |i| self.x[i]
+            + h * (A31 * self.k[0][i] + A32 * self.k[1][i]));
+        stage!(3, C4, t + C4 * h, |i| self.x[i]
+            + h * (A41 * self.k[0][i]
+                + A42 * self.k[1][i]
+                + A43 * self.k[2][i]));
+        stage!(4, C5, t + C5 * h, |i| self.x[i]
+            + h * (A51 * self.k[0][i]
+                + A52 * self.k[1][i]
+                + A53 * self.k[2][i]
+                + A54 * self.k[3][i]));
+        stage!(5, 1.0, t_c1, |i| self.x[i]
+            + h * (A61 * self.k[0][i]
+                + A62 * self.k[1][i]
+                + A63 * self.k[2][i]
+                + A64 * self.k[3][i]
+                + A65 * self.k[4][i]));
+        for i in 0..n {
+            self.x_new[i] = self.x[i]
+                + h * (A71 * self.k[0][i]
+                    + A73 * self.k[2][i]
+                    + A74 * self.k[3][i]
+                    + A75 * self.k[4][i]
+                    + A76 * self.k[5][i]);
+        }
+        std::mem::swap(&mut self.xs, &mut self.x_new);
+        self.rhs(t_c1, t + h, false, 6);
+        std::mem::swap(&mut self.xs, &mut self.x_new);
+
+        let mut err = 0.0;
+        for i in 0..n {
+            let k = &self.k;
+            let e = h
+                * (E1 * k[0][i]
+                    + E3 * k[2][i]
+                    + E4 * k[3][i]
+                    + E5 * k[4][i]
+                    + E6 * k[5][i]
+                    + E7 * k[6][i]);
+            let sk = self.sk(self.x[i], self.x_new[i]);
+            err += (e / sk).powi(2);
+        }
+        let err = (err / n as f64).sqrt();
+
+        if !err.is_finite() {
+            self.nonfinite += 1;
+            if self.nonfinite >= 5 {
+                return Err(Error::Numerical(format!(
+                    "non-finite state near t = {t} (step {h:e})"
+                )));
+            }
+            self.h = 0.1 * h;
+            self.stats.rejected += 1;
+            self.last_rejected = true;
+            return Ok(StepOutcome::Rejected);
+        }
+        self.nonfinite = 0;
+        let fac11 = err.powf(EXPO1);
+        if err <= 1.0 {
+            // PI controller.
+            let fac = (fac11 / self.fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let mut h_new = h / fac;
+            self.fac_old = err.max(1e-4);
+            if self.last_rejected {
+                h_new = h_new.min(h);
+            }
+            if h < h_prop && !self.last_rejected {
+                // Shortened to land on or approach a breaking point: keep the proposal.
+                h_new = h_new.max(h_prop);
+            }
+            self.last_rejected = false;
+            self.accept(t, h, t_new);
+            self.h = h_new;
+            if lands {
+                self.stats.breaking_points_hit += 1;
+                self.restart = input_jump;
+            }
+            Ok(StepOutcome::Accepted)
+        } else {
+            self.h = h / (fac11 / SAFE).min(1.0 / FAC_MIN);
+            self.stats.rejected += 1;
+            self.last_rejected = true;
+            Ok(StepOutcome::Rejected)
+        }
+    }
+
+    /// Stores the dense-output segment of the accepted step and advances.
+    fn accept(&mut self, t: f64, h: f64, t_new: f64) {
+        let n = self.n;
+        {
+            let (x, x1, k) = (&self.x, &self.x_new, &self.k);
+            let c = self.segs.push(t, t_new - t);
+            let (r1, rest) = c.split_at_mut(n);
+            let (r2, rest) = rest.split_at_mut(n);
+            let (r3, rest) = rest.split_at_mut(n);
+            let (r4, r5) = rest.split_at_mut(n);
+            for i in 0..n {
+                let ydiff = x1[i] - x[i];
+                let bspl = h * k[0][i] - ydiff;
+                r1[i] = x[i];
+                r2[i] = ydiff;
+                r3[i] = bspl;
+                r4[i] = ydiff - h * k[6][i] - bspl;
+                r5[i] = h
+                    * (D1 * k[0][i]
+                        + D3 * k[2][i]
+                        + D4 * k[3][i]
+                        + D5 * k[4][i]
+                        + D6 * k[5][i]
+                        + D7 * k[6][i]);
+            }
+        }
+        std::mem::swap(&mut self.x, &mut self.x_new);
+        self.k.swap(0, 6); // FSAL
+        self.t_prev = t;
+        self.t = t_new;
+        self.stats.steps += 1;
+        // Drop segments no longer reachable by any delay from within the last step (so
+        // observers can evaluate x(s − τ) for every s in the last step; keep at least one).
+        let keep_from = t - self.tau_max;
+        let mut dropped = 0;
+        while self.segs.len > 1 && self.segs.end_of(0) < keep_from {
+            self.segs.pop_front();
+            dropped += 1;
+        }
+        if dropped > 0 {
+            for c in &mut self.cursors {
+                *c = c.saturating_sub(dropped);
+            }
+        }
+        self.stats.max_history = self.stats.max_history.max(self.segs.len);
+    }
+
+    /// Evaluates the last accepted step's dense output at `s ∈ [t_prev, t]` (no search: the
+    /// cheap path for observers sampling the step just taken; `out` must have length `n`).
+    pub fn eval_last(&self, s: f64, out: &mut [f64]) {
+        if s >= self.t || self.segs.len == 0 {
+            out.copy_from_slice(&self.x);
+        } else {
+            self.segs.eval(self.segs.len - 1, s, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Lags {
+        delays: Vec<f64>,
+        jumps: Vec<f64>,
+    }
+    impl DdeSystem for Lags {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn delays(&self) -> &[f64] {
+            &self.delays
+        }
+        fn rhs(&self, t: f64, _x: &[f64], _d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = 4.0 * t * t * t;
+        }
+        fn discontinuities(&self) -> Vec<f64> {
+            self.jumps.clone()
+        }
+    }
+
+    /// Source: Hairer, Nørsett & Wanner, §II.6: the DOPRI5 continuous extension has order 4,
+    /// so it reproduces a quartic solution (x' = 4t³, x = t⁴) exactly inside each step.
+    #[test]
+    fn dense_output_exact_for_quartic() {
+        let sys = Lags {
+            delays: vec![],
+            jumps: vec![],
+        };
+        let h = History::Constant(vec![0.0]);
+        let opts = SolverOptions {
+            h_init: Some(0.3),
+            rtol: 1.0,
+            atol: 1.0,
+            ..Default::default()
+        };
+        let mut s = DdeSolver::new(&sys, &h, 0.0, 2.0, &opts).unwrap();
+        let mut out = [0.0];
+        while s.step().unwrap() != StepOutcome::Finished {
+            let (a, b) = (s.t_prev(), s.t());
+            for th in [0.1, 0.37, 0.5, 0.9] {
+                let t = a + th * (b - a);
+                s.eval(t, &mut out).unwrap();
+                assert!(
+                    (out[0] - t.powi(4)).abs() < 1e-13 * (1.0 + t.powi(4)),
+                    "t={t}"
+                );
+            }
+        }
+        assert!(s.eval(-1.0, &mut out).is_ok() && out[0] == 0.0);
+        assert!(s.eval(5.0, &mut out).is_err());
+    }
+}
