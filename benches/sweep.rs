@@ -4,12 +4,12 @@
 //!
 //! Run: `cargo bench --bench sweep` (`SWEEP_SAMPLES=N` to change the 400 samples).
 
-use delaystab::sim::scenario::Scenario;
-use delaystab::sim::sweep::{SweepOptions, sweep};
+use delaystab::sim::model::Loop;
+use delaystab::analysis::sweep::{SweepOptions, sweep};
 use std::time::Instant;
 
 fn main() {
-    let sc = Scenario::from_toml_str(include_str!("../examples/fig6_nominal.toml"))
+    let sc = Loop::from_toml_str(include_str!("../examples/fig6_nominal.toml"))
         .expect("example scenario");
     let samples = std::env::var("SWEEP_SAMPLES")
         .ok()

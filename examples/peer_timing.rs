@@ -15,7 +15,7 @@
 //!    wall time, steps, and the max error of y and u against the jitcdde reference CSV written
 //!    by `bench/jitcdde_fig7.py` (skipped with a note if the file is missing).
 //!
-//! The Fig. 7 run goes through the scenario runner ([`closed_loop::simulate`] on the TOML of
+//! The Fig. 7 run goes through the scenario runner ([`Loop::simulate`] on the TOML of
 //! [`fig7_toml`], the issue-3 contract) when the runner accepts it. TODO(lead): the runner does
 //! not support the outer PID (`[controller.pid]`) yet; until it does, the runner's error is
 //! reported in the JSON (`fig7.runner_error`) and the loop is integrated from a direct
@@ -28,9 +28,8 @@ use std::time::Instant;
 
 use delaystab::lti::Plant;
 use delaystab::poly::Poly;
-use delaystab::sim::closed_loop;
 use delaystab::sim::dde::{self, DdeSystem, History, SolverOptions};
-use delaystab::sim::scenario::Scenario;
+use delaystab::sim::model::Loop;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
 const NUM: f64 = 0.0646;
@@ -276,12 +275,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut stats = (wall_d, res.stats.steps, res.stats.rejected, "direct");
             let (mut y, mut u) = (y_d.clone(), u_d);
             // Scenario runner, when it supports the scenario.
-            let sc = Scenario::from_toml_str(&fig7_toml(rtol, atol))?;
-            match closed_loop::simulate(&sc) {
+            let lp = Loop::from_toml_str(&fig7_toml(rtol, atol))?;
+            match lp.simulate() {
                 Err(e) => runner_error = Some(e.to_string()),
                 Ok(_) => {
-                    let (wall_r, rr) = time_it(min_time, || closed_loop::simulate(&sc));
-                    let (_, rr) = rr?;
+                    let (wall_r, rr) = time_it(min_time, || lp.simulate());
+                    let rr = rr?;
                     y = rr.samples.iter().map(|s| s.y).collect();
                     u = rr.samples.iter().map(|s| s.u).collect();
                     if y.len() == y_d.len() {

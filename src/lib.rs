@@ -94,10 +94,12 @@
 //! - [`sim`]: the delay-equation integrator, scenarios, the CSTR model.
 //! - [`plot`], [`report`]: figures and the `reproduce` report.
 
+pub mod analysis;
 pub mod design;
 pub mod error;
 pub mod freq;
 pub mod lti;
+pub mod models;
 pub mod plot;
 pub mod poly;
 pub mod report;

@@ -1,7 +1,7 @@
 //! Closed-loop scenarios against closed forms and the spectrum.
 
 use delaystab::poly::Poly;
-use delaystab::sim::closed_loop::simulate;
+use delaystab::sim::model::Loop;
 use delaystab::sim::scenario::Scenario;
 use num_complex::Complex64;
 
@@ -36,7 +36,7 @@ atol = 1e-14
 #[test]
 fn predictor_output_is_the_delayed_state_feedback_step_response() {
     let sc = Scenario::from_toml_str(&predictor_scenario("", 10.0)).unwrap();
-    let (_lp, res) = simulate(&sc).unwrap();
+    let res = sc.into_loop().unwrap().simulate().unwrap();
     let poles = [-1.0, -3.0, -5.0];
     let p = Poly::from_roots(&poles.map(|x| Complex64::new(x, 0.0)));
     let dp = p.derivative();
@@ -65,8 +65,10 @@ fn predictor_output_is_the_delayed_state_feedback_step_response() {
 #[test]
 fn prediction_error_decays_at_the_static_loops_spectral_abscissa() {
     let sc = Scenario::from_toml_str(&predictor_scenario("initial_output = 0.5", 30.0)).unwrap();
-    let (lp, res) = simulate(&sc).unwrap();
-    let sigma = delaystab::stability::roots::spectral_abscissa(&lp.plant_tf, 600.0).unwrap();
+    let lp = sc.into_loop().unwrap();
+    let res = lp.simulate().unwrap();
+    let sigma =
+        delaystab::stability::roots::spectral_abscissa(lp.linear_plant().unwrap(), 600.0).unwrap();
     assert!(sigma < 0.0);
     // Envelope of |e_y| over windows one oscillation long, at two times far apart.
     let env = |t0: f64| {
@@ -128,8 +130,8 @@ fn pid_loop_abscissa(n: &Poly, p: &Poly, kp: f64, ki: f64, kd: f64, tau: f64) ->
 fn pid_alone_spectrum_matches_the_characteristic_quasi_polynomial() {
     for (kp, ki, kd) in [(69.0, 0.3973, 0.4), (600.0, 50.0, 10.0), (700.0, 5.0, 0.0)] {
         let sc = Scenario::from_toml_str(&pid_scenario("pid", kp, ki, kd)).unwrap();
-        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
-        let p = &run.closed_loop.plant_tf;
+        let run = sc.into_loop().unwrap().run().unwrap();
+        let p = run.closed_loop.plant_tf();
         let want = pid_loop_abscissa(p.num(), p.den(), kp, ki, kd, 0.25);
         let got = run.spectrum.spectral_abscissa;
         assert!(
@@ -150,8 +152,8 @@ fn predictor_with_outer_pid_spectrum_separates() {
         (2000.0, 300.0, 50.0),
     ] {
         let sc = Scenario::from_toml_str(&pid_scenario("predictor", kp, ki, kd)).unwrap();
-        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
-        let p = &run.closed_loop.plant_tf;
+        let run = sc.into_loop().unwrap().run().unwrap();
+        let p = run.closed_loop.plant_tf();
         let pf = Poly::from_roots(&[-1.0, -3.0, -5.0].map(|x| Complex64::new(x, 0.0)));
         let outer = pid_loop_abscissa(p.num(), &pf, kp, ki, kd, 0.25);
         let inner = delaystab::stability::roots::spectral_abscissa(p, 600.0).unwrap();
@@ -195,9 +197,9 @@ fn mismatched_plant_spectrum_agrees_with_the_block_construction() {
         )
         .replace("[[input]]", "model_delay = 0.25\nmodel_transfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\n[[input]]"))
         .unwrap();
-        let run = delaystab::sim::closed_loop::run_scenario(&sc).unwrap();
+        let run = sc.into_loop().unwrap().run().unwrap();
         let true_ss =
-            StateSpace::from_plant(&run.closed_loop.plant_tf, Realization::Controllable).unwrap();
+            StateSpace::from_plant(&run.closed_loop.plant_tf(), Realization::Controllable).unwrap();
         let other = pc
             .spectrum(&true_ss, tau, 2)
             .unwrap()
@@ -225,30 +227,16 @@ fn nonlinear_cstr_loop_matches_its_linearisation_for_small_steps() {
              [[input]]\nkind = \"reference\"\nat = 0.0\nvalue = {step}\n[simulation]\nt_end = 15.0\noutput_step = 0.05\n"
         )
     };
-    let nl0 =
-        delaystab::sim::closed_loop::run_scenario(&Scenario::from_toml_str(&base(1e-5)).unwrap())
-            .unwrap();
-    let g = &nl0.closed_loop.plant_tf;
-    let f = |c: &[f64]| {
-        c.iter()
-            .enumerate()
-            .map(|(i, x)| format!("({x:e})*s^{i}"))
-            .collect::<Vec<_>>()
-            .join("+")
-    };
-    let transfer = format!("({})/({})", f(g.num().coeffs()), f(g.den().coeffs()));
+    let nl0 = Loop::from_toml_str(&base(1e-5)).unwrap().run().unwrap();
+    let g = nl0.closed_loop.plant_tf().clone();
     let mut rel = Vec::new();
     for step in [1e-5, 1e-4] {
-        let nl = delaystab::sim::closed_loop::run_scenario(
-            &Scenario::from_toml_str(&base(step)).unwrap(),
-        )
-        .unwrap();
-        let lin_text = base(step)
-            .replace("model = \"cstr\"", &format!("transfer = \"{transfer}\""))
-            .replace("steady_state = 1\n[plant.cstr]\nTjf = 0.037322\n", "");
-        let lin =
-            delaystab::sim::closed_loop::run_scenario(&Scenario::from_toml_str(&lin_text).unwrap())
-                .unwrap();
+        let nl_loop = Loop::from_toml_str(&base(step)).unwrap();
+        let nl = nl_loop.run().unwrap();
+        // The same loop with the reactor replaced by its linearisation as a transfer function.
+        let mut lin_loop = nl_loop.clone();
+        lin_loop.plant = g.clone().into();
+        let lin = lin_loop.run().unwrap();
         assert!((nl.spectrum.spectral_abscissa - lin.spectrum.spectral_abscissa).abs() < 1e-5);
         assert!(lin.stable());
         let worst = nl
@@ -266,4 +254,91 @@ fn nonlinear_cstr_loop_matches_its_linearisation_for_small_steps() {
         ratio > 5.0 && ratio < 20.0,
         "difference should scale ~linearly: {rel:?}"
     );
+}
+
+const FIG7: &str = include_str!("../examples/fig7_pid_predictor.toml");
+
+/// Source: the scenario file itself — the Fig. 7 loop (`examples/fig7_pid_predictor.toml`:
+/// τ = τ̂ = 0.25, outer PID 108/0.3/0.8, steps at 0 and 50 h) written in code, without TOML,
+/// is the same value as the parsed one and gives the same run bit for bit; a 12 % longer true
+/// delay (one field) is a different loop.
+#[test]
+fn loop_built_in_code_equals_the_parsed_scenario_and_simulates_identically() {
+    use delaystab::design::pid::Pid;
+    use delaystab::lti::parse_plant;
+    use delaystab::sim::model::{Input, Predictor, SimOptions};
+    let parsed = Loop::from_toml_str(FIG7).unwrap();
+    let g = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
+    let pred = Predictor::new(600.0, &[-1.0, -3.0, -5.0], 0.25)
+        .with_outer(Pid::new(108.0, 0.3, 0.8).unwrap());
+    let mut code = Loop::new(g, pred)
+        .with_input(Input::reference(0.0, 1.0))
+        .with_input(Input::disturbance(50.0, -2.0))
+        .with_options(SimOptions::until(100.0));
+    assert_eq!(code, parsed);
+    let (a, b) = (code.run().unwrap(), parsed.run().unwrap());
+    assert_eq!(a.result.samples, b.result.samples);
+    assert_eq!(a.spectrum.spectral_abscissa, b.spectrum.spectral_abscissa);
+    code.set_delay(0.28).unwrap();
+    assert_ne!(code, parsed);
+    assert_eq!(code.model_delay(), 0.25);
+}
+
+/// Source: closed form — u = r − k·y on 1/(s − a) with τ = 0 has the single root s = a − k;
+/// changing the field `k` of the typed loop moves the spectrum exactly there, and changing the
+/// plant's delay moves the rightmost root to the Lambert-W branch 0 root of
+/// s − a + k e^{−sτ} = 0, checked by its residual and against the static-loop root finder
+/// (a second method, on the transfer function instead of the assembled state equations).
+#[test]
+fn perturbing_a_field_moves_the_spectrum_as_predicted() {
+    use delaystab::lti::Plant;
+    use delaystab::sim::model::Controller;
+    use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
+    let a = 1.0;
+    let mut lp = Loop::new(Plant::first_order(1.0, a, 0.0).unwrap(), Controller::Static { k: 2.0 });
+    for k in [1.5, 2.0, 4.0, 10.0] {
+        lp.controller = Controller::Static { k };
+        let sigma = lp.spectrum().unwrap().spectral_abscissa;
+        assert!((sigma - (a - k)).abs() < 1e-12 * (1.0 + k), "k = {k}: σ = {sigma}");
+    }
+    lp.controller = Controller::Static { k: 2.0 };
+    for tau in [0.1, 0.3, 0.5] {
+        lp.set_delay(tau).unwrap();
+        let got = lp.spectrum().unwrap().roots[0].s;
+        let chi = got - a + 2.0 * (-got * tau).exp();
+        assert!(chi.norm() < 1e-10, "τ = {tau}: residual {}", chi.norm());
+        let other = closed_loop_roots(lp.linear_plant().unwrap(), 2.0, &RootsOptions::default())
+            .unwrap()
+            .spectral_abscissa;
+        assert!((got.re - other).abs() < 1e-10, "τ = {tau}: {} vs {other}", got.re);
+    }
+    // Stable iff τ < arccos(1/2)/√3 (closed form): the sign of σ flips across it.
+    let tau_star = (0.5f64).acos() / 3f64.sqrt();
+    lp.set_delay(0.99 * tau_star).unwrap();
+    assert!(lp.spectrum().unwrap().spectral_abscissa < 0.0);
+    lp.set_delay(1.01 * tau_star).unwrap();
+    assert!(lp.spectrum().unwrap().spectral_abscissa > 0.0);
+}
+
+/// Source: the validation contract — a loop built in code gets the same typed errors a
+/// scenario file would (no panic), naming the field.
+#[test]
+fn loops_built_in_code_are_validated() {
+    use delaystab::Error;
+    use delaystab::lti::Plant;
+    use delaystab::sim::model::{Controller, Predictor, SimOptions};
+    let g = Plant::first_order(1.0, 1.0, 0.1).unwrap();
+    let key = |lp: Loop| match lp.run() {
+        Err(Error::Scenario { key, .. }) => key,
+        other => panic!("expected a scenario error, got {other:?}"),
+    };
+    assert_eq!(key(Loop::new(g.clone(), Controller::Static { k: f64::NAN })), "controller.gain");
+    assert_eq!(
+        key(Loop::new(g.clone(), Controller::Static { k: 2.0 }).with_options(SimOptions::until(-1.0))),
+        "simulation.t_end"
+    );
+    let p = Predictor::new(2.0, &[-1.0], 0.1)
+        .with_poles(vec![num_complex::Complex64::new(-1.0, 1.0)]);
+    assert_eq!(key(Loop::new(g.clone(), p)), "controller.poles");
+    assert_eq!(key(Loop::new(g, Predictor::new(2.0, &[-1.0, -2.0], 0.1))), "controller.poles");
 }

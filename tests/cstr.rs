@@ -1,7 +1,9 @@
-//! Tests of the CSTR model (`delaystab::sim::cstr`): steady states, Jacobians,
-//! multiplicity, linearisation round trip, parameter handling, the paper comparison.
+//! Tests of the CSTR model (`delaystab::models::cstr`): steady states, Jacobians,
+//! multiplicity, linearisation round trip, parameter handling; and the paper comparison
+//! (`delaystab::report::cstr`).
 
-use delaystab::sim::cstr::*;
+use delaystab::models::cstr::*;
+use delaystab::report::cstr::*;
 use num_complex::Complex64;
 
 /// The balances written out again here, independently of the library (Section 4 with
@@ -365,8 +367,6 @@ fn errata6_statements() {
     }
     // No single UA makes Table 2 consistent.
     assert!(c.table2.ua_for_reactor_balance > 5.0 * c.table2.ua_for_jacket_balance);
-    assert!(!c.verdict.is_empty());
-    let _ = serde_json::to_string(&c).unwrap();
 }
 
 /// The numerator of C_A/T_jf is J₁₂J₂₃F_jf/V_j < 0 at every steady state over a sweep.

@@ -7,8 +7,7 @@ use std::path::PathBuf;
 use delaystab::lti::{Plant, parse_plant};
 use delaystab::plot::ChartSpec;
 use delaystab::report::figures::*;
-use delaystab::sim::closed_loop::simulate;
-use delaystab::sim::scenario::Scenario;
+use delaystab::sim::model::Loop;
 use delaystab::stability::chart::*;
 use delaystab::stability::gains::stabilizing_gains;
 use delaystab::stability::paper::first_order_interval;
@@ -387,8 +386,8 @@ fn stability_chart_figure_labels() {
     fig.write(&out_dir().join("chart.png")).unwrap();
 }
 
-fn scenario(controller: &str) -> Scenario {
-    Scenario::from_toml_str(&format!(
+fn scenario(controller: &str) -> Loop {
+    Loop::from_toml_str(&format!(
         r#"
 [plant]
 transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
@@ -414,11 +413,12 @@ output_step = 0.02
 
 #[test]
 fn response_figures_from_samples() {
-    let (_, pred) = simulate(&scenario(
+    let pred = scenario(
         "type = \"predictor\"\ngain = 600.0\npoles = [-1.0, -3.0, -5.0]\nreference_gain = \"unity-dc\"",
-    ))
+    )
+    .simulate()
     .unwrap();
-    let (_, stat) = simulate(&scenario("type = \"static\"\ngain = 600.0")).unwrap();
+    let stat = scenario("type = \"static\"\ngain = 600.0").simulate().unwrap();
     let runs = [
         ResponseRun {
             label: "predictor",

@@ -5,17 +5,26 @@
 use delaystab::design::predictor::{PredictorController, ReferenceScaling};
 use delaystab::lti::parse_plant;
 use delaystab::lti::ss::Realization;
-use delaystab::sim::closed_loop::{ClosedLoop, simulate_loop};
-use delaystab::sim::scenario::Scenario;
-use delaystab::stability::robust::*;
+use delaystab::analysis::robust::*;
+use delaystab::sim::model::{Loop, PlantModel};
 use delaystab::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;
 
 const PLANT: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))";
 
 /// The paper's design (Section 4): k = 600, poles {−1, −3, −5}, τ̂ = 0.25.
-fn paper() -> Scenario {
-    Scenario::from_toml_str(include_str!("../examples/fig6_nominal.toml")).unwrap()
+fn paper() -> Loop {
+    Loop::from_toml_str(include_str!("../examples/fig6_nominal.toml")).unwrap()
+}
+
+/// The paper's loop with the predictor's model pinned to the nominal plant and the true plant
+/// `transfer` with delay `tau`.
+fn mismatched(transfer: &str, tau: f64) -> Loop {
+    let mut lp = paper();
+    lp.pin_model().unwrap();
+    lp.set_transfer(parse_plant(transfer).unwrap()).unwrap();
+    lp.set_delay(tau).unwrap();
+    lp
 }
 
 fn opts(points: usize) -> RobustOptions {
@@ -28,19 +37,16 @@ fn opts(points: usize) -> RobustOptions {
 /// Growth rate of |y| from a simulation started off equilibrium (y₀ = 1, no inputs): the
 /// log-ratio of the envelopes max|y| on two windows of one slow period, over their distance.
 fn measured_rate(transfer: &str, tau: f64) -> f64 {
-    let mut sc = paper();
-    sc.plant.transfer = Some(transfer.into());
-    sc.plant.delay = tau;
-    sc.plant.initial_output = 1.0;
-    sc.input.clear();
-    sc.controller.model_delay = Some(0.25);
-    sc.controller.model_transfer = Some(PLANT.into());
-    sc.simulation.t_end = 60.0;
-    sc.simulation.output_step = 0.05;
-    sc.simulation.rtol = 1e-8;
-    sc.simulation.atol = 1e-12;
-    let lp = ClosedLoop::from_scenario(&sc).unwrap();
-    let res = simulate_loop(&lp, &sc).unwrap();
+    let mut lp = mismatched(transfer, tau);
+    if let PlantModel::Linear(p) = &mut lp.plant {
+        p.initial_output = 1.0;
+    }
+    lp.inputs.clear();
+    lp.options.t_end = 60.0;
+    lp.options.output_step = 0.05;
+    lp.options.rtol = 1e-8;
+    lp.options.atol = 1e-12;
+    let res = lp.simulate().unwrap();
     let env = |a: f64, b: f64| {
         res.samples
             .iter()
@@ -53,12 +59,8 @@ fn measured_rate(transfer: &str, tau: f64) -> f64 {
 
 /// Exact σ of the simulated loop at (transfer, τ).
 fn sigma(transfer: &str, tau: f64) -> f64 {
-    let mut sc = paper();
-    sc.plant.transfer = Some(transfer.into());
-    sc.plant.delay = tau;
-    sc.controller.model_delay = Some(0.25);
-    sc.controller.model_transfer = Some(PLANT.into());
-    let eq = ClosedLoop::from_scenario(&sc)
+    let eq = mismatched(transfer, tau)
+        .assemble()
         .unwrap()
         .delay_equation()
         .unwrap();
@@ -183,7 +185,7 @@ fn real_root_boundaries_match_closed_form() {
 /// `τ = arccos(1/2)/√3`.
 #[test]
 fn static_first_order_boundary_closed_form() {
-    let sc = Scenario::from_toml_str(
+    let sc = Loop::from_toml_str(
         "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n[controller]\ntype = \"static\"\n\
          gain = 2.0\n[simulation]\nt_end = 1.0\n",
     )

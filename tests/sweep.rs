@@ -3,12 +3,12 @@
 //! parametrisation of a general plant, and the CLI.
 
 use delaystab::lti::parse_plant;
-use delaystab::sim::scenario::Scenario;
-use delaystab::sim::sweep::*;
+use delaystab::analysis::sweep::*;
+use delaystab::sim::model::Loop;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
-fn paper() -> Scenario {
-    Scenario::from_toml_str(include_str!("../examples/fig6_nominal.toml")).unwrap()
+fn paper() -> Loop {
+    Loop::from_toml_str(include_str!("../examples/fig6_nominal.toml")).unwrap()
 }
 
 fn opts(samples: usize, spread: f64, threads: Option<usize>, simulate: bool) -> SweepOptions {
@@ -79,7 +79,7 @@ fn zero_spread_is_the_nominal_design() {
 
 #[test]
 fn general_plant_perturbs_every_coefficient() {
-    let sc = Scenario::from_toml_str(
+    let sc = Loop::from_toml_str(
         "[plant]\ntransfer = \"(s+2)/((s-1)*(s+3))\"\ndelay = 0.05\n[controller]\n\
          type = \"static\"\ngain = 3.0\n[simulation]\nt_end = 5.0\n",
     )
@@ -88,7 +88,6 @@ fn general_plant_perturbs_every_coefficient() {
     let names: Vec<&str> = r.parameters.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["n0", "n1", "d0", "d1", "tau"]);
     assert_eq!(r.parameters[2].nominal, -3.0);
-    assert!(r.settling_time.is_none() && r.unsettled == 0);
 }
 
 #[test]

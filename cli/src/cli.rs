@@ -237,11 +237,11 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             }
         }
         Command::Cstr { set, state, json } => {
-            let mut params = delaystab::sim::cstr::CstrParams::default();
+            let mut params = delaystab::models::cstr::CstrParams::default();
             for a in set {
                 params.apply_assignment(a)?;
             }
-            let report = delaystab::sim::cstr::cstr_report(&params, *state)?;
+            let report = delaystab::report::cstr::cstr_report(&params, *state)?;
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
             } else {
@@ -261,15 +261,14 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             csv,
             json,
         } => {
-            let sc = delaystab::sim::scenario::Scenario::from_file(scenario)?;
-            let run = delaystab::sim::closed_loop::run_scenario(&sc)?;
+            let run = delaystab::sim::model::Loop::from_file(scenario)?.run()?;
             if let Some(path) = csv {
                 if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                     std::fs::create_dir_all(dir).map_err(|e| {
                         delaystab::Error::Io(format!("cannot create {}: {e}", dir.display()))
                     })?;
                 }
-                std::fs::write(path, run.csv()).map_err(|e| {
+                std::fs::write(path, delaystab::report::csv::simulation(&run)).map_err(|e| {
                     delaystab::Error::Io(format!("cannot write {}: {e}", path.display()))
                 })?;
             }

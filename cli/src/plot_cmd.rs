@@ -9,8 +9,7 @@ use delaystab::report::figures::{
     ChartFigureOptions, Figure, ResponseOptions, ResponseRun, nyquist_figure, response_figure,
     root_map_figure, stability_chart_figure,
 };
-use delaystab::sim::closed_loop::simulate;
-use delaystab::sim::scenario::Scenario;
+use delaystab::sim::model::Loop;
 use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
 
 /// Draw a figure: Nyquist diagram, root map, (τ, k) stability chart, or a scenario's response.
@@ -159,9 +158,10 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             (stability_chart_figure(&data, &fopts)?, out)
         }
         PlotKind::Response { scenario, out } => {
-            let sc = Scenario::from_file(scenario)?;
-            let (_, res) =
-                simulate(&sc).with_context(|| format!("simulating {}", scenario.display()))?;
+            let lp = Loop::from_file(scenario)?;
+            let res = lp
+                .simulate()
+                .with_context(|| format!("simulating {}", scenario.display()))?;
             let name = scenario
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())

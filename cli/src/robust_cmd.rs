@@ -1,7 +1,7 @@
 //! `delaystab robust SCENARIO.toml [--tau-max T] [--points N] [--factor-range LO:HI]
 //! [--out DIR] [--json]`: the exact stable sets of the true delay and of factors on the plant's
 //! unstable pole and gain, with the controller (and the predictor's model and τ̂) fixed
-//! (`delaystab::stability::robust`). Writes `robust_{delay,pole,gain}.svg` (spectral abscissa
+//! (`delaystab::analysis::robust`). Writes `robust_{delay,pole,gain}.svg` (spectral abscissa
 //! against the mismatch, boundaries marked) and `robust.csv` into DIR.
 
 use std::fmt::Write;
@@ -11,8 +11,8 @@ use anyhow::Result;
 use clap::Args;
 use delaystab::plot::chart;
 use delaystab::report::figures::{robustness_chart, robustness_csv};
-use delaystab::sim::scenario::Scenario;
-use delaystab::stability::robust::{
+use delaystab::sim::model::Loop;
+use delaystab::analysis::robust::{
     Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, robustness,
 };
 
@@ -46,8 +46,8 @@ pub struct RobustArgs {
 /// numerical failures and I/O errors.
 pub fn run(args: &RobustArgs) -> Result<String> {
     let opts = options(args)?;
-    let sc = Scenario::from_file(&args.scenario)?;
-    let rep = robustness(&sc, &opts)?;
+    let lp = Loop::from_file(&args.scenario)?;
+    let rep = robustness(&lp, &opts)?;
     write_outputs(&rep, &args.out)?;
     if args.json {
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");

@@ -1,6 +1,6 @@
 //! `delaystab sweep SCENARIO.toml --samples N --spread S [--seed K] [--threads T] [--json]
 //! [--no-sim]`: Monte Carlo over relative spreads of the plant's parameters
-//! (`delaystab::sim::sweep`), with a progress bar on stderr when it is a terminal.
+//! (`delaystab::analysis::sweep`), with a progress bar on stderr when it is a terminal.
 
 use std::fmt::Write;
 use std::io::IsTerminal;
@@ -8,8 +8,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use delaystab::sim::scenario::Scenario;
-use delaystab::sim::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
+use delaystab::sim::model::Loop;
+use delaystab::analysis::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
 
 /// Arguments of `delaystab sweep`.
 #[derive(Args, Debug, Clone)]
@@ -56,7 +56,7 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     if args.threads == Some(0) {
         return Err(delaystab::Error::invalid("--threads", "must be at least 1").into());
     }
-    let sc = Scenario::from_file(&args.scenario)?;
+    let lp = Loop::from_file(&args.scenario)?;
     let opts = SweepOptions {
         samples: args.samples,
         spread: args.spread,
@@ -76,7 +76,7 @@ pub fn run(args: &SweepArgs) -> Result<String> {
         indicatif::ProgressBar::hidden()
     };
     let tick = |_: usize| bar.inc(1);
-    let rep = sweep(&sc, &opts, Some(&tick));
+    let rep = sweep(&lp, &opts, Some(&tick));
     bar.finish_and_clear();
     let rep = rep?;
     if args.json {

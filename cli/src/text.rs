@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use delaystab::lti::Plant;
-use delaystab::sim::closed_loop::ScenarioRun;
+use delaystab::sim::run::LoopRun;
 use delaystab::stability::gains::{Analysis, GainInterval};
 use delaystab::stability::roots::RightmostRoots;
 use std::fmt::Write;
@@ -170,7 +170,7 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
     Ok(())
 }
 
-pub fn simulation(out: &mut String, run: &ScenarioRun) -> Result<()> {
+pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
     let r = run.report();
     writeln!(
         out,
@@ -281,7 +281,7 @@ pub fn design(
     Ok(())
 }
 
-pub fn cstr(out: &mut String, r: &delaystab::sim::cstr::CstrReport) -> Result<()> {
+pub fn cstr(out: &mut String, r: &delaystab::report::cstr::CstrReport) -> Result<()> {
     writeln!(out, "CSTR steady states (by increasing T):")?;
     for (i, s) in r.steady_states.iter().enumerate() {
         let ev: Vec<String> = s.eigenvalues.iter().map(|e| complex(e.re, e.im)).collect();

@@ -31,7 +31,7 @@ use crate::plot::{
     ResponseFigure, Rgb, RootMapOptions, RootSet, Series, StabilityChart, Style, chart, chart_svg,
     nyquist_spec, root_map_spec, time_response, time_response_svg,
 };
-use crate::sim::closed_loop::Sample;
+use crate::sim::run::Sample;
 use crate::stability::chart::StabilityChartData;
 use crate::stability::gains::{GainSet, stabilizing_gains};
 use crate::stability::paper::beta;
@@ -878,10 +878,10 @@ fn fmt_g(x: f64) -> String {
 /// Spectral abscissa against one mismatch (issue 5, item 2): the curve, σ = 0, the nominal
 /// value and every exact boundary with its crossing frequency.
 pub fn robustness_chart(
-    p: &crate::stability::robust::ParameterRobustness,
+    p: &crate::analysis::robust::ParameterRobustness,
     tau_hat: f64,
 ) -> ChartSpec {
-    use crate::stability::robust::Mismatch;
+    use crate::analysis::robust::Mismatch;
     let (title, xl, sym) = match p.parameter {
         Mismatch::Delay => (
             format!("Spectral abscissa against the true delay (τ̂ = {tau_hat})"),
@@ -917,7 +917,7 @@ pub fn robustness_chart(
 }
 
 /// The curves of [`robustness_chart`] as CSV: `parameter,value,spectral_abscissa`.
-pub fn robustness_csv(parts: &[&crate::stability::robust::ParameterRobustness]) -> String {
+pub fn robustness_csv(parts: &[&crate::analysis::robust::ParameterRobustness]) -> String {
     let mut csv = String::from("parameter,value,spectral_abscissa\n");
     for p in parts {
         for (x, s) in &p.curve {

@@ -1,5 +1,7 @@
 //! The `reproduce` report and the figure builders it uses.
 
+pub mod cstr;
+pub mod csv;
 pub mod figures;
 pub mod region_figures;
 pub mod reproduce;

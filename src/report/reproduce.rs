@@ -15,11 +15,12 @@ use crate::report::figures::{
     BetaFamily, ChartFigureOptions, Figure, ResponseOptions, ResponseRun, beta_family_nyquist,
     nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use crate::sim::closed_loop::{Sample, ScenarioRun, run_scenario};
-use crate::sim::scenario::Scenario;
+use crate::poly::Poly;
+use crate::sim::model::{Loop, PlantModel};
+use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
 use crate::stability::paper;
-use crate::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
+use crate::stability::roots::{RootsOptions, closed_loop_roots};
 use num_complex::Complex64;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -212,44 +213,12 @@ impl Builder {
 }
 
 fn samples_csv(runs: &[(&str, &[Sample])]) -> String {
-    let mut s = String::from("run,t,r,y,u,d,y_hat,e_y\n");
-    for (label, samples) in runs {
-        for x in samples.iter() {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{}",
-                label.replace(',', ";"),
-                x.t,
-                x.r,
-                x.y,
-                x.u,
-                x.d,
-                x.y_hat,
-                x.e_y
-            );
-        }
-    }
-    s
+    crate::report::csv::runs(runs)
 }
 
-fn scenario(text: &str) -> Result<Scenario> {
-    Scenario::from_toml_str(text)
-}
-
-/// Replaces one `key = value` line of a scenario (first occurrence).
-fn with_line(text: &str, key: &str, line: &str) -> String {
-    let mut done = false;
-    text.lines()
-        .map(|l| {
-            if !done && l.trim_start().starts_with(&format!("{key} ")) {
-                done = true;
-                line.to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+/// One of the shipped scenarios as a loop.
+fn shipped(text: &str) -> Result<Loop> {
+    Loop::from_toml_str(text)
 }
 
 fn paper_plant() -> Result<Plant> {
@@ -510,14 +479,17 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
     Ok(())
 }
 
-fn run(text: &str) -> Result<ScenarioRun> {
-    run_scenario(&scenario(text)?)
+fn run(text: &str) -> Result<LoopRun> {
+    shipped(text)?.run()
 }
 
 fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     // Fig. 5: a nonzero initial predictor error (plant history at y = 0.05, predictor at 0).
-    let f5 = with_line(FIG6_NOMINAL, "delay", "delay = 0.25\ninitial_output = 0.05");
-    let r5 = run(&f5)?;
+    let mut f5 = shipped(FIG6_NOMINAL)?;
+    if let PlantModel::Linear(p) = &mut f5.plant {
+        p.initial_output = 0.05;
+    }
+    let r5 = f5.run()?;
     let sigma = crate::stability::roots::spectral_abscissa(plant, PAPER_K)?;
     let env = |t0: f64| {
         r5.result
@@ -561,8 +533,10 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     // Fig. 6: nominal, 12 % delay (both directions), 16 % parameters (worst corner).
     let nominal = run(FIG6_NOMINAL)?;
     let plus = run(FIG6_DELAY12)?;
-    let minus = run(&with_line(FIG6_DELAY12, "delay", "delay = 0.22"))?;
-    let var = parameter_variations()?;
+    let mut minus = shipped(FIG6_DELAY12)?;
+    minus.set_delay(0.22)?;
+    let minus = minus.run()?;
+    let var = parameter_variations(plant)?;
     b.number("fig6_delay_plus12", plus.report());
     b.number("fig6_delay_minus12", minus.report());
     b.number("fig6_nominal", nominal.report());
@@ -648,7 +622,7 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     ] {
         b.number(key, r.report());
     }
-    let verdict = |r: &ScenarioRun| {
+    let verdict = |r: &LoopRun| {
         if r.stable() {
             format!(
                 "stable (σ = {:.4}, settling {}, IAE {:.2})",
@@ -720,36 +694,31 @@ struct Variations {
     worst_single: String,
     worst_corner: String,
     /// The worst corner that is still stable, simulated (if any).
-    worst_stable_corner: Option<(String, ScenarioRun)>,
+    worst_stable_corner: Option<(String, LoopRun)>,
 }
 
 const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
 
-fn variation_text(factors: &[f64; 4]) -> String {
-    let nominal = [0.0646, 1.1772, 10.51, 29.26];
-    let v: Vec<f64> = (0..4).map(|i| nominal[i] * factors[i]).collect();
-    let transfer = format!("{}/((s-{})*(s^2+{}*s+{}))", v[0], v[1], v[2], v[3]);
-    with_line(
-        FIG6_NOMINAL,
-        "transfer",
-        &format!("transfer = \"{transfer}\""),
-    )
-    .replace(
-        "reference_gain = \"unity-dc\"",
-        &format!("reference_gain = \"unity-dc\"\nmodel_transfer = \"{PAPER_TRANSFER}\""),
-    )
+/// The Fig. 6 loop with the true plant's `α, a, 2ζω_n, ω_n²` scaled by `factors` (the
+/// predictor keeps the nominal model).
+fn variation(plant: &Plant, factors: &[f64; 4]) -> Result<Loop> {
+    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class() else {
+        return Err(Error::Numerical("the paper's plant is not of the third-order class".into()));
+    };
+    let nominal = [alpha, a, 2.0 * zeta * wn, wn * wn];
+    let v: [f64; 4] = std::array::from_fn(|i| nominal[i] * factors[i]);
+    let mut lp = shipped(FIG6_NOMINAL)?;
+    lp.pin_model()?;
+    lp.set_transfer(Plant::new(
+        Poly::constant(v[0]),
+        &Poly::new(vec![-v[1], 1.0]) * &Poly::new(vec![v[3], v[2], 1.0]),
+        0.0,
+    )?)?;
+    Ok(lp)
 }
 
-fn variation_sigma(text: &str) -> Result<f64> {
-    let lp = crate::sim::closed_loop::ClosedLoop::from_scenario(&scenario(text)?)?;
-    Ok(rightmost_roots(
-        &lp.delay_equation()?,
-        &RootsOptions {
-            count: 2,
-            nodes: None,
-        },
-    )?
-    .spectral_abscissa)
+fn variation_sigma(lp: &Loop) -> Result<f64> {
+    Ok(crate::sim::run::spectrum_of(&lp.assemble()?, 2)?.spectral_abscissa)
 }
 
 fn describe(factors: &[f64; 4], sigma: f64) -> String {
@@ -760,14 +729,14 @@ fn describe(factors: &[f64; 4], sigma: f64) -> String {
     format!("{} (σ = {sigma:.4})", parts.join(", "))
 }
 
-fn parameter_variations() -> Result<Variations> {
+fn parameter_variations(plant: &Plant) -> Result<Variations> {
     let mut singles_stable = 0;
     let mut worst_single = (f64::NEG_INFINITY, String::new());
     for i in 0..4 {
         for f in [0.84, 1.16] {
             let mut fac = [1.0; 4];
             fac[i] = f;
-            let sigma = variation_sigma(&variation_text(&fac))?;
+            let sigma = variation_sigma(&variation(plant, &fac)?)?;
             singles_stable += usize::from(sigma < 0.0);
             if sigma > worst_single.0 {
                 worst_single = (sigma, describe(&fac, sigma));
@@ -776,23 +745,23 @@ fn parameter_variations() -> Result<Variations> {
     }
     let mut corners_stable = 0;
     let mut worst_corner = (f64::NEG_INFINITY, String::new());
-    let mut worst_stable: Option<(f64, String, String)> = None;
+    let mut worst_stable: Option<(f64, String, Loop)> = None;
     for mask in 0..16u32 {
         let fac: [f64; 4] = std::array::from_fn(|i| if mask & (1 << i) != 0 { 1.16 } else { 0.84 });
-        let text = variation_text(&fac);
-        let sigma = variation_sigma(&text)?;
+        let lp = variation(plant, &fac)?;
+        let sigma = variation_sigma(&lp)?;
         if sigma > worst_corner.0 {
             worst_corner = (sigma, describe(&fac, sigma));
         }
         if sigma < 0.0 {
             corners_stable += 1;
             if worst_stable.as_ref().is_none_or(|w| sigma > w.0) {
-                worst_stable = Some((sigma, describe(&fac, sigma), text));
+                worst_stable = Some((sigma, describe(&fac, sigma), lp));
             }
         }
     }
     let worst_stable_corner = match worst_stable {
-        Some((_, d, text)) => Some((d, run(&text)?)),
+        Some((_, d, lp)) => Some((d, lp.run()?)),
         None => None,
     };
     Ok(Variations {
@@ -872,18 +841,17 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 
 fn robustness(b: &mut Builder) -> Result<()> {
     use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
-    use crate::stability::robust::{RobustOptions, robustness};
-    let sc = scenario(FIG6_NOMINAL)?;
-    let rep = robustness(&sc, &RobustOptions::default())?;
+    use crate::analysis::robust::{RobustOptions, robustness};
+    let rep = robustness(&shipped(FIG6_NOMINAL)?, &RobustOptions::default())?;
     b.number("robustness", &rep);
-    let ivs = |p: &crate::stability::robust::ParameterRobustness| {
+    let ivs = |p: &crate::analysis::robust::ParameterRobustness| {
         p.intervals
             .iter()
             .map(|i| format!("[{}, {}]", g(i.lo), i.hi.map_or("∞".into(), g)))
             .collect::<Vec<_>>()
             .join(" ∪ ")
     };
-    let around = |p: &crate::stability::robust::ParameterRobustness| match &p.nominal_interval {
+    let around = |p: &crate::analysis::robust::ParameterRobustness| match &p.nominal_interval {
         Some(i) => format!(
             "{:+.2} % … {}",
             (i.lo / p.nominal - 1.0) * 100.0,
@@ -998,8 +966,8 @@ fn region(b: &mut Builder) -> Result<()> {
 }
 
 fn cstr(b: &mut Builder) -> Result<()> {
-    let p = crate::sim::cstr::CstrParams::default();
-    let cmp = crate::sim::cstr::compare_with_paper(&p, PAPER_DELAY)?;
+    let p = crate::models::cstr::CstrParams::default();
+    let cmp = crate::report::cstr::compare_with_paper(&p, PAPER_DELAY)?;
     b.number("cstr", &cmp);
     b.claim(
         "cstr_linearisation",
@@ -1075,7 +1043,7 @@ fn cstr(b: &mut Builder) -> Result<()> {
     Ok(())
 }
 
-fn table2_plant_pretty(f: &crate::sim::cstr::OperatingPointFit) -> String {
+fn table2_plant_pretty(f: &crate::report::cstr::OperatingPointFit) -> String {
     Plant::new(
         crate::poly::Poly::new(f.num.clone()),
         crate::poly::Poly::new(f.den.clone()),

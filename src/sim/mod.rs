@@ -1,7 +1,8 @@
-//! Simulation: the delay-equation integrator, scenarios, plant models (incl. the CSTR).
+//! Simulation: the typed loop model, its compiled delay equation, the integrator, scenario
+//! files.
 
 pub mod closed_loop;
-pub mod cstr;
 pub mod dde;
+pub mod model;
+pub mod run;
 pub mod scenario;
-pub mod sweep;

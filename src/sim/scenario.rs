@@ -1,12 +1,21 @@
 //! Scenario files: one TOML file describes a closed-loop experiment (issue 3, item 6).
 //!
-//! The format is a contract; see [`Scenario`] for every key. Parsing happens in two stages:
+//! The format is a contract; see [`Scenario`] for every key. Parsing happens in three stages:
 //! TOML syntax and shape (unknown keys are rejected, `deny_unknown_fields`), then meaning
-//! (negative delays, `t_end ≤ 0`, poles that are not conjugate-closed, ...). Every error is an
-//! [`Error::Scenario`] whose `key` is the dotted path of the offending entry.
+//! (negative delays, `t_end ≤ 0`, poles that are not conjugate-closed, ...), then resolution
+//! into the typed [`Loop`] ([`Scenario::into_loop`]: expressions parsed, defaults filled in,
+//! the CSTR's operating point found). Every error is an [`Error::Scenario`] whose `key` is the
+//! dotted path of the offending entry. Nothing downstream sees the TOML.
 
+use crate::design::pid::Pid;
 use crate::error::{Error, Result};
+use crate::lti::Plant;
+use crate::lti::ss::Realization;
+use crate::models::cstr::{CstrInput, CstrParams, CstrPlant};
+use crate::sim::model::{Controller, Input, LinearPlant, Loop, PlantModel, Predictor, SimOptions, Signal};
 use serde::Deserialize;
+
+pub use crate::sim::model::ReferenceGain;
 
 /// A whole scenario file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -80,17 +89,6 @@ pub enum ControllerKind {
     Predictor,
     /// u = PID(r − y).
     Pid,
-}
-
-/// Reference scaling of the predictor–controller.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum ReferenceGain {
-    /// u = v − F x̂.
-    #[default]
-    None,
-    /// u = N̄ v − F x̂ with N̄ = 1/(C(BF − A)⁻¹B): unit DC gain.
-    UnityDc,
 }
 
 /// A pole: a real number or a `[re, im]` pair.
@@ -404,7 +402,7 @@ impl Scenario {
                         "only for kind = \"disturbance\" with model = \"cstr\"",
                     ));
                 }
-                if name.parse::<crate::sim::cstr::CstrInput>().is_err() {
+                if name.parse::<CstrInput>().is_err() {
                     return Err(Error::scenario(
                         format!("input[{i}].input"),
                         format!("unknown CSTR input `{name}` (known: Tjf, F, Fjf, CAf, Tf)"),
@@ -431,6 +429,150 @@ impl Scenario {
         }
         Ok(())
     }
+
+    /// Resolves the scenario into the typed loop: expressions parsed into plants, defaults
+    /// filled in (τ̂ = τ, `rtol`, ...), the CSTR's operating point found.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] naming the key: an unparsable or improper transfer function, a delay
+    /// factor inside `transfer`, an unknown realisation, PID settings the PID rejects, a CSTR
+    /// without the chosen steady state.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::sim::{model::Controller, scenario::Scenario};
+    /// let lp = Scenario::from_toml_str("[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
+    ///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 5.0\n")?
+    ///     .into_loop()?;
+    /// assert_eq!(lp.controller, Controller::Static { k: 2.0 });
+    /// assert_eq!(lp.delay(), 0.1);
+    /// # Ok::<(), delaystab::Error>(())
+    /// ```
+    pub fn into_loop(self) -> Result<Loop> {
+        let at_key = |key: &str| {
+            let key = key.to_string();
+            move |e: Error| Error::scenario(key.clone(), e.to_string())
+        };
+        let p = &self.plant;
+        let plant = match (&p.transfer, &p.model) {
+            (Some(transfer), _) => PlantModel::Linear(LinearPlant {
+                transfer: delay_free(transfer, "plant.transfer")?
+                    .with_delay(p.delay)
+                    .map_err(at_key("plant.delay"))?,
+                initial_output: p.initial_output,
+            }),
+            (None, _) => {
+                let mut params = CstrParams::default();
+                for (k, v) in &p.cstr {
+                    params
+                        .set(k, *v)
+                        .map_err(at_key(&format!("plant.cstr.{k}")))?;
+                }
+                let idx = p.steady_state.unwrap_or(0);
+                let cp = CstrPlant::at_steady_state(params, idx, p.delay).map_err(|e| match &e {
+                    Error::InvalidParameter { name, .. } if name == "steady_state" => {
+                        Error::scenario("plant.steady_state", invalid_reason(&e))
+                    }
+                    _ => Error::scenario("plant.cstr", e.to_string()),
+                })?;
+                PlantModel::Cstr(cp)
+            }
+        };
+        let c = &self.controller;
+        let pid = match &c.pid {
+            None => None,
+            Some(spec) => {
+                let mut pid = Pid::new(spec.kp, spec.ki, spec.kd).map_err(at_key("controller.pid"))?;
+                if let Some(nf) = spec.filter {
+                    pid = pid.with_filter(nf).map_err(at_key("controller.pid.filter"))?;
+                }
+                if spec.u_min.is_some() || spec.u_max.is_some() {
+                    let lo = spec.u_min.unwrap_or(f64::NEG_INFINITY);
+                    let hi = spec.u_max.unwrap_or(f64::INFINITY);
+                    pid = pid.with_limits(lo, hi).map_err(at_key("controller.pid.u_min"))?;
+                }
+                Some(pid)
+            }
+        };
+        let controller = match c.kind {
+            ControllerKind::Static => Controller::Static {
+                k: c.gain.unwrap_or(0.0),
+            },
+            ControllerKind::Pid => match pid {
+                Some(pid) => Controller::Pid(pid),
+                None => return Err(Error::scenario("controller.pid", "missing")),
+            },
+            ControllerKind::Predictor => {
+                let realization: Realization = match &c.realization {
+                    Some(r) => r.parse().map_err(at_key("controller.realization"))?,
+                    None => Realization::Controllable,
+                };
+                let model = match &c.model_transfer {
+                    Some(m) => Some(delay_free(m, "controller.model_transfer")?),
+                    None => None,
+                };
+                Controller::Predictor(Predictor {
+                    k: c.gain.unwrap_or(0.0),
+                    poles: c.poles.iter().map(|p| p.to_complex()).collect(),
+                    model_delay: c.model_delay.unwrap_or(p.delay),
+                    model,
+                    reference_gain: c.reference_gain,
+                    realization,
+                    outer: pid,
+                })
+            }
+        };
+        let inputs = self
+            .input
+            .iter()
+            .map(|i| Input {
+                at: i.at,
+                value: i.value,
+                signal: match (i.kind, i.input.as_deref().and_then(|n| n.parse().ok())) {
+                    (InputKind::Reference, _) => Signal::Reference,
+                    (InputKind::Disturbance, None | Some(CstrInput::Tjf)) => Signal::Disturbance,
+                    (InputKind::Disturbance, Some(u)) => Signal::Reactor(u),
+                },
+            })
+            .collect();
+        let s = &self.simulation;
+        Ok(Loop {
+            plant,
+            controller,
+            inputs,
+            options: SimOptions {
+                t_end: s.t_end,
+                output_step: s.output_step,
+                rtol: s.rtol,
+                atol: s.atol,
+            },
+        })
+    }
+}
+
+/// The reason of an [`Error::InvalidParameter`] (its message otherwise).
+fn invalid_reason(e: &Error) -> String {
+    match e {
+        Error::InvalidParameter { reason, .. } => reason.clone(),
+        e => e.to_string(),
+    }
+}
+
+/// Parses a scenario's delay-free `G(s)`; a delay factor in it is an error (the delays are
+/// `plant.delay` and `controller.model_delay`), not silently dropped.
+fn delay_free(text: &str, key: &str) -> Result<Plant> {
+    let g = crate::lti::parse_plant(text).map_err(|e| Error::scenario(key, e.to_string()))?;
+    if g.delay() != 0.0 {
+        return Err(Error::scenario(
+            key,
+            format!(
+                "is the delay-free part G(s) but contains a delay factor e^(−{}s); give the delay in \
+                 `plant.delay` (or `controller.model_delay`)",
+                g.delay()
+            ),
+        ));
+    }
+    Ok(g)
 }
 
 /// True when every non-real pole's conjugate is present with the same multiplicity.

@@ -5,5 +5,4 @@ pub mod chart;
 pub mod gains;
 pub mod paper;
 pub mod region;
-pub mod robust;
 pub mod roots;

@@ -1,11 +1,11 @@
 //! Robustness of a closed loop to plant mismatch (issue 5, item 2): the exact set of true
 //! delays τ, and of relative factors on the plant's unstable pole `a` and gain `α`, for which
-//! the loop of a scenario (typically the predictor–controller of the paper's Fig. 2, with its
+//! a [`Loop`] (typically the predictor–controller of the paper's Fig. 2, with its
 //! model and model delay τ̂ held fixed) is stable.
 //!
 //! ## The loop
-//! Every loop is the one [`ClosedLoop::from_scenario`] assembles and simulates; its linear
-//! delay equation is read off with [`ClosedLoop::delay_equation`]:
+//! Every loop is the one [`Loop::assemble`] compiles and simulates, with the plant's field
+//! changed; its linear delay equation is read off with [`ClosedLoop::delay_equation`]:
 //! `Δ(s; p) = sI − A0 − A_τ e^(−sτ) − A_τ̂ e^(−sτ̂)` (two delays for the predictor; the
 //! characteristic function `χ = D_p (D_c + k N e^(−sτ̂)) + k N_F N_p e^(−sτ)` in transfer-function
 //! form, with `D_c = det(sI − A + BF)`, reducing to `D_c (D + k N e^(−sτ))` at `τ = τ̂`, paper
@@ -64,8 +64,8 @@
 
 use crate::error::{Error, Result};
 use crate::poly::Poly;
-use crate::sim::closed_loop::ClosedLoop;
-use crate::sim::scenario::{ControllerKind, Scenario};
+use crate::lti::Plant;
+use crate::sim::model::Loop;
 use crate::stability::roots::{DelayEquation, RootsOptions, rightmost_roots};
 use faer::Mat;
 use num_complex::Complex64;
@@ -187,7 +187,7 @@ pub struct ParameterRobustness {
 /// The robustness of a design against delay, pole and gain mismatch.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RobustnessReport {
-    /// The scenario's true delay.
+    /// The loop's true delay.
     pub tau: f64,
     /// The predictor's model delay τ̂ (equals `tau` for other controllers).
     pub tau_hat: f64,
@@ -209,7 +209,7 @@ enum Family {
         hat: Option<(f64, Mat<f64>)>,
     },
     Plant {
-        base: Box<Scenario>,
+        base: Box<Loop>,
         mismatch: Mismatch,
         num: Poly,
         den: Poly,
@@ -240,9 +240,9 @@ impl Family {
                     (Mismatch::Pole, Some((q, a))) => (num.clone(), den + &q.scale(a * (1.0 - p))),
                     _ => return Err(Error::Numerical("pole family without a pole".into())),
                 };
-                let mut sc = base.clone();
-                sc.plant.transfer = Some(rational_expr(&n, &d));
-                ClosedLoop::from_scenario(&sc)?.delay_equation()
+                let mut lp = (**base).clone();
+                lp.set_transfer(Plant::new(n, d, 0.0)?)?;
+                lp.assemble()?.delay_equation()
             }
         }
     }
@@ -276,56 +276,14 @@ impl Family {
     }
 }
 
-/// `(n₀ + n₁ s + …)/(d₀ + d₁ s + …)` with round-trip exact coefficients.
-pub(crate) fn rational_expr(n: &Poly, d: &Poly) -> String {
-    fn poly(p: &Poly) -> String {
-        let terms: Vec<String> = p
-            .coeffs()
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| **c != 0.0)
-            .map(|(i, c)| format!("({c:e})*s^{i}"))
-            .collect();
-        if terms.is_empty() {
-            "0".into()
-        } else {
-            terms.join(" + ")
-        }
-    }
-    format!("({})/({})", poly(n), poly(d))
-}
-
-/// τ̂ of the scenario's controller (τ itself for a controller without a model).
-fn model_delay(sc: &Scenario) -> f64 {
-    match sc.controller.kind {
-        ControllerKind::Predictor => sc.controller.model_delay.unwrap_or(sc.plant.delay),
-        _ => sc.plant.delay,
-    }
-}
-
-/// A scenario whose inputs and initial condition are cleared (they do not enter Δ) and whose
-/// predictor model is pinned to the nominal one.
-fn pinned(sc: &Scenario) -> Scenario {
-    let mut b = sc.clone();
-    b.plant.initial_output = 0.0;
-    b.input.clear();
-    if b.controller.kind == ControllerKind::Predictor {
-        b.controller.model_delay = Some(model_delay(sc));
-        if b.controller.model_transfer.is_none() {
-            b.controller.model_transfer = b.plant.transfer.clone();
-        }
-    }
-    b
-}
-
-fn delay_family(sc: &Scenario) -> Result<(Family, f64)> {
-    let tau_hat = model_delay(sc);
-    let predictor = sc.controller.kind == ControllerKind::Predictor;
+fn delay_family(lp: &Loop) -> Result<(Family, f64)> {
+    let tau_hat = lp.model_delay();
+    let predictor = matches!(lp.controller, crate::sim::model::Controller::Predictor(_));
     // A probe delay distinct from τ̂ and > 0, so that A_τ and A_τ̂ come out separately.
-    let probe = 1.0 + 2.0 * tau_hat.max(sc.plant.delay) + 0.123_456_789;
-    let mut b = pinned(sc);
-    b.plant.delay = probe;
-    let eq = ClosedLoop::from_scenario(&b)?.delay_equation()?;
+    let probe = 1.0 + 2.0 * tau_hat.max(lp.delay()) + 0.123_456_789;
+    let mut b = lp.unforced()?;
+    b.set_delay(probe)?;
+    let eq = b.assemble()?.delay_equation()?;
     let d = eq.dim();
     let mut a_tau = Mat::<f64>::zeros(d, d);
     let mut hat = None;
@@ -351,15 +309,8 @@ fn delay_family(sc: &Scenario) -> Result<(Family, f64)> {
 }
 
 /// The true plant's rational part `(N, D)`, D monic.
-fn true_plant(sc: &Scenario) -> Result<(Poly, Poly)> {
-    let t = sc.plant.transfer.as_deref().ok_or_else(|| {
-        Error::scenario(
-            "plant.transfer",
-            "a linear transfer function is required here",
-        )
-    })?;
-    let p =
-        crate::lti::parse_plant(t).map_err(|e| Error::scenario("plant.transfer", e.to_string()))?;
+fn true_plant(lp: &Loop) -> Result<(Poly, Poly)> {
+    let p = lp.linear_plant()?;
     Ok((p.num().clone(), p.den().clone()))
 }
 
@@ -761,12 +712,11 @@ fn check_points(points: usize) -> Result<()> {
 
 /// τ\* of the module docs: the loop is unstable for every τ ≥ τ\* (None if the true plant has
 /// no unstable pole or the bound cannot be established).
-fn unstable_tail(fam: &Family, sc: &Scenario) -> Result<Option<f64>> {
+fn unstable_tail(fam: &Family, lp: &Loop) -> Result<Option<f64>> {
     let Family::Delay { a0, a_tau, hat } = fam else {
         return Ok(None);
     };
-    let (num, den) = true_plant(sc)?;
-    let _ = num;
+    let (_, den) = true_plant(lp)?;
     let Some(pstar) = den
         .roots()?
         .into_iter()
@@ -814,27 +764,28 @@ fn unstable_tail(fam: &Family, sc: &Scenario) -> Result<Option<f64>> {
 /// `[0, τ_max]`, every boundary refined to near machine precision (module docs).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for bad options; scenario errors of
-/// [`ClosedLoop::from_scenario`] (a nonlinear model, a failed design); [`Error::Numerical`]
+/// [`Error::InvalidParameter`] for bad options; errors of [`Loop::assemble`] (a failed
+/// design) and [`Error::Scenario`] for a nonlinear plant; [`Error::Numerical`]
 /// when a spectrum cannot be certified.
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::scenario::Scenario;
-/// use delaystab::stability::robust::{delay_robustness, RobustOptions};
+/// use delaystab::analysis::robust::{delay_robustness, RobustOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
 /// // Static loop 1/(s − 1) with u = −2y: stable iff τ < arccos(1/2)/√3 = π/(3√3).
-/// let sc = Scenario::from_toml_str("[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
-///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 1.0\n").unwrap();
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
 /// let opts = RobustOptions { points: 41, ..Default::default() };
-/// let r = delay_robustness(&sc, &opts).unwrap();
+/// let r = delay_robustness(&lp, &opts)?;
 /// let hi = r.intervals[0].hi.unwrap();
 /// assert!((hi - std::f64::consts::PI / (3.0 * 3f64.sqrt())).abs() < 1e-12);
+/// # Ok::<(), delaystab::Error>(())
 /// ```
-pub fn delay_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<ParameterRobustness> {
+pub fn delay_robustness(lp: &Loop, opts: &RobustOptions) -> Result<ParameterRobustness> {
     check_points(opts.points)?;
-    let (fam, tau_hat) = delay_family(sc)?;
-    let tail = unstable_tail(&fam, sc)?;
-    let tau_ref = tau_hat.max(sc.plant.delay);
+    let (fam, tau_hat) = delay_family(lp)?;
+    let tail = unstable_tail(&fam, lp)?;
+    let tau_ref = tau_hat.max(lp.delay());
     let tau_max = match opts.tau_max {
         Some(t) if t.is_finite() && t > 0.0 => t,
         Some(t) => {
@@ -870,15 +821,15 @@ fn factor_range(opts: &RobustOptions) -> Result<(f64, f64)> {
 ///
 /// # Errors
 /// As [`delay_robustness`].
-pub fn pole_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<Option<ParameterRobustness>> {
+pub fn pole_robustness(lp: &Loop, opts: &RobustOptions) -> Result<Option<ParameterRobustness>> {
     check_points(opts.points)?;
     let range = factor_range(opts)?;
-    let (num, den) = true_plant(sc)?;
+    let (num, den) = true_plant(lp)?;
     let Some((a, q)) = unstable_real_pole(&den)? else {
         return Ok(None);
     };
     let fam = Family::Plant {
-        base: Box::new(pinned(sc)),
+        base: Box::new(lp.unforced()?),
         mismatch: Mismatch::Pole,
         num,
         den,
@@ -891,12 +842,12 @@ pub fn pole_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<Option<Par
 ///
 /// # Errors
 /// As [`delay_robustness`].
-pub fn gain_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<ParameterRobustness> {
+pub fn gain_robustness(lp: &Loop, opts: &RobustOptions) -> Result<ParameterRobustness> {
     check_points(opts.points)?;
     let range = factor_range(opts)?;
-    let (num, den) = true_plant(sc)?;
+    let (num, den) = true_plant(lp)?;
     let fam = Family::Plant {
-        base: Box::new(pinned(sc)),
+        base: Box::new(lp.unforced()?),
         mismatch: Mismatch::Gain,
         num,
         den,
@@ -905,35 +856,26 @@ pub fn gain_robustness(sc: &Scenario, opts: &RobustOptions) -> Result<ParameterR
     analyse(&fam, Mismatch::Gain, 1.0, range, opts.points)
 }
 
-/// All three analyses of a scenario.
+/// All three analyses of a loop.
 ///
 /// # Errors
 /// As [`delay_robustness`].
-pub fn robustness(sc: &Scenario, opts: &RobustOptions) -> Result<RobustnessReport> {
-    let (_, den) = true_plant(sc)?;
+pub fn robustness(lp: &Loop, opts: &RobustOptions) -> Result<RobustnessReport> {
+    let (_, den) = true_plant(lp)?;
     let unstable_pole = unstable_real_pole(&den)?.map(|(a, _)| a);
     Ok(RobustnessReport {
-        tau: sc.plant.delay,
-        tau_hat: model_delay(sc),
+        tau: lp.delay(),
+        tau_hat: lp.model_delay(),
         unstable_pole,
-        delay: delay_robustness(sc, opts)?,
-        pole: pole_robustness(sc, opts)?,
-        gain: gain_robustness(sc, opts)?,
+        delay: delay_robustness(lp, opts)?,
+        pole: pole_robustness(lp, opts)?,
+        gain: gain_robustness(lp, opts)?,
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rational_expr_round_trips() {
-        let n = Poly::new(vec![0.0646]);
-        let d = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
-        let p = crate::lti::parse_plant(&rational_expr(&n, &d)).unwrap();
-        assert_eq!(p.den().coeffs(), d.coeffs());
-        assert_eq!(p.num().coeffs(), n.coeffs());
-    }
 
     #[test]
     fn deflation_is_exact_for_known_factor() {

@@ -20,9 +20,9 @@
 //! seed whatever the number of threads or the scheduling.
 //!
 //! ## Per sample
-//! The loop [`ClosedLoop::from_scenario`] builds (the one that is simulated), its delay
+//! The loop with the sample's plant ([`Loop::assemble`], the one that is simulated), its delay
 //! equation, the spectral abscissa σ by [`rightmost_roots`] (stable ⇔ σ < 0), and for stable
-//! samples the 2 % settling time of y from [`simulate_loop`] on the scenario's horizon and
+//! samples the 2 % settling time of y from [`simulate_loop`] on the loop's horizon and
 //! inputs (`None`, counted as *unsettled*, if y has not settled by `t_end`). Quantiles are
 //! linear interpolations of the order statistics (Hyndman–Fan type 7).
 //!
@@ -35,8 +35,10 @@
 use crate::error::{Error, Result};
 use crate::lti::PaperClass;
 use crate::poly::Poly;
-use crate::sim::closed_loop::{ClosedLoop, simulate_loop};
-use crate::sim::scenario::{ControllerKind, Scenario};
+use crate::lti::Plant;
+use crate::sim::closed_loop::ClosedLoop;
+use crate::sim::model::Loop;
+use crate::sim::run::simulate_loop;
 use crate::stability::roots::{RootsOptions, rightmost_roots};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -234,28 +236,21 @@ enum Param {
     },
 }
 
-/// The uncertain parameters of a scenario's plant (module docs).
+/// The uncertain parameters of a loop's plant (module docs).
 ///
 /// # Errors
 /// [`Error::Scenario`] if the plant is not a linear transfer function.
-pub fn sweep_parameters(sc: &Scenario) -> Result<Vec<SweepParameter>> {
-    Ok(parametrise(sc)?.1)
+pub fn sweep_parameters(lp: &Loop) -> Result<Vec<SweepParameter>> {
+    Ok(parametrise(lp)?.1)
 }
 
-fn parametrise(sc: &Scenario) -> Result<(Param, Vec<SweepParameter>)> {
-    let t = sc.plant.transfer.as_deref().ok_or_else(|| {
-        Error::scenario(
-            "plant.transfer",
-            "a linear transfer function is required here",
-        )
-    })?;
-    let plant =
-        crate::lti::parse_plant(t).map_err(|e| Error::scenario("plant.transfer", e.to_string()))?;
+fn parametrise(lp: &Loop) -> Result<(Param, Vec<SweepParameter>)> {
+    let plant = lp.linear_plant()?;
     let p = |name: &str, nominal: f64| SweepParameter {
         name: name.into(),
         nominal,
     };
-    let tau = sc.plant.delay;
+    let tau = plant.delay();
     Ok(match plant.paper_class() {
         Some(PaperClass::ThirdOrder { alpha, a, zeta, wn }) => (
             Param::Third,
@@ -296,9 +291,9 @@ fn parametrise(sc: &Scenario) -> Result<(Param, Vec<SweepParameter>)> {
     })
 }
 
-/// The sample's scenario: the true plant from `values`, the controller pinned to the nominal
-/// model and τ̂.
-fn sample_scenario(base: &Scenario, param: &Param, values: &[f64]) -> Scenario {
+/// The sample's loop: the true plant from `values` (the controller of `base` is pinned to the
+/// nominal model and τ̂).
+fn sample_loop(base: &Loop, param: &Param, values: &[f64]) -> Result<Loop> {
     let (num, den) = match param {
         Param::Third => {
             let [alpha, a, c1, c0, _] = [values[0], values[1], values[2], values[3], values[4]];
@@ -326,22 +321,10 @@ fn sample_scenario(base: &Scenario, param: &Param, values: &[f64]) -> Scenario {
             (Poly::new(nc), Poly::new(dc))
         }
     };
-    let mut sc = base.clone();
-    sc.plant.transfer = Some(crate::stability::robust::rational_expr(&num, &den));
-    sc.plant.delay = values[values.len() - 1].max(0.0);
-    sc
-}
-
-/// The scenario with the predictor's model and τ̂ pinned to the nominal plant.
-fn pinned(sc: &Scenario) -> Scenario {
-    let mut b = sc.clone();
-    if b.controller.kind == ControllerKind::Predictor {
-        b.controller.model_delay = Some(b.controller.model_delay.unwrap_or(sc.plant.delay));
-        if b.controller.model_transfer.is_none() {
-            b.controller.model_transfer = b.plant.transfer.clone();
-        }
-    }
-    b
+    let mut lp = base.clone();
+    lp.set_transfer(Plant::new(num, den, 0.0)?)?;
+    lp.set_delay(values[values.len() - 1].max(0.0))?;
+    Ok(lp)
 }
 
 fn spectral_abscissa(lp: &ClosedLoop) -> Result<f64> {
@@ -357,7 +340,7 @@ fn spectral_abscissa(lp: &ClosedLoop) -> Result<f64> {
 }
 
 fn run_sample(
-    base: &Scenario,
+    base: &Loop,
     param: &Param,
     nominal: &[f64],
     opts: &SweepOptions,
@@ -368,12 +351,12 @@ fn run_sample(
         .iter()
         .map(|v| v * (1.0 - opts.spread + 2.0 * opts.spread * rng.next_f64()))
         .collect();
-    let sc = sample_scenario(base, param, &values);
     let outcome = (|| -> Result<(f64, Option<f64>)> {
-        let lp = ClosedLoop::from_scenario(&sc)?;
+        let sample = sample_loop(base, param, &values)?;
+        let lp = sample.assemble()?;
         let sigma = spectral_abscissa(&lp)?;
         let settling = if sigma < 0.0 && opts.simulate {
-            simulate_loop(&lp, &sc)?.summary.settling_time
+            simulate_loop(&lp, &sample)?.summary.settling_time
         } else {
             None
         };
@@ -410,17 +393,18 @@ fn run_sample(
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::scenario::Scenario;
-/// use delaystab::sim::sweep::{sweep, SweepOptions};
-/// let sc = Scenario::from_toml_str("[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
-///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 1.0\n").unwrap();
+/// use delaystab::analysis::sweep::{sweep, SweepOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
 /// let opts = SweepOptions { samples: 8, spread: 0.1, simulate: false, ..Default::default() };
-/// let r = sweep(&sc, &opts, None).unwrap();
+/// let r = sweep(&lp, &opts, None)?;
 /// assert_eq!(r.samples, 8);
 /// assert_eq!(r.fraction_stable, 1.0); // τ ≤ 0.11 < π/(3√3)·(bounds of the spread): stable
+/// # Ok::<(), delaystab::Error>(())
 /// ```
 pub fn sweep(
-    sc: &Scenario,
+    lp: &Loop,
     opts: &SweepOptions,
     progress: Option<&(dyn Fn(usize) + Sync)>,
 ) -> Result<SweepReport> {
@@ -436,9 +420,10 @@ pub fn sweep(
     if opts.threads == Some(0) {
         return Err(Error::invalid("threads", "must be at least 1"));
     }
-    let (param, parameters) = parametrise(sc)?;
-    let base = pinned(sc);
-    let nominal_loop = ClosedLoop::from_scenario(&base)?;
+    let (param, parameters) = parametrise(lp)?;
+    let mut base = lp.clone();
+    base.pin_model()?;
+    let nominal_loop = base.assemble()?;
     let nominal_spectral_abscissa = spectral_abscissa(&nominal_loop)?;
     let nominal: Vec<f64> = parameters.iter().map(|p| p.nominal).collect();
     let done = AtomicUsize::new(0);

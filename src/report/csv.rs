@@ -1,0 +1,96 @@
+//! The one CSV writer of the crate (the `csv` crate: RFC 4180 quoting), and the tables built
+//! with it. Numbers are written with Rust's shortest round-trip `Display` form.
+
+use crate::error::{Error, Result};
+use crate::sim::run::{LoopRun, Sample};
+
+/// A CSV table being written to memory.
+pub struct Table {
+    w: csv::Writer<Vec<u8>>,
+}
+
+impl Table {
+    /// A table with a header line.
+    pub fn new(header: &[&str]) -> Table {
+        let mut t = Table {
+            w: csv::WriterBuilder::new()
+                .terminator(csv::Terminator::Any(b'\n'))
+                .from_writer(Vec::new()),
+        };
+        t.row(header.iter().copied());
+        t
+    }
+
+    /// Appends one row (writing to memory cannot fail).
+    pub fn row<I, T>(&mut self, fields: I)
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        let _ = self.w.write_record(fields);
+    }
+
+    /// Appends one row of numbers.
+    pub fn numbers(&mut self, fields: &[f64]) {
+        self.row(fields.iter().map(|x| x.to_string()));
+    }
+
+    /// The text.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the writer fails to flush (never for memory).
+    pub fn finish(self) -> Result<String> {
+        let bytes = self
+            .w
+            .into_inner()
+            .map_err(|e| Error::Io(format!("csv: {e}")))?;
+        String::from_utf8(bytes).map_err(|e| Error::Io(format!("csv: {e}")))
+    }
+
+    /// The text (memory writers do not fail; an empty string if one did).
+    pub fn into_string(self) -> String {
+        self.finish().unwrap_or_default()
+    }
+}
+
+/// The `simulate --csv` table: `t,r,y,u,d` plus `y_hat,e_y` for the predictor.
+///
+/// # Example
+/// ```
+/// use delaystab::sim::model::Loop;
+/// let lp = Loop::from_toml_str("[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
+///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 1.0\noutput_step = 0.5\n")?;
+/// let csv = delaystab::report::csv::simulation(&lp.run()?);
+/// assert_eq!(csv.lines().next(), Some("t,r,y,u,d"));
+/// assert_eq!(csv.lines().count(), 4); // header + t = 0, 0.5, 1
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn simulation(run: &LoopRun) -> String {
+    let pred = run.closed_loop.predictor().is_some();
+    let mut t = Table::new(if pred {
+        &["t", "r", "y", "u", "d", "y_hat", "e_y"]
+    } else {
+        &["t", "r", "y", "u", "d"]
+    });
+    for x in &run.result.samples {
+        if pred {
+            t.numbers(&[x.t, x.r, x.y, x.u, x.d, x.y_hat, x.e_y]);
+        } else {
+            t.numbers(&[x.t, x.r, x.y, x.u, x.d]);
+        }
+    }
+    t.into_string()
+}
+
+/// Several labelled runs in one table: `run,t,r,y,u,d,y_hat,e_y`.
+pub fn runs(runs: &[(&str, &[Sample])]) -> String {
+    let mut t = Table::new(&["run", "t", "r", "y", "u", "d", "y_hat", "e_y"]);
+    for (label, samples) in runs {
+        for x in samples.iter() {
+            let mut row = vec![label.to_string()];
+            row.extend([x.t, x.r, x.y, x.u, x.d, x.y_hat, x.e_y].map(|v| v.to_string()));
+            t.row(row);
+        }
+    }
+    t.into_string()
+}
