@@ -1,12 +1,13 @@
 //! The crate's typed error.
 
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Everything that can go wrong in `delaystab`.
 ///
 /// Variants name *what* is wrong so the command line can print it and exit with status 2
 /// for bad input ([`Error::is_input_error`]).
-#[derive(Debug, Error, Clone, PartialEq)]
+#[derive(Debug, Error, Clone)]
 pub enum Error {
     /// A plant or other expression could not be parsed.
     #[error("parse error at position {position}: {message}")]
@@ -46,12 +47,97 @@ pub enum Error {
     /// A design problem has no solution (uncontrollable pair, poles not conjugate-closed, ...).
     #[error("design: {0}")]
     Design(String),
-    /// A numerical method failed (no convergence, singular matrix, ...).
+    /// An iterative method did not converge.
+    #[error("numerical failure: {method} did not converge: {detail}")]
+    NoConvergence {
+        /// The method (e.g. `"Illinois"`, `"Newton"`, `"QR iteration"`).
+        method: &'static str,
+        /// Where and how it failed.
+        detail: String,
+    },
+    /// A result could not be certified (e.g. the argument-principle count disagrees with the
+    /// roots found), so it is not returned.
+    #[error("numerical failure: {what} not certified: {detail}")]
+    NotCertified {
+        /// What was to be certified.
+        what: &'static str,
+        /// Why the certificate failed.
+        detail: String,
+    },
+    /// A matrix that must be invertible is (numerically) singular.
+    #[error("numerical failure: {matrix} is singular{}", at.map(|s| format!(" at s = {s}")).unwrap_or_default())]
+    Singular {
+        /// The matrix, e.g. `"sI − A"`.
+        matrix: &'static str,
+        /// The complex frequency where it is singular, if it depends on one.
+        at: Option<num_complex::Complex64>,
+    },
+    /// *Transitional*: a numerical failure still described by a message only, kept while the
+    /// modules owned by other branches (sim, robust, report) migrate to the variants above.
     #[error("numerical failure: {0}")]
     Numerical(String),
     /// Reading or writing a file failed.
-    #[error("i/o: {0}")]
-    Io(String),
+    #[error("cannot access {}: {source}", path.display())]
+    Io {
+        /// The file or folder (empty when unknown: the transitional `From<io::Error>`).
+        path: std::path::PathBuf,
+        /// The operating system's error (shared, so that `Error` stays `Clone`).
+        #[source]
+        source: Arc<std::io::Error>,
+    },
+}
+
+impl PartialEq for Error {
+    /// Structural equality; two [`Error::Io`] are equal when path and
+    /// [`std::io::ErrorKind`] agree.
+    fn eq(&self, other: &Self) -> bool {
+        use Error::*;
+        match (self, other) {
+            (
+                Parse {
+                    position: a,
+                    message: b,
+                },
+                Parse {
+                    position: c,
+                    message: d,
+                },
+            ) => a == c && b == d,
+            (InvalidParameter { name: a, reason: b }, InvalidParameter { name: c, reason: d }) => {
+                a == c && b == d
+            }
+            (
+                NotStrictlyProper {
+                    num_degree: a,
+                    den_degree: b,
+                },
+                NotStrictlyProper {
+                    num_degree: c,
+                    den_degree: d,
+                },
+            ) => a == c && b == d,
+            (Scenario { key: a, message: b }, Scenario { key: c, message: d }) => a == c && b == d,
+            (Design(a), Design(b)) | (Numerical(a), Numerical(b)) => a == b,
+            (
+                NoConvergence {
+                    method: a,
+                    detail: b,
+                },
+                NoConvergence {
+                    method: c,
+                    detail: d,
+                },
+            ) => a == c && b == d,
+            (NotCertified { what: a, detail: b }, NotCertified { what: c, detail: d }) => {
+                a == c && b == d
+            }
+            (Singular { matrix: a, at: b }, Singular { matrix: c, at: d }) => a == c && b == d,
+            (Io { path: a, source: b }, Io { path: c, source: d }) => {
+                a == c && b.kind() == d.kind()
+            }
+            _ => false,
+        }
+    }
 }
 
 impl Error {
@@ -71,15 +157,33 @@ impl Error {
         }
     }
 
-    /// True when the error is the user's input (exit status 2), false for internal failures.
+    /// Convenience constructor for [`Error::Io`].
+    pub fn io(path: impl Into<std::path::PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source: Arc::new(source),
+        }
+    }
+
+    /// True when the error is the user's input (exit status 2), false for internal failures
+    /// (numerical failures and i/o).
     pub fn is_input_error(&self) -> bool {
-        !matches!(self, Error::Numerical(_) | Error::Io(_))
+        !matches!(
+            self,
+            Error::Numerical(_)
+                | Error::NoConvergence { .. }
+                | Error::NotCertified { .. }
+                | Error::Singular { .. }
+                | Error::Io { .. }
+        )
     }
 }
 
+/// *Transitional*: an i/o error without its path (for modules not yet migrated to
+/// [`Error::io`]).
 impl From<std::io::Error> for Error {
     fn from(e: std::io::Error) -> Self {
-        Error::Io(e.to_string())
+        Error::io(std::path::PathBuf::new(), e)
     }
 }
 
@@ -95,5 +199,29 @@ pub(crate) fn finite(name: &str, x: f64) -> Result<f64> {
             name,
             format!("must be a finite number, got {x}"),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error as _;
+
+    #[test]
+    fn io_error_keeps_its_source_and_path() {
+        let e = Error::io(
+            "out/x.svg",
+            std::io::Error::new(std::io::ErrorKind::NotFound, "gone"),
+        );
+        assert!(!e.is_input_error());
+        assert_eq!(e.to_string(), "cannot access out/x.svg: gone");
+        assert_eq!(e.source().map(|s| s.to_string()), Some("gone".into()));
+        assert_eq!(e.clone(), e);
+        let s = Error::Singular {
+            matrix: "sI − A",
+            at: Some(num_complex::Complex64::new(0.0, 1.0)),
+        };
+        assert!(!s.is_input_error() && s.to_string().ends_with("at s = 0+1i"));
+        assert!(Error::invalid("k", "bad").is_input_error());
     }
 }

@@ -86,6 +86,7 @@
 //! line (`delaystab reproduce`) puts all of it, and every claim of the paper, in one report.
 //!
 //! ## Layout
+//! - [`num`]: numerical kernels (bracketed roots, LU, eigenvalues, Chebyshev nodes, clipping).
 //! - [`poly`]: polynomials and quasi-polynomials.
 //! - [`lti`]: plants, the expression parser, state-space realisations.
 //! - [`freq`]: frequency response, margins.
@@ -98,6 +99,7 @@ pub mod design;
 pub mod error;
 pub mod freq;
 pub mod lti;
+pub mod num;
 pub mod plot;
 pub mod poly;
 pub mod report;

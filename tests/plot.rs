@@ -509,7 +509,7 @@ fn bad_data_never_panics() {
     std::fs::write(&file, "x").unwrap();
     assert!(matches!(
         chart(&ChartSpec::new("t", "x", "y"), &file.join("x.svg")),
-        Err(Error::Io(_))
+        Err(Error::Io { .. })
     ));
     // A zero-size figure is rejected.
     let mut tiny = ChartSpec::new("t", "x", "y");

@@ -265,13 +265,9 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             let run = delaystab::sim::closed_loop::run_scenario(&sc)?;
             if let Some(path) = csv {
                 if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                    std::fs::create_dir_all(dir).map_err(|e| {
-                        delaystab::Error::Io(format!("cannot create {}: {e}", dir.display()))
-                    })?;
+                    std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
                 }
-                std::fs::write(path, run.csv()).map_err(|e| {
-                    delaystab::Error::Io(format!("cannot write {}: {e}", path.display()))
-                })?;
+                std::fs::write(path, run.csv()).map_err(|e| delaystab::Error::io(path, e))?;
             }
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&run.report())?)?;

@@ -96,15 +96,14 @@ fn symbol(m: Mismatch) -> &'static str {
 }
 
 fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| delaystab::Error::Io(format!("cannot create {}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
     for p in sections(rep) {
         let file = dir.join(format!("robust_{}.svg", p.parameter.name()));
         chart(&robustness_chart(p, rep.tau_hat), &file)?;
     }
     let path = dir.join("robust.csv");
     std::fs::write(&path, robustness_csv(&sections(rep)))
-        .map_err(|e| delaystab::Error::Io(format!("cannot write {}: {e}", path.display())))?;
+        .map_err(|e| delaystab::Error::io(&path, e))?;
     Ok(())
 }
 

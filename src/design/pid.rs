@@ -279,7 +279,7 @@ impl Pid {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a plant with a pole or zero on the imaginary axis (phase
-/// undefined), [`Error::Numerical`] on root-finding failure.
+/// undefined), [`Error::NoConvergence`] on root-finding failure.
 pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<UltimateGain>> {
     let poles = plant.poles()?;
     let zeros = plant.zeros()?;

@@ -53,26 +53,7 @@ pub struct Placement {
     pub method: PlacementMethod,
 }
 
-/// A complex number as `{re, im}` for JSON output.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Complex64Json {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
-}
-
-impl From<Complex64> for Complex64Json {
-    fn from(z: Complex64) -> Self {
-        Complex64Json { re: z.re, im: z.im }
-    }
-}
-
-impl From<Complex64Json> for Complex64 {
-    fn from(z: Complex64Json) -> Self {
-        Complex64::new(z.re, z.im)
-    }
-}
+pub use crate::num::Complex64Json;
 
 /// Checks a pole set: finite and closed under conjugation (with multiplicities); returns the
 /// poles with exactly-real entries snapped real and pairs made exact conjugates, sorted by
@@ -123,7 +104,7 @@ pub fn check_poles(poles: &[Complex64]) -> Result<Vec<Complex64>> {
 ///
 /// # Errors
 /// [`Error::Design`] if `(A, B)` is not controllable, the number of poles differs from the
-/// order, or the poles are not conjugate-closed; [`Error::Numerical`] on solver failure.
+/// order, or the poles are not conjugate-closed; [`Error::NoConvergence`] on solver failure.
 ///
 /// # Example
 /// ```

@@ -28,6 +28,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::num::ComplexLu;
 use crate::poly::Poly;
 use faer::Mat;
 use num_complex::Complex64;
@@ -230,7 +231,7 @@ impl StateSpace {
     /// Eigenvalues of `A` (the poles), by decreasing real part.
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the eigenvalue solver fails.
+    /// [`Error::NoConvergence`] if the eigenvalue solver fails.
     pub fn poles(&self) -> Result<Vec<Complex64>> {
         eigenvalues(&self.a)
     }
@@ -238,17 +239,20 @@ impl StateSpace {
     /// `C (sI − A)⁻¹ B + D` at complex `s`.
     ///
     /// # Errors
-    /// [`Error::Numerical`] when `s` is (numerically) an eigenvalue of `A`.
+    /// [`Error::Singular`] when `s` is (numerically) an eigenvalue of `A`.
     pub fn transfer_at(&self, s: Complex64) -> Result<Complex64> {
         let n = self.order();
-        let m = CMat::from_fn(n, |i, j| {
+        let m = cmat(n, |i, j| {
             let v = Complex64::new(-self.a[(i, j)], 0.0);
             if i == j { v + s } else { v }
         });
         let rhs: Vec<Complex64> = self.b.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-        let x = m
-            .solve(&rhs)
-            .ok_or_else(|| Error::Numerical(format!("sI − A is singular at s = {s}")))?;
+        let x = lu(n, m)
+            .ok_or(Error::Singular {
+                matrix: "sI − A",
+                at: Some(s),
+            })?
+            .solve(&rhs);
         Ok(x.iter()
             .zip(&self.c)
             .map(|(xi, ci)| xi * ci)
@@ -261,7 +265,7 @@ impl StateSpace {
     /// eigenvalues), using `det(sI − A + BC) = det(sI − A)(1 + C(sI − A)⁻¹B)`.
     ///
     /// # Errors
-    /// [`Error::Numerical`] if an eigenvalue computation fails.
+    /// [`Error::NoConvergence`] if an eigenvalue computation fails.
     pub fn to_transfer(&self) -> Result<TransferFunction> {
         let n = self.order();
         let den = char_poly(&self.a)?;
@@ -308,7 +312,7 @@ impl StateSpace {
     /// and `σ_min/σ_max` is the conditioning figure (distance to rank deficiency).
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the SVD fails.
+    /// [`Error::NoConvergence`] if the SVD fails.
     pub fn controllability(&self) -> Result<RankTest> {
         rank_test(&self.controllability_matrix())
     }
@@ -316,7 +320,7 @@ impl StateSpace {
     /// Observability test (dual of [`StateSpace::controllability`]).
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the SVD fails.
+    /// [`Error::NoConvergence`] if the SVD fails.
     pub fn observability(&self) -> Result<RankTest> {
         rank_test(&self.observability_matrix().transpose().to_owned())
     }
@@ -384,9 +388,10 @@ fn modal(plant: &Plant) -> Result<StateSpace> {
         }
     }
     if i != n {
-        return Err(Error::Numerical(
-            "modal realisation: poles are not conjugate-closed".into(),
-        ));
+        return Err(Error::NoConvergence {
+            method: "eigenvalues",
+            detail: "modal realisation: computed poles are not conjugate-closed".into(),
+        });
     }
     StateSpace::new(a, b, c, 0.0)
 }
@@ -418,9 +423,10 @@ fn rank_test(m: &Mat<f64>) -> Result<RankTest> {
             }
         }
     }
-    let sv = s
-        .singular_values()
-        .map_err(|e| Error::Numerical(format!("SVD: {e:?}")))?;
+    let sv = s.singular_values().map_err(|e| Error::NoConvergence {
+        method: "SVD",
+        detail: format!("{e:?}"),
+    })?;
     let smax = sv.first().copied().unwrap_or(0.0);
     let tolerance = 1e3 * (n.max(1) as f64) * f64::EPSILON;
     let rank = if smax == 0.0 {
@@ -446,14 +452,15 @@ fn rank_test(m: &Mat<f64>) -> Result<RankTest> {
 /// Eigenvalues of a real square matrix, by decreasing real part.
 ///
 /// # Errors
-/// [`Error::Numerical`] if the eigenvalue solver fails.
+/// [`Error::NoConvergence`] if the eigenvalue solver fails.
 pub fn eigenvalues(a: &Mat<f64>) -> Result<Vec<Complex64>> {
     if a.nrows() == 0 {
         return Ok(vec![]);
     }
-    let ev = a
-        .eigenvalues()
-        .map_err(|e| Error::Numerical(format!("eigenvalues: {e:?}")))?;
+    let ev = a.eigenvalues().map_err(|e| Error::NoConvergence {
+        method: "eigenvalues",
+        detail: format!("{e:?}"),
+    })?;
     let mut v: Vec<Complex64> = ev.into_iter().map(|z| Complex64::new(z.re, z.im)).collect();
     crate::poly::sort_roots(&mut v);
     Ok(v)
@@ -462,7 +469,7 @@ pub fn eigenvalues(a: &Mat<f64>) -> Result<Vec<Complex64>> {
 /// Characteristic polynomial `det(sI − A)` from the eigenvalues of `A` (monic).
 ///
 /// # Errors
-/// [`Error::Numerical`] if the eigenvalue solver fails.
+/// [`Error::NoConvergence`] if the eigenvalue solver fails.
 pub fn char_poly(a: &Mat<f64>) -> Result<Poly> {
     Ok(Poly::from_roots(&eigenvalues(a)?))
 }
@@ -478,8 +485,7 @@ pub(crate) fn mat_vec(a: &Mat<f64>, x: &[f64]) -> Vec<f64> {
 /// the matrix's scale.
 pub(crate) fn inverse(a: &Mat<f64>) -> Option<Mat<f64>> {
     let n = a.nrows();
-    let m = CMat::from_fn(n, |i, j| Complex64::new(a[(i, j)], 0.0));
-    let lu = m.lu()?;
+    let lu = lu(n, cmat(n, |i, j| Complex64::new(a[(i, j)], 0.0)))?;
     let mut inv = Mat::<f64>::zeros(n, n);
     for j in 0..n {
         let mut e = vec![Complex64::new(0.0, 0.0); n];
@@ -495,93 +501,19 @@ pub(crate) fn inverse(a: &Mat<f64>) -> Option<Mat<f64>> {
 /// Solves `A x = b` (real); `None` if `A` is singular relative to its scale.
 pub(crate) fn solve(a: &Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
     let n = a.nrows();
-    let m = CMat::from_fn(n, |i, j| Complex64::new(a[(i, j)], 0.0));
     let rhs: Vec<Complex64> = b.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-    Some(m.solve(&rhs)?.into_iter().map(|z| z.re).collect())
+    let lu = lu(n, cmat(n, |i, j| Complex64::new(a[(i, j)], 0.0)))?;
+    Some(lu.solve(&rhs).into_iter().map(|z| z.re).collect())
 }
 
-/// Small dense complex matrix with an LU solver (row-major).
-struct CMat {
-    n: usize,
-    v: Vec<Complex64>,
+/// Row-major complex copy of an `n × n` matrix given entrywise.
+fn cmat(n: usize, f: impl Fn(usize, usize) -> Complex64) -> Vec<Complex64> {
+    (0..n * n).map(|k| f(k / n, k % n)).collect()
 }
 
-struct CLu {
-    n: usize,
-    v: Vec<Complex64>,
-    perm: Vec<usize>,
-}
-
-impl CMat {
-    fn from_fn(n: usize, f: impl Fn(usize, usize) -> Complex64) -> CMat {
-        let mut v = Vec::with_capacity(n * n);
-        for i in 0..n {
-            for j in 0..n {
-                v.push(f(i, j));
-            }
-        }
-        CMat { n, v }
-    }
-
-    fn lu(&self) -> Option<CLu> {
-        let n = self.n;
-        let mut v = self.v.clone();
-        let scale = v.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        if scale == 0.0 && n > 0 {
-            return None;
-        }
-        let tol = (n as f64) * f64::EPSILON * scale;
-        let mut perm: Vec<usize> = (0..n).collect();
-        for k in 0..n {
-            let (p, pv) = (k..n)
-                .map(|i| (i, v[i * n + k].norm()))
-                .fold((k, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
-            if pv <= tol {
-                return None;
-            }
-            if p != k {
-                for j in 0..n {
-                    v.swap(k * n + j, p * n + j);
-                }
-                perm.swap(k, p);
-            }
-            let d = v[k * n + k];
-            for i in k + 1..n {
-                let l = v[i * n + k] / d;
-                v[i * n + k] = l;
-                for j in k + 1..n {
-                    let t = v[k * n + j];
-                    v[i * n + j] -= l * t;
-                }
-            }
-        }
-        Some(CLu { n, v, perm })
-    }
-
-    fn solve(&self, b: &[Complex64]) -> Option<Vec<Complex64>> {
-        Some(self.lu()?.solve(b))
-    }
-}
-
-impl CLu {
-    fn solve(&self, b: &[Complex64]) -> Vec<Complex64> {
-        let n = self.n;
-        let mut x: Vec<Complex64> = self.perm.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            for j in 0..i {
-                let t = self.v[i * n + j] * x[j];
-                x[i] -= t;
-            }
-        }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let t = self.v[i * n + j] * x[j];
-                x[i] -= t;
-            }
-            x[i] /= self.v[i * n + i];
-        }
-        x
-    }
+/// LU of a complex matrix, `None` if singular relative to its scale (pivot ≤ n ε max|a_ij|).
+fn lu(n: usize, m: Vec<Complex64>) -> Option<ComplexLu> {
+    ComplexLu::new(m, n, n as f64 * f64::EPSILON)
 }
 
 #[cfg(test)]

@@ -32,15 +32,16 @@ fn ensure_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(Error::Io(
-            "plot: the bundled font could not be loaded".into(),
+        Err(Error::io(
+            FAMILY,
+            std::io::Error::other("the bundled font could not be loaded"),
         ))
     }
 }
 
-/// Converts any drawing error into the crate's I/O error.
+/// Converts any drawing error into the crate's I/O error (on the figure being drawn).
 pub(crate) fn io<E: std::fmt::Display>(e: E) -> Error {
-    Error::Io(format!("plot: {e}"))
+    Error::io("plot", std::io::Error::other(e.to_string()))
 }
 
 /// Something that can draw itself on any backend.
@@ -96,10 +97,9 @@ pub(crate) fn render_svg<F: Figure>(fig: &F) -> Result<String> {
 /// Renders a figure into `out`: PNG when it ends in `.png`, SVG otherwise. Creates missing
 /// parent directories.
 pub(crate) fn render_file<F: Figure>(out: &Path, fig: &F) -> Result<()> {
-    let file_err = |e: &dyn std::fmt::Display| Error::Io(format!("{}: {e}", out.display()));
+    let file_err = |e: &dyn std::fmt::Display| Error::io(out, std::io::Error::other(e.to_string()));
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .map_err(|e| Error::Io(format!("{}: {e}", parent.display())))?;
+        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     }
     if is_png(out) {
         ensure_font()?;
@@ -111,7 +111,7 @@ pub(crate) fn render_file<F: Figure>(out: &Path, fig: &F) -> Result<()> {
         Ok(())
     } else {
         let svg = render_svg(fig)?;
-        std::fs::write(out, svg).map_err(|e| file_err(&e))
+        std::fs::write(out, svg).map_err(|e| Error::io(out, e))
     }
 }
 
@@ -267,37 +267,7 @@ fn chart_axes(spec: &ChartSpec) -> Result<(Axis, Axis, bool)> {
     ))
 }
 
-/// Liang–Barsky: the parameter interval of segment a→b inside the box, if any.
-pub(crate) fn clip_segment(
-    a: (f64, f64),
-    b: (f64, f64),
-    bx: (f64, f64),
-    by: (f64, f64),
-) -> Option<(f64, f64)> {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let mut t0 = 0.0f64;
-    let mut t1 = 1.0f64;
-    for (p, q) in [
-        (-dx, a.0 - bx.0),
-        (dx, bx.1 - a.0),
-        (-dy, a.1 - by.0),
-        (dy, by.1 - a.1),
-    ] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return None;
-            }
-        } else {
-            let r = q / p;
-            if p < 0.0 {
-                t0 = t0.max(r);
-            } else {
-                t1 = t1.min(r);
-            }
-        }
-    }
-    (t0 <= t1).then_some((t0, t1))
-}
+use crate::num::clip_segment;
 
 /// Splits a polyline into the pieces visible inside the axes (in data units). Non-finite
 /// points and points a log axis cannot show break the line.

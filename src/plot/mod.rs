@@ -35,7 +35,6 @@
 
 mod charts;
 mod draw;
-pub(crate) use draw::clip_segment;
 mod nyquist;
 mod response;
 mod roots;

@@ -7,7 +7,10 @@
 use crate::error::{Error, Result};
 use num_complex::Complex64;
 
+pub mod bound;
 pub mod quasi;
+
+pub use bound::cauchy_bound;
 
 /// A polynomial with real coefficients, ascending order.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -161,7 +164,7 @@ impl Poly {
     /// decreasing imaginary part.
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the eigenvalue solver fails; [`Error::InvalidParameter`] for
+    /// [`Error::NoConvergence`] if the eigenvalue solver fails; [`Error::InvalidParameter`] for
     /// the zero polynomial or non-finite coefficients.
     pub fn roots(&self) -> Result<Vec<Complex64>> {
         if self.is_zero() {
@@ -189,9 +192,10 @@ impl Poly {
                     0.0
                 }
             });
-            let ev = a
-                .eigenvalues()
-                .map_err(|e| Error::Numerical(format!("companion eigenvalues: {e:?}")))?;
+            let ev = a.eigenvalues().map_err(|e| Error::NoConvergence {
+                method: "QR iteration",
+                detail: format!("companion eigenvalues: {e:?}"),
+            })?;
             for z in ev {
                 roots.push(polish_root(&p, z));
             }

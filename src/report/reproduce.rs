@@ -129,7 +129,7 @@ struct Builder {
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
-    Error::Io(format!("cannot write {}: {e}", path.display()))
+    Error::io(path, e)
 }
 
 /// Escapes text for HTML/XML.
@@ -287,7 +287,7 @@ pub fn reproduce(dir: &Path) -> Result<ReproduceSummary> {
     };
     b.write(
         "summary.json",
-        &serde_json::to_string_pretty(&summary).map_err(|e| Error::Io(e.to_string()))?,
+        &serde_json::to_string_pretty(&summary).map_err(|e| Error::io("summary.json", e.into()))?,
     )?;
     b.write("index.html", &html(&b))?;
     Ok(summary)

@@ -531,7 +531,7 @@ impl Window {
         if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
             return None;
         }
-        crate::plot::clip_segment(a, b, (self.t0, self.t1), (self.k0, self.k1))
+        crate::num::clip_segment(a, b, (self.t0, self.t1), (self.k0, self.k1))
     }
 }
 

@@ -83,6 +83,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::num::golden_section;
 use crate::poly::Poly;
 use crate::stability::paper::{PaperCondition, bracketed_root};
 use crate::stability::roots::spectral_abscissa;
@@ -933,35 +934,17 @@ pub fn best_gain(plant: &Plant, set: &GainSet) -> Result<Option<BestGain>> {
             .iter()
             .enumerate()
             .min_by(|a, b| a.1.total_cmp(b.1))
-            .ok_or_else(|| Error::Numerical("empty scan".into()))?;
-        let (mut a, mut b) = (
+            .ok_or(Error::invalid("scan", "no samples"))?;
+        let (a, b) = (
             if ib == 0 { 1e-6 } else { ts[ib - 1] },
             if ib + 1 == M { 1.0 - 1e-6 } else { ts[ib + 1] },
         );
-        // Golden section on [a, b].
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let mut x1 = b - g * (b - a);
-        let mut x2 = a + g * (b - a);
-        let (mut f1, mut f2) = (f(x1)?, f(x2)?);
-        while b - a > 1e-7 * (1.0 + a.abs()) {
-            if f1 <= f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - g * (b - a);
-                f1 = f(x1)?;
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + g * (b - a);
-                f2 = f(x2)?;
-            }
-        }
-        let (t, v) = [(ts[ib], vals[ib]), (x1, f1), (x2, f2)]
-            .into_iter()
-            .min_by(|p, q| p.1.total_cmp(&q.1))
-            .unwrap_or((ts[ib], vals[ib]));
+        let (tg, vg) = golden_section(f, a, b, 1e-7)?;
+        let (t, v) = if vg < vals[ib] {
+            (tg, vg)
+        } else {
+            (ts[ib], vals[ib])
+        };
         if v < 0.0 && best.is_none_or(|bg| v < bg.spectral_abscissa) {
             best = Some(BestGain {
                 k: map(t),

@@ -90,97 +90,8 @@ pub fn corollary1_phase(a: f64, zeta: f64, wn: f64, tau: f64, w: f64) -> f64 {
     (w / a).atan() - w * tau - beta(zeta, wn, w)
 }
 
-/// Root of `f` in a sign-changing bracket `[lo, hi]` by the Illinois variant of regula falsi
-/// (Dowell & Jarratt, 1971), to an absolute tolerance `tol` in the argument.
-///
-/// # Errors
-/// [`Error::InvalidParameter`] if `f(lo)` and `f(hi)` have the same strict sign or are not
-/// finite; [`Error::Numerical`] if 200 iterations do not reach `tol`.
-///
-/// # Example
-/// ```
-/// use delaystab::stability::paper::bracketed_root;
-/// let r = bracketed_root(|x| x * x - 2.0, 0.0, 2.0, 1e-14).unwrap();
-/// assert!((r - 2f64.sqrt()).abs() < 1e-13);
-/// ```
-pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64) -> Result<f64> {
-    let (mut a, mut b) = (lo, hi);
-    let (mut fa, mut fb) = (f(a), f(b));
-    if !fa.is_finite() || !fb.is_finite() {
-        return Err(Error::invalid(
-            "bracket",
-            "function is not finite at the bracket ends",
-        ));
-    }
-    if fa == 0.0 {
-        return Ok(a);
-    }
-    if fb == 0.0 {
-        return Ok(b);
-    }
-    if fa.signum() == fb.signum() {
-        return Err(Error::invalid(
-            "bracket",
-            format!("f({a}) and f({b}) have the same sign"),
-        ));
-    }
-    let mut side = 0i8;
-    let mut width = (b - a).abs();
-    for it in 0..200 {
-        if (b - a).abs() <= tol {
-            return Ok(0.5 * (a + b));
-        }
-        // Regula falsi point, safeguarded to the interior (falls back to bisection).
-        let mut c = (a * fb - b * fa) / (fb - fa);
-        if !c.is_finite() || c <= a.min(b) || c >= a.max(b) {
-            c = 0.5 * (a + b);
-        }
-        let fc = f(c);
-        if fc == 0.0 {
-            return Ok(c);
-        }
-        if fc.signum() == fb.signum() {
-            b = c;
-            fb = fc;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = c;
-            fa = fc;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        }
-        // Guarantee progress: if three steps did not halve the bracket, bisect once.
-        if it % 3 == 2 {
-            if (b - a).abs() > 0.5 * width {
-                let m = 0.5 * (a + b);
-                let fm = f(m);
-                if fm == 0.0 {
-                    return Ok(m);
-                }
-                if fm.signum() == fb.signum() {
-                    b = m;
-                    fb = fm;
-                } else {
-                    a = m;
-                    fa = fm;
-                }
-                side = 0;
-            }
-            width = (b - a).abs();
-        }
-    }
-    if (b - a).abs() <= 1e3 * tol {
-        return Ok(0.5 * (a + b));
-    }
-    Err(Error::Numerical(format!(
-        "bracketed root did not converge in [{lo}, {hi}]"
-    )))
-}
+/// The crate's bracketed root finder, re-exported where the paper's phase equations use it.
+pub use crate::num::bracketed_root;
 
 /// First positive root of `φ(ω) = 0` when `φ(ω) > 0` just right of 0: scan with step `h` up to
 /// `w_max`, then refine the first sign change with [`bracketed_root`]. `None` if `φ` stays
@@ -255,8 +166,10 @@ pub fn first_order_interval(alpha: f64, a: f64, tau: f64) -> Result<Option<Paper
         // φ is concave with φ'(0) = 1/a − τ > 0, φ → −∞: one positive root, below π/(2τ).
         let w_max = std::f64::consts::FRAC_PI_2 / tau * 1.01;
         let h = (w_max / 256.0).min(a / 8.0);
-        let w = first_positive_root(phi, h, w_max)?
-            .ok_or_else(|| Error::Numerical("Lemma 1: no phase crossing found".into()))?;
+        let w = first_positive_root(phi, h, w_max)?.ok_or_else(|| Error::NoConvergence {
+            method: "phase scan",
+            detail: format!("Lemma 1: no phase crossing below ω = {w_max}"),
+        })?;
         PaperInterval {
             k1: a,
             k2: (a * a + w * w).sqrt(),
@@ -453,13 +366,5 @@ mod tests {
             assert!((note2_k_magnitude(a, b, bi, w) - want).abs() < 1e-12 * want);
         }
         assert!((note2_tau_bound_as_printed(a, b, bi) - note2_tau_bound(a, b, bi)).abs() > 0.1);
-    }
-
-    /// Source: closed form — x² − 2 has the root √2; a cubic with one root in [0, 3].
-    #[test]
-    fn illinois_finds_roots() {
-        let r = bracketed_root(|x| x * x * x - 2.0 * x - 5.0, 0.0, 3.0, 1e-14).unwrap();
-        assert!((r - 2.0945514815423265).abs() < 1e-12);
-        assert!(bracketed_root(|x| x * x + 1.0, -1.0, 1.0, 1e-12).is_err());
     }
 }

@@ -49,7 +49,7 @@
 //! `ρ = R(0)` bounds the modulus of every root in the closed right half plane — so that all
 //! potentially unstable roots are resolved from the first try. If the argument-principle check
 //! fails (a root right of `σ` is missing, or Newton failed on one), N is doubled, up to a cap
-//! (`N ≤ 512` and a matrix size ≤ 1024); if the check still fails, [`Error::Numerical`] is
+//! (`N ≤ 512` and a matrix size ≤ 1024); if the check still fails, [`Error::NotCertified`] is
 //! returned — never a silently incomplete list. With `nodes: Some(N)` the same check is made at
 //! that N only, and its failure is an error.
 //!
@@ -87,7 +87,11 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::num::cheb::{cheb, lagrange};
+use crate::num::eig::small_eigenvalues;
+use crate::num::{ComplexLu, tol};
 use crate::poly::quasi::QuasiPoly;
+use crate::poly::{Poly, cauchy_bound};
 use faer::Mat;
 use num_complex::Complex64;
 
@@ -386,15 +390,16 @@ const N_MAX: usize = 512;
 /// Largest discretised matrix in automatic mode.
 const SIZE_MAX: usize = 1024;
 /// A Newton-refined point is accepted as a root when its residual is below this.
-const RESIDUAL_OK: f64 = 1e-9;
+const RESIDUAL_OK: f64 = tol::ROOT_RESIDUAL;
 
 /// The `count` rightmost characteristic roots of `x' = A0 x + Σ A_j x(t − τ_j)`, Newton-refined
 /// on `det Δ(s)` and certified by the argument principle (module docs).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for `count = 0` or `nodes` outside `2..=512`;
-/// [`Error::Numerical`] when the eigensolver fails or the found roots cannot be certified
-/// complete (a root missing right of the returned ones) at the largest N tried.
+/// [`Error::NoConvergence`] when the eigensolver or the Newton refinement fails,
+/// [`Error::NotCertified`] when the found roots cannot be certified complete (a root missing
+/// right of the returned ones) at the largest N tried.
 ///
 /// # Example
 /// ```
@@ -434,7 +439,7 @@ pub fn closed_loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<R
     let q = QuasiPoly::closed_loop(plant.den(), plant.num(), k, plant.delay());
     let f = QuasiFn { q };
     let (den, num, tau) = (plant.den(), plant.num(), plant.delay());
-    solve(&eq, &f, |sigma| cauchy_bound(den, num, k, tau, sigma), opts)
+    solve(&eq, &f, |sigma| loop_bound(den, num, k, tau, sigma), opts)
 }
 
 /// max Re over the characteristic roots of the static loop with gain k.
@@ -511,27 +516,18 @@ impl CharFn for DetFn<'_> {
         let d = self.eq.dim();
         let mut m = vec![Complex64::new(0.0, 0.0); d * d];
         self.eq.fill_char(s, &mut m, None);
-        lu_in_place(&mut m, d).map_or(Complex64::new(0.0, 0.0), |(det, _)| det)
+        ComplexLu::new(m, d, 0.0).map_or(Complex64::new(0.0, 0.0), |lu| lu.det())
     }
     fn newton_step(&self, s: Complex64) -> Option<Complex64> {
         let d = self.eq.dim();
         let mut m = vec![Complex64::new(0.0, 0.0); d * d];
         let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
         self.eq.fill_char(s, &mut m, Some(&mut dm));
-        let Some((_, piv)) = lu_in_place(&mut m, d) else {
+        let Some(lu) = ComplexLu::new(m, d, 0.0) else {
             return Some(Complex64::new(0.0, 0.0)); // exactly singular: at a root
         };
-        // trace(Δ⁻¹ Δ') column by column.
-        let mut tr = Complex64::new(0.0, 0.0);
-        let mut col = vec![Complex64::new(0.0, 0.0); d];
-        for c in 0..d {
-            for i in 0..d {
-                col[i] = dm[piv[i] * d + c];
-            }
-            lu_solve(&m, d, &mut col);
-            tr += col[c];
-        }
-        let st = tr.inv();
+        // (det Δ)'/det Δ = trace(Δ⁻¹ Δ').
+        let st = lu.trace_solve(&dm).inv();
         st.is_finite().then_some(st)
     }
     fn residual(&self, s: Complex64) -> f64 {
@@ -558,89 +554,27 @@ impl CharFn for DetFn<'_> {
     }
 }
 
-/// LU with partial pivoting of a row-major d×d matrix; returns the determinant and the row
-/// permutation (`piv[i]` = original row now at i), or `None` if exactly singular.
+/// *Transitional* (for `stability::robust` until it uses [`ComplexLu`]): LU in place of a
+/// row-major d×d matrix; the determinant and the row permutation, `None` if exactly singular.
 pub(crate) fn lu_in_place(m: &mut [Complex64], d: usize) -> Option<(Complex64, Vec<usize>)> {
-    let mut piv: Vec<usize> = (0..d).collect();
-    let mut det = Complex64::new(1.0, 0.0);
-    for k in 0..d {
-        let p = (k..d)
-            .max_by(|&a, &b| m[a * d + k].norm().total_cmp(&m[b * d + k].norm()))
-            .unwrap_or(k);
-        if m[p * d + k].norm() == 0.0 {
-            return None;
-        }
-        if p != k {
-            for j in 0..d {
-                m.swap(k * d + j, p * d + j);
-            }
-            piv.swap(k, p);
-            det = -det;
-        }
-        let pk = m[k * d + k];
-        det *= pk;
-        for i in k + 1..d {
-            let l = m[i * d + k] / pk;
-            m[i * d + k] = l;
-            for j in k + 1..d {
-                let v = m[k * d + j];
-                m[i * d + j] -= l * v;
-            }
-        }
-    }
-    Some((det, piv))
+    let lu = ComplexLu::new(m.to_vec(), d, 0.0)?;
+    m.copy_from_slice(lu.factors());
+    Some((lu.det(), lu.pivots().to_vec()))
 }
 
-/// Solves `LU x = b` in place (b already permuted).
+/// *Transitional* (see [`lu_in_place`]): solves `LU x = b` in place (b already permuted).
 pub(crate) fn lu_solve(m: &[Complex64], d: usize, b: &mut [Complex64]) {
-    for i in 0..d {
-        for j in 0..i {
-            let v = m[i * d + j] * b[j];
-            b[i] -= v;
-        }
-    }
-    for i in (0..d).rev() {
-        for j in i + 1..d {
-            let v = m[i * d + j] * b[j];
-            b[i] -= v;
-        }
-        b[i] /= m[i * d + i];
-    }
+    crate::num::lu::substitute(m, d, b);
 }
 
 /// `R(σ)` for `D(s) + k N(s) e^(−τs)`, `D` monic of degree n: the positive root of
-/// `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ`.
-fn cauchy_bound(
-    den: &crate::poly::Poly,
-    num: &crate::poly::Poly,
-    k: f64,
-    tau: f64,
-    sigma: f64,
-) -> f64 {
-    let n = den.degree();
-    let e = (k.abs()) * (-sigma * tau).exp();
-    let c: Vec<f64> = (0..n)
+/// `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ` ([`cauchy_bound`]).
+fn loop_bound(den: &Poly, num: &Poly, k: f64, tau: f64, sigma: f64) -> f64 {
+    let e = k.abs() * (-sigma * tau).exp();
+    let c: Vec<f64> = (0..den.degree())
         .map(|i| den.coeff(i).abs() + e * num.coeff(i).abs())
         .collect();
-    // g(ρ) = Σ c_i ρ^(i−n) = Σ c_i u^(n−i), u = 1/ρ, is decreasing in ρ; find g(ρ) = 1.
-    let g = |r: f64| {
-        let u = 1.0 / r;
-        c.iter().fold(0.0, |acc, ci| (acc + ci) * u)
-    };
-    let mut hi = 1.0 + c.iter().fold(0.0f64, |a, b| a.max(*b));
-    if !hi.is_finite() {
-        return f64::INFINITY;
-    }
-    let mut lo = 0.0;
-    for _ in 0..48 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 1.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi
+    cauchy_bound(&c)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -670,10 +604,13 @@ fn solve<F: CharFn>(
         let found = refine(f, &ev, usize::MAX);
         let missing = ev.len().saturating_sub(found.iter().map(|r| r.1).sum());
         if found.is_empty() || missing > 0 && found.len() < count {
-            return Err(Error::Numerical(format!(
-                "Newton refinement of the eigenvalues of A0 failed ({missing} of {} lost)",
-                ev.len()
-            )));
+            return Err(Error::NoConvergence {
+                method: "Newton",
+                detail: format!(
+                    "refinement of the eigenvalues of A0 ({missing} of {} lost)",
+                    ev.len()
+                ),
+            });
         }
         let sel = select(&found, count).0;
         return Ok(finish(sel, 0));
@@ -704,9 +641,10 @@ fn solve<F: CharFn>(
             Ok(sel) => return Ok(finish(sel, n)),
             Err(why) => {
                 if opts.nodes.is_some() || n >= n_cap {
-                    return Err(Error::Numerical(format!(
-                        "rightmost roots not certified with N = {n} Chebyshev nodes: {why}"
-                    )));
+                    return Err(Error::NotCertified {
+                        what: "rightmost roots",
+                        detail: format!("with N = {n} Chebyshev nodes: {why}"),
+                    });
                 }
                 n = (2 * n).min(n_cap);
             }
@@ -731,13 +669,15 @@ fn eigenvalues(m: Mat<f64>) -> Result<Vec<Complex64>> {
             return Ok(ev);
         }
     }
-    let ev = m.eigenvalues().map_err(|e| {
-        Error::Numerical(format!("eigenvalues of the discretised generator: {e:?}"))
+    let ev = m.eigenvalues().map_err(|e| Error::NoConvergence {
+        method: "QR iteration",
+        detail: format!("eigenvalues of the discretised generator: {e:?}"),
     })?;
     if ev.iter().any(|z| !z.is_finite()) {
-        return Err(Error::Numerical(
-            "eigensolver returned non-finite values".into(),
-        ));
+        return Err(Error::NoConvergence {
+            method: "QR iteration",
+            detail: "the eigensolver returned non-finite values".into(),
+        });
     }
     Ok(ev)
 }
@@ -813,7 +753,7 @@ fn refine<F: CharFn>(f: &F, ev: &[Complex64], want: usize) -> Vec<(CharRoot, usi
 }
 
 fn same(a: Complex64, b: Complex64) -> bool {
-    (a - b).norm() <= 1e-6 * (1.0 + a.norm())
+    (a - b).norm() <= tol::scaled(tol::SAME_ROOT, a.norm())
 }
 
 fn cmp_roots(a: Complex64, b: Complex64) -> std::cmp::Ordering {
@@ -1045,306 +985,15 @@ fn generator_matrix(eq: &DelayEquation, n: usize) -> Mat<f64> {
     m
 }
 
-/// Chebyshev extremal nodes on `[−τ, 0]` (θ_0 = 0, θ_N = −τ) and the differentiation matrix
-/// (Trefethen 2000, `cheb`, with the trigonometric form of `x_i − x_j` and the negative-sum
-/// diagonal).
-fn cheb(n: usize, tau: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let nf = n as f64;
-    let h = std::f64::consts::PI / (2.0 * nf);
-    let x: Vec<f64> = (0..=n)
-        .map(|i| (std::f64::consts::PI * i as f64 / nf).cos())
-        .collect();
-    let c = |i: usize| if i == 0 || i == n { 2.0 } else { 1.0 };
-    let mut dm = vec![vec![0.0; n + 1]; n + 1];
-    for i in 0..=n {
-        let mut sum = 0.0;
-        for j in 0..=n {
-            if i != j {
-                let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
-                // x_i − x_j = 2 sin((i + j)h) sin((j − i)h)
-                let diff =
-                    2.0 * (((i + j) as f64) * h).sin() * (((j as f64) - (i as f64)) * h).sin();
-                let v = c(i) / c(j) * sign / diff * 2.0 / tau;
-                dm[i][j] = v;
-                sum += v;
-            }
-        }
-        dm[i][i] = -sum;
-    }
-    let theta = x.iter().map(|xi| tau * (xi - 1.0) / 2.0).collect();
-    (theta, dm)
-}
-
-/// Lagrange basis values at `t` on the Chebyshev extremal nodes (barycentric formula, weights
-/// `(−1)^k`, halved at the ends).
-fn lagrange(theta: &[f64], t: f64) -> Vec<f64> {
-    let n = theta.len() - 1;
-    let mut l = vec![0.0; n + 1];
-    let tol = 1e-14 * theta[n].abs();
-    if let Some(k) = theta.iter().position(|&th| (th - t).abs() <= tol) {
-        l[k] = 1.0;
-        return l;
-    }
-    let mut total = 0.0;
-    for k in 0..=n {
-        let s = if k % 2 == 0 { 1.0 } else { -1.0 };
-        let w = if k == 0 || k == n { s / 2.0 } else { s };
-        l[k] = w / (t - theta[k]);
-        total += l[k];
-    }
-    l.iter_mut().for_each(|v| *v /= total);
-    l
-}
-
 // ---------------------------------------------------------------------------------------------
 // A small dense eigensolver (for the discretised generator up to `SMALL_EIG` rows; faer above).
 
 /// Matrices up to this size use [`small_eigenvalues`]; larger ones faer's solver.
 const SMALL_EIG: usize = 160;
 
-/// Eigenvalues of a small real matrix (row-major `a`, n × n): reduction to Hessenberg form by
-/// stabilised elementary similarity transformations, then the Francis double-shift QR
-/// iteration (`elmhes` + `hqr` of Wilkinson & Reinsch, *Handbook for Automatic Computation
-/// II*, 1971; as in Press et al., *Numerical Recipes*, 3rd ed., §11.6). `None` when the QR
-/// iteration does not converge (the caller then uses faer).
-fn small_eigenvalues(mut a: Vec<f64>, n: usize) -> Option<Vec<Complex64>> {
-    let idx = |i: usize, j: usize| i * n + j;
-    // elmhes
-    for m in 1..n.saturating_sub(1) {
-        let mut x = 0.0f64;
-        let mut i = m;
-        for j in m..n {
-            if a[idx(j, m - 1)].abs() > x.abs() {
-                x = a[idx(j, m - 1)];
-                i = j;
-            }
-        }
-        if i != m {
-            for j in m - 1..n {
-                a.swap(idx(i, j), idx(m, j));
-            }
-            for j in 0..n {
-                a.swap(idx(j, i), idx(j, m));
-            }
-        }
-        if x != 0.0 {
-            for i in m + 1..n {
-                let mut y = a[idx(i, m - 1)];
-                if y != 0.0 {
-                    y /= x;
-                    a[idx(i, m - 1)] = 0.0;
-                    for j in m..n {
-                        a[idx(i, j)] -= y * a[idx(m, j)];
-                    }
-                    for j in 0..n {
-                        a[idx(j, m)] += y * a[idx(j, i)];
-                    }
-                }
-            }
-        }
-    }
-    for i in 0..n {
-        for j in 0..i.saturating_sub(1) {
-            a[idx(i, j)] = 0.0;
-        }
-    }
-    // hqr
-    let mut wr = vec![Complex64::new(0.0, 0.0); n];
-    let eps = f64::EPSILON;
-    let mut anorm = 0.0;
-    for i in 0..n {
-        for j in i.saturating_sub(1)..n {
-            anorm += a[idx(i, j)].abs();
-        }
-    }
-    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
-    let mut nn = n as isize - 1;
-    let mut t = 0.0;
-    while nn >= 0 {
-        let mut its = 0;
-        loop {
-            let nu = nn as usize;
-            let mut l = nu;
-            while l > 0 {
-                let mut s = a[idx(l - 1, l - 1)].abs() + a[idx(l, l)].abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
-                if a[idx(l, l - 1)].abs() <= eps * s {
-                    a[idx(l, l - 1)] = 0.0;
-                    break;
-                }
-                l -= 1;
-            }
-            let mut x = a[idx(nu, nu)];
-            if l == nu {
-                wr[nu] = Complex64::new(x + t, 0.0);
-                nn -= 1;
-            } else {
-                let mut y = a[idx(nu - 1, nu - 1)];
-                let mut w = a[idx(nu, nu - 1)] * a[idx(nu - 1, nu)];
-                if l == nu - 1 {
-                    let p = 0.5 * (y - x);
-                    let q = p * p + w;
-                    let mut z = q.abs().sqrt();
-                    x += t;
-                    if q >= 0.0 {
-                        z = p + sign(z, p);
-                        wr[nu - 1] = Complex64::new(x + z, 0.0);
-                        wr[nu] = wr[nu - 1];
-                        if z != 0.0 {
-                            wr[nu] = Complex64::new(x - w / z, 0.0);
-                        }
-                    } else {
-                        wr[nu] = Complex64::new(x + p, -z);
-                        wr[nu - 1] = wr[nu].conj();
-                    }
-                    nn -= 2;
-                } else {
-                    if its == 60 {
-                        return None;
-                    }
-                    if its == 10 || its == 20 || its == 40 {
-                        t += x;
-                        for i in 0..=nu {
-                            a[idx(i, i)] -= x;
-                        }
-                        let s = a[idx(nu, nu - 1)].abs() + a[idx(nu - 1, nu - 2)].abs();
-                        x = 0.75 * s;
-                        y = x;
-                        w = -0.4375 * s * s;
-                    }
-                    its += 1;
-                    let (mut p, mut q, mut r);
-                    let mut m = nu - 2;
-                    loop {
-                        let z = a[idx(m, m)];
-                        r = x - z;
-                        let s = y - z;
-                        p = (r * s - w) / a[idx(m + 1, m)] + a[idx(m, m + 1)];
-                        q = a[idx(m + 1, m + 1)] - z - r - s;
-                        r = a[idx(m + 2, m + 1)];
-                        let s = p.abs() + q.abs() + r.abs();
-                        p /= s;
-                        q /= s;
-                        r /= s;
-                        if m == l {
-                            break;
-                        }
-                        let u = a[idx(m, m - 1)].abs() * (q.abs() + r.abs());
-                        let v = p.abs()
-                            * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
-                        if u <= eps * v {
-                            break;
-                        }
-                        m -= 1;
-                    }
-                    for i in m..nu - 1 {
-                        a[idx(i + 2, i)] = 0.0;
-                        if i != m {
-                            a[idx(i + 2, i - 1)] = 0.0;
-                        }
-                    }
-                    for k in m..nu {
-                        if k != m {
-                            p = a[idx(k, k - 1)];
-                            q = a[idx(k + 1, k - 1)];
-                            r = 0.0;
-                            if k + 1 != nu {
-                                r = a[idx(k + 2, k - 1)];
-                            }
-                            x = p.abs() + q.abs() + r.abs();
-                            if x != 0.0 {
-                                p /= x;
-                                q /= x;
-                                r /= x;
-                            }
-                        }
-                        let s = sign((p * p + q * q + r * r).sqrt(), p);
-                        if s != 0.0 {
-                            if k == m {
-                                if l != m {
-                                    a[idx(k, k - 1)] = -a[idx(k, k - 1)];
-                                }
-                            } else {
-                                a[idx(k, k - 1)] = -s * x;
-                            }
-                            p += s;
-                            x = p / s;
-                            y = q / s;
-                            let z = r / s;
-                            q /= p;
-                            r /= p;
-                            for j in k..=nu {
-                                let mut pp = a[idx(k, j)] + q * a[idx(k + 1, j)];
-                                if k + 1 != nu {
-                                    pp += r * a[idx(k + 2, j)];
-                                    a[idx(k + 2, j)] -= pp * z;
-                                }
-                                a[idx(k + 1, j)] -= pp * y;
-                                a[idx(k, j)] -= pp * x;
-                            }
-                            let mmin = if nu < k + 3 { nu } else { k + 3 };
-                            for i in l..=mmin {
-                                let mut pp = x * a[idx(i, k)] + y * a[idx(i, k + 1)];
-                                if k + 1 != nu {
-                                    pp += z * a[idx(i, k + 2)];
-                                    a[idx(i, k + 2)] -= pp * r;
-                                }
-                                a[idx(i, k + 1)] -= pp * q;
-                                a[idx(i, k)] -= pp;
-                            }
-                        }
-                    }
-                }
-            }
-            if !(nn >= 0 && (l as isize) + 1 < nn) {
-                break;
-            }
-        }
-    }
-    wr.iter().all(|z| z.is_finite()).then_some(wr)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The differentiation matrix is exact on polynomials of degree ≤ N.
-    #[test]
-    fn cheb_differentiates_polynomials_exactly() {
-        let (th, dm) = cheb(6, 2.0);
-        let p = |t: f64| 1.0 + t - 2.0 * t.powi(3) + 0.5 * t.powi(6);
-        let dp = |t: f64| 1.0 - 6.0 * t * t + 3.0 * t.powi(5);
-        for i in 0..=6 {
-            let v: f64 = (0..=6).map(|j| dm[i][j] * p(th[j])).sum();
-            assert!((v - dp(th[i])).abs() < 1e-11, "{i}: {v} vs {}", dp(th[i]));
-        }
-        assert_eq!(th[0], 0.0);
-        assert!((th[6] + 2.0).abs() < 1e-15);
-    }
-
-    /// Barycentric interpolation reproduces polynomials of degree ≤ N.
-    #[test]
-    fn lagrange_interpolates_polynomials() {
-        let (th, _) = cheb(5, 1.5);
-        let p = |t: f64| 3.0 - t + t.powi(4) - 0.2 * t.powi(5);
-        for t in [-0.3, -1.1, -1.5, 0.0, -0.77] {
-            let l = lagrange(&th, t);
-            let v: f64 = l.iter().zip(&th).map(|(a, b)| a * p(*b)).sum();
-            assert!((v - p(t)).abs() < 1e-12);
-        }
-    }
-
-    /// The complex LU determinant against the 2×2 formula.
-    #[test]
-    fn lu_determinant() {
-        let c = |re, im| Complex64::new(re, im);
-        let mut m = vec![c(1.0, 2.0), c(3.0, -1.0), c(0.5, 0.0), c(-2.0, 1.0)];
-        let expect = m[0] * m[3] - m[1] * m[2];
-        let (det, _) = lu_in_place(&mut m, 2).unwrap();
-        assert!((det - expect).norm() < 1e-14);
-    }
 
     /// Every root found satisfies the modulus bound it is certified with.
     #[test]
@@ -1361,7 +1010,7 @@ mod tests {
         .unwrap();
         let eq = DelayEquation::static_feedback(&plant, 1.2).unwrap();
         for c in &r.roots {
-            let rc = cauchy_bound(plant.den(), plant.num(), 1.2, 0.4, c.s.re);
+            let rc = loop_bound(plant.den(), plant.num(), 1.2, 0.4, c.s.re);
             assert!(c.s.norm() <= rc * (1.0 + 1e-12));
             assert!(c.s.norm() <= eq.modulus_bound(c.s.re) * (1.0 + 1e-12));
         }
@@ -1376,30 +1025,10 @@ mod tests {
         assert_eq!(generator_matrix(&eq, 10).nrows(), 13);
     }
 
-    /// The small eigensolver against faer's on random matrices (a second algorithm).
+    /// The small eigensolver against faer's (a second algorithm) on the generator of the
+    /// paper's loop, stiff and unbalanced.
     #[test]
-    fn small_eigensolver_matches_faer() {
-        let mut state = 0x1234_5678_9abc_def0u64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        for n in (1..40).chain([60, 100]) {
-            let m = Mat::<f64>::from_fn(n, n, |_, _| rnd());
-            let a: Vec<f64> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
-            let mine = small_eigenvalues(a, n).unwrap();
-            let theirs = m.eigenvalues().unwrap();
-            assert_eq!(mine.len(), n);
-            for z in &theirs {
-                let d = mine
-                    .iter()
-                    .map(|w| (w - z).norm())
-                    .fold(f64::INFINITY, f64::min);
-                assert!(d < 1e-9 * (1.0 + z.norm()), "n = {n}: {z} missing ({d})");
-            }
-        }
+    fn small_eigensolver_matches_faer_on_generator() {
         // The generator of the paper's loop, stiff and unbalanced.
         let plant = Plant::third_order(0.0646, 1.1772, 0.9715, 5.409, 0.25).unwrap();
         let eq = DelayEquation::static_feedback(&plant, 600.0).unwrap();

@@ -1,0 +1,21 @@
+//! Numerical kernels, each implemented once and tested once against closed forms: bracketed
+//! scalar roots, golden-section minimisation, the small dense complex LU, the small real
+//! eigensolver, Chebyshev nodes, named tolerances, 2-D clipping, and the `{re, im}` JSON shape
+//! of complex numbers.
+//!
+//! This is the bottom layer: it imports nothing else from the crate but [`crate::error`].
+
+pub mod cheb;
+pub mod complex_json;
+pub mod eig;
+pub mod geom;
+pub mod lu;
+pub mod minimize;
+pub mod root;
+pub mod tol;
+
+pub use complex_json::Complex64Json;
+pub use geom::clip_segment;
+pub use lu::ComplexLu;
+pub use minimize::golden_section;
+pub use root::bracketed_root;
