@@ -49,11 +49,12 @@
 use crate::design::pid::Pid;
 use crate::design::place::{PlacementMethod, closed_loop_matrix, place, reference_gain};
 use crate::error::{Error, Result, finite};
+use crate::lti::DelayEquation;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace, eigenvalues, mat_vec};
 use crate::stability::gains::stabilizing_gains;
 use crate::stability::paper::PaperCondition;
-use crate::stability::roots::{DelayEquation, RightmostRoots, RootsOptions, rightmost_roots};
+use crate::stability::roots::{RightmostRoots, RootsOptions, rightmost_roots};
 use faer::Mat;
 use num_complex::Complex64;
 use std::str::FromStr;

@@ -1,8 +1,11 @@
-//! Linear time-invariant models: plants with delay, the expression parser, state space.
+//! Linear time-invariant models: plants with delay, the expression parser, state space, and
+//! delay equations.
 
+pub mod delay_equation;
 pub mod parse;
 pub mod plant;
 pub mod ss;
 
+pub use delay_equation::DelayEquation;
 pub use parse::parse_plant;
 pub use plant::{PaperClass, Plant};

@@ -1,0 +1,195 @@
+//! Characteristic functions and their Newton refinement (step 2 of the method in
+//! [`super`]).
+
+use super::*;
+
+/// A characteristic function: value (for the argument principle), Newton step, residual.
+pub(super) trait CharFn {
+    fn value(&self, s: Complex64) -> Complex64;
+    /// `f(s)/f'(s)`; `None` when it cannot be formed.
+    fn newton_step(&self, s: Complex64) -> Option<Complex64>;
+    fn residual(&self, s: Complex64) -> f64;
+}
+
+/// `Q(s)` of the static loop.
+pub(super) struct QuasiFn {
+    pub(super) q: QuasiPoly,
+}
+
+impl CharFn for QuasiFn {
+    fn value(&self, s: Complex64) -> Complex64 {
+        self.q.eval(s)
+    }
+    fn newton_step(&self, s: Complex64) -> Option<Complex64> {
+        let (v, d) = self.q.eval_d(s);
+        if v == Complex64::new(0.0, 0.0) {
+            return Some(v);
+        }
+        let st = v / d;
+        st.is_finite().then_some(st)
+    }
+    fn residual(&self, s: Complex64) -> f64 {
+        let sc = self.q.scale_at(s);
+        if sc > 0.0 {
+            self.q.eval(s).norm() / sc
+        } else {
+            0.0
+        }
+    }
+}
+
+/// `det Δ(s)` of a general equation.
+pub(super) struct DetFn<'a> {
+    eq: &'a DelayEquation,
+}
+
+impl<'a> DetFn<'a> {
+    pub(super) fn new(eq: &'a DelayEquation) -> Self {
+        DetFn { eq }
+    }
+}
+
+impl CharFn for DetFn<'_> {
+    fn value(&self, s: Complex64) -> Complex64 {
+        let d = self.eq.dim();
+        let mut m = vec![Complex64::new(0.0, 0.0); d * d];
+        self.eq.fill_char(s, &mut m, None);
+        ComplexLu::new(m, d, 0.0).map_or(Complex64::new(0.0, 0.0), |lu| lu.det())
+    }
+    fn newton_step(&self, s: Complex64) -> Option<Complex64> {
+        let d = self.eq.dim();
+        let mut m = vec![Complex64::new(0.0, 0.0); d * d];
+        let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
+        self.eq.fill_char(s, &mut m, Some(&mut dm));
+        let Some(lu) = ComplexLu::new(m, d, 0.0) else {
+            return Some(Complex64::new(0.0, 0.0)); // exactly singular: at a root
+        };
+        // (det Δ)'/det Δ = trace(Δ⁻¹ Δ').
+        let st = lu.trace_solve(&dm).inv();
+        st.is_finite().then_some(st)
+    }
+    fn residual(&self, s: Complex64) -> f64 {
+        let eq = self.eq;
+        let d = eq.dim();
+        let ex: Vec<f64> = eq
+            .delayed()
+            .iter()
+            .map(|(t, _)| (-s.re * t).exp())
+            .collect();
+        let mut scale = 1.0;
+        for i in 0..d {
+            let mut row = 0.0;
+            for j in 0..d {
+                let mut v = eq.a0()[(i, j)].abs();
+                if i == j {
+                    v += s.norm();
+                }
+                for ((_, a), e) in eq.delayed().iter().zip(&ex) {
+                    v += a[(i, j)].abs() * e;
+                }
+                row += v * v;
+            }
+            scale *= row.sqrt();
+        }
+        let v = self.value(s).norm();
+        if scale > 0.0 { v / scale } else { v }
+    }
+}
+
+/// Newton on `f` from `s0`; `None` unless the residual ends ≤ [`RESIDUAL_OK`].
+pub(super) fn newton<F: CharFn>(f: &F, s0: Complex64) -> Option<CharRoot> {
+    let mut s = s0;
+    let lim = 1e3 * (1.0 + s0.norm());
+    let mut small = 0;
+    for _ in 0..60 {
+        let st = f.newton_step(s)?;
+        s -= st;
+        if !s.is_finite() || s.norm() > lim {
+            return None;
+        }
+        if st.norm() <= 1e-14 * (1.0 + s.norm()) {
+            small += 1;
+            if small >= 2 {
+                break;
+            }
+        }
+    }
+    if s.im.abs() <= 1e-13 * (1.0 + s.norm()) {
+        s.im = 0.0;
+    }
+    let residual = f.residual(s);
+    (residual <= RESIDUAL_OK).then_some(CharRoot { s, residual })
+}
+
+/// Refines approximations in order of decreasing real part (those with `Im ≥ 0`; conjugates are
+/// added) until `want` distinct roots are found. Returns distinct roots, sorted, with the
+/// number of starts that converged to each (a multiplicity hint).
+pub(super) fn refine<F: CharFn>(f: &F, ev: &[Complex64], want: usize) -> Vec<(CharRoot, usize)> {
+    let mut cand: Vec<Complex64> = ev
+        .iter()
+        .copied()
+        .filter(|z| z.im >= -1e-12 * (1.0 + z.norm()))
+        .collect();
+    cand.sort_by(|a, b| b.re.total_cmp(&a.re));
+    let mut out: Vec<(CharRoot, usize)> = Vec::new();
+    let limit = want.saturating_mul(3).saturating_add(20);
+    for (i, &z) in cand.iter().enumerate() {
+        if i >= limit || out.len() >= want {
+            break;
+        }
+        let Some(r) = newton(f, z) else { continue };
+        for s in [r.s, r.s.conj()] {
+            if let Some(e) = out.iter_mut().find(|e| same(e.0.s, s)) {
+                e.1 += 1;
+                if r.residual < e.0.residual {
+                    e.0 = CharRoot {
+                        s,
+                        residual: r.residual,
+                    };
+                }
+            } else {
+                out.push((
+                    CharRoot {
+                        s,
+                        residual: r.residual,
+                    },
+                    1,
+                ));
+            }
+            if r.s.im == 0.0 {
+                break;
+            }
+        }
+    }
+    out.sort_by(|a, b| cmp_roots(a.0.s, b.0.s));
+    // Conjugate partners share the real part exactly.
+    out
+}
+
+pub(super) fn same(a: Complex64, b: Complex64) -> bool {
+    (a - b).norm() <= tol::scaled(tol::SAME_ROOT, a.norm())
+}
+
+pub(super) fn cmp_roots(a: Complex64, b: Complex64) -> std::cmp::Ordering {
+    b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im))
+}
+
+/// The first `count` roots, extended over conjugates and ties, and the abscissa `σ` of a
+/// vertical line separating them from the rest.
+pub(super) fn select(found: &[(CharRoot, usize)], count: usize) -> (Vec<CharRoot>, f64) {
+    let mut k = count.min(found.len());
+    while k < found.len() {
+        let last = found[k - 1].0.s.re;
+        if found[k].0.s.re >= last - 1e-9 * (1.0 + last.abs()) {
+            k += 1;
+        } else {
+            break;
+        }
+    }
+    let last = found[k - 1].0.s.re;
+    let sigma = match found.get(k) {
+        Some(next) => 0.5 * (last + next.0.s.re),
+        None => last - 0.5 - 0.25 * last.abs(),
+    };
+    (found[..k].iter().map(|e| e.0).collect(), sigma)
+}
