@@ -61,7 +61,7 @@ fn to_py(e: Error) -> PyErr {
                 vec![("name", key.into_pyobject(py).unwrap().into_any().unbind())],
             ),
             _ if e.is_input_error() => (InputError::new_err(msg), vec![]),
-            Error::Io(_) => (PyOSError::new_err(msg), vec![]),
+            Error::Io { .. } => (PyOSError::new_err(msg), vec![]),
             _ => (NumericalError::new_err(msg), vec![]),
         };
         for (k, v) in attrs {
@@ -434,7 +434,7 @@ fn design(
 #[pyfunction]
 #[pyo3(signature = (overrides = None, state = 0))]
 fn cstr(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>, state: usize) -> PyResult<Py<PyAny>> {
-    let mut params = delaystab::sim::cstr::CstrParams::default();
+    let mut params = delaystab::models::cstr::CstrParams::default();
     if let Some(o) = overrides {
         for (k, v) in o.iter() {
             let k: String = k.extract()?;
@@ -444,7 +444,7 @@ fn cstr(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>, state: usize) -> 
             params.set(&k, v).map_err(to_py)?;
         }
     }
-    let r = run(py, move || delaystab::sim::cstr::cstr_report(&params, state))?;
+    let r = run(py, move || delaystab::report::cstr::cstr_report(&params, state))?;
     to_dict(py, &r)
 }
 

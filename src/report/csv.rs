@@ -43,8 +43,9 @@ impl Table {
         let bytes = self
             .w
             .into_inner()
-            .map_err(|e| Error::Io(format!("csv: {e}")))?;
-        String::from_utf8(bytes).map_err(|e| Error::Io(format!("csv: {e}")))
+            .map_err(|e| Error::io("(CSV buffer)", e.into_error()))?;
+        String::from_utf8(bytes)
+            .map_err(|e| Error::io("(CSV buffer)", std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
     }
 
     /// The text (memory writers do not fail; an empty string if one did).
