@@ -4,8 +4,8 @@
 //!
 //! Run: `cargo bench --bench sweep` (`SWEEP_SAMPLES=N` to change the 400 samples).
 
-use delaystab::sim::model::Loop;
 use delaystab::analysis::sweep::{SweepOptions, sweep};
+use delaystab::sim::model::Loop;
 use std::time::Instant;
 
 fn main() {

@@ -295,11 +295,17 @@ fn perturbing_a_field_moves_the_spectrum_as_predicted() {
     use delaystab::sim::model::Controller;
     use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
     let a = 1.0;
-    let mut lp = Loop::new(Plant::first_order(1.0, a, 0.0).unwrap(), Controller::Static { k: 2.0 });
+    let mut lp = Loop::new(
+        Plant::first_order(1.0, a, 0.0).unwrap(),
+        Controller::Static { k: 2.0 },
+    );
     for k in [1.5, 2.0, 4.0, 10.0] {
         lp.controller = Controller::Static { k };
         let sigma = lp.spectrum().unwrap().spectral_abscissa;
-        assert!((sigma - (a - k)).abs() < 1e-12 * (1.0 + k), "k = {k}: σ = {sigma}");
+        assert!(
+            (sigma - (a - k)).abs() < 1e-12 * (1.0 + k),
+            "k = {k}: σ = {sigma}"
+        );
     }
     lp.controller = Controller::Static { k: 2.0 };
     for tau in [0.1, 0.3, 0.5] {
@@ -310,7 +316,11 @@ fn perturbing_a_field_moves_the_spectrum_as_predicted() {
         let other = closed_loop_roots(lp.linear_plant().unwrap(), 2.0, &RootsOptions::default())
             .unwrap()
             .spectral_abscissa;
-        assert!((got.re - other).abs() < 1e-10, "τ = {tau}: {} vs {other}", got.re);
+        assert!(
+            (got.re - other).abs() < 1e-10,
+            "τ = {tau}: {} vs {other}",
+            got.re
+        );
     }
     // Stable iff τ < arccos(1/2)/√3 (closed form): the sign of σ flips across it.
     let tau_star = (0.5f64).acos() / 3f64.sqrt();
@@ -332,13 +342,20 @@ fn loops_built_in_code_are_validated() {
         Err(Error::Scenario { key, .. }) => key,
         other => panic!("expected a scenario error, got {other:?}"),
     };
-    assert_eq!(key(Loop::new(g.clone(), Controller::Static { k: f64::NAN })), "controller.gain");
     assert_eq!(
-        key(Loop::new(g.clone(), Controller::Static { k: 2.0 }).with_options(SimOptions::until(-1.0))),
+        key(Loop::new(g.clone(), Controller::Static { k: f64::NAN })),
+        "controller.gain"
+    );
+    assert_eq!(
+        key(Loop::new(g.clone(), Controller::Static { k: 2.0 })
+            .with_options(SimOptions::until(-1.0))),
         "simulation.t_end"
     );
-    let p = Predictor::new(2.0, &[-1.0], 0.1)
-        .with_poles(vec![num_complex::Complex64::new(-1.0, 1.0)]);
+    let p =
+        Predictor::new(2.0, &[-1.0], 0.1).with_poles(vec![num_complex::Complex64::new(-1.0, 1.0)]);
     assert_eq!(key(Loop::new(g.clone(), p)), "controller.poles");
-    assert_eq!(key(Loop::new(g, Predictor::new(2.0, &[-1.0, -2.0], 0.1))), "controller.poles");
+    assert_eq!(
+        key(Loop::new(g, Predictor::new(2.0, &[-1.0, -2.0], 0.1))),
+        "controller.poles"
+    );
 }

@@ -418,7 +418,9 @@ fn response_figures_from_samples() {
     )
     .simulate()
     .unwrap();
-    let stat = scenario("type = \"static\"\ngain = 600.0").simulate().unwrap();
+    let stat = scenario("type = \"static\"\ngain = 600.0")
+        .simulate()
+        .unwrap();
     let runs = [
         ResponseRun {
             label: "predictor",

@@ -2,10 +2,10 @@
 //! simulation on both sides, against closed forms, and against an independent construction of
 //! the two-delay loop (`PredictorController::closed_loop`).
 
+use delaystab::analysis::robust::*;
 use delaystab::design::predictor::{PredictorController, ReferenceScaling};
 use delaystab::lti::parse_plant;
 use delaystab::lti::ss::Realization;
-use delaystab::analysis::robust::*;
 use delaystab::sim::model::{Loop, PlantModel};
 use delaystab::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;

@@ -2,8 +2,8 @@
 //! threads), the zero-spread sweep against the nominal spectrum computed independently, the
 //! parametrisation of a general plant, and the CLI.
 
-use delaystab::lti::parse_plant;
 use delaystab::analysis::sweep::*;
+use delaystab::lti::parse_plant;
 use delaystab::sim::model::Loop;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 

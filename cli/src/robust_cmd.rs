@@ -9,12 +9,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::Args;
-use delaystab::plot::chart;
-use delaystab::report::figures::{robustness_chart, robustness_csv};
-use delaystab::sim::model::Loop;
 use delaystab::analysis::robust::{
     Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, robustness,
 };
+use delaystab::plot::chart;
+use delaystab::report::figures::{robustness_chart, robustness_csv};
+use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab robust`.
 #[derive(Args, Debug, Clone)]

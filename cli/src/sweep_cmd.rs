@@ -8,8 +8,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use delaystab::sim::model::Loop;
 use delaystab::analysis::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
+use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab sweep`.
 #[derive(Args, Debug, Clone)]

@@ -1,4 +1,6 @@
-//! `delaystab reproduce` end to end: every promised file exists, is non-empty and parses.
+//! `delaystab reproduce` end to end: every promised file exists, is non-empty and parses;
+//! every claim has a verdict; the numbers in `summary.json` are what the library computes
+//! through its public API.
 
 use std::process::Command;
 
@@ -66,5 +68,78 @@ fn reproduce_writes_a_well_formed_report() {
         (c1[0].as_f64().unwrap() - 533.20).abs() < 0.01
             && (c1[1].as_f64().unwrap() - 926.70).abs() < 0.01
     );
+    check_verdicts(claims);
+    check_numbers(&summary["numbers"]);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every claims row has a known verdict and a computed value.
+fn check_verdicts(claims: &[serde_json::Value]) {
+    const VERDICTS: [&str; 5] = [
+        "holds",
+        "holds-with-correction",
+        "differs",
+        "not-reproducible",
+        "beyond",
+    ];
+    assert!(!claims.is_empty());
+    for c in claims {
+        let v = c["verdict"].as_str().unwrap_or_default();
+        assert!(VERDICTS.contains(&v), "claim {}: verdict {v:?}", c["id"]);
+        assert!(
+            !c["computed"].as_str().unwrap_or_default().is_empty(),
+            "claim {} has no computed value",
+            c["id"]
+        );
+    }
+}
+
+fn close(json: &serde_json::Value, want: f64, what: &str) {
+    let got = json
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: not a number: {json}"));
+    assert!(
+        (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+        "{what}: summary.json {got} vs library {want}"
+    );
+}
+
+/// The report's numbers against the library's public API, called here independently.
+fn check_numbers(n: &serde_json::Value) {
+    use delaystab::analysis::robust::{RobustOptions, delay_robustness};
+    use delaystab::report::reproduce::{FIG6_DELAY12, FIG6_NOMINAL, PAPER_DELAY, PAPER_TRANSFER};
+    use delaystab::sim::model::Loop;
+    let plant = delaystab::lti::parse_plant(PAPER_TRANSFER)
+        .unwrap()
+        .with_delay(PAPER_DELAY)
+        .unwrap();
+    // The exact stabilising gain set (D-subdivision), serialised as `[lo, hi]` pairs.
+    let set = delaystab::stability::gains::stabilizing_gains(&plant)
+        .unwrap()
+        .intervals;
+    let js = n["exact_stabilizing_gains"].as_array().unwrap();
+    assert_eq!(js.len(), set.len());
+    for (j, iv) in js.iter().zip(&set) {
+        close(&j[0], iv.lo.unwrap(), "gain interval lo");
+        close(&j[1], iv.hi.unwrap(), "gain interval hi");
+    }
+    // The robust delay interval of the Fig. 6 design.
+    let lp = Loop::from_toml_str(FIG6_NOMINAL).unwrap();
+    let d = delay_robustness(&lp, &RobustOptions::default()).unwrap();
+    let iv = d.nominal_interval.unwrap();
+    let jd = &n["robustness"]["delay"]["nominal_interval"];
+    close(&jd["lo"], iv.lo, "robust delay lo");
+    close(&jd["hi"], iv.hi.unwrap(), "robust delay hi");
+    // Source: ERRATA 9 / the paper's Fig. 6 — the 12 % longer delay is inside the interval.
+    assert!(iv.contains(0.28) && iv.contains(0.22));
+    // The spectrum reported for the 12 % run is the loop's.
+    let plus = Loop::from_toml_str(FIG6_DELAY12)
+        .unwrap()
+        .spectrum()
+        .unwrap();
+    close(
+        &n["fig6_delay_plus12"]["spectral_abscissa"],
+        plus.spectral_abscissa,
+        "fig6 +12 % spectral abscissa",
+    );
 }

@@ -34,8 +34,8 @@
 
 use crate::error::{Error, Result};
 use crate::lti::PaperClass;
-use crate::poly::Poly;
 use crate::lti::Plant;
+use crate::poly::Poly;
 use crate::sim::closed_loop::ClosedLoop;
 use crate::sim::model::Loop;
 use crate::sim::run::simulate_loop;

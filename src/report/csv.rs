@@ -82,12 +82,13 @@ pub fn simulation(run: &LoopRun) -> String {
     t.into_string()
 }
 
-/// Several labelled runs in one table: `run,t,r,y,u,d,y_hat,e_y`.
+/// Several labelled runs in one table: `run,t,r,y,u,d,y_hat,e_y` (commas in labels become
+/// `;`, so that the table needs no quoting).
 pub fn runs(runs: &[(&str, &[Sample])]) -> String {
     let mut t = Table::new(&["run", "t", "r", "y", "u", "d", "y_hat", "e_y"]);
     for (label, samples) in runs {
         for x in samples.iter() {
-            let mut row = vec![label.to_string()];
+            let mut row = vec![label.replace(',', ";")];
             row.extend([x.t, x.r, x.y, x.u, x.d, x.y_hat, x.e_y].map(|v| v.to_string()));
             t.row(row);
         }

@@ -918,11 +918,11 @@ pub fn robustness_chart(
 
 /// The curves of [`robustness_chart`] as CSV: `parameter,value,spectral_abscissa`.
 pub fn robustness_csv(parts: &[&crate::analysis::robust::ParameterRobustness]) -> String {
-    let mut csv = String::from("parameter,value,spectral_abscissa\n");
+    let mut t = crate::report::csv::Table::new(&["parameter", "value", "spectral_abscissa"]);
     for p in parts {
         for (x, s) in &p.curve {
-            let _ = writeln!(csv, "{},{x},{s}", p.parameter.name());
+            t.row([p.parameter.name().to_string(), x.to_string(), s.to_string()]);
         }
     }
-    csv
+    t.into_string()
 }

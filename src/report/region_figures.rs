@@ -1,8 +1,6 @@
 //! Figures and tables of the exact stabilisability region (issue 5, item 1): data from
 //! [`crate::stability::region`], drawn by [`crate::plot`].
 
-use std::fmt::Write as _;
-
 use crate::error::Result;
 use crate::plot::{Annotation, Raster, RegionChart, Rgb, Style};
 use crate::stability::region::{RegionGrid, RegionPoint};
@@ -22,25 +20,31 @@ pub fn region_set_text(p: &RegionPoint, sep: &str) -> String {
 /// `region.csv`: the contract columns, then details.
 /// The region grid as CSV (`zeta, wn_over_a, theta_exact, theta_paper, difference, mechanism, ...`).
 pub fn region_csv(g: &RegionGrid) -> String {
-    let mut s = String::from(
-        "zeta,wn_over_a,theta_exact,theta_paper,difference,mechanism,omega_at_limit,disagreement,set\n",
-    );
+    let mut t = crate::report::csv::Table::new(&[
+        "zeta",
+        "wn_over_a",
+        "theta_exact",
+        "theta_paper",
+        "difference",
+        "mechanism",
+        "omega_at_limit",
+        "disagreement",
+        "set",
+    ]);
     for p in &g.points {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{}",
-            p.zeta,
-            p.w,
+        t.row([
+            p.zeta.to_string(),
+            p.w.to_string(),
             p.theta_exact.map_or(String::new(), |v| v.to_string()),
-            p.theta_paper,
-            p.difference,
-            p.mechanism.name(),
+            p.theta_paper.to_string(),
+            p.difference.to_string(),
+            p.mechanism.name().to_string(),
             p.omega_at_limit.map_or(String::new(), |v| v.to_string()),
-            p.disagreement,
-            region_set_text(p, " ")
-        );
+            p.disagreement.to_string(),
+            region_set_text(p, " "),
+        ]);
     }
-    s
+    t.into_string()
 }
 
 /// Indices of at most four w nodes, evenly spread.

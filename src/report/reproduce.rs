@@ -11,11 +11,12 @@ use crate::design::place::{PlacementMethod, place};
 use crate::error::{Error, Result};
 use crate::lti::ss::{Realization, StateSpace};
 use crate::lti::{Plant, parse_plant};
+use crate::poly::Poly;
+use crate::report::csv::Table;
 use crate::report::figures::{
     BetaFamily, ChartFigureOptions, Figure, ResponseOptions, ResponseRun, beta_family_nyquist,
     nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use crate::poly::Poly;
 use crate::sim::model::{Loop, PlantModel};
 use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
@@ -380,21 +381,21 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 fn nyquist(b: &mut Builder, plant: &Plant) -> Result<()> {
     let f1 = beta_family_nyquist(&BetaFamily::fig1())?;
     let fam = BetaFamily::fig1();
-    let mut csv = String::from("curve,zeta,wn,omega,re,im\n");
+    let mut csv = Table::new(&["curve", "zeta", "wn", "omega", "re", "im"]);
     for (i, m) in fam.members.iter().enumerate() {
         let p = Plant::third_order(fam.alpha, fam.a, m.zeta, m.wn, fam.tau)?;
         let k = fam.level * fam.a * m.wn * m.wn / fam.alpha;
         for (w, z) in crate::freq::nyquist::nyquist_points(&p, k, 1e-3, 100.0, 400)? {
-            let _ = writeln!(csv, "{i},{},{},{w},{},{}", m.zeta, m.wn, z.re, z.im);
+            csv.numbers(&[i as f64, m.zeta, m.wn, w, z.re, z.im]);
         }
     }
-    let h1 = b.figure("fig1", &f1, csv)?;
+    let h1 = b.figure("fig1", &f1, csv.into_string())?;
     let f4 = nyquist_figure(plant, PAPER_K, None)?;
-    let mut csv = String::from("omega,re,im\n");
+    let mut csv = Table::new(&["omega", "re", "im"]);
     for (w, z) in crate::freq::nyquist::nyquist_points(plant, PAPER_K, 1e-3, 100.0, 600)? {
-        let _ = writeln!(csv, "{w},{},{}", z.re, z.im);
+        csv.numbers(&[w, z.re, z.im]);
     }
-    let h4 = b.figure("fig4", &f4, csv)?;
+    let h4 = b.figure("fig4", &f4, csv.into_string())?;
     let set = crate::stability::gains::stabilizing_gains(plant)?;
     b.claim(
         "fig4",
@@ -702,8 +703,11 @@ const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
 /// The Fig. 6 loop with the true plant's `α, a, 2ζω_n, ω_n²` scaled by `factors` (the
 /// predictor keeps the nominal model).
 fn variation(plant: &Plant, factors: &[f64; 4]) -> Result<Loop> {
-    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class() else {
-        return Err(Error::Numerical("the paper's plant is not of the third-order class".into()));
+    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class()
+    else {
+        return Err(Error::Numerical(
+            "the paper's plant is not of the third-order class".into(),
+        ));
     };
     let nominal = [alpha, a, 2.0 * zeta * wn, wn * wn];
     let v: [f64; 4] = std::array::from_fn(|i| nominal[i] * factors[i]);
@@ -786,25 +790,23 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
             ..ChartFigureOptions::default()
         },
     )?;
-    let mut csv = String::from("tau,k,stable\n");
+    let mut csv = Table::new(&["tau", "k", "stable"]);
     for i in 0..data.nx {
         for j in 0..data.ny {
-            let _ = writeln!(
-                csv,
-                "{},{},{}",
-                data.tau_at(i),
-                data.k_at(j),
-                u8::from(data.is_stable(i, j))
-            );
+            csv.row([
+                data.tau_at(i).to_string(),
+                data.k_at(j).to_string(),
+                u8::from(data.is_stable(i, j)).to_string(),
+            ]);
         }
     }
-    let hc = b.figure("chart", &fig, csv)?;
+    let hc = b.figure("chart", &fig, csv.into_string())?;
     let mut gains = vec![PAPER_K];
     if let Some(best) = &a.best_gain {
         gains.push(best.k);
     }
     let fr = root_map_figure(plant, &gains, 8)?;
-    let mut csv = String::from("k,re,im,residual\n");
+    let mut csv = Table::new(&["k", "re", "im", "residual"]);
     for &k in &gains {
         for r in closed_loop_roots(
             plant,
@@ -816,10 +818,10 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
         )?
         .roots
         {
-            let _ = writeln!(csv, "{k},{},{},{}", r.s.re, r.s.im, r.residual);
+            csv.numbers(&[k, r.s.re, r.s.im, r.residual]);
         }
     }
-    let hr = b.figure("roots", &fr, csv)?;
+    let hr = b.figure("roots", &fr, csv.into_string())?;
     let m = crate::freq::margins::margins(plant, PAPER_K)?;
     b.number("margins_k600", &m);
     if let Some(dm) = m.delay_margin.and_then(|d| d.delay) {
@@ -840,8 +842,8 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 }
 
 fn robustness(b: &mut Builder) -> Result<()> {
-    use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
     use crate::analysis::robust::{RobustOptions, robustness};
+    use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
     let rep = robustness(&shipped(FIG6_NOMINAL)?, &RobustOptions::default())?;
     b.number("robustness", &rep);
     let ivs = |p: &crate::analysis::robust::ParameterRobustness| {

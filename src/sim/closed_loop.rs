@@ -221,14 +221,18 @@ impl Loop {
                 target: match i.signal {
                     Signal::Reference => Target::Reference,
                     Signal::Disturbance | Signal::Reactor(CstrInput::Tjf) => Target::Disturbance,
-                    Signal::Reactor(u) => Target::Reactor(
-                        CstrInput::ALL.iter().position(|&x| x == u).unwrap_or(0),
-                    ),
+                    Signal::Reactor(u) => {
+                        Target::Reactor(CstrInput::ALL.iter().position(|&x| x == u).unwrap_or(0))
+                    }
                 },
             })
             .collect();
         steps.sort_by(|a, b| a.at.total_cmp(&b.at));
-        let pid_offset = n + if matches!(law, Law::Predictor(_)) { n } else { 0 };
+        let pid_offset = n + if matches!(law, Law::Predictor(_)) {
+            n
+        } else {
+            0
+        };
         // PID states: the integral, plus the derivative-filter state only when there is a filter
         // (an unused state would add a spurious root at s = 0).
         let pid = outer.map(|pid| PidPart {
@@ -302,7 +306,10 @@ impl Loop {
             Controller::Predictor(p) => {
                 finite("controller.gain", p.k)?;
                 nonneg("controller.model_delay", p.model_delay)?;
-                if p.poles.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+                if p.poles
+                    .iter()
+                    .any(|z| !z.re.is_finite() || !z.im.is_finite())
+                {
                     return Err(Error::scenario("controller.poles", "must be finite"));
                 }
                 if !crate::sim::scenario::conjugate_closed(&p.poles) {

@@ -3,7 +3,9 @@
 
 use crate::error::Result;
 use crate::sim::closed_loop::ClosedLoop;
-use crate::sim::dde::{DdeSolver, DdeSystem, History, Observer, SolverOptions, SolverStats, solve_observed};
+use crate::sim::dde::{
+    DdeSolver, DdeSystem, History, Observer, SolverOptions, SolverStats, solve_observed,
+};
 use crate::sim::model::Loop;
 use crate::stability::roots::{CharRoot, RightmostRoots, RootsOptions, rightmost_roots};
 
@@ -110,13 +112,7 @@ impl Loop {
 /// # Errors
 /// The spectral method.
 pub fn spectrum_of(lp: &ClosedLoop, count: usize) -> Result<RightmostRoots> {
-    rightmost_roots(
-        &lp.delay_equation()?,
-        &RootsOptions {
-            count,
-            nodes: None,
-        },
-    )
+    rightmost_roots(&lp.delay_equation()?, &RootsOptions { count, nodes: None })
 }
 
 /// Integrates an assembled loop on the grid of `lp_def.options` (the loop it was assembled

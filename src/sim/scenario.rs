@@ -12,7 +12,9 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
 use crate::models::cstr::{CstrInput, CstrParams, CstrPlant};
-use crate::sim::model::{Controller, Input, LinearPlant, Loop, PlantModel, Predictor, SimOptions, Signal};
+use crate::sim::model::{
+    Controller, Input, LinearPlant, Loop, PlantModel, Predictor, Signal, SimOptions,
+};
 use serde::Deserialize;
 
 pub use crate::sim::model::ReferenceGain;
@@ -469,12 +471,13 @@ impl Scenario {
                         .map_err(at_key(&format!("plant.cstr.{k}")))?;
                 }
                 let idx = p.steady_state.unwrap_or(0);
-                let cp = CstrPlant::at_steady_state(params, idx, p.delay).map_err(|e| match &e {
-                    Error::InvalidParameter { name, .. } if name == "steady_state" => {
-                        Error::scenario("plant.steady_state", invalid_reason(&e))
-                    }
-                    _ => Error::scenario("plant.cstr", e.to_string()),
-                })?;
+                let cp =
+                    CstrPlant::at_steady_state(params, idx, p.delay).map_err(|e| match &e {
+                        Error::InvalidParameter { name, .. } if name == "steady_state" => {
+                            Error::scenario("plant.steady_state", invalid_reason(&e))
+                        }
+                        _ => Error::scenario("plant.cstr", e.to_string()),
+                    })?;
                 PlantModel::Cstr(cp)
             }
         };
@@ -482,14 +485,19 @@ impl Scenario {
         let pid = match &c.pid {
             None => None,
             Some(spec) => {
-                let mut pid = Pid::new(spec.kp, spec.ki, spec.kd).map_err(at_key("controller.pid"))?;
+                let mut pid =
+                    Pid::new(spec.kp, spec.ki, spec.kd).map_err(at_key("controller.pid"))?;
                 if let Some(nf) = spec.filter {
-                    pid = pid.with_filter(nf).map_err(at_key("controller.pid.filter"))?;
+                    pid = pid
+                        .with_filter(nf)
+                        .map_err(at_key("controller.pid.filter"))?;
                 }
                 if spec.u_min.is_some() || spec.u_max.is_some() {
                     let lo = spec.u_min.unwrap_or(f64::NEG_INFINITY);
                     let hi = spec.u_max.unwrap_or(f64::INFINITY);
-                    pid = pid.with_limits(lo, hi).map_err(at_key("controller.pid.u_min"))?;
+                    pid = pid
+                        .with_limits(lo, hi)
+                        .map_err(at_key("controller.pid.u_min"))?;
                 }
                 Some(pid)
             }

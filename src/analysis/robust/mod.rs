@@ -63,8 +63,8 @@
 //!   persists for large delay; made quantitative here by the bound τ\*).
 
 use crate::error::{Error, Result};
-use crate::poly::Poly;
 use crate::lti::Plant;
+use crate::poly::Poly;
 use crate::sim::model::Loop;
 use crate::stability::roots::{DelayEquation, RootsOptions, rightmost_roots};
 use faer::Mat;

@@ -101,7 +101,6 @@
 //! - U. J. J. Le Verrier (1840) / D. K. Faddeev, I. S. Sominsky, *Problems in Higher Algebra*
 //!   (1949): the characteristic-polynomial and adjugate recursion.
 
-
 mod balances;
 mod deviation;
 mod linearize;

@@ -1,7 +1,7 @@
 //! Parameters (Table 1), inputs (Table 2) and the reactor's input/output names.
 
-use crate::error::{Error, Result, finite};
 use super::RANKINE_OFFSET;
+use crate::error::{Error, Result, finite};
 use serde::{Deserialize, Serialize};
 
 /// Constraint on a parameter value, checked by [`CstrParams::set`] and
