@@ -52,12 +52,33 @@
 //! ```
 //!
 //! **How do I design something better?** The predictor–controller of the paper's Fig. 2, with
-//! F placing {−1, −3, −5}; a scenario file runs it (here with the true delay 12 % longer than
-//! the predictor's), and stability is read from the exact spectrum of the simulated loop:
+//! F placing {−1, −3, −5}, as a typed [`sim::model::Loop`] (here with the true delay 12 %
+//! longer than the predictor's); stability is read from the exact spectrum of the loop that is
+//! simulated:
 //!
 //! ```
-//! use delaystab::sim::{closed_loop::run_scenario, scenario::Scenario};
-//! let sc = Scenario::from_toml_str(r#"
+//! # use delaystab::lti::parse_plant;
+//! use delaystab::sim::model::{Input, Loop, Predictor, ReferenceGain, SimOptions};
+//! let g = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.28*s)")?;
+//! let predictor = Predictor::new(600.0, &[-1.0, -3.0, -5.0], 0.25) // k, poles of F, τ̂
+//!     .with_reference_gain(ReferenceGain::UnityDc);
+//! let mut lp = Loop::new(g, predictor)
+//!     .with_input(Input::reference(0.0, 1.0))
+//!     .with_options(SimOptions::until(20.0).with_output_step(0.1));
+//! let run = lp.run()?;
+//! assert!(run.stable() && (run.result.samples.last().unwrap().y - 1.0).abs() < 0.05);
+//! // A perturbation is a change of a field: 40 % too long a delay is too much.
+//! lp.set_delay(0.35)?;
+//! assert!(lp.spectrum()?.spectral_abscissa > 0.0);
+//! # Ok::<(), delaystab::Error>(())
+//! ```
+//!
+//! The same loop as a scenario file (what `delaystab simulate` reads) resolves into the same
+//! value:
+//!
+//! ```
+//! use delaystab::sim::model::Loop;
+//! let lp = Loop::from_toml_str(r#"
 //! [plant]
 //! transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
 //! delay = 0.28
@@ -75,15 +96,26 @@
 //! t_end = 20.0
 //! output_step = 0.1
 //! "#)?;
-//! let run = run_scenario(&sc)?;
-//! assert!(run.stable() && (run.result.samples.last().unwrap().y - 1.0).abs() < 0.05);
+//! assert_eq!((lp.delay(), lp.model_delay()), (0.28, 0.25));
 //! # Ok::<(), delaystab::Error>(())
 //! ```
 //!
-//! **How robust is it?** [`stability::robust`] gives the exact sets of true delays, pole and
-//! gain mismatches the design tolerates, [`sim::sweep`] a Monte Carlo over parameter spreads,
-//! and [`stability::region`] the exact stabilisability region of the whole class. The command
-//! line (`delaystab reproduce`) puts all of it, and every claim of the paper, in one report.
+//! **How robust is it?** [`analysis::robust`] gives the exact sets of true delays, pole and
+//! gain mismatches the design tolerates, [`analysis::sweep`] a Monte Carlo over parameter
+//! spreads, and [`stability::region`] the exact stabilisability region of the whole class:
+//!
+//! ```
+//! # use delaystab::sim::model::Loop;
+//! use delaystab::analysis::robust::{RobustOptions, delay_robustness};
+//! let lp = Loop::from_toml_str(include_str!("../examples/fig6_nominal.toml"))?;
+//! let d = delay_robustness(&lp, &RobustOptions { points: 101, ..Default::default() })?;
+//! let iv = d.nominal_interval.unwrap();            // τ ∈ [0, 0.3284]: stable
+//! assert!(iv.contains(0.28) && !iv.contains(0.34));
+//! # Ok::<(), delaystab::Error>(())
+//! ```
+//!
+//! The command line (`delaystab reproduce`) puts all of it, and every claim of the paper, in
+//! one report.
 //!
 //! ## Layout
 //! - [`poly`]: polynomials and quasi-polynomials.
@@ -91,8 +123,11 @@
 //! - [`freq`]: frequency response, margins.
 //! - [`stability`]: the paper's conditions, exact stabilising gain sets, rightmost roots.
 //! - [`design`]: pole placement, the predictor–controller, PID.
-//! - [`sim`]: the delay-equation integrator, scenarios, the CSTR model.
-//! - [`plot`], [`report`]: figures and the `reproduce` report.
+//! - [`models`]: plants with physics of their own (the CSTR).
+//! - [`sim`]: the typed closed loop ([`sim::model::Loop`]), its compiled delay equation, the
+//!   integrator, scenario files.
+//! - [`analysis`]: analyses of closed loops (robustness intervals, Monte Carlo sweeps).
+//! - [`plot`], [`report`]: figures, CSV, and the `reproduce` report.
 
 pub mod analysis;
 pub mod design;

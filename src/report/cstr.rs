@@ -181,7 +181,8 @@ fn fit_at(
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::cstr::*;
+/// use delaystab::models::cstr::*;
+/// use delaystab::report::cstr::*;
 /// let c = compare_with_paper(&CstrParams::default(), MEASUREMENT_DELAY).unwrap();
 /// assert!(c.table2.dtj_dt > 200.0);           // Table 2 is not a steady state
 /// assert!(c.table2_temperature.alpha < 0.0);  // the physical gain is negative

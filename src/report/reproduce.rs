@@ -872,7 +872,7 @@ fn robustness(b: &mut Builder) -> Result<()> {
         Verdict::Beyond,
         "Two-delay spectrum of plant + predictor along τ; each end refined by Newton on det Δ(jω; τ) = 0, \
          checked by simulation on both sides (tests/robust.rs); beyond the search range the loop is proven \
-         unstable (Rouché bound, stability::robust docs)."
+         unstable (Rouché bound, analysis::robust docs)."
             .into(),
     );
     let pole = rep.pole.as_ref();

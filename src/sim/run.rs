@@ -45,7 +45,7 @@ pub struct ResponseSummary {
     pub ise: f64,
 }
 
-/// Result of [`simulate`].
+/// Result of [`Loop::simulate`].
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SimulationResult {
     /// The output table.

@@ -5,7 +5,7 @@
 //!
 //! ## The loop
 //! Every loop is the one [`Loop::assemble`] compiles and simulates, with the plant's field
-//! changed; its linear delay equation is read off with [`ClosedLoop::delay_equation`]:
+//! changed; its linear delay equation is read off with [`crate::sim::closed_loop::ClosedLoop::delay_equation`]:
 //! `Δ(s; p) = sI − A0 − A_τ e^(−sτ) − A_τ̂ e^(−sτ̂)` (two delays for the predictor; the
 //! characteristic function `χ = D_p (D_c + k N e^(−sτ̂)) + k N_F N_p e^(−sτ)` in transfer-function
 //! form, with `D_c = det(sI − A + BF)`, reducing to `D_c (D + k N e^(−sτ))` at `τ = τ̂`, paper

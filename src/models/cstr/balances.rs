@@ -27,7 +27,7 @@ pub(crate) fn rate_constant_slope(p: &CstrParams, t: f64) -> f64 {
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::cstr::{CstrParams, rhs};
+/// use delaystab::models::cstr::{CstrParams, rhs};
 /// // ERRATA 6: Table 2 is not a steady state; the jacket balance is off by ≈ 250.8 °F/h.
 /// let f = rhs(&CstrParams::default(), &[0.066, 101.1, 55.0]);
 /// assert!((f[2] - 250.8).abs() < 0.1);

@@ -56,7 +56,7 @@ pub fn characteristic_polynomial(j: &[[f64; 3]; 3]) -> Poly {
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::cstr::*;
+/// use delaystab::models::cstr::*;
 /// let p = CstrParams::default();
 /// let ss = steady_states(&p).unwrap();
 /// let g = transfer_function(&p, &ss.steady_states[0].x(), CstrInput::Tjf, CstrOutput::CA,

@@ -87,7 +87,7 @@
 //! ## Linearisation
 //! [`jacobian`] and [`input_jacobian`] are analytic. [`transfer_function`] returns
 //! `G(s) = c (sI − J)⁻¹ b` with `det(sI − J)` and `adj(sI − J)` from the
-//! Faddeev–LeVerrier recursion (exact for 3×3), as a [`Plant`] with the measurement delay on
+//! Faddeev–LeVerrier recursion (exact for 3×3), as a [`crate::lti::Plant`] with the measurement delay on
 //! `C_A` (default [`MEASUREMENT_DELAY`] = 0.25 h, the paper's value).
 //!
 //! ## References

@@ -150,7 +150,7 @@ impl CstrParams {
     ///
     /// # Example
     /// ```
-    /// use delaystab::sim::cstr::CstrParams;
+    /// use delaystab::models::cstr::CstrParams;
     /// let mut p = CstrParams::default();
     /// p.set("Tjf", 0.8).unwrap();
     /// assert_eq!(p.Tjf, 0.8);
@@ -222,7 +222,7 @@ impl CstrParams {
     }
 }
 
-/// The CSTR's inputs, in the order of the columns of [`input_jacobian`].
+/// The CSTR's inputs, in the order of the columns of [`super::input_jacobian`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum CstrInput {
     /// Coolant inlet temperature T_jf (°F), the manipulated variable.

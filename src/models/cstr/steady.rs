@@ -228,7 +228,7 @@ const GRID: usize = 4096;
 ///
 /// # Example
 /// ```
-/// use delaystab::sim::cstr::{CstrParams, steady_states};
+/// use delaystab::models::cstr::{CstrParams, steady_states};
 /// let ss = steady_states(&CstrParams::default()).unwrap();
 /// assert!(!ss.steady_states.is_empty());
 /// assert!(ss.steady_states.iter().all(|s| s.residual < 1e-9));
