@@ -239,7 +239,7 @@ fn negative_axis_crossings(pts: &[(f64, f64)]) -> Vec<f64> {
 #[test]
 fn fig4_crossings_are_minus_k_over_ki() {
     let p = cstr();
-    let fig = nyquist_figure(&p, 600.0, None).unwrap();
+    let fig = nyquist_figure(&NyquistData::compute(&p, 600.0, None).unwrap()).unwrap();
     let FigureBody::Chart(spec) = &fig.body else {
         panic!("chart expected")
     };
@@ -331,7 +331,7 @@ fn fig1_loop_shrinks_to_extinction() {
 #[test]
 fn root_map_roots_are_roots() {
     let p = cstr();
-    let fig = root_map_figure(&p, &[600.0, 1000.0], 8).unwrap();
+    let fig = root_map_figure(&RootMapData::compute(&p, &[600.0, 1000.0], 8).unwrap()).unwrap();
     let FigureBody::Chart(spec) = &fig.body else {
         panic!("chart expected")
     };

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use delaystab::report::figures::{
-    ChartFigureOptions, Figure, ResponseOptions, ResponseRun, nyquist_figure, response_figure,
-    root_map_figure, stability_chart_figure,
+    ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
+    nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
 use delaystab::sim::model::Loop;
 use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
@@ -116,14 +116,20 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
                     Some((lo.unwrap_or(auto.0), hi.unwrap_or(auto.1)))
                 }
             };
-            (nyquist_figure(&p, *gain, band)?, out)
+            (
+                nyquist_figure(&NyquistData::compute(&p, *gain, band)?)?,
+                out,
+            )
         }
         PlotKind::Roots {
             plant,
             gains,
             count,
             out,
-        } => (root_map_figure(&plant.plant()?, gains, *count)?, out),
+        } => (
+            root_map_figure(&RootMapData::compute(&plant.plant()?, gains, *count)?)?,
+            out,
+        ),
         PlotKind::Chart {
             plant,
             tau_max,

@@ -35,7 +35,8 @@ use crate::sim::run::Sample;
 use crate::stability::chart::StabilityChartData;
 use crate::stability::gains::{GainSet, stabilizing_gains};
 use crate::stability::paper::beta;
-use crate::stability::roots::{RootsOptions, closed_loop_roots};
+use crate::stability::roots::{RightmostRoots, RootsOptions, closed_loop_roots};
+use num_complex::Complex64;
 
 /// What is drawn: one chart, or stacked time-response panels.
 #[derive(Debug, Clone, PartialEq)]
@@ -145,37 +146,65 @@ fn axis_crossings(set: &GainSet, k: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// What the Nyquist figure draws: the plant (for its label), the gain, the sampled curve
+/// `(ω, k·G(jω)e^(−jωτ))` and the exact gain set (for the axis crossings and the verdict).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NyquistData {
+    /// The plant.
+    pub plant: Plant,
+    /// The gain k.
+    pub k: f64,
+    /// `(ω, k·L(jω))`, ω increasing.
+    pub points: Vec<(f64, Complex64)>,
+    /// The exact stabilising gain set of the plant.
+    pub gains: GainSet,
+}
+
+impl NyquistData {
+    /// Samples the curve on `band` (default: three decades below the smallest and two above
+    /// the largest pole modulus) and computes the exact gain set.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `k = 0` or non-finite, or an invalid band; errors of the
+    /// gain-set computation.
+    pub fn compute(plant: &Plant, k: f64, band: Option<(f64, f64)>) -> Result<NyquistData> {
+        if !(k.is_finite() && k != 0.0) {
+            return Err(Error::invalid(
+                "gain",
+                format!("must be finite and nonzero, got {k}"),
+            ));
+        }
+        let (w0, w1) = match band {
+            Some(b) => b,
+            None => auto_band(plant)?,
+        };
+        Ok(NyquistData {
+            plant: plant.clone(),
+            k,
+            points: nyquist_points(plant, k, w0, w1, NYQUIST_POINTS)?,
+            gains: stabilizing_gains(plant)?,
+        })
+    }
+}
+
 /// Fig. 4 (and any plant): the Nyquist diagram of `k·G(jω)e^(−jωτ)` for ω > 0 (mirror dashed),
 /// with −1 and the points where the curve meets the real axis on the side of −1, at
 /// `−k/k_i` for the exact crossing gains `k_i` (the ends of the stabilising intervals).
 ///
-/// `band` is the frequency range (default: three decades below the smallest and two above the
-/// largest pole modulus).
-///
 /// # Errors
-/// [`Error::InvalidParameter`] for `k = 0` or non-finite, or an invalid band; errors of the
-/// gain-set computation.
+/// Errors of the chart layout (an empty curve).
 ///
 /// # Example
 /// ```
 /// use delaystab::{lti::parse_plant, report::figures::nyquist_figure};
 /// let p = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
-/// let fig = nyquist_figure(&p, 600.0, None).unwrap();
+/// use delaystab::report::figures::NyquistData;
+/// let fig = nyquist_figure(&NyquistData::compute(&p, 600.0, None).unwrap()).unwrap();
 /// assert!(fig.svg().unwrap().contains("k = 600"));
 /// ```
-pub fn nyquist_figure(plant: &Plant, k: f64, band: Option<(f64, f64)>) -> Result<Figure> {
-    if !(k.is_finite() && k != 0.0) {
-        return Err(Error::invalid(
-            "gain",
-            format!("must be finite and nonzero, got {k}"),
-        ));
-    }
-    let (w0, w1) = match band {
-        Some(b) => b,
-        None => auto_band(plant)?,
-    };
-    let pts = nyquist_points(plant, k, w0, w1, NYQUIST_POINTS)?;
-    let set = stabilizing_gains(plant)?;
+pub fn nyquist_figure(d: &NyquistData) -> Result<Figure> {
+    let (plant, k, set) = (&d.plant, d.k, &d.gains);
+    let pts = d.points.clone();
     let stable = set.contains(k);
     let label = format!("k = {}: L(jω) = k·G(jω)e^(−jωτ), ω > 0", fmt_g(k));
     let opts = NyquistOptions {
@@ -390,36 +419,67 @@ pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
     })
 }
 
+/// What the root map draws: the plant (for its labels) and the rightmost roots at each gain.
+#[derive(Debug, Clone)]
+pub struct RootMapData {
+    /// The plant.
+    pub plant: Plant,
+    /// `(k, rightmost roots of D + k N e^(−τs))`, in the order given.
+    pub maps: Vec<(f64, RightmostRoots)>,
+    /// How many roots were asked for at each gain.
+    pub count: usize,
+}
+
+impl RootMapData {
+    /// The `count` rightmost roots at every gain ([`closed_loop_roots`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an empty or non-finite gain list or `count = 0`; errors
+    /// of [`closed_loop_roots`].
+    pub fn compute(plant: &Plant, gains: &[f64], count: usize) -> Result<RootMapData> {
+        if gains.is_empty() {
+            return Err(Error::invalid("gains", "give at least one gain"));
+        }
+        if let Some(k) = gains.iter().find(|k| !k.is_finite()) {
+            return Err(Error::invalid("gains", format!("must be finite, got {k}")));
+        }
+        let opts = RootsOptions {
+            count,
+            ..RootsOptions::default()
+        };
+        let maps = gains
+            .iter()
+            .map(|&k| closed_loop_roots(plant, k, &opts).map(|r| (k, r)))
+            .collect::<Result<_>>()?;
+        Ok(RootMapData {
+            plant: plant.clone(),
+            maps,
+            count,
+        })
+    }
+}
+
 /// A root map of the static loop `u = r − k·y`: the `count` rightmost characteristic roots
 /// for each gain in `gains`, and the spectral abscissa of the first gain as a dashed line.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for an empty or non-finite gain list or `count = 0`; errors of
-/// [`closed_loop_roots`].
+/// Errors of the chart layout.
 ///
 /// # Example
 /// ```
 /// use delaystab::{lti::Plant, report::figures::root_map_figure};
 /// let p = Plant::first_order(1.0, 1.0, 0.5).unwrap();
-/// let fig = root_map_figure(&p, &[1.5], 6).unwrap();
+/// use delaystab::report::figures::RootMapData;
+/// let fig = root_map_figure(&RootMapData::compute(&p, &[1.5], 6).unwrap()).unwrap();
 /// assert!(fig.svg().unwrap().contains("k = 1.5"));
 /// ```
-pub fn root_map_figure(plant: &Plant, gains: &[f64], count: usize) -> Result<Figure> {
-    if gains.is_empty() {
-        return Err(Error::invalid("gains", "give at least one gain"));
-    }
-    if let Some(k) = gains.iter().find(|k| !k.is_finite()) {
-        return Err(Error::invalid("gains", format!("must be finite, got {k}")));
-    }
-    let opts = RootsOptions {
-        count,
-        ..RootsOptions::default()
-    };
+pub fn root_map_figure(d: &RootMapData) -> Result<Figure> {
+    let (plant, count) = (&d.plant, d.count);
     let mut sets = Vec::new();
     let mut first_abscissa: Option<(f64, f64)> = None;
     let mut notes = Vec::new();
-    for &k in gains {
-        let r = closed_loop_roots(plant, k, &opts)?;
+    for (k, r) in &d.maps {
+        let k = *k;
         first_abscissa.get_or_insert((k, r.spectral_abscissa));
         let verdict = if r.spectral_abscissa < 0.0 {
             "stable"
@@ -672,7 +732,7 @@ impl Default for ResponseOptions {
 /// # Example
 /// ```
 /// use delaystab::report::figures::{response_figure, ResponseOptions, ResponseRun};
-/// use delaystab::sim::closed_loop::Sample;
+/// use delaystab::sim::run::Sample;
 /// let s: Vec<Sample> = (0..50).map(|i| { let t = i as f64 * 0.1;
 ///     Sample { t, r: 1.0, y: 1.0 - (-t).exp(), u: (-t).exp(), d: 0.0, y_hat: f64::NAN, e_y: f64::NAN } }).collect();
 /// let fig = response_figure(&[ResponseRun { label: "nominal", samples: &s }], &ResponseOptions::default()).unwrap();

@@ -14,14 +14,13 @@ use crate::lti::{Plant, parse_plant};
 use crate::poly::Poly;
 use crate::report::csv::Table;
 use crate::report::figures::{
-    BetaFamily, ChartFigureOptions, Figure, ResponseOptions, ResponseRun, beta_family_nyquist,
-    nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
+    BetaFamily, ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
+    beta_family_nyquist, nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
 use crate::sim::model::{Loop, PlantModel};
 use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
 use crate::stability::paper;
-use crate::stability::roots::{RootsOptions, closed_loop_roots};
 use num_complex::Complex64;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -390,7 +389,7 @@ fn nyquist(b: &mut Builder, plant: &Plant) -> Result<()> {
         }
     }
     let h1 = b.figure("fig1", &f1, csv.into_string())?;
-    let f4 = nyquist_figure(plant, PAPER_K, None)?;
+    let f4 = nyquist_figure(&NyquistData::compute(plant, PAPER_K, None)?)?;
     let mut csv = Table::new(&["omega", "re", "im"]);
     for (w, z) in crate::freq::nyquist::nyquist_points(plant, PAPER_K, 1e-3, 100.0, 600)? {
         csv.numbers(&[w, z.re, z.im]);
@@ -805,20 +804,12 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
     if let Some(best) = &a.best_gain {
         gains.push(best.k);
     }
-    let fr = root_map_figure(plant, &gains, 8)?;
+    let roots = RootMapData::compute(plant, &gains, 8)?;
+    let fr = root_map_figure(&roots)?;
     let mut csv = Table::new(&["k", "re", "im", "residual"]);
-    for &k in &gains {
-        for r in closed_loop_roots(
-            plant,
-            k,
-            &RootsOptions {
-                count: 8,
-                nodes: None,
-            },
-        )?
-        .roots
-        {
-            csv.numbers(&[k, r.s.re, r.s.im, r.residual]);
+    for (k, rr) in &roots.maps {
+        for r in &rr.roots {
+            csv.numbers(&[*k, r.s.re, r.s.im, r.residual]);
         }
     }
     let hr = b.figure("roots", &fr, csv.into_string())?;
