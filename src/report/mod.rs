@@ -2,6 +2,8 @@
 
 pub mod cstr;
 pub mod csv;
+pub mod errata;
 pub mod figures;
+pub mod html;
 pub mod region_figures;
 pub mod reproduce;
