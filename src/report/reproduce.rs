@@ -11,16 +11,16 @@ use crate::design::place::{PlacementMethod, place};
 use crate::error::{Error, Result};
 use crate::lti::ss::{Realization, StateSpace};
 use crate::lti::{Plant, parse_plant};
-use crate::report::figures::{
-    BetaFamily, ChartFigureOptions, Figure, ResponseOptions, ResponseRun, beta_family_nyquist,
-    nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
-};
 use crate::poly::Poly;
+use crate::report::csv::Table;
+use crate::report::figures::{
+    BetaFamily, ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
+    beta_family_nyquist, nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
+};
 use crate::sim::model::{Loop, PlantModel};
 use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
 use crate::stability::paper;
-use crate::stability::roots::{RootsOptions, closed_loop_roots};
 use num_complex::Complex64;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -64,7 +64,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    fn label(self) -> &'static str {
+    pub(crate) fn label(self) -> &'static str {
         match self {
             Verdict::Holds => "holds",
             Verdict::HoldsWithCorrection => "holds (with erratum)",
@@ -133,13 +133,7 @@ fn io(path: &Path, e: std::io::Error) -> Error {
     Error::io(path, e)
 }
 
-/// Escapes text for HTML/XML.
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+pub use crate::report::html::esc;
 
 fn g(x: f64) -> String {
     if x == 0.0 || (x.abs() >= 1e-3 && x.abs() < 1e5) {
@@ -196,11 +190,11 @@ impl Builder {
             csv: csv_name.clone(),
             caption: fig.caption.clone(),
         });
-        Ok(format!(
-            "<figure id=\"{id}\"><img src=\"{svg_name}\" alt=\"{}\" width=\"800\"/><figcaption>{} \
-             <a href=\"{csv_name}\">data (CSV)</a></figcaption></figure>\n",
-            esc(&fig.caption),
-            esc(&fig.caption)
+        Ok(crate::report::html::figure(
+            id,
+            &svg_name,
+            &csv_name,
+            &fig.caption,
         ))
     }
 
@@ -380,21 +374,21 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 fn nyquist(b: &mut Builder, plant: &Plant) -> Result<()> {
     let f1 = beta_family_nyquist(&BetaFamily::fig1())?;
     let fam = BetaFamily::fig1();
-    let mut csv = String::from("curve,zeta,wn,omega,re,im\n");
+    let mut csv = Table::new(&["curve", "zeta", "wn", "omega", "re", "im"]);
     for (i, m) in fam.members.iter().enumerate() {
         let p = Plant::third_order(fam.alpha, fam.a, m.zeta, m.wn, fam.tau)?;
         let k = fam.level * fam.a * m.wn * m.wn / fam.alpha;
         for (w, z) in crate::freq::nyquist::nyquist_points(&p, k, 1e-3, 100.0, 400)? {
-            let _ = writeln!(csv, "{i},{},{},{w},{},{}", m.zeta, m.wn, z.re, z.im);
+            csv.numbers(&[i as f64, m.zeta, m.wn, w, z.re, z.im]);
         }
     }
-    let h1 = b.figure("fig1", &f1, csv)?;
-    let f4 = nyquist_figure(plant, PAPER_K, None)?;
-    let mut csv = String::from("omega,re,im\n");
+    let h1 = b.figure("fig1", &f1, csv.into_string())?;
+    let f4 = nyquist_figure(&NyquistData::compute(plant, PAPER_K, None)?)?;
+    let mut csv = Table::new(&["omega", "re", "im"]);
     for (w, z) in crate::freq::nyquist::nyquist_points(plant, PAPER_K, 1e-3, 100.0, 600)? {
-        let _ = writeln!(csv, "{w},{},{}", z.re, z.im);
+        csv.numbers(&[w, z.re, z.im]);
     }
-    let h4 = b.figure("fig4", &f4, csv)?;
+    let h4 = b.figure("fig4", &f4, csv.into_string())?;
     let set = crate::stability::gains::stabilizing_gains(plant)?;
     b.claim(
         "fig4",
@@ -702,8 +696,11 @@ const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
 /// The Fig. 6 loop with the true plant's `α, a, 2ζω_n, ω_n²` scaled by `factors` (the
 /// predictor keeps the nominal model).
 fn variation(plant: &Plant, factors: &[f64; 4]) -> Result<Loop> {
-    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class() else {
-        return Err(Error::Numerical("the paper's plant is not of the third-order class".into()));
+    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class()
+    else {
+        return Err(Error::Numerical(
+            "the paper's plant is not of the third-order class".into(),
+        ));
     };
     let nominal = [alpha, a, 2.0 * zeta * wn, wn * wn];
     let v: [f64; 4] = std::array::from_fn(|i| nominal[i] * factors[i]);
@@ -786,40 +783,30 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
             ..ChartFigureOptions::default()
         },
     )?;
-    let mut csv = String::from("tau,k,stable\n");
+    let mut csv = Table::new(&["tau", "k", "stable"]);
     for i in 0..data.nx {
         for j in 0..data.ny {
-            let _ = writeln!(
-                csv,
-                "{},{},{}",
-                data.tau_at(i),
-                data.k_at(j),
-                u8::from(data.is_stable(i, j))
-            );
+            csv.row([
+                data.tau_at(i).to_string(),
+                data.k_at(j).to_string(),
+                u8::from(data.is_stable(i, j)).to_string(),
+            ]);
         }
     }
-    let hc = b.figure("chart", &fig, csv)?;
+    let hc = b.figure("chart", &fig, csv.into_string())?;
     let mut gains = vec![PAPER_K];
     if let Some(best) = &a.best_gain {
         gains.push(best.k);
     }
-    let fr = root_map_figure(plant, &gains, 8)?;
-    let mut csv = String::from("k,re,im,residual\n");
-    for &k in &gains {
-        for r in closed_loop_roots(
-            plant,
-            k,
-            &RootsOptions {
-                count: 8,
-                nodes: None,
-            },
-        )?
-        .roots
-        {
-            let _ = writeln!(csv, "{k},{},{},{}", r.s.re, r.s.im, r.residual);
+    let roots = RootMapData::compute(plant, &gains, 8)?;
+    let fr = root_map_figure(&roots)?;
+    let mut csv = Table::new(&["k", "re", "im", "residual"]);
+    for (k, rr) in &roots.maps {
+        for r in &rr.roots {
+            csv.numbers(&[*k, r.s.re, r.s.im, r.residual]);
         }
     }
-    let hr = b.figure("roots", &fr, csv)?;
+    let hr = b.figure("roots", &fr, csv.into_string())?;
     let m = crate::freq::margins::margins(plant, PAPER_K)?;
     b.number("margins_k600", &m);
     if let Some(dm) = m.delay_margin.and_then(|d| d.delay) {
@@ -840,8 +827,8 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 }
 
 fn robustness(b: &mut Builder) -> Result<()> {
-    use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
     use crate::analysis::robust::{RobustOptions, robustness};
+    use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
     let rep = robustness(&shipped(FIG6_NOMINAL)?, &RobustOptions::default())?;
     b.number("robustness", &rep);
     let ivs = |p: &crate::analysis::robust::ParameterRobustness| {
@@ -870,7 +857,7 @@ fn robustness(b: &mut Builder) -> Result<()> {
         Verdict::Beyond,
         "Two-delay spectrum of plant + predictor along τ; each end refined by Newton on det Δ(jω; τ) = 0, \
          checked by simulation on both sides (tests/robust.rs); beyond the search range the loop is proven \
-         unstable (Rouché bound, stability::robust docs)."
+         unstable (Rouché bound, analysis::robust docs)."
             .into(),
     );
     let pole = rep.pole.as_ref();
@@ -1054,52 +1041,10 @@ fn table2_plant_pretty(f: &crate::report::cstr::OperatingPointFit) -> String {
 }
 
 fn html(b: &Builder) -> String {
-    let mut h = String::new();
-    h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"/><title>delaystab: the paper, reproduced</title>\n<style>\
-        body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}\
-        table{border-collapse:collapse;margin:1em 0;font-size:0.92em}td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top;text-align:left}\
-        th{background:#eee}.holds{background:#e3f4e1}.holds-with-erratum{background:#eef6d8}.differs{background:#fdf0d5}\
-        .not-reproducible{background:#f9dcdc}.beyond{background:#e2ecf9}figure{margin:1.5em 0}figcaption{font-size:0.9em;color:#444;max-width:800px}\
-        img{border:1px solid #ddd;max-width:100%;height:auto}</style></head><body>\n");
-    h.push_str(
-        "<h1>Stabilization of third-order systems with time delay — reproduced and checked</h1>\n",
-    );
-    h.push_str("<p>Every number and figure of the paper, regenerated by <code>delaystab reproduce</code> from the built-in \
-        CSTR example, with the exact tools beside it. Verdicts: <i>holds</i>; <i>holds (with erratum)</i>: reproduced once a \
-        known error of the paper (ERRATA.md) is corrected; <i>differs (explained)</i>; <i>not reproducible</i> from what the \
-        paper states; <i>beyond the paper</i>: what the exact tools add.</p>\n");
-    h.push_str("<h2>Claims</h2>\n<table><tr><th>claim</th><th>paper</th><th>computed here</th><th>verdict</th><th>note</th></tr>\n");
-    for c in &b.claims {
-        let class = c.verdict.label().split_whitespace().next().unwrap_or("");
-        let class = match c.verdict {
-            Verdict::HoldsWithCorrection => "holds-with-erratum",
-            Verdict::NotReproducible => "not-reproducible",
-            _ => class,
-        };
-        let _ = writeln!(
-            h,
-            "<tr class=\"{class}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&c.claim),
-            esc(&c.paper),
-            esc(&c.computed),
-            c.verdict.label(),
-            esc(&c.note)
-        );
-    }
-    h.push_str("</table>\n");
-    for s in &b.sections {
-        let _ = writeln!(h, "<h2>{}</h2>\n{}", esc(&s.title), s.html);
-    }
-    h.push_str("<h2>Known errata of the paper and what this tool does</h2>\n<ol>\
-        <li>Eq. (4) prints s² − 2ζω_n s + ω_n²; the stable form with + is used (eq. 9).</li>\
-        <li>Corollary 1 omits α: gains are |D(jω)|/α (533.20 &lt; k &lt; 926.70).</li>\
-        <li>Note 2: the bound is 1/a − 2b/(b² + b_i²) and the ω² coefficient 2(b² − b_i²); both are implemented corrected.</li>\
-        <li>Lemma 2's proof is a small-frequency approximation: the exact gain set decides (see <code>delaystab region</code>).</li>\
-        <li>Energy balance: (−ΔH)/(ρc_p), Arrhenius in °R.</li>\
-        <li>Table 2 is not a steady state of the model; the printed transfer function cannot be obtained from it (table above).</li>\
-        <li>F is realisation-dependent (table above).</li>\
-        <li>Fig. 7's structure is not stated: read as the PID's output being the predictor–controller's reference.</li>\
-        <li>No initial conditions or uncertainty directions are given: the choices are stated beside each figure.</li></ol>\n");
-    h.push_str("</body></html>\n");
-    h
+    let sections: Vec<(&str, &str)> = b
+        .sections
+        .iter()
+        .map(|s| (s.title.as_str(), s.html.as_str()))
+        .collect();
+    crate::report::html::page(&b.claims, &sections)
 }

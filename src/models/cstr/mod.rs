@@ -87,7 +87,7 @@
 //! ## Linearisation
 //! [`jacobian`] and [`input_jacobian`] are analytic. [`transfer_function`] returns
 //! `G(s) = c (sI − J)⁻¹ b` with `det(sI − J)` and `adj(sI − J)` from the
-//! Faddeev–LeVerrier recursion (exact for 3×3), as a [`Plant`] with the measurement delay on
+//! Faddeev–LeVerrier recursion (exact for 3×3), as a [`crate::lti::Plant`] with the measurement delay on
 //! `C_A` (default [`MEASUREMENT_DELAY`] = 0.25 h, the paper's value).
 //!
 //! ## References
@@ -100,7 +100,6 @@
 //!   generation/removal picture and the slope condition for steady-state stability).
 //! - U. J. J. Le Verrier (1840) / D. K. Faddeev, I. S. Sominsky, *Problems in Higher Algebra*
 //!   (1949): the characteristic-polynomial and adjugate recursion.
-
 
 mod balances;
 mod deviation;
