@@ -597,3 +597,25 @@ fn error_dynamics_is_static_loop() -> Result<()> {
     assert!((a.spectral_abscissa - b.spectral_abscissa).abs() < 1e-7);
     Ok(())
 }
+
+/// Source: the definition — at every reported crossing `G(jω)e^(−jωτ)` is real and negative
+/// and `k = 1/|G(jω)|`, checked by evaluating the transfer function directly. The plant has
+/// unstable complex poles 0.5 ± 2j, where summing principal values of `arg(jω − p)` jumps by
+/// 2π at ω = 2 (a spurious crossing before the phase was unwrapped).
+#[test]
+fn phase_crossings_are_true_crossings_with_unstable_complex_poles() {
+    let den = Poly::from_roots(&[Complex64::new(0.5, 2.0), Complex64::new(0.5, -2.0)]);
+    let plant = Plant::new(Poly::constant(3.0), den, 0.1).unwrap();
+    let cs = phase_crossings(&plant, Some(1e3)).unwrap();
+    assert!(!cs.is_empty());
+    for c in &cs {
+        let l = plant.freq_response(c.wu);
+        assert!(l.re < 0.0, "ω = {}: L = {l}", c.wu);
+        assert!(l.im.abs() <= 1e-9 * l.norm(), "ω = {}: L = {l}", c.wu);
+        assert!((c.ku * l.norm() - 1.0).abs() < 1e-9);
+    }
+    // No crossing near ω = 2 (where arg(jω − p) wraps), unless the exact response crosses.
+    for c in cs.iter().filter(|c| (c.wu - 2.0).abs() < 0.05) {
+        assert!(plant.freq_response(c.wu).im.abs() < 1e-9);
+    }
+}

@@ -132,7 +132,11 @@ fn violations(files: &[(String, String)]) -> Vec<(String, String, String)> {
             continue;
         };
         let Some(own) = rank(&module) else {
-            bad.push((rel.clone(), module.clone(), "<module without a layer>".into()));
+            bad.push((
+                rel.clone(),
+                module.clone(),
+                "<module without a layer>".into(),
+            ));
             continue;
         };
         for m in imported_modules(src) {
@@ -205,7 +209,10 @@ fn no_module_imports_a_higher_layer() {
 fn checker_catches_upward_imports() {
     let f = |path: &str, src: &str| vec![(path.to_string(), src.to_string())];
     let up = violations(&f("src/num/x.rs", "use crate::plot::Foo;\n"));
-    assert_eq!(up, vec![("src/num/x.rs".into(), "num".into(), "plot".into())]);
+    assert_eq!(
+        up,
+        vec![("src/num/x.rs".into(), "num".into(), "plot".into())]
+    );
     let braced = violations(&f(
         "src/stability/x/y.rs",
         "use crate::{error::Result, lti::{Plant, ss}, sim::closed_loop};\n",

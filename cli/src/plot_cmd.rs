@@ -113,7 +113,7 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             let band = match (w_min, w_max) {
                 (None, None) => None,
                 (lo, hi) => {
-                    let auto = default_band(&p)?;
+                    let auto = delaystab::freq::nyquist::default_band(&p)?;
                     Some((lo.unwrap_or(auto.0), hi.unwrap_or(auto.1)))
                 }
             };
@@ -181,23 +181,6 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
     fig.write(out)
         .with_context(|| format!("writing {}", out.display()))?;
     Ok(format!("wrote {}\n{}\n", out.display(), fig.caption))
-}
-
-/// The Nyquist figure's automatic band, for filling in one missing end.
-fn default_band(p: &delaystab::lti::Plant) -> Result<(f64, f64)> {
-    let mods: Vec<f64> = p
-        .poles()?
-        .iter()
-        .map(|q| q.norm())
-        .filter(|m| *m > 0.0)
-        .collect();
-    let lo = mods.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = mods.iter().copied().fold(0.0, f64::max);
-    Ok(if lo.is_finite() && hi > 0.0 {
-        (1e-3 * lo, 1e2 * hi)
-    } else {
-        (1e-3, 1e2)
-    })
 }
 
 #[cfg(test)]

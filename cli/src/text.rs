@@ -32,10 +32,10 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
         "  order {}, delay τ = {}, open-loop RHP poles: {}",
         a.plant.order, a.plant.delay, a.plant.unstable_poles
     )?;
-    let poles: Vec<String> = a.plant.poles.iter().map(|z| complex(z[0], z[1])).collect();
+    let poles: Vec<String> = a.plant.poles.iter().map(|z| complex(z.re, z.im)).collect();
     writeln!(out, "  poles: {}", poles.join(", "))?;
     if !a.plant.zeros.is_empty() {
-        let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z[0], z[1])).collect();
+        let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z.re, z.im)).collect();
         writeln!(out, "  zeros: {}", zeros.join(", "))?;
     }
     if let Some(g) = a.plant.dc_gain {

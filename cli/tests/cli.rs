@@ -41,6 +41,15 @@ fn analyze_json_contract_on_the_paper_plant() {
     let k = best["k"].as_f64().unwrap();
     assert!(k > 533.2 && k < 926.7);
     assert!(best["spectral_abscissa"].as_f64().unwrap() < 0.0);
+    // Complex numbers are {"re", "im"} objects; the poles are those of the written factors
+    // (s − 1.1772)(s² + 10.51 s + 29.26), by decreasing real part.
+    let poles = v["plant"]["poles"].as_array().unwrap();
+    assert_eq!(poles.len(), 3);
+    assert!((poles[0]["re"].as_f64().unwrap() - 1.1772).abs() < 1e-9);
+    assert_eq!(poles[0]["im"].as_f64(), Some(0.0));
+    let wd = (29.26f64 - 10.51f64.powi(2) / 4.0).sqrt();
+    assert!((poles[1]["re"].as_f64().unwrap() + 5.255).abs() < 1e-9);
+    assert!((poles[1]["im"].as_f64().unwrap().abs() - wd).abs() < 1e-9);
 }
 
 /// Source: closed form — at τ = 0, 1/(s − 1) with u = −k y is stable iff k > 1: one interval

@@ -31,6 +31,8 @@
 
 use crate::error::{Error, Result, finite};
 use crate::lti::Plant;
+use crate::lti::phase::PlantPhase;
+use crate::num::bracketed_root;
 use num_complex::Complex64;
 
 /// A parallel PID `kp + ki/s + kd·s` with derivative on the measurement.
@@ -273,9 +275,10 @@ impl Pid {
 /// `k = 1/|G(jω)|` with their frequencies, by increasing gain. Each is a gain at which a pair
 /// of roots of `1 + k G e^(−τs)` lies on the imaginary axis at `±jω`.
 ///
-/// The phase `arg G(jω) − ωτ` is unwrapped analytically from the poles and zeros, so every
+/// The phase `arg G(jω) − ωτ` is unwrapped analytically from the poles and zeros
+/// ([`PlantPhase`]), so every
 /// crossing up to a frequency where `1/|G|` exceeds `k_max` (or `1e6·` the smallest gain) is
-/// found; each is refined by bisection.
+/// found; each is refined by the Illinois method ([`bracketed_root`]).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a plant with a pole or zero on the imaginary axis (phase
@@ -297,22 +300,9 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
             ));
         }
     }
-    let sign_k = if plant.num().leading() < 0.0 {
-        std::f64::consts::PI
-    } else {
-        0.0
-    };
-    let phase = |w: f64| -> f64 {
-        let s = Complex64::new(0.0, w);
-        let mut ph = sign_k - w * tau;
-        for z in &zeros {
-            ph += (s - z).arg();
-        }
-        for p in &poles {
-            ph -= (s - p).arg();
-        }
-        ph
-    };
+    // The crate's unwrapped phase arg G(jω) − ωτ (continuous: no axis roots here).
+    let ph = PlantPhase::from_roots(&poles, &zeros, plant.num().leading() < 0.0, tau, 0.0);
+    let phase = |w: f64| ph.at(w);
     let mag = |w: f64| plant.g(Complex64::new(0.0, w)).norm();
     // Frequency range: well beyond every pole/zero and many delay periods.
     let w_hi = 1e3 * scale.max(if tau > 0.0 { 1.0 / tau } else { 0.0 });
@@ -332,19 +322,8 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
         if level(p0) != level(p1) {
             // Bisection on the phase for the odd multiple of π between p0 and p1.
             let target = (level(p0.max(p1)) * 2.0 - 1.0) * pi;
-            let (mut a, mut b) = (w0, w1);
-            for _ in 0..200 {
-                let m = 0.5 * (a + b);
-                if (phase(m) - target) * (phase(a) - target) <= 0.0 {
-                    b = m;
-                } else {
-                    a = m;
-                }
-                if b - a <= 1e-15 * b {
-                    break;
-                }
-            }
-            let w = refine_crossing(plant, 0.5 * (a + b));
+            let wc = bracketed_root(|w| phase(w) - target, w0, w1, 1e-15 * w1)?;
+            let w = refine_crossing(plant, wc);
             let k = 1.0 / mag(w);
             best = best.min(k);
             out.push(UltimateGain {
@@ -369,23 +348,12 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
 /// off for clustered roots).
 fn refine_crossing(plant: &Plant, w: f64) -> f64 {
     let h = |w: f64| (-plant.freq_response(w)).arg();
-    let (mut a, mut b) = (w * (1.0 - 1e-3), w * (1.0 + 1e-3));
+    let (a, b) = (w * (1.0 - 1e-3), w * (1.0 + 1e-3));
     let (ha, hb) = (h(a), h(b));
     if !(ha * hb < 0.0 && ha.abs() < 1.0 && hb.abs() < 1.0) {
         return w;
     }
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if h(m) * h(a) <= 0.0 {
-            b = m;
-        } else {
-            a = m;
-        }
-        if b - a <= 4.0 * f64::EPSILON * b {
-            break;
-        }
-    }
-    0.5 * (a + b)
+    bracketed_root(h, a, b, 4.0 * f64::EPSILON * b).unwrap_or(w)
 }
 
 fn mag_decreasing(mag: &impl Fn(f64) -> f64, w: f64) -> bool {

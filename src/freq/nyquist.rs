@@ -51,3 +51,51 @@ pub fn nyquist_points(
         })
         .collect())
 }
+
+/// The default frequency band of a Nyquist plot of `plant`: from `10⁻³·r_min` to `10²·r_max`,
+/// with `r_min`, `r_max` the smallest and largest non-zero modulus of a pole or zero (1 when
+/// there is none, e.g. a pure integrator): three decades below the slowest dynamics, two above
+/// the fastest (where `|G|` has fallen by two decades per pole–zero excess).
+///
+/// # Errors
+/// Failure of the polynomial root finder.
+///
+/// # Example
+/// ```
+/// use delaystab::{freq::nyquist::default_band, lti::parse_plant};
+/// let (lo, hi) = default_band(&parse_plant("(s+2)/((s+1)*(s+10))")?)?;
+/// assert!((lo - 1e-3).abs() < 1e-15 && (hi - 1e3).abs() < 1e-9);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn default_band(plant: &Plant) -> Result<(f64, f64)> {
+    let mods: Vec<f64> = plant
+        .poles()?
+        .iter()
+        .chain(plant.zeros()?.iter())
+        .map(|q| q.norm())
+        .filter(|m| *m > 0.0)
+        .collect();
+    let lo = mods.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = mods.iter().copied().fold(0.0, f64::max);
+    Ok(if lo.is_finite() && hi > 0.0 {
+        (1e-3 * lo, 1e2 * hi)
+    } else {
+        (1e-3, 1e2)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Source: closed forms — poles 1 and 10, zero 0.5 give (5·10⁻⁴, 10³); an integrator
+    /// alone gives the unit band (10⁻³, 10²).
+    #[test]
+    fn default_band_closed_forms() {
+        let p = crate::lti::parse_plant("(s+0.5)/((s+1)*(s+10))").unwrap();
+        let (lo, hi) = default_band(&p).unwrap();
+        assert!((lo - 5e-4).abs() < 1e-16 && (hi - 1e3).abs() < 1e-9);
+        let i = crate::lti::parse_plant("1/s").unwrap();
+        assert_eq!(default_band(&i).unwrap(), (1e-3, 1e2));
+    }
+}

@@ -3,6 +3,7 @@
 
 pub mod delay_equation;
 pub mod parse;
+pub mod phase;
 pub mod plant;
 pub mod ss;
 

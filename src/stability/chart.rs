@@ -45,6 +45,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::lti::phase::PlantPhase;
 use crate::stability::gains::{GainInterval, GainOptions, stabilizing_gains_with};
 use crate::stability::paper::PaperCondition;
 use num_complex::Complex64;
@@ -212,14 +213,15 @@ pub struct BranchPoint {
     pub k: f64,
 }
 
-/// The continuous phase `φ(ω) = arg(−1/G(jω))` of the module docs.
+/// The continuous phase `φ(ω) = arg(−1/G(jω)) = π − arg G(jω)` of the module docs (from the
+/// crate's one unwrapped phase, [`PlantPhase`]).
 #[derive(Debug, Clone)]
 struct Phase {
-    /// Constant part: π − arg(c_N).
-    lead: f64,
-    /// Off-axis roots `(σ, b, sign)`: −1 for zeros, +1 for poles (φ = arg(−D/N)).
-    roots: Vec<(f64, f64, f64)>,
-    /// Axis roots `(b, sign)`.
+    /// `arg G(jω)`, unwrapped.
+    g: PlantPhase,
+    /// Multiple of 2π subtracted so that `φ(0⁺) ∈ (−π, π]` (branch numbering).
+    shift: f64,
+    /// Axis roots `(b, sign)`: +1 for poles, −1 for zeros (φ = arg(−D/N)).
     axis: Vec<(f64, f64)>,
     /// Largest root modulus.
     rmax: f64,
@@ -229,78 +231,59 @@ struct Phase {
 
 impl Phase {
     fn of(plant: &Plant) -> Result<Phase> {
-        let poles = plant.poles()?;
-        let zeros = plant.zeros()?;
-        let rmax = poles
+        let g = PlantPhase::of(plant)?;
+        let rmax = plant
+            .poles()?
             .iter()
-            .chain(zeros.iter())
+            .chain(plant.zeros()?.iter())
             .map(|q| q.norm())
             .fold(0.0, f64::max);
-        let tol = 1e-12 * (1.0 + rmax);
-        let c = plant.num().leading();
-        let lead = PI - if c < 0.0 { PI } else { 0.0 };
-        let mut ph = Phase {
-            lead,
-            roots: Vec::new(),
-            axis: Vec::new(),
-            rmax,
-            band: (lead, lead),
-        };
-        for (qs, sg) in [(&poles, 1.0), (&zeros, -1.0)] {
-            for q in qs.iter() {
-                // Per-root range of arg(jω − q) over ω > 0 (intervals of width π).
-                let (lo, hi) = if q.re.abs() <= tol {
-                    ph.axis.push((q.im, sg));
+        let lead = PI - g.lead;
+        let mut band = (lead, lead);
+        // Per-root range of arg(jω − q) over ω > 0 (intervals of width π); sign +1 for poles.
+        let off = g.roots.iter().map(|&(re, _, sg)| {
+            (
+                if re < 0.0 {
                     (-PI / 2.0, PI / 2.0)
                 } else {
-                    ph.roots.push((q.re, q.im, sg));
-                    if q.re < 0.0 {
-                        (-PI / 2.0, PI / 2.0)
-                    } else {
-                        (PI / 2.0, 1.5 * PI)
-                    }
-                };
-                if sg > 0.0 {
-                    ph.band.0 += lo;
-                    ph.band.1 += hi;
-                } else {
-                    ph.band.0 -= hi;
-                    ph.band.1 -= lo;
-                }
+                    (PI / 2.0, 1.5 * PI)
+                },
+                -sg,
+            )
+        });
+        let on = g.axis.iter().map(|&(_, sg)| ((-PI / 2.0, PI / 2.0), -sg));
+        for ((lo, hi), sg) in off.chain(on) {
+            if sg > 0.0 {
+                band.0 += lo;
+                band.1 += hi;
+            } else {
+                band.0 -= hi;
+                band.1 -= lo;
             }
         }
-        // Normalise the constant so that φ(0⁺) ∈ (−π, π] (branch numbering).
+        let axis = g.axis.iter().map(|&(b, sg)| (b, -sg)).collect();
+        let mut ph = Phase {
+            g,
+            shift: 0.0,
+            axis,
+            rmax,
+            band,
+        };
         let phi0 = ph.phi(f64::MIN_POSITIVE);
         let shift = 2.0 * PI * ((phi0 + PI) / (2.0 * PI)).ceil() - 2.0 * PI;
-        ph.lead -= shift;
+        ph.shift = shift;
         ph.band = (ph.band.0 - shift, ph.band.1 - shift);
         Ok(ph)
     }
 
     /// φ(ω) on an interval free of axis roots (the axis terms are constant there).
     fn phi(&self, w: f64) -> f64 {
-        let mut t = self.lead;
-        for &(s, b, sg) in &self.roots {
-            let x = w - b;
-            t += sg
-                * if s < 0.0 {
-                    (x / -s).atan()
-                } else {
-                    PI - (x / s).atan()
-                };
-        }
-        for &(b, sg) in &self.axis {
-            t += sg * if w > b { PI / 2.0 } else { -PI / 2.0 };
-        }
-        t
+        PI - self.shift - self.g.rational(w)
     }
 
     /// φ′(ω) (off the axis roots).
     fn dphi(&self, w: f64) -> f64 {
-        self.roots
-            .iter()
-            .map(|&(s, b, sg)| sg * (-s / (s * s + (w - b) * (w - b))))
-            .sum()
+        -self.g.rational_derivative(w)
     }
 }
 

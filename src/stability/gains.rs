@@ -83,7 +83,8 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
-use crate::num::golden_section;
+use crate::lti::phase::PlantPhase;
+use crate::num::{Complex64Json, golden_section, tol};
 use crate::poly::Poly;
 use crate::stability::paper::{PaperCondition, bracketed_root};
 use crate::stability::roots::spectral_abscissa;
@@ -254,13 +255,7 @@ pub fn stabilizing_gains_with(plant: &Plant, opts: &GainOptions) -> Result<GainS
 
 /// Phase data of `G(jω)e^(−jωτ)`.
 struct Phase {
-    tau: f64,
-    /// Constant part: arg of N's leading coefficient.
-    lead: f64,
-    /// Off-axis roots `(σ, b, sign)`: sign +1 for zeros, −1 for poles.
-    roots: Vec<(f64, f64, f64)>,
-    /// Axis roots `(b, sign)`.
-    axis: Vec<(f64, f64)>,
+    ph: PlantPhase,
     evals: usize,
 }
 
@@ -270,61 +265,33 @@ impl Phase {
     /// Continuous phase on an interval free of axis roots; `offset` carries the axis terms.
     fn theta(&mut self, w: f64, offset: f64) -> f64 {
         self.evals += 1;
-        let mut t = self.lead + offset - w * self.tau;
-        for &(s, b, sg) in &self.roots {
-            let x = w - b;
-            // arg(jω − q), continuous in ω: atan for LHP roots, π − atan for RHP roots.
-            let a = if s < 0.0 {
-                (x / -s).atan()
-            } else {
-                PI - (x / s).atan()
-            };
-            t += sg * a;
-        }
-        t
+        self.ph.off_axis(w) + offset - w * self.ph.tau
     }
 
     fn dtheta(&self, w: f64) -> f64 {
-        let mut d = -self.tau;
-        for &(s, b, sg) in &self.roots {
-            let x = w - b;
-            d += sg * (-s / (s * s + x * x));
-        }
-        d
+        self.ph.derivative(w)
     }
 
     /// `(sup |θ'|, sup |θ''|)` on `[a, b]`.
     fn bounds(&self, a: f64, b: f64) -> (f64, f64) {
-        let mut l1 = self.tau;
-        let mut m2 = 0.0;
-        for &(s, c, _) in &self.roots {
-            let dmin = if c < a {
-                a - c
-            } else if c > b {
-                c - b
-            } else {
-                0.0
-            };
-            let dmax = (a - c).abs().max((b - c).abs());
-            let q = s * s + dmin * dmin;
-            l1 += s.abs() / q;
-            m2 += 2.0 * s.abs() * dmax / (q * q);
-        }
-        (l1, m2)
+        self.ph.derivative_bounds(a, b)
     }
 
     /// Axis-term constant for an interval whose midpoint is `w`.
     fn axis_offset(&self, w: f64) -> f64 {
-        self.axis
-            .iter()
-            .map(|&(b, sg)| sg * if w > b { PI / 2.0 } else { -PI / 2.0 })
-            .sum()
+        self.ph.axis_offset(w)
     }
 
     /// Crossing frequencies in `(lo, hi)`: where θ crosses a multiple of π.
     fn crossings(&mut self, lo: f64, hi: f64, eps: f64, out: &mut Vec<f64>) -> Result<()> {
         let mut cuts = vec![lo];
-        cuts.extend(self.axis.iter().map(|a| a.0).filter(|&b| b > lo && b < hi));
+        cuts.extend(
+            self.ph
+                .axis
+                .iter()
+                .map(|a| a.0)
+                .filter(|&b| b > lo && b < hi),
+        );
         cuts.push(hi);
         cuts.sort_by(f64::total_cmp);
         for w in cuts.windows(2) {
@@ -448,7 +415,7 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
             ),
         ));
     }
-    let axis_tol = 1e-10 * (1.0 + rmax);
+    let axis_tol = tol::scaled(tol::ON_AXIS, rmax);
     let c0 = poles.iter().filter(|p| p.re > axis_tol).count();
     let num = plant.num();
 
@@ -476,21 +443,9 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     }
 
     let mut phase = Phase {
-        tau,
-        lead: if num.leading() < 0.0 { PI } else { 0.0 },
-        roots: vec![],
-        axis: vec![],
+        ph: PlantPhase::from_roots(&poles, &zeros, num.leading() < 0.0, tau, axis_tol),
         evals: 0,
     };
-    for (list, sg) in [(&zeros, 1.0), (&poles, -1.0)] {
-        for q in list.iter() {
-            if q.re.abs() <= axis_tol {
-                phase.axis.push((q.im, sg));
-            } else {
-                phase.roots.push((q.re, q.im, sg));
-            }
-        }
-    }
 
     let mut roots: Vec<CrossRoot> = Vec::new();
     // k = 0: open-loop poles on the axis (one root each, conjugates separately for ω ≠ 0).
@@ -509,6 +464,7 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     // ω = 0 with D(0), N(0) ≠ 0.
     let (d0, n0) = (plant.den().coeff(0), num.coeff(0));
     let has_origin_pole = phase
+        .ph
         .axis
         .iter()
         .any(|a| a.0.abs() <= axis_tol && a.1 < 0.0);
@@ -541,7 +497,7 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
         }
         b
     };
-    let axis_freqs: Vec<f64> = phase.axis.iter().map(|a| a.0.abs()).collect();
+    let axis_freqs: Vec<f64> = phase.ph.axis.iter().map(|a| a.0.abs()).collect();
     let add_freqs =
         |phase: &mut Phase, lo: f64, hi: f64, roots: &mut Vec<CrossRoot>| -> Result<()> {
             let eps = 1e-13 * hi.max(1e-300);
@@ -964,10 +920,10 @@ pub struct PlantSummary {
     pub order: usize,
     /// Delay τ.
     pub delay: f64,
-    /// Poles as `[re, im]`, by decreasing real part.
-    pub poles: Vec<[f64; 2]>,
-    /// Zeros as `[re, im]`.
-    pub zeros: Vec<[f64; 2]>,
+    /// Poles as `{re, im}`, by decreasing real part.
+    pub poles: Vec<Complex64Json>,
+    /// Zeros as `{re, im}`.
+    pub zeros: Vec<Complex64Json>,
     /// Poles with positive real part.
     pub unstable_poles: usize,
     /// `G(0)` (`None` with a pole at the origin).
@@ -980,7 +936,7 @@ impl PlantSummary {
     /// # Errors
     /// Numerical failure of the root finder.
     pub fn of(plant: &Plant) -> Result<PlantSummary> {
-        let ri = |v: Vec<Complex64>| v.into_iter().map(|z| [z.re, z.im]).collect::<Vec<_>>();
+        let ri = |v: Vec<Complex64>| v.into_iter().map(Complex64Json::from).collect::<Vec<_>>();
         let poles = plant.poles()?;
         Ok(PlantSummary {
             expression: plant.to_string(),
