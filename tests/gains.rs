@@ -4,9 +4,32 @@ use delaystab::freq::margins::margins;
 use delaystab::lti::Plant;
 use delaystab::poly::Poly;
 use delaystab::stability::gains::{GainInterval, analyze, best_gain, stabilizing_gains};
-use delaystab::stability::paper::{PaperCondition, bracketed_root};
+use delaystab::stability::paper::PaperCondition;
 use delaystab::stability::roots::spectral_abscissa;
 use num_complex::Complex64;
+
+/// Plain bisection for the closed-form references, independent of the library's root finder:
+/// the root of `f` in a sign-changing bracket `[lo, hi]` to width `tol` (or to floating-point
+/// resolution).
+fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64, tol: f64) -> Result<f64, String> {
+    let (mut a, mut b) = (lo, hi);
+    let fa = f(a);
+    if fa * f(b) > 0.0 {
+        return Err(format!("no sign change on [{lo}, {hi}]"));
+    }
+    for _ in 0..2000 {
+        let m = 0.5 * (a + b);
+        if b - a <= tol || m <= a || m >= b {
+            break;
+        }
+        if (f(m) > 0.0) == (fa > 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Ok(0.5 * (a + b))
+}
 
 fn plant(num: &[f64], den: &[f64], tau: f64) -> Plant {
     Plant::new(Poly::from_descending(num), Poly::from_descending(den), tau).unwrap()
@@ -48,7 +71,7 @@ fn first_order_exact_interval() {
         (5.0, 1.0, 0.99),
         (-1.5, 1.0, 0.7),
     ] {
-        let w = bracketed_root(
+        let w = bisect(
             |w: f64| (w / a).atan() - w * tau,
             1e-9,
             std::f64::consts::PI / (2.0 * tau),
@@ -91,7 +114,7 @@ fn integrator_with_delay() {
 #[test]
 fn integrator_lag_with_delay() {
     let tau = 0.3;
-    let w = bracketed_root(
+    let w = bisect(
         |w: f64| w.atan() + w * tau - std::f64::consts::FRAC_PI_2,
         0.0,
         10.0,
@@ -110,7 +133,7 @@ fn integrator_lag_with_delay() {
 #[test]
 fn stable_lag_negative_gains() {
     let tau = 0.8;
-    let w = bracketed_root(
+    let w = bisect(
         |w: f64| w * tau + w.atan() - std::f64::consts::PI,
         0.0,
         10.0,
@@ -341,7 +364,7 @@ fn margins_first_order_closed_form() {
     assert!((m.phase_margins[0].degrees - pm.to_degrees()).abs() < 1e-8);
     let dm = m.delay_margin.unwrap();
     assert!((dm.delay.unwrap() - pm / wc).abs() < 1e-10 && (dm.omega.unwrap() - wc).abs() < 1e-10);
-    let w = bracketed_root(
+    let w = bisect(
         |w: f64| (w / a).atan() - w * tau,
         1e-9,
         std::f64::consts::PI / (2.0 * tau),

@@ -9,6 +9,7 @@ use num_complex::Complex64;
 
 pub mod bound;
 pub mod quasi;
+pub mod real;
 
 pub use bound::cauchy_bound;
 

@@ -1,0 +1,534 @@
+//! D-subdivision: crossing frequencies of the phase, crossing directions, and the assembly of
+//! the gain intervals from the root counts between crossings (see [`super`]).
+
+use super::*;
+
+/// Phase data of `G(jω)e^(−jωτ)`.
+pub(super) struct Phase {
+    pub(super) ph: PlantPhase,
+    pub(super) evals: usize,
+}
+
+pub(super) const MAX_EVALS: usize = 4_000_000;
+
+impl Phase {
+    /// Continuous phase on an interval free of axis roots; `offset` carries the axis terms.
+    fn theta(&mut self, w: f64, offset: f64) -> f64 {
+        self.evals += 1;
+        self.ph.off_axis(w) + offset - w * self.ph.tau
+    }
+
+    fn dtheta(&self, w: f64) -> f64 {
+        self.ph.derivative(w)
+    }
+
+    /// `(sup |θ'|, sup |θ''|)` on `[a, b]`.
+    fn bounds(&self, a: f64, b: f64) -> (f64, f64) {
+        self.ph.derivative_bounds(a, b)
+    }
+
+    /// Axis-term constant for an interval whose midpoint is `w`.
+    fn axis_offset(&self, w: f64) -> f64 {
+        self.ph.axis_offset(w)
+    }
+
+    /// Crossing frequencies in `(lo, hi)`: where θ crosses a multiple of π.
+    fn crossings(&mut self, lo: f64, hi: f64, eps: f64, out: &mut Vec<f64>) -> Result<()> {
+        let mut cuts = vec![lo];
+        cuts.extend(
+            self.ph
+                .axis
+                .iter()
+                .map(|a| a.0)
+                .filter(|&b| b > lo && b < hi),
+        );
+        cuts.push(hi);
+        cuts.sort_by(f64::total_cmp);
+        for w in cuts.windows(2) {
+            let (a0, b0) = (w[0], w[1]);
+            if b0 - a0 <= eps {
+                continue;
+            }
+            let off = self.axis_offset(0.5 * (a0 + b0));
+            let ta = self.theta(a0, off);
+            let tb = self.theta(b0, off);
+            let mut stack = vec![(a0, ta, b0, tb)];
+            while let Some((a, ta, b, tb)) = stack.pop() {
+                if self.evals > MAX_EVALS {
+                    return Err(Error::Numerical(
+                        "crossing search did not resolve the phase".into(),
+                    ));
+                }
+                let w = b - a;
+                let (l1, m2) = self.bounds(a, b);
+                let da = self.dtheta(a);
+                // Envelopes: Lipschitz from both ends, Taylor from the left end.
+                let lip_lo = 0.5 * (ta + tb - l1 * w);
+                let lip_hi = 0.5 * (ta + tb + l1 * w);
+                let tay_lo = ta + (da * w).min(0.0) - 0.5 * m2 * w * w;
+                let tay_hi = ta + (da * w).max(0.0) + 0.5 * m2 * w * w;
+                let (elo, ehi) = (lip_lo.max(tay_lo), lip_hi.min(tay_hi));
+                if (ehi / PI).floor() < (elo / PI).ceil() {
+                    continue; // no level in the envelope
+                }
+                let monotone = da.abs() > m2 * w;
+                if monotone || w <= eps {
+                    // Levels crossed between the end values (half-open: (min, max]).
+                    let (vmin, vmax) = (ta.min(tb), ta.max(tb));
+                    let mut j = (vmin / PI).floor() + 1.0;
+                    while j * PI <= vmax {
+                        let level = j * PI;
+                        let r = if w <= eps {
+                            0.5 * (a + b)
+                        } else {
+                            let f = |x: f64| {
+                                if x == a {
+                                    ta - level
+                                } else if x == b {
+                                    tb - level
+                                } else {
+                                    self.theta(x, off) - level
+                                }
+                            };
+                            bracketed_root(f, a, b, eps)?
+                        };
+                        out.push(r);
+                        j += 1.0;
+                    }
+                    if monotone {
+                        continue;
+                    }
+                    continue;
+                }
+                let m = 0.5 * (a + b);
+                let tm = self.theta(m, off);
+                stack.push((a, ta, m, tm));
+                stack.push((m, tm, b, tb));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One crossing root (or conjugate pair) with its RHP membership just below / above the gain.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct CrossRoot {
+    omega: f64,
+    gain: f64,
+    /// Roots in the RHP at `gain − δ` / `gain + δ` (0 or `mult`); `None` if degenerate.
+    before_after: Option<(i64, i64)>,
+}
+
+pub(super) fn crossing_direction(
+    plant: &Plant,
+    s0: Complex64,
+    k0: f64,
+    mult: i64,
+) -> Option<(i64, i64)> {
+    let tau = plant.delay();
+    let e = (-s0 * tau).exp();
+    let (d, dd) = plant.den().eval_c_d(s0);
+    let (n, dn) = plant.num().eval_c_d(s0);
+    let fs = dd + k0 * (dn - n * tau) * e;
+    let scale = dd.norm() + (k0 * dn).norm() + (k0 * n * tau).norm() + d.norm() / (1.0 + s0.norm());
+    if !(fs.norm() > 1e-10 * scale) {
+        return None;
+    }
+    let dsdk = -n * e / fs;
+    if !dsdk.re.is_finite() || dsdk.re.abs() <= 1e-9 * dsdk.norm() {
+        return None;
+    }
+    Some(if dsdk.re > 0.0 { (0, mult) } else { (mult, 0) })
+}
+
+pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
+    let n = plant.order();
+    if n == 0 {
+        return Err(Error::invalid(
+            "plant",
+            "has no dynamics (constant denominator)",
+        ));
+    }
+    let tau = plant.delay();
+    let poles = plant.poles()?;
+    let zeros = plant.zeros()?;
+    let rmax = poles
+        .iter()
+        .chain(zeros.iter())
+        .map(|p| p.norm())
+        .fold(0.0, f64::max);
+    // The crossings accumulate at spacing ≈ 2π/τ: the search visits ~τ·Ω/π of them, with Ω
+    // above the plant's largest pole/zero modulus. Beyond this the request is not a control
+    // problem any more (the delay dwarfs every time constant) and would take unbounded time.
+    if tau * (1.0 + rmax) > 1e6 {
+        return Err(Error::invalid(
+            "delay",
+            format!(
+                "τ = {tau} is {:.1e} times the plant's fastest time constant; the exact analysis \
+                 supports τ·max(1, |p|) ≤ 10⁶",
+                tau * (1.0 + rmax)
+            ),
+        ));
+    }
+    let axis_tol = tol::scaled(tol::ON_AXIS, rmax);
+    let c0 = poles.iter().filter(|p| p.re > axis_tol).count();
+    let num = plant.num();
+
+    if num.is_zero() {
+        // k has no effect: stable for all k iff D is Hurwitz.
+        let stable = poles.iter().all(|p| p.re < -axis_tol);
+        let all = GainInterval { lo: None, hi: None };
+        let count = poles.iter().filter(|p| p.re >= -axis_tol).count();
+        return Ok(GainSet {
+            intervals: if stable { vec![all] } else { vec![] },
+            crossings: vec![],
+            segments: vec![GainSegment {
+                interval: all,
+                rhp_roots: count,
+                lower_bound: false,
+                sample: 0.0,
+            }],
+            search_limit: 0.0,
+            gain_limit: None,
+            open_loop_rhp_poles: c0,
+            counted_by_directions: true,
+            confirmations: vec![],
+            confirmed: false,
+        });
+    }
+
+    let mut phase = Phase {
+        ph: PlantPhase::from_roots(&poles, &zeros, num.leading() < 0.0, tau, axis_tol),
+        evals: 0,
+    };
+
+    let mut roots: Vec<CrossRoot> = Vec::new();
+    // k = 0: open-loop poles on the axis (one root each, conjugates separately for ω ≠ 0).
+    for p in poles
+        .iter()
+        .filter(|p| p.re.abs() <= axis_tol && p.im >= 0.0)
+    {
+        let mult = if p.im > axis_tol { 2 } else { 1 };
+        let s0 = Complex64::new(0.0, p.im);
+        roots.push(CrossRoot {
+            omega: p.im,
+            gain: 0.0,
+            before_after: crossing_direction(plant, s0, 0.0, mult),
+        });
+    }
+    // ω = 0 with D(0), N(0) ≠ 0.
+    let (d0, n0) = (plant.den().coeff(0), num.coeff(0));
+    let has_origin_pole = phase
+        .ph
+        .axis
+        .iter()
+        .any(|a| a.0.abs() <= axis_tol && a.1 < 0.0);
+    if d0 != 0.0 && n0 != 0.0 && !has_origin_pole {
+        let k0 = -d0 / n0;
+        roots.push(CrossRoot {
+            omega: 0.0,
+            gain: k0,
+            before_after: crossing_direction(plant, Complex64::new(0.0, 0.0), k0, 1),
+        });
+    }
+
+    let gain_at = |w: f64| -> Option<f64> {
+        let s = Complex64::new(0.0, w);
+        let nv = num.eval_c(s);
+        if nv.norm() == 0.0 {
+            return None;
+        }
+        let k = -(plant.den().eval_c(s) * (s * tau).exp() / nv).re;
+        k.is_finite().then_some(k)
+    };
+    let lead = num.leading().abs();
+    let lower_gain = |w: f64| -> f64 {
+        let mut b = 1.0 / lead;
+        for p in &poles {
+            b *= w - p.norm();
+        }
+        for z in &zeros {
+            b /= w + z.norm();
+        }
+        b
+    };
+    let axis_freqs: Vec<f64> = phase.ph.axis.iter().map(|a| a.0.abs()).collect();
+    let add_freqs =
+        |phase: &mut Phase, lo: f64, hi: f64, roots: &mut Vec<CrossRoot>| -> Result<()> {
+            let eps = 1e-13 * hi.max(1e-300);
+            let mut ws = Vec::new();
+            phase.crossings(lo, hi, eps, &mut ws)?;
+            ws.sort_by(f64::total_cmp);
+            ws.dedup_by(|x, y| (*x - *y).abs() <= 4.0 * eps);
+            for w in ws {
+                if w <= 4.0 * eps
+                    || axis_freqs
+                        .iter()
+                        .any(|&b| (w - b).abs() <= 4.0 * eps + axis_tol)
+                {
+                    continue;
+                }
+                if let Some(k) = gain_at(w) {
+                    let s0 = Complex64::new(0.0, w);
+                    roots.push(CrossRoot {
+                        omega: w,
+                        gain: k,
+                        before_after: crossing_direction(plant, s0, k, 2),
+                    });
+                }
+            }
+            Ok(())
+        };
+
+    let mut gain_limit = None;
+    let search_limit;
+    if tau == 0.0 {
+        // Crossings are the positive roots of P_i(ω) = Im N(jω)conj(D(jω)).
+        let (ne, no) = num.jw_parts();
+        let (de, do_) = plant.den().jw_parts();
+        let pi = &(&no * &de) - &(&ne * &do_);
+        let scale = num.norm1() * plant.den().norm1();
+        if pi.coeffs().iter().all(|c| c.abs() <= 1e-14 * scale) {
+            return Ok(symmetric_unstabilizable(c0));
+        }
+        // P_i is odd: divide by ω, and drop rounding-level leading coefficients.
+        let big = pi.coeffs().iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        let g = Poly::new(
+            pi.coeffs()
+                .iter()
+                .skip(1)
+                .map(|&c| if c.abs() <= 1e-14 * big { 0.0 } else { c })
+                .collect(),
+        );
+        let cd = g.leading().abs();
+        let cauchy = 1.0
+            + g.coeffs()
+                .iter()
+                .rev()
+                .skip(1)
+                .map(|c| c.abs() / cd)
+                .fold(0.0, f64::max);
+        let omega = cauchy.max(rmax) * 1.01;
+        add_freqs(&mut phase, 0.0, omega, &mut roots)?;
+        search_limit = omega;
+    } else {
+        let omega1 = rmax + (n + num.degree()) as f64 / tau;
+        add_freqs(&mut phase, 0.0, omega1, &mut roots)?;
+        // Roots that low-frequency crossings can take out of the RHP as |k| grows, per side
+        // (a degenerate crossing counts as a pair).
+        let out_of_rhp = |pos: bool| -> i64 {
+            roots
+                .iter()
+                .filter(|r| if pos { r.gain > 0.0 } else { r.gain < 0.0 })
+                .map(|r| match r.before_after {
+                    Some((b, a)) => (if pos { b - a } else { a - b }).max(0),
+                    None => 2,
+                })
+                .sum()
+        };
+        let need = [out_of_rhp(false) / 2 + 1, out_of_rhp(true) / 2 + 1];
+        let mut omega = omega1;
+        let mut iter = 0;
+        let limits = loop {
+            // Complete below b; every crossing beyond Ω₁ adds a pair as |k| grows, so after
+            // `need` of them (in gain order) the count stays positive.
+            let b = lower_gain(omega);
+            let mut high: [Vec<f64>; 2] = [vec![], vec![]];
+            for r in roots
+                .iter()
+                .filter(|r| r.omega > omega1 && r.gain.abs() < b)
+            {
+                high[usize::from(r.gain > 0.0)].push(r.gain.abs());
+            }
+            let mut lim = [None, None];
+            for side in 0..2 {
+                high[side].sort_by(f64::total_cmp);
+                lim[side] = high[side].get(need[side] as usize - 1).copied();
+            }
+            if let [Some(kn), Some(kp)] = lim {
+                gain_limit = Some(b);
+                break [kn, kp];
+            }
+            iter += 1;
+            if iter > 60 {
+                return Err(Error::Numerical(
+                    "gain search did not close (60 doublings)".into(),
+                ));
+            }
+            add_freqs(&mut phase, omega, 2.0 * omega, &mut roots)?;
+            omega *= 2.0;
+        };
+        let tol = 1e-12;
+        roots.retain(|r| r.gain >= -limits[0] * (1.0 + tol) && r.gain <= limits[1] * (1.0 + tol));
+        search_limit = omega;
+    }
+    assemble(plant, c0, roots, search_limit, gain_limit)
+}
+
+pub(super) fn symmetric_unstabilizable(c0: usize) -> GainSet {
+    GainSet {
+        intervals: vec![],
+        crossings: vec![],
+        segments: vec![],
+        search_limit: 0.0,
+        gain_limit: None,
+        open_loop_rhp_poles: c0,
+        counted_by_directions: true,
+        confirmations: vec![],
+        confirmed: false,
+    }
+}
+
+/// Groups crossing roots by gain (relative tolerance) and returns the group gains, the moved
+/// counts and the segment counts (one more than the groups), or `None` if a crossing is
+/// degenerate or a count would go negative.
+pub(super) fn segment_counts(
+    c0: usize,
+    roots: &[CrossRoot],
+) -> Option<(Vec<(f64, i64)>, Vec<i64>)> {
+    let mut rs: Vec<CrossRoot> = roots.to_vec();
+    rs.sort_by(|a, b| a.gain.total_cmp(&b.gain));
+    let kscale = rs.iter().map(|r| r.gain.abs()).fold(0.0, f64::max);
+    let mut groups: Vec<(f64, i64, i64)> = Vec::new(); // gain, before, after
+    for r in &rs {
+        let (bf, af) = r.before_after?;
+        match groups.last_mut() {
+            Some(g) if (r.gain - g.0).abs() <= 1e-12 * kscale || (g.0 == 0.0 && r.gain == 0.0) => {
+                g.1 += bf;
+                g.2 += af;
+            }
+            _ => groups.push((r.gain, bf, af)),
+        }
+    }
+    let c0 = c0 as i64;
+    let mut counts = vec![0i64; groups.len() + 1];
+    let zero = groups.iter().position(|g| g.0 == 0.0);
+    let (start, c_start) = match zero {
+        Some(z) => {
+            counts[z] = c0 + groups[z].1;
+            counts[z + 1] = c0 + groups[z].2;
+            (z, c0 + groups[z].1)
+        }
+        None => {
+            let i0 = groups.iter().filter(|g| g.0 < 0.0).count();
+            counts[i0] = c0;
+            (i0, c0)
+        }
+    };
+    let _ = c_start;
+    let right_from = if zero.is_some() { start + 1 } else { start };
+    for j in right_from..groups.len() {
+        counts[j + 1] = counts[j] + groups[j].2 - groups[j].1;
+    }
+    for j in (0..start).rev() {
+        counts[j] = counts[j + 1] - (groups[j].2 - groups[j].1);
+    }
+    if counts.iter().any(|&c| c < 0) {
+        return None;
+    }
+    Some((groups.iter().map(|g| (g.0, g.2 - g.1)).collect(), counts))
+}
+
+pub(super) fn assemble(
+    plant: &Plant,
+    c0: usize,
+    mut roots: Vec<CrossRoot>,
+    search_limit: f64,
+    gain_limit: Option<f64>,
+) -> Result<GainSet> {
+    roots.sort_by(|a, b| a.gain.total_cmp(&b.gain).then(a.omega.total_cmp(&b.omega)));
+    let tau_pos = plant.delay() > 0.0;
+    let kscale = roots.iter().map(|r| r.gain.abs()).fold(0.0, f64::max);
+    let kscale = if kscale > 0.0 { kscale } else { 1.0 };
+    let (groups, counts, by_directions) = match segment_counts(c0, &roots) {
+        Some((g, c)) => (g, c, true),
+        None => {
+            // Degenerate: group by gain without directions, count spectrally per segment.
+            let mut g: Vec<(f64, i64)> = Vec::new();
+            for r in &roots {
+                match g.last() {
+                    Some(x) if (r.gain - x.0).abs() <= 1e-12 * kscale => {}
+                    _ => g.push((r.gain, 0)),
+                }
+            }
+            let mut c = Vec::with_capacity(g.len() + 1);
+            for j in 0..=g.len() {
+                let iv = GainInterval {
+                    lo: (j > 0).then(|| g[j - 1].0),
+                    hi: g.get(j).map(|x| x.0),
+                };
+                // Only the verdict matters here (0 = stable, 1 = at least one RHP root): one
+                // rightmost root is cheap even far out in k, where a full count is not. A segment
+                // the spectral method cannot certify (e.g. a sliver between almost coincident
+                // crossings at a double root s = 0, τ exactly at the stabilisability limit) is not
+                // claimed stable: the degenerate case is conservative.
+                let count = match spectral_abscissa(plant, iv.interior_point(kscale)) {
+                    Ok(a) if a < 0.0 => 0,
+                    _ => 1,
+                };
+                c.push(count);
+            }
+            for j in 0..g.len() {
+                g[j].1 = c[j + 1] - c[j];
+            }
+            (g, c, false)
+        }
+    };
+    let crossings: Vec<Crossing> = if by_directions {
+        roots
+            .iter()
+            .map(|r| {
+                let (b, a) = r.before_after.unwrap_or((0, 0));
+                Crossing {
+                    omega: r.omega,
+                    gain: r.gain,
+                    roots_moved: (a - b) as i32,
+                }
+            })
+            .collect()
+    } else {
+        roots
+            .iter()
+            .map(|r| Crossing {
+                omega: r.omega,
+                gain: r.gain,
+                roots_moved: 0,
+            })
+            .collect()
+    };
+    let mut segments = Vec::with_capacity(counts.len());
+    let glim = gain_limit.unwrap_or(f64::INFINITY);
+    for (j, &c) in counts.iter().enumerate() {
+        let lo = (j > 0).then(|| groups[j - 1].0);
+        let hi = groups.get(j).map(|g| g.0);
+        let interval = GainInterval { lo, hi };
+        let outer = tau_pos && (lo.is_none() || hi.is_none());
+        let sample = match (lo, hi) {
+            (Some(l), None) if tau_pos => l + 0.5 * (glim - l).min(l.abs().max(kscale)),
+            (None, Some(h)) if tau_pos => h - 0.5 * (h + glim).min(h.abs().max(kscale)),
+            _ => interval.interior_point(kscale),
+        };
+        segments.push(GainSegment {
+            interval,
+            rhp_roots: c.max(0) as usize,
+            lower_bound: outer,
+            sample,
+        });
+    }
+    let intervals = segments
+        .iter()
+        .filter(|s| s.rhp_roots == 0 && !s.lower_bound)
+        .map(|s| s.interval)
+        .collect();
+    Ok(GainSet {
+        intervals,
+        crossings,
+        segments,
+        search_limit,
+        gain_limit,
+        open_loop_rhp_poles: c0,
+        counted_by_directions: by_directions,
+        confirmations: vec![],
+        confirmed: false,
+    })
+}

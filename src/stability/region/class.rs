@@ -1,0 +1,381 @@
+//! The normalised unstable class and its exact per-θ decision (see [`super`]).
+
+use super::*;
+
+/// The normalised class `1/((σ − 1)·ΠF_i(σ))·e^(−θσ)`, with the polynomials of `φ′` precomputed.
+#[derive(Debug, Clone)]
+pub(super) struct UnstableClass {
+    pub(super) factors: Vec<StableFactor>,
+    /// `φ′·(1+x)Πd_i = A(x) − θ·B(x)`.
+    pub(super) a_poly: Poly,
+    pub(super) b_poly: Poly,
+    /// Frequencies where an undamped pair's phase jumps by π.
+    pub(super) jumps: Vec<f64>,
+    /// `κ₁ = |D(0)|`.
+    pub(super) k1: f64,
+    /// Beyond this ω, `|D(jω)|` increases.
+    pub(super) omega_mono: f64,
+    /// `|D(jω)|² − |D(0)|²` divided by x.
+    pub(super) equal_gain_poly: Poly,
+}
+
+/// One axis crossing of the normalised loop: `L(jω)` on the negative real axis.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ScaledCrossing {
+    /// Crossing frequency ω > 0 (normalised, `ω_true = a·ω`).
+    pub omega: f64,
+    /// The scaled gain `κ = kα/a³` at which `±jω` are closed-loop roots.
+    pub gain: f64,
+    /// The level: `φ(ω) = 2π·level`.
+    pub level: i64,
+    /// φ increases through the level (the crossing adds one to W's half-count).
+    pub up: bool,
+}
+
+/// A stabilising interval of scaled gains with the crossings bounding it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ScaledGainInterval {
+    /// Lower end (`κ₁ = |D(0)|` or a crossing gain).
+    pub lo: f64,
+    /// Upper end (`None`: unbounded, only without delay).
+    pub hi: Option<f64>,
+    /// The crossing at the lower end (`None`: the ω = 0 crossing `κ₁`).
+    pub lo_crossing: Option<ScaledCrossing>,
+    /// The crossing at the upper end.
+    pub hi_crossing: Option<ScaledCrossing>,
+}
+
+/// The exact stabilising set of the normalised loop at one θ.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScaledGainSet {
+    /// θ = a·τ.
+    pub theta: f64,
+    /// `κ₁ = |D(0)|` (every stabilising κ exceeds it).
+    pub k1: f64,
+    /// `sign φ′(0)` (+1 when θ is below the interlacing bound).
+    pub s0: i32,
+    /// Crossings found, ascending in gain (complete below the largest up-crossing gain, plus
+    /// the next one).
+    pub crossings: Vec<ScaledCrossing>,
+    /// Stabilising intervals, ascending.
+    pub intervals: Vec<ScaledGainInterval>,
+    /// Winding numbers W of the gain segments above κ₁ (the decision's signature).
+    pub windings: Vec<i32>,
+}
+
+impl UnstableClass {
+    pub(super) fn new(factors: &[StableFactor]) -> Result<Self> {
+        for f in factors {
+            f.check()?;
+        }
+        // d_0 = 1 + x, n_0 = 1.
+        let mut ds: Vec<Poly> = vec![Poly::new(vec![1.0, 1.0])];
+        let mut ns: Vec<Poly> = vec![Poly::constant(1.0)];
+        for f in factors {
+            let (n, d) = f.rational();
+            ns.push(Poly::new(n));
+            ds.push(Poly::new(d));
+        }
+        let prod_except = |skip: Option<usize>| {
+            ds.iter()
+                .enumerate()
+                .filter(|(i, _)| Some(*i) != skip)
+                .fold(Poly::constant(1.0), |acc, (_, d)| &acc * d)
+        };
+        let b_poly = prod_except(None);
+        let mut a_poly = &ns[0] * &prod_except(Some(0));
+        for (i, n) in ns.iter().enumerate().skip(1) {
+            a_poly = &a_poly - &(n * &prod_except(Some(i)));
+        }
+        let jumps = factors
+            .iter()
+            .filter_map(|f| match *f {
+                StableFactor::Pair { zeta: 0.0, w } => Some(w),
+                _ => None,
+            })
+            .collect();
+        let k1 = factors.iter().map(|f| f.mag2(0.0)).product::<f64>().sqrt();
+        let omega_mono = factors
+            .iter()
+            .map(|f| match *f {
+                StableFactor::Real { .. } => 0.0,
+                StableFactor::Pair { w, .. } => w,
+            })
+            .fold(1.0, f64::max);
+        let mut full = Poly::new(vec![1.0, 1.0]);
+        for f in factors {
+            full = &full * &Poly::new(f.mag2_poly());
+        }
+        // (|D(jω)|² − |D(0)|²)/x: drop the constant term, shift down.
+        let equal_gain_poly = Poly::new(full.coeffs()[1..].to_vec());
+        Ok(UnstableClass {
+            factors: factors.to_vec(),
+            a_poly,
+            b_poly,
+            jumps,
+            k1,
+            omega_mono,
+            equal_gain_poly,
+        })
+    }
+
+    /// `ψ(ω) = arctan ω − Σβ_i(ω)`.
+    pub(super) fn psi(&self, om: f64, right: bool) -> f64 {
+        om.atan() - self.factors.iter().map(|f| f.phase(om, right)).sum::<f64>()
+    }
+
+    pub(super) fn gain(&self, om: f64) -> f64 {
+        let x = om * om;
+        ((1.0 + x) * self.factors.iter().map(|f| f.mag2(x)).product::<f64>()).sqrt()
+    }
+
+    /// Lemma 2's (generalised) bound: `φ′(0) = 0` at `θ = 1 − Σβ_i′(0)`.
+    pub(super) fn interlacing_bound(&self) -> f64 {
+        1.0 - self
+            .factors
+            .iter()
+            .map(|f| match *f {
+                StableFactor::Real { p } => 1.0 / p,
+                StableFactor::Pair { zeta, w } => 2.0 * zeta / w,
+            })
+            .sum::<f64>()
+    }
+
+    /// Closed-form `FiniteFrequency` candidates `(θ, ω)` in `[0, 1)`.
+    pub(super) fn finite_frequency_candidates(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for x in self.equal_gain_poly.positive_roots() {
+            let om = x.sqrt();
+            for right in [false, true] {
+                let p = self.psi(om, right);
+                // θ = (ψ − 2πm)/ω ∈ [0, 1): m from ceil((ψ − ω)/2π) to floor(ψ/2π).
+                let m_hi = (p / TWO_PI).floor() as i64;
+                let m_lo = ((p - om) / TWO_PI).ceil() as i64;
+                for m in m_lo..=m_hi {
+                    let th = (p - TWO_PI * m as f64) / om;
+                    if (0.0..1.0).contains(&th) {
+                        out.push((th, om));
+                    }
+                }
+                if !self.jumps.contains(&om) {
+                    break;
+                }
+            }
+        }
+        out
+    }
+
+    /// The exact stabilising κ set at θ.
+    pub(super) fn decide(&self, theta: f64) -> Result<ScaledGainSet> {
+        let crit = &self.a_poly - &self.b_poly.scale(theta);
+        let s0v = crit.coeff(0);
+        let s0 = if s0v > 0.0 { 1 } else { -1 };
+        let mut splits: Vec<f64> = crit.positive_roots().into_iter().map(f64::sqrt).collect();
+        splits.extend(self.jumps.iter().copied());
+        splits.sort_by(f64::total_cmp);
+        splits.dedup();
+        let phi = |om: f64, right: bool| self.psi(om, right) - theta * om;
+        let mut cr: Vec<ScaledCrossing> = Vec::new();
+        let push_levels = |lo: f64, flo: f64, hi: f64, fhi: f64, cr: &mut Vec<ScaledCrossing>| {
+            let (vmin, vmax) = (flo.min(fhi), flo.max(fhi));
+            let up = fhi > flo;
+            let mut m = (vmin / TWO_PI).floor() as i64 + 1;
+            while (m as f64) * TWO_PI < vmax {
+                let level = m as f64 * TWO_PI;
+                if level > vmin {
+                    let r = bracketed_root(
+                        |x| {
+                            if x == lo {
+                                flo - level
+                            } else if x == hi {
+                                fhi - level
+                            } else {
+                                phi(x, false) - level
+                            }
+                        },
+                        lo,
+                        hi,
+                        4.0 * f64::EPSILON * hi,
+                    )?;
+                    cr.push(ScaledCrossing {
+                        omega: r,
+                        gain: self.gain(r),
+                        level: m,
+                        up,
+                    });
+                }
+                m += 1;
+            }
+            Ok::<(), Error>(())
+        };
+        let mut lo = 0.0;
+        let mut flo = 0.0;
+        for &b in &splits {
+            let fb = phi(b, false);
+            push_levels(lo, flo, b, fb, &mut cr)?;
+            let fr = phi(b, true);
+            if self.jumps.contains(&b) && fr != fb {
+                // Undamped pair: φ drops by π at ω = w; levels inside cross at gain 0.
+                let mut m = (fr / TWO_PI).floor() as i64 + 1;
+                while (m as f64) * TWO_PI < fb {
+                    cr.push(ScaledCrossing {
+                        omega: b,
+                        gain: 0.0,
+                        level: m,
+                        up: false,
+                    });
+                    m += 1;
+                }
+            }
+            lo = b;
+            flo = fr;
+        }
+        // Last, unbounded piece: monotone.
+        let k_cap = cr
+            .iter()
+            .filter(|c| c.up)
+            .map(|c| c.gain)
+            .fold(self.k1, f64::max);
+        let mut g_stop = None;
+        if theta > 0.0 {
+            // Decreasing to −∞: levels below flo, until past ω_mono and above k_cap.
+            let mut m = (flo / TWO_PI).ceil() as i64 - 1;
+            let mut a = lo;
+            let mut fa = flo;
+            for _ in 0..10_000 {
+                let level = m as f64 * TWO_PI;
+                let mut b = (2.0 * a).max(a + 1.0);
+                let mut fb = phi(b, true);
+                while fb > level {
+                    a = b;
+                    fa = fb;
+                    b *= 2.0;
+                    fb = phi(b, true);
+                    if !b.is_finite() {
+                        return Err(Error::Numerical("region: crossing search diverged".into()));
+                    }
+                }
+                let (aa, faa) = (a, fa);
+                let r = bracketed_root(
+                    |x| {
+                        if x == aa {
+                            faa - level
+                        } else if x == b {
+                            fb - level
+                        } else {
+                            phi(x, true) - level
+                        }
+                    },
+                    aa,
+                    b,
+                    4.0 * f64::EPSILON * b,
+                )?;
+                let g = self.gain(r);
+                cr.push(ScaledCrossing {
+                    omega: r,
+                    gain: g,
+                    level: m,
+                    up: false,
+                });
+                a = r;
+                fa = level;
+                m -= 1;
+                if r > self.omega_mono && g > k_cap {
+                    g_stop = Some(g);
+                    break;
+                }
+            }
+            if g_stop.is_none() {
+                return Err(Error::Numerical(
+                    "region: crossing search did not reach the gain bound".into(),
+                ));
+            }
+        } else {
+            // θ = 0: φ tends to π/2 − Σ(π/2 per real pole, π per pair).
+            let finf = PI / 2.0
+                - self
+                    .factors
+                    .iter()
+                    .map(|f| match f {
+                        StableFactor::Real { .. } => PI / 2.0,
+                        StableFactor::Pair { .. } => PI,
+                    })
+                    .sum::<f64>();
+            let (vmin, vmax) = (flo.min(finf), flo.max(finf));
+            let mut m = (vmin / TWO_PI).floor() as i64 + 1;
+            while (m as f64) * TWO_PI < vmax {
+                let level = m as f64 * TWO_PI;
+                if level > vmin && level != flo {
+                    let mut b = (2.0 * lo).max(lo + 1.0);
+                    while (phi(b, true) - level).signum() == (flo - level).signum() {
+                        b *= 2.0;
+                        if !b.is_finite() {
+                            return Err(Error::Numerical("region: θ = 0 search diverged".into()));
+                        }
+                    }
+                    let r = bracketed_root(
+                        |x| phi(x, true) - level,
+                        lo.max(f64::MIN_POSITIVE),
+                        b,
+                        4.0 * f64::EPSILON * b,
+                    )?;
+                    cr.push(ScaledCrossing {
+                        omega: r,
+                        gain: self.gain(r),
+                        level: m,
+                        up: finf > flo,
+                    });
+                }
+                m += 1;
+            }
+        }
+        if let Some(g_stop) = g_stop {
+            // Crossings above the last one found on the unbounded piece may be incomplete.
+            cr.retain(|c| c.gain <= g_stop);
+        }
+        cr.sort_by(|a, b| a.gain.total_cmp(&b.gain).then(a.omega.total_cmp(&b.omega)));
+        // Winding numbers of the segments above κ₁.
+        let dir = |c: &ScaledCrossing| if c.up { 2 } else { -2 };
+        let mut wnum = s0
+            + cr.iter()
+                .filter(|c| c.gain <= self.k1)
+                .map(dir)
+                .sum::<i32>();
+        let above: Vec<ScaledCrossing> = cr.iter().copied().filter(|c| c.gain > self.k1).collect();
+        let mut intervals = Vec::new();
+        let mut windings = Vec::new();
+        let mut lo_g = self.k1;
+        let mut lo_c: Option<ScaledCrossing> = None;
+        for c in above.iter().copied().map(Some).chain(std::iter::once(None)) {
+            if lo_g <= k_cap {
+                windings.push(wnum);
+            }
+            let hi_g = c.map_or(f64::INFINITY, |c| c.gain);
+            // Slivers of relative width below 1e-14 (degenerate, coincident crossings) are ignored.
+            if wnum == 1 && hi_g - lo_g > 1e-14 * hi_g.min(1e300) {
+                intervals.push(ScaledGainInterval {
+                    lo: lo_g,
+                    hi: c.map(|c| c.gain),
+                    lo_crossing: lo_c,
+                    hi_crossing: c,
+                });
+            }
+            match c {
+                Some(c) => {
+                    wnum += dir(&c);
+                    lo_g = c.gain;
+                    lo_c = Some(c);
+                }
+                None => break,
+            }
+        }
+        Ok(ScaledGainSet {
+            theta,
+            k1: self.k1,
+            s0,
+            crossings: cr,
+            intervals,
+            windings,
+        })
+    }
+}

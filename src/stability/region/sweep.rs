@@ -1,0 +1,224 @@
+//! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
+
+use super::*;
+
+/// Nodes of an inclusive range: `n` evenly spaced points from `lo` to `hi` (`lo` for n = 1).
+pub(super) fn nodes(r: &std::ops::RangeInclusive<f64>, n: usize) -> Vec<f64> {
+    let (lo, hi) = (*r.start(), *r.end());
+    if n == 1 {
+        return vec![lo];
+    }
+    (0..n)
+        .map(|i| {
+            if i + 1 == n {
+                hi
+            } else {
+                lo + (hi - lo) * i as f64 / (n - 1) as f64
+            }
+        })
+        .collect()
+}
+
+pub(super) fn check_range(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<()> {
+    let (lo, hi) = (*r.start(), *r.end());
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err(Error::invalid(name, "range ends must be finite"));
+    }
+    if n == 0 {
+        return Err(Error::invalid(name, "needs at least one point (N ≥ 1)"));
+    }
+    if n > 1 && lo >= hi {
+        return Err(Error::invalid(
+            name,
+            format!("needs LO < HI, got {lo}:{hi}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The most optimistic or conservative point of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Extreme {
+    /// `θ_paper − θ_exact` there.
+    pub difference: f64,
+    /// ζ.
+    pub zeta: f64,
+    /// `ω_n/a`.
+    pub w: f64,
+}
+
+/// Where and by how much Lemma 2 differs from the exact region over a sweep.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RegionSummary {
+    /// Number of points.
+    pub points: usize,
+    /// Points where the sup agrees with `max(1 − 2ζ/w, 0)` to 1e-12.
+    pub sup_agrees: usize,
+    /// Points where the paper's sup is larger (it claims delays no gain stabilises).
+    pub optimistic: usize,
+    /// Points where the exact sup is larger.
+    pub conservative: usize,
+    /// Points where the paper claims some θ but none is stabilisable.
+    pub paper_claims_but_never: usize,
+    /// Points whose exact set is not one interval `[0, θ*)`.
+    pub not_interval_from_zero: usize,
+    /// Points whose θ sets disagree somewhere (symmetric difference > 1e-12).
+    pub any_disagreement: usize,
+    /// Largest `θ_paper − θ_exact`.
+    pub max_optimistic: Option<Extreme>,
+    /// Most negative `θ_paper − θ_exact`.
+    pub max_conservative: Option<Extreme>,
+    /// Largest length of the θ set where they disagree.
+    pub max_disagreement: Option<Extreme>,
+    /// Points by mechanism at the limit, in [`LimitMechanism`] order.
+    pub by_mechanism: Vec<(LimitMechanism, usize)>,
+}
+
+/// A (ζ, w) grid of [`RegionPoint`]s, `points[iw * zeta.len() + iz]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RegionGrid {
+    /// ζ nodes.
+    pub zeta: Vec<f64>,
+    /// `ω_n/a` nodes.
+    pub w: Vec<f64>,
+    /// The points, w-major.
+    pub points: Vec<RegionPoint>,
+    /// Wall-clock time of the sweep in seconds.
+    pub seconds: f64,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+impl RegionGrid {
+    /// The point at `(iz, iw)`.
+    pub fn point(&self, iz: usize, iw: usize) -> Option<&RegionPoint> {
+        if iz < self.zeta.len() {
+            self.points.get(iw * self.zeta.len() + iz)
+        } else {
+            None
+        }
+    }
+
+    /// Where and by how much Lemma 2 differs.
+    pub fn summary(&self) -> RegionSummary {
+        let tol = 1e-12;
+        let mut s = RegionSummary {
+            points: self.points.len(),
+            sup_agrees: 0,
+            optimistic: 0,
+            conservative: 0,
+            paper_claims_but_never: 0,
+            not_interval_from_zero: 0,
+            any_disagreement: 0,
+            max_optimistic: None,
+            max_conservative: None,
+            max_disagreement: None,
+            by_mechanism: Vec::new(),
+        };
+        let all = [
+            LimitMechanism::InterlacingAtZero,
+            LimitMechanism::FiniteFrequency,
+            LimitMechanism::GainCoincidence,
+            LimitMechanism::Tangency,
+            LimitMechanism::NeverStabilizable,
+        ];
+        let mut counts = [0usize; 5];
+        for p in &self.points {
+            let e = Extreme {
+                difference: p.difference,
+                zeta: p.zeta,
+                w: p.w,
+            };
+            if p.difference > tol {
+                s.optimistic += 1;
+                if s.max_optimistic.is_none_or(|m| p.difference > m.difference) {
+                    s.max_optimistic = Some(e);
+                }
+            } else if p.difference < -tol {
+                s.conservative += 1;
+                if s.max_conservative
+                    .is_none_or(|m| p.difference < m.difference)
+                {
+                    s.max_conservative = Some(e);
+                }
+            } else {
+                s.sup_agrees += 1;
+            }
+            if p.theta_exact.is_none() && p.theta_paper > 0.0 {
+                s.paper_claims_but_never += 1;
+            }
+            if !p.is_interval_from_zero && p.theta_exact.is_some() {
+                s.not_interval_from_zero += 1;
+            }
+            if p.disagreement > tol {
+                s.any_disagreement += 1;
+                if s.max_disagreement
+                    .is_none_or(|m| p.disagreement > m.difference)
+                {
+                    s.max_disagreement = Some(Extreme {
+                        difference: p.disagreement,
+                        ..e
+                    });
+                }
+            }
+            if let Some(i) = all.iter().position(|m| *m == p.mechanism) {
+                counts[i] += 1;
+            }
+        }
+        s.by_mechanism = all.into_iter().zip(counts).collect();
+        s
+    }
+}
+
+/// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon).
+/// `progress(done, total)` is called as points finish (from worker threads); pass `&|_, _| {}`
+/// for none. Deterministic: each point is computed independently of the scheduling.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
+/// N = 0, ζ < 0 or w ≤ 0; [`Error::Numerical`] from a point.
+///
+/// # Example
+/// ```
+/// use delaystab::stability::region::region_sweep;
+/// let g = region_sweep(0.5..=1.5, 3.0..=6.0, 3, 2, &|_, _| {}).unwrap();
+/// assert_eq!(g.points.len(), 6);
+/// assert!(g.summary().points == 6);
+/// ```
+pub fn region_sweep(
+    zeta: std::ops::RangeInclusive<f64>,
+    w: std::ops::RangeInclusive<f64>,
+    nz: usize,
+    nw: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RegionGrid> {
+    check_range("zeta", &zeta, nz)?;
+    check_range("wn_over_a", &w, nw)?;
+    if *zeta.start() < 0.0 {
+        return Err(Error::invalid("zeta", "damping must be ≥ 0"));
+    }
+    if *w.start() <= 0.0 {
+        return Err(Error::invalid("wn_over_a", "ω_n/a must be > 0"));
+    }
+    let zs = nodes(&zeta, nz);
+    let ws = nodes(&w, nw);
+    let total = nz * nw;
+    let done = AtomicUsize::new(0);
+    let t0 = Instant::now();
+    let points: Result<Vec<RegionPoint>> = (0..total)
+        .into_par_iter()
+        .map(|i| {
+            let p = stabilizability_limit(zs[i % nz], ws[i / nz]);
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(d, total);
+            p
+        })
+        .collect();
+    Ok(RegionGrid {
+        zeta: zs,
+        w: ws,
+        points: points?,
+        seconds: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    })
+}
