@@ -81,7 +81,7 @@ fn max_match_error(want: &[Complex64], got: &[Complex64]) -> f64 {
 
 /// Source: closed form — C(sI − A)⁻¹B must equal N(s)/D(s) at any s (Kailath 1980, §2.1).
 #[test]
-fn realisations_reproduce_g() {
+fn realizations_reproduce_g() {
     let pts = [c(0.3, 0.0), c(0.0, 1.7), c(-0.4, 2.5), c(2.0, -3.0)];
     for plant in [cstr(), zeroed()] {
         for r in Realization::ALL {
@@ -606,7 +606,7 @@ fn error_dynamics_is_static_loop() -> Result<()> {
 fn phase_crossings_are_true_crossings_with_unstable_complex_poles() {
     let den = Poly::from_roots(&[Complex64::new(0.5, 2.0), Complex64::new(0.5, -2.0)]);
     let plant = Plant::new(Poly::constant(3.0), den, 0.1).unwrap();
-    let cs = phase_crossings(&plant, Some(1e3)).unwrap();
+    let cs = phase_crossings(&plant, None).unwrap();
     assert!(!cs.is_empty());
     for c in &cs {
         let l = plant.freq_response(c.wu);

@@ -448,7 +448,7 @@ fn degenerate_plants_do_not_panic() {
 /// the first positive-frequency crossing coincide (a double root at s = 0): the degenerate
 /// count must still answer, with no stabilising gain, and just below τ* an interval exists.
 #[test]
-fn exactly_at_the_stabilisability_limit_the_set_is_empty() {
+fn exactly_at_the_stabilizability_limit_the_set_is_empty() {
     use delaystab::poly::Poly;
     let den = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
     let c1 = 10.51;

@@ -522,7 +522,7 @@ mod tests {
 
     /// Source: closed form — G = (s + 2)/((s + 1)(s + 3)) at s = j: (2 + j)/((1 + j)(3 + j)).
     #[test]
-    fn realisations_evaluate_g() {
+    fn realizations_evaluate_g() {
         let p = Plant::new(
             Poly::new(vec![2.0, 1.0]),
             Poly::new(vec![3.0, 4.0, 1.0]),

@@ -9,6 +9,19 @@
 /// Chebyshev extremal nodes on `[−τ, 0]` (θ_0 = 0, θ_N = −τ) and the differentiation matrix
 /// (Trefethen 2000, `cheb`, with the trigonometric form of `x_i − x_j` and the negative-sum
 /// diagonal).
+///
+/// # Example
+/// ```
+/// use delaystab::num::cheb::cheb;
+/// let (theta, d) = cheb(2, 2.0); // nodes 0, −1, −2
+/// assert!((theta[1] + 1.0).abs() < 1e-15 && theta.len() == 3 && d.len() == 3);
+/// // d/dθ of θ² at θ = 0 is 0, at θ = −2 is −4 (exact for degree ≤ N).
+/// let dp: Vec<f64> = d.iter().map(|row| row.iter().zip(&theta).map(|(a, t)| a * t * t).sum()).collect();
+/// assert!(dp[0].abs() < 1e-14 && (dp[2] + 4.0).abs() < 1e-14);
+/// ```
+///
+/// ## References
+/// Trefethen (2000), ch. 6.
 pub fn cheb(n: usize, tau: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
     let nf = n as f64;
     let h = std::f64::consts::PI / (2.0 * nf);
@@ -38,6 +51,17 @@ pub fn cheb(n: usize, tau: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
 
 /// Lagrange basis values at `t` on the Chebyshev extremal nodes (barycentric formula, weights
 /// `(−1)^k`, halved at the ends).
+///
+/// # Example
+/// ```
+/// use delaystab::num::cheb::{cheb, lagrange};
+/// let (theta, _) = cheb(4, 1.0);
+/// let l = lagrange(&theta, -0.3);
+/// assert!((l.iter().sum::<f64>() - 1.0).abs() < 1e-15); // reproduces constants
+/// ```
+///
+/// ## References
+/// Berrut & Trefethen, *SIAM Review* 46(3), 2004.
 pub fn lagrange(theta: &[f64], t: f64) -> Vec<f64> {
     let n = theta.len() - 1;
     let mut l = vec![0.0; n + 1];

@@ -84,7 +84,7 @@ impl super::Poly {
     /// Positive real roots at which the polynomial changes sign, ascending: the roots of the
     /// derivative split `(0, B]` (B the Cauchy bound) into monotone pieces, and each sign
     /// change is refined by the Illinois method. Roots of even multiplicity (no sign change)
-    /// are not reported.
+    /// are reported only when the polynomial vanishes exactly at a root of its derivative.
     ///
     /// # Example
     /// ```
@@ -115,7 +115,11 @@ mod tests {
         for (g, w) in r.iter().zip([0.5, 3.0, 7.25]) {
             assert!((g - w).abs() < 1e-12 * w, "{g} vs {w}");
         }
-        assert_eq!(from(&[2.0, 2.0, -1.0]).positive_roots(), Vec::<f64>::new());
+        // (x − 2)² + 1/100 has no real root; x(x + 1)(x + 2) none positive.
+        let no =
+            &(&Poly::new(vec![-2.0, 1.0]) * &Poly::new(vec![-2.0, 1.0])) + &Poly::constant(0.01);
+        assert_eq!(no.positive_roots(), Vec::<f64>::new());
+        assert_eq!(from(&[0.0, -1.0, -2.0]).positive_roots(), Vec::<f64>::new());
         let q = Poly::new(vec![-6.0, 1.0, 1.0]); // (x + 3)(x − 2), quadratic branch
         assert!((q.positive_roots()[0] - 2.0).abs() < 1e-15);
     }

@@ -597,21 +597,21 @@ pub fn stability_chart_data(plant: &Plant, opts: &ChartOptions) -> Result<Stabil
     let columns: Vec<ChartColumn> = (0..nx)
         .into_par_iter()
         .map(|i| {
-            let centre = t0 + (i as f64 + 0.5) * (t1 - t0) / nx as f64;
-            // A degenerate crossing exactly at the centre (e.g. a double root at s = 0 when
+            let center = t0 + (i as f64 + 0.5) * (t1 - t0) / nx as f64;
+            // A degenerate crossing exactly at the center (e.g. a double root at s = 0 when
             // τ = τ*) can defeat the gain-set computation; a delay 10⁻⁷ (relative) away is
             // then used — still inside the cell.
             // The known one is where the branch ending at ω = 0 meets k = −1/G(0): avoid it
             // up front (the failing attempt is slow).
-            let centre = match tau_double {
-                Some(td) if (centre - td).abs() <= 1e-9 * td.abs().max(1e-300) => {
-                    centre * (1.0 + 1e-7)
+            let center = match tau_double {
+                Some(td) if (center - td).abs() <= 1e-9 * td.abs().max(1e-300) => {
+                    center * (1.0 + 1e-7)
                 }
-                _ => centre,
+                _ => center,
             };
             let mut last = None;
             let mut found = None;
-            for tau in [centre, centre * (1.0 + 1e-7), centre * (1.0 - 1e-7)] {
+            for tau in [center, center * (1.0 + 1e-7), center * (1.0 - 1e-7)] {
                 match stabilizing_gains_with(&plant.with_delay(tau)?, &gopts) {
                     Ok(set) => {
                         found = Some((tau, set));
@@ -621,7 +621,10 @@ pub fn stability_chart_data(plant: &Plant, opts: &ChartOptions) -> Result<Stabil
                 }
             }
             let Some((tau, set)) = found else {
-                return Err(last.unwrap_or_else(|| Error::Numerical("gain set failed".into())));
+                return Err(last.unwrap_or_else(|| Error::NoConvergence {
+                    method: "D-subdivision",
+                    detail: format!("no gain set near τ = {center}"),
+                }));
             };
             Ok(ChartColumn {
                 tau,

@@ -55,9 +55,12 @@ impl Phase {
             let mut stack = vec![(a0, ta, b0, tb)];
             while let Some((a, ta, b, tb)) = stack.pop() {
                 if self.evals > MAX_EVALS {
-                    return Err(Error::Numerical(
-                        "crossing search did not resolve the phase".into(),
-                    ));
+                    return Err(Error::NoConvergence {
+                        method: "D-subdivision",
+                        detail: format!(
+                            "crossing search did not resolve the phase in {MAX_EVALS} evaluations"
+                        ),
+                    });
                 }
                 let w = b - a;
                 let (l1, m2) = self.bounds(a, b);
@@ -351,9 +354,10 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
             }
             iter += 1;
             if iter > 60 {
-                return Err(Error::Numerical(
-                    "gain search did not close (60 doublings)".into(),
-                ));
+                return Err(Error::NoConvergence {
+                    method: "D-subdivision",
+                    detail: "gain search did not close (60 doublings)".into(),
+                });
             }
             add_freqs(&mut phase, omega, 2.0 * omega, &mut roots)?;
             omega *= 2.0;

@@ -234,7 +234,7 @@ impl Default for GainOptions {
 /// spectrally.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for a plant without dynamics; [`Error::Numerical`] if the
+/// [`Error::InvalidParameter`] for a plant without dynamics; [`Error::NoConvergence`] if the
 /// crossing search does not resolve (not expected) or the pole computation fails.
 ///
 /// # Example

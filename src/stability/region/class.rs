@@ -252,7 +252,10 @@ impl UnstableClass {
                     b *= 2.0;
                     fb = phi(b, true);
                     if !b.is_finite() {
-                        return Err(Error::Numerical("region: crossing search diverged".into()));
+                        return Err(Error::NoConvergence {
+                            method: "region crossing search",
+                            detail: "diverged".into(),
+                        });
                     }
                 }
                 let (aa, faa) = (a, fa);
@@ -286,9 +289,10 @@ impl UnstableClass {
                 }
             }
             if g_stop.is_none() {
-                return Err(Error::Numerical(
-                    "region: crossing search did not reach the gain bound".into(),
-                ));
+                return Err(Error::NoConvergence {
+                    method: "region crossing search",
+                    detail: "did not reach the gain bound".into(),
+                });
             }
         } else {
             // θ = 0: φ tends to π/2 − Σ(π/2 per real pole, π per pair).
@@ -310,7 +314,10 @@ impl UnstableClass {
                     while (phi(b, true) - level).signum() == (flo - level).signum() {
                         b *= 2.0;
                         if !b.is_finite() {
-                            return Err(Error::Numerical("region: θ = 0 search diverged".into()));
+                            return Err(Error::NoConvergence {
+                                method: "region crossing search",
+                                detail: "θ = 0 search diverged".into(),
+                            });
                         }
                     }
                     let r = bracketed_root(

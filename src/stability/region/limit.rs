@@ -115,7 +115,7 @@ impl Scanner<'_> {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a factor with `p ≤ 0`, `ζ < 0`, `w ≤ 0` or non-finite
-/// values; [`Error::Numerical`] if a crossing search fails (not expected).
+/// values; [`Error::NoConvergence`] if a crossing search fails (not expected).
 ///
 /// # Example
 /// ```
@@ -415,7 +415,7 @@ impl RegionPoint {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for `ζ < 0`, `w ≤ 0` or non-finite values;
-/// [`Error::Numerical`] if a crossing search fails.
+/// [`Error::NoConvergence`] if a crossing search fails.
 ///
 /// # Example
 /// ```
@@ -438,7 +438,7 @@ pub fn stabilizability_limit(zeta: f64, w: f64) -> Result<RegionPoint> {
 /// Lemma 1's class `α/(s − a)·e^(−τs)` by the same machinery (exact answer: θ* = 1).
 ///
 /// # Errors
-/// [`Error::Numerical`] if a crossing search fails (not expected).
+/// [`Error::NoConvergence`] if a crossing search fails (not expected).
 ///
 /// # Example
 /// ```

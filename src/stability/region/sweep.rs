@@ -176,7 +176,7 @@ impl RegionGrid {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
-/// N = 0, ζ < 0 or w ≤ 0; [`Error::Numerical`] from a point.
+/// N = 0, ζ < 0 or w ≤ 0; [`Error::NoConvergence`] from a point.
 ///
 /// # Example
 /// ```
