@@ -67,10 +67,10 @@ impl PlantPhase {
     /// # Example
     /// ```
     /// use delaystab::lti::{Plant, phase::PlantPhase};
-    /// // 1/(s − 1)·e^(−s): phase π − atan(ω) − ω, continuous through ω = 0.
+    /// // 1/(s − 1)·e^(−s): arg(jω − 1) = π − atan ω, so the phase is atan ω − π − ω.
     /// let ph = PlantPhase::of(&Plant::first_order(1.0, 1.0, 1.0)?)?;
     /// let w = 2.0f64;
-    /// assert!((ph.at(w) - (std::f64::consts::PI - w.atan() - w)).abs() < 1e-14);
+    /// assert!((ph.at(w) - (w.atan() - std::f64::consts::PI - w)).abs() < 1e-14);
     /// # Ok::<(), delaystab::Error>(())
     /// ```
     pub fn of(plant: &Plant) -> Result<PlantPhase> {

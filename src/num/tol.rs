@@ -19,7 +19,7 @@ pub const ROOT_RESIDUAL: f64 = 1e-9;
 /// # Example
 /// ```
 /// use delaystab::num::tol::{scaled, SAME_ROOT};
-/// assert_eq!(scaled(SAME_ROOT, 9.0), 1e-5);
+/// assert!((scaled(SAME_ROOT, 9.0) - 1e-5).abs() < 1e-20);
 /// ```
 pub fn scaled(rel: f64, scale: f64) -> f64 {
     rel * (1.0 + scale.abs())
