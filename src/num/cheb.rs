@@ -22,6 +22,7 @@
 ///
 /// ## References
 /// Trefethen (2000), ch. 6.
+#[allow(clippy::needless_range_loop)] // the formula is in the indices i, j
 pub fn cheb(n: usize, tau: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
     let nf = n as f64;
     let h = std::f64::consts::PI / (2.0 * nf);

@@ -134,7 +134,8 @@ pub(super) fn crossing_direction(
     let (n, dn) = plant.num().eval_c_d(s0);
     let fs = dd + k0 * (dn - n * tau) * e;
     let scale = dd.norm() + (k0 * dn).norm() + (k0 * n * tau).norm() + d.norm() / (1.0 + s0.norm());
-    if !(fs.norm() > 1e-10 * scale) {
+    // Also rejects a NaN derivative.
+    if fs.norm().partial_cmp(&(1e-10 * scale)) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let dsdk = -n * e / fs;
