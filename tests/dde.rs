@@ -581,3 +581,56 @@ fn non_finite_rhs_is_an_error() {
     let r = DdeSolver::new(&sys, &h, 0.0, 1.0, &Default::default());
     assert!(matches!(r, Err(Error::Numerical(_))));
 }
+
+/// Source: a second run of the same solver with full lookups: a system that declares it reads
+/// only part of a delayed state (`delayed_components`) gets bit-identical results, and the
+/// parts it does not declare are not needed by it.
+#[test]
+fn delayed_components_subset_matches_full_lookup() {
+    /// `x1' = −x2(t − 1)`, `x2' = x1` (reads only component 1 of the delayed state).
+    struct Pair {
+        partial: bool,
+    }
+    impl DdeSystem for Pair {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn delays(&self) -> &[f64] {
+            &[1.0]
+        }
+        fn rhs(&self, _t: f64, x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = -d[0][1];
+            dx[1] = x[0];
+        }
+        fn delayed_components(&self, _j: usize) -> std::ops::Range<usize> {
+            if self.partial { 1..2 } else { 0..2 }
+        }
+    }
+    let h = History::Constant(vec![1.0, 0.5]);
+    let o = opts(1e-9, 1e-12);
+    let full = solve(&Pair { partial: false }, &h, 0.0, 20.0, 0.1, &o).unwrap();
+    let part = solve(&Pair { partial: true }, &h, 0.0, 20.0, 0.1, &o).unwrap();
+    assert_eq!(full.x, part.x);
+    assert_eq!(full.stats, part.stats);
+    // a range outside the state is a typed error
+    struct Bad;
+    impl DdeSystem for Bad {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn delays(&self) -> &[f64] {
+            &[1.0]
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], _d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = 0.0;
+        }
+        fn delayed_components(&self, _j: usize) -> std::ops::Range<usize> {
+            0..2
+        }
+    }
+    let h1 = History::Constant(vec![0.0]);
+    assert!(matches!(
+        DdeSolver::new(&Bad, &h1, 0.0, 1.0, &o),
+        Err(Error::InvalidParameter { .. })
+    ));
+}

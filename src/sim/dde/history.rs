@@ -34,6 +34,7 @@ pub(super) struct Segments {
     n: usize,
     start: Vec<f64>,
     h: Vec<f64>,
+    inv_h: Vec<f64>,
     coef: Vec<f64>,
     head: usize,
     pub(super) len: usize,
@@ -46,6 +47,7 @@ impl Segments {
             n,
             start: vec![0.0; cap],
             h: vec![0.0; cap],
+            inv_h: vec![0.0; cap],
             coef: vec![0.0; cap * 5 * n],
             head: 0,
             len: 0,
@@ -75,15 +77,18 @@ impl Segments {
         let (cap, w) = (self.cap(), 5 * self.n);
         let mut start = vec![0.0; 2 * cap];
         let mut h = vec![0.0; 2 * cap];
+        let mut inv_h = vec![0.0; 2 * cap];
         let mut coef = vec![0.0; 2 * cap * w];
         for i in 0..self.len {
             let s = self.slot(i);
             start[i] = self.start[s];
             h[i] = self.h[s];
+            inv_h[i] = self.inv_h[s];
             coef[i * w..(i + 1) * w].copy_from_slice(&self.coef[s * w..(s + 1) * w]);
         }
         self.start = start;
         self.h = h;
+        self.inv_h = inv_h;
         self.coef = coef;
         self.head = 0;
     }
@@ -97,6 +102,7 @@ impl Segments {
         self.len += 1;
         self.start[s] = t;
         self.h[s] = h;
+        self.inv_h[s] = 1.0 / h;
         let w = 5 * self.n;
         &mut self.coef[s * w..(s + 1) * w]
     }
@@ -108,26 +114,44 @@ impl Segments {
         }
     }
 
-    /// Evaluates segment `i` (logical index) at time `s`.
+    /// Evaluates segment `i` (logical index) at time `s` (`out` has length `n`).
+    #[inline]
     pub(super) fn eval(&self, i: usize, s: f64, out: &mut [f64]) {
+        self.eval_range(i, s, 0..self.n, out);
+    }
+
+    /// Evaluates components `r` of segment `i` at time `s` into `out` (length `r.len()`).
+    #[inline]
+    pub(super) fn eval_range(&self, i: usize, s: f64, r: std::ops::Range<usize>, out: &mut [f64]) {
         let n = self.n;
         let k = self.slot(i);
-        let th = (s - self.start[k]) / self.h[k];
+        let th = (s - self.start[k]) * self.inv_h[k];
         let th1 = 1.0 - th;
         let c = &self.coef[k * 5 * n..(k + 1) * 5 * n];
-        let (r1, rest) = c.split_at(n);
-        let (r2, rest) = rest.split_at(n);
-        let (r3, rest) = rest.split_at(n);
-        let (r4, r5) = rest.split_at(n);
-        let it = out.iter_mut().zip(r1).zip(r2).zip(r3).zip(r4).zip(r5);
-        for (((((o, a), b), c), d), e) in it {
-            *o = a + th * (b + th1 * (c + th * (d + th1 * e)));
+        let (r1, r2, r3, r4, r5) = (
+            &c[r.start..r.end],
+            &c[n + r.start..n + r.end],
+            &c[2 * n + r.start..2 * n + r.end],
+            &c[3 * n + r.start..3 * n + r.end],
+            &c[4 * n + r.start..4 * n + r.end],
+        );
+        let len = r.len();
+        let out = &mut out[..len];
+        let (r2, r3, r4, r5) = (&r2[..len], &r3[..len], &r4[..len], &r5[..len]);
+        for i in 0..len {
+            out[i] = r1[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
         }
     }
 
     /// Index of the segment containing `s`, searched from `cursor` (moved there).
+    #[inline]
     pub(super) fn locate(&self, cursor: &mut usize, s: f64) -> usize {
         let mut c = (*cursor).min(self.len - 1);
+        // Fast path: still inside the cursor's segment (the common case, steps ≪ τ).
+        let k = self.slot(c);
+        if s >= self.start[k] && s <= self.start[k] + self.h[k] {
+            return c;
+        }
         while c > 0 && s < self.start_of(c) {
             c -= 1;
         }
@@ -136,6 +160,19 @@ impl Segments {
         }
         *cursor = c;
         c
+    }
+
+    /// Index of the segment containing `s`: the cursor's segment or its successor when the
+    /// query is near it (monotone queries: O(1)), else a binary search; moves the cursor.
+    pub(super) fn find(&self, cursor: &mut usize, s: f64) -> usize {
+        let c = (*cursor).min(self.len - 1);
+        let i = if s >= self.start_of(c) && (c + 1 >= self.len || s <= self.end_of(c + 1)) {
+            self.locate(cursor, s)
+        } else {
+            self.search(s)
+        };
+        *cursor = i;
+        i
     }
 
     /// Index of the segment containing `s` by binary search.
@@ -180,5 +217,27 @@ mod tests {
         assert_eq!(r.locate(&mut cur, 10.5), 8);
         assert_eq!(r.search(10.5), 8);
         assert_eq!(r.locate(&mut cur, 2.1), 0);
+    }
+
+    /// Source: a second algorithm: the cursor search `find` agrees with the binary search for
+    /// queries in any order (at a shared endpoint either neighbour is right: both contain it),
+    /// and `eval_range` with the matching components of `eval`.
+    #[test]
+    fn cursor_find_matches_binary_search() {
+        let mut r = Segments::new(2, 4);
+        for i in 0..30 {
+            let c = r.push(i as f64 * 0.5, 0.5);
+            c.copy_from_slice(&[1.0, 2.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]);
+        }
+        let mut cur = 0;
+        for q in [0.1, 0.2, 3.3, 3.4, 14.9, 0.0, 7.25, 7.0, 14.5, 2.6, 2.7, 2.75] {
+            let (i, j) = (r.find(&mut cur, q), r.search(q));
+            assert!(i == j || (i == j + 1 && r.start_of(i) == q), "q = {q}: {i} vs {j}");
+            assert!(r.start_of(i) <= q && q <= r.end_of(i), "q = {q}");
+            let (mut full, mut part) = ([0.0; 2], [0.0; 1]);
+            r.eval(cur, q, &mut full);
+            r.eval_range(cur, q, 1..2, &mut part);
+            assert_eq!(full[1], part[0]);
+        }
     }
 }

@@ -95,6 +95,13 @@ pub trait DdeSystem {
     fn discontinuities(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// The components of `x(t − τ_j)` that [`DdeSystem::rhs`] reads (default: all). The
+    /// solver interpolates only these; the other entries of `delayed[j]` are unspecified.
+    /// A loop that reads only the plant part of `x(t − τ)` saves the rest of the lookup.
+    fn delayed_components(&self, j: usize) -> std::ops::Range<usize> {
+        let _ = j;
+        0..self.dim()
+    }
 }
 
 /// Integrator options.

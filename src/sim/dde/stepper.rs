@@ -33,6 +33,10 @@ pub struct DdeSolver<'a> {
     k: [Vec<f64>; 7],
     delayed: Vec<f64>,
     cursors: Vec<usize>,
+    /// Components of each delayed state the system reads.
+    ranges: Vec<std::ops::Range<usize>>,
+    /// Cursor of [`DdeSolver::eval`] (observers query monotonically: O(1) amortised).
+    eval_cursor: std::cell::Cell<usize>,
     segs: Segments,
     /// Breaking points (sorted, merged), ending with `t_end`; flag: declared input step.
     breaks: Vec<(f64, bool)>,
@@ -149,6 +153,17 @@ impl<'a> DdeSolver<'a> {
                 format!("state {i} is not finite at t0 = {t0}"),
             ));
         }
+        let mut ranges = Vec::with_capacity(m);
+        for j in 0..m {
+            let r = sys.delayed_components(j);
+            if r.start > r.end || r.end > n {
+                return Err(Error::invalid(
+                    format!("delayed_components({j})"),
+                    format!("{r:?} is not a range of 0..{n}"),
+                ));
+            }
+            ranges.push(r);
+        }
         // Segment capacity: enough for τ_max at moderate steps; grows if needed.
         let cap = if m == 0 { 4 } else { 64 };
         let mut s = DdeSolver {
@@ -173,6 +188,8 @@ impl<'a> DdeSolver<'a> {
             k: std::array::from_fn(|_| vec![0.0; n]),
             delayed: vec![0.0; m * n],
             cursors: vec![0; m],
+            ranges,
+            eval_cursor: std::cell::Cell::new(0),
             segs: Segments::new(n, cap),
             breaks,
             next_break: 0,
@@ -255,7 +272,9 @@ impl<'a> DdeSolver<'a> {
                 format!("time {s} is outside the stored history (t = {})", self.t),
             ));
         }
-        let i = self.segs.search(s);
+        let mut c = self.eval_cursor.get();
+        let i = self.segs.find(&mut c, s);
+        self.eval_cursor.set(c);
         self.segs.eval(i, s, out);
         Ok(())
     }
@@ -270,12 +289,13 @@ impl<'a> DdeSolver<'a> {
                 self.history.eval(s, out);
             } else {
                 let i = self.segs.locate(&mut self.cursors[j], s);
-                self.segs.eval(i, s, out);
+                let r = self.ranges[j].clone();
+                self.segs.eval_range(i, s, r.clone(), &mut out[r]);
             }
         }
         let x = if from_state { &self.x } else { &self.xs };
         let m = self.delays.len();
-        const STACK: usize = 16;
+        const STACK: usize = 4;
         if m <= STACK {
             let mut refs: [&[f64]; STACK] = [&[]; STACK];
             for (j, r) in refs.iter_mut().enumerate().take(m) {
@@ -389,56 +409,54 @@ impl<'a> DdeSolver<'a> {
         };
 
         let n = self.n;
+        // Stage combinations x + h Σ a_ij k_j, on slices of length n (no bounds checks).
         macro_rules! stage {
-            ($idx:expr, $c:expr, $tc:expr, |$i:ident| $e:expr) => {{
-                for $i in 0..n {
-                    self.xs[$i] = $e;
+            ($idx:expr, $c:expr, $tc:expr, [$($a:expr => $j:expr),+]) => {{
+                {
+                    let x = &self.x[..n];
+                    let xs = &mut self.xs[..n];
+                    let k = &self.k;
+                    for i in 0..n {
+                        xs[i] = x[i] + h * (0.0 $(+ $a * k[$j][i])+);
+                    }
                 }
                 self.rhs($tc, t + $c * h, false, $idx);
             }};
         }
-        stage!(1, C2, t + C2 * h, |i| self.x[i] + h * A21 * self.k[0][i]);
-        stage!(2, C3, t + C3 * h, |i| self.x[i]
-            + h * (A31 * self.k[0][i] + A32 * self.k[1][i]));
-        stage!(3, C4, t + C4 * h, |i| self.x[i]
-            + h * (A41 * self.k[0][i]
-                + A42 * self.k[1][i]
-                + A43 * self.k[2][i]));
-        stage!(4, C5, t + C5 * h, |i| self.x[i]
-            + h * (A51 * self.k[0][i]
-                + A52 * self.k[1][i]
-                + A53 * self.k[2][i]
-                + A54 * self.k[3][i]));
-        stage!(5, 1.0, t_c1, |i| self.x[i]
-            + h * (A61 * self.k[0][i]
-                + A62 * self.k[1][i]
-                + A63 * self.k[2][i]
-                + A64 * self.k[3][i]
-                + A65 * self.k[4][i]));
-        for i in 0..n {
-            self.x_new[i] = self.x[i]
-                + h * (A71 * self.k[0][i]
-                    + A73 * self.k[2][i]
-                    + A74 * self.k[3][i]
-                    + A75 * self.k[4][i]
-                    + A76 * self.k[5][i]);
+        stage!(1, C2, t + C2 * h, [A21 => 0]);
+        stage!(2, C3, t + C3 * h, [A31 => 0, A32 => 1]);
+        stage!(3, C4, t + C4 * h, [A41 => 0, A42 => 1, A43 => 2]);
+        stage!(4, C5, t + C5 * h, [A51 => 0, A52 => 1, A53 => 2, A54 => 3]);
+        stage!(5, 1.0, t_c1, [A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4]);
+        {
+            let x = &self.x[..n];
+            let x1 = &mut self.x_new[..n];
+            let [k0, _, k2, k3, k4, k5, _] = &self.k;
+            let (k0, k2, k3, k4, k5) = (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n]);
+            for i in 0..n {
+                x1[i] = x[i]
+                    + h * (A71 * k0[i] + A73 * k2[i] + A74 * k3[i] + A75 * k4[i] + A76 * k5[i]);
+            }
         }
         std::mem::swap(&mut self.xs, &mut self.x_new);
         self.rhs(t_c1, t + h, false, 6);
         std::mem::swap(&mut self.xs, &mut self.x_new);
 
         let mut err = 0.0;
-        for i in 0..n {
-            let k = &self.k;
-            let e = h
-                * (E1 * k[0][i]
-                    + E3 * k[2][i]
-                    + E4 * k[3][i]
-                    + E5 * k[4][i]
-                    + E6 * k[5][i]
-                    + E7 * k[6][i]);
-            let sk = self.sk(self.x[i], self.x_new[i]);
-            err += (e / sk).powi(2);
+        {
+            let (x, x1) = (&self.x[..n], &self.x_new[..n]);
+            let [k0, _, k2, k3, k4, k5, k6] = &self.k;
+            let (k0, k2, k3, k4, k5, k6) =
+                (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+            let (atol, rtol) = (self.atol, self.rtol);
+            for i in 0..n {
+                let e = h
+                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i]
+                        + E7 * k6[i]);
+                let sk = atol + rtol * x[i].abs().max(x1[i].abs());
+                let q = e / sk;
+                err += q * q;
+            }
         }
         let err = (err / n as f64).sqrt();
 
@@ -527,6 +545,8 @@ impl<'a> DdeSolver<'a> {
             for c in &mut self.cursors {
                 *c = c.saturating_sub(dropped);
             }
+            self.eval_cursor
+                .set(self.eval_cursor.get().saturating_sub(dropped));
         }
         self.stats.max_history = self.stats.max_history.max(self.segs.len);
     }
