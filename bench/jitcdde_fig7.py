@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""The paper's Fig. 7 scenario (predictor-controller + outer PID) in jitcdde.
+"""The paper's Fig. 7 scenario with the 12 % delay mismatch (predictor-controller + outer PID)
+in jitcdde (bench/fig7_mismatch.toml).
 
 Written from the equations, independently of the Rust code:
 
-  plant     G(s) = 0.0646 / ((s - 1.1772)(s^2 + 10.51 s + 29.26)),  delay tau = 0.25
+  plant     G(s) = 0.0646 / ((s - 1.1772)(s^2 + 10.51 s + 29.26)),  delay tau = 0.28
             controllable canonical form, x1 phase variable, x2 = x1', x3 = x2':
             A = [[0,1,0],[0,0,1],[-d0,-d1,-d2]],  B = e3,  C = [0.0646, 0, 0]
             with s^3 + d2 s^2 + d1 s + d0 the monic denominator;
@@ -13,7 +14,7 @@ Written from the equations, independently of the Rust code:
             (desired s^3 + 9 s^2 + 23 s + 15, so F = [15 - d0, 23 - d1, 9 - d2])
   outer PID v = kp e + ki z - kd y'(t),  z' = e = r - y,  y'(t) = C A x(t - tau) (CB = 0),
             kp = 108, ki = 0.3, kd = 0.8 (derivative on the measurement)
-  inputs    r = 1 for t >= 0, d = -2 for t >= 50; zero initial state and history; t in [0, 100]
+  inputs    r = 1 for t >= 0, d = -2 for t >= 50, -4 for t >= 100; zero history; t in [0, 150]
   state     [x (3), xh (3), z (1)]
 
 Discontinuities (see jitcdde's docs, "Dealing with initial discontinuities"):
@@ -22,11 +23,11 @@ Discontinuities (see jitcdde's docs, "Dealing with initial discontinuities"):
     zero-amplitude jump of width 1e-4. Only x3, xh3 and z have a nonzero f(0+); the delayed
     terms read x1, x2 and xh1 only, whose derivatives are continuous there, so the jump's
     interpolation bump never enters the right-hand side: the treatment is exact.
-  * t = 50: the disturbance is a control parameter. Steps land exactly on t = 50, then
-    `set_parameters(d=-2)` and `adjust_diff()` again (same argument: d enters x3' only).
-  * Breaking points: steps are made to land exactly on t_b + j*tau (j = 1..3, tau = tau_hat =
-    0.25) for t_b in {0, 50}, where the delayed terms carry the propagated kinks (what
-    `step_on_discontinuities` does for the initial point, done here for both points).
+  * t = 50, 100: the disturbance is a control parameter. Steps land exactly there, then
+    `set_parameters(d)` and `adjust_diff()` again (same argument: d enters x3' only).
+  * Breaking points: steps are made to land exactly on t_b + n1 tau + n2 tau_hat
+    (1 <= n1 + n2 <= 3) for t_b in {0, 50, 100}, where the delayed terms carry the propagated
+    kinks (what `step_on_discontinuities` does for the initial point, done for all of them).
   The stepping loop is jitcdde's own `integrate` loop (try_single_step / accept_step) with
   each step shortened to end on the next stop, so the cost per step is jitcdde's.
 
@@ -35,7 +36,9 @@ variant (all anchors kept, jitcdde's cubic Hermite interpolant evaluated on the 
 are timed; the faster is reported as the peer's time (`sampling` in the JSON).
 
 Outputs: y(t) = C x(t - tau) and u(t) are reconstructed from the sampled state on the 0.01
-grid (tau = 25 grid steps), so no extra interpolation is involved.
+grid (tau = 28 grid steps), so no extra interpolation is involved. Errors are measured against
+the independent method-of-steps reference of fig7_reference.py (--reference), not against
+jitcdde's own tightest run (which shares its systematic error).
 
 Prints one JSON object. Wall times exclude the one-time C compilation (reported separately).
 """
@@ -52,13 +55,14 @@ import numpy as np
 
 KP, KI, KD = 108.0, 0.3, 0.8
 K_INJ = 600.0
-TAU = 0.25
+TAU = 0.28
 TAU_HAT = 0.25
 NUM = 0.0646
 R_STEP = 1.0
-D_STEP, T_DIST = -2.0, 50.0
-T_END = 100.0
+DIST = [(50.0, -2.0), (100.0, -2.0)]  # steps of d (cumulative): -2 from 50, -4 from 100
+T_END = 150.0
 DT_OUT = 0.01
+DEPTH = 3  # breaking points t_b + n1 tau + n2 tau_hat, n1 + n2 <= DEPTH, are stepped on
 
 
 def plant_coefficients():
@@ -148,11 +152,22 @@ def _hermite(anchors, tq):
     return h00 * ys[i] + h10 * h * ds[i] + h01 * ys[i + 1] + h11 * h * ds[i + 1]
 
 
+def stops_list():
+    pts = set()
+    for tb in [0.0] + [at for at, _ in DIST]:
+        for n1 in range(DEPTH + 1):
+            for n2 in range(DEPTH + 1 - n1):
+                p = tb + n1 * TAU + n2 * TAU_HAT
+                if 0.0 < p < T_END:
+                    pts.add(round(p, 12))
+    return sorted(pts)
+
+
 def simulate(dde, rtol, atol, sampling="dense"):
     """Run the scenario once; returns (t grid, full state samples, stats).
 
     sampling = "integrate": the usual jitcdde loop, one `integrate`-style advance and
-    `get_recent_state` per output time (10 001 Python-level calls).
+    `get_recent_state` per output time (15 001 Python-level calls).
     sampling = "dense": step straight through, keep every anchor, and evaluate jitcdde's own
     cubic Hermite interpolant on the whole grid at once in numpy (same values, far fewer
     Python calls: the faster way to use jitcdde here, so the fairer peer)."""
@@ -163,34 +178,40 @@ def simulate(dde, rtol, atol, sampling="dense"):
         warnings.simplefilter("ignore")  # "spline already contains points": intended reset
         dde.constant_past(np.zeros(7), time=0.0)
     dde.set_integration_parameters(
-        rtol=rtol, atol=atol, first_step=1e-3, min_step=1e-12, max_step=TAU
+        rtol=rtol, atol=atol, first_step=1e-3, min_step=1e-12, max_step=TAU_HAT
     )
     dde.set_parameters(0.0)
     dde.adjust_diff()
-    stops = [j * TAU for j in (1, 2, 3)] + [T_DIST] + [T_DIST + j * TAU for j in (1, 2, 3)]
-    stops = sorted(set(stops))
+    stops = stops_list()
+    switches = []
+    level = 0.0
+    for at, v in DIST:
+        level += v
+        switches.append((at, level))
     if sampling == "dense":
-        _step_to(dde, T_DIST, stops)
-        # adjust_diff (via get_state) forgets anchors older than max_delay: save them first.
-        first = [(a[0], np.array(a[1]), np.array(a[2])) for a in dde.DDE.get_full_state()]
-        dde.set_parameters(D_STEP)
-        dde.adjust_diff()
+        anchors = []
+        for at, level in switches:
+            _step_to(dde, at, stops)
+            # adjust_diff (via get_state) forgets anchors older than max_delay: save them first.
+            part = [(a[0], np.array(a[1]), np.array(a[2])) for a in dde.DDE.get_full_state()]
+            anchors = [a for a in anchors if a[0] < part[0][0]] + part
+            dde.set_parameters(level)
+            dde.adjust_diff()
         _step_to(dde, T_END, stops)
-        second = dde.DDE.get_full_state()
-        t_join = second[0][0]
-        anchors = [a for a in first if a[0] < t_join] + list(second)
+        last = list(dde.DDE.get_full_state())
+        anchors = [a for a in anchors if a[0] < last[0][0]] + last
         X = _hermite(anchors, tgrid)[:, :7]
         return tgrid, X, {"steps": steps[0], "rejected": steps[1]}
     X = np.zeros((n_out, 7))
     X[0] = dde.DDE.get_current_state()[:7]
-    switched = False
+    pending = list(switches)
     for i in range(1, n_out):
         ti = tgrid[i]
-        if not switched and ti > T_DIST:
-            _step_to(dde, T_DIST, stops)
-            dde.set_parameters(D_STEP)
+        while pending and ti > pending[0][0]:
+            _step_to(dde, pending[0][0], stops)
+            dde.set_parameters(pending[0][1])
             dde.adjust_diff()
-            switched = True
+            pending.pop(0)
         _step_to(dde, ti, stops)
         X[i] = dde.DDE.get_recent_state(ti)[:7]
         dde.DDE.forget(dde.max_delay)
@@ -214,29 +235,26 @@ def outputs(tgrid, X):
     return yv, u
 
 
-def write_reference(path, tgrid, yv, u, meta):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        fh.write(f"# Fig. 7 reference from jitcdde {meta['jitcdde']}, rtol={meta['rtol']:g}, "
-                 f"atol={meta['atol']:g}; y = C x(t - tau), u = v - F xh\n")
-        w = csv.writer(fh)
-        w.writerow(["t", "y", "u"])
-        for ti, yi, ui in zip(tgrid, yv, u):
-            w.writerow([f"{ti:.2f}", repr(float(yi)), repr(float(ui))])
+def read_reference(path):
+    """t, y, u columns of the method-of-steps reference (fig7_reference.py)."""
+    with open(path) as fh:
+        lines = [ln for ln in fh if not ln.startswith("#") and not ln.startswith("t,")]
+    data = np.loadtxt(lines, delimiter=",", ndmin=2)
+    return data[:, 0], data[:, 1], data[:, 2]
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tol", action="append", default=None,
                     help="RTOL:ATOL to time (repeatable); default a ladder 1e-4:1e-7 ... 1e-11:1e-14")
-    ap.add_argument("--ref-tol", default="1e-13:1e-16", help="RTOL:ATOL of the reference run")
+    ap.add_argument("--own-tol", default="1e-12:1e-15",
+                    help="RTOL:ATOL of jitcdde's own tightest run, compared with the reference")
     ap.add_argument("--repeat", type=int, default=5, help="timed runs per tolerance (best kept)")
     ap.add_argument("--reference", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                         "results", "fig7_reference.csv"))
     args = ap.parse_args()
     tols = args.tol or [f"1e-{p}:1e-{p + 3}" for p in range(4, 12)]
 
-    import jitcdde
     from importlib.metadata import version
 
     t0 = time.perf_counter()
@@ -244,16 +262,11 @@ def main():
     dde.compile_C(simplify=False)  # expressions are already minimal (and sympy is not needed)
     compile_s = time.perf_counter() - t0
 
-    rr, ra = (float(s) for s in args.ref_tol.split(":"))
-    t0 = time.perf_counter()
-    tg, Xref, st_ref = simulate(dde, rr, ra)
-    ref_s = time.perf_counter() - t0
-    y_ref, u_ref = outputs(tg, Xref)
-    # Self-check of the reference: one notch looser must agree to well below the timed errors.
-    _, Xchk, _ = simulate(dde, rr * 10, ra * 10)
-    y_chk, u_chk = outputs(tg, Xchk)
-    meta = {"jitcdde": version("jitcdde"), "rtol": rr, "atol": ra}
-    write_reference(args.reference, tg, y_ref, u_ref, meta)
+    t_ref, y_ref, u_ref = read_reference(args.reference)
+    rr, ra = (float(s) for s in args.own_tol.split(":"))
+    tg, Xown, st_own = simulate(dde, rr, ra)
+    assert len(tg) == len(t_ref) and np.max(np.abs(tg - t_ref)) < 1e-9
+    y_own, _ = outputs(tg, Xown)
 
     runs = []
     for spec in tols:
@@ -286,11 +299,9 @@ def main():
         "method": "Bogacki-Shampine 3(2), cubic Hermite history (jitcdde), C right-hand side",
         "compile_s": compile_s,
         "reference": {
-            "rtol": rr, "atol": ra, "wall_s": ref_s, "steps": st_ref["steps"],
             "file": os.path.relpath(args.reference),
-            "self_check_max_diff_y": float(np.max(np.abs(y_chk - y_ref))),
-            "self_check_max_diff_u": float(np.max(np.abs(u_chk - u_ref))),
-            "y_final": float(y_ref[-1]), "y_peak": float(np.max(y_ref)),
+            "own_tightest": {"rtol": rr, "atol": ra, "steps": st_own["steps"],
+                             "max_err_y": float(np.max(np.abs(y_own - y_ref)))},
         },
         "runs": runs,
     }

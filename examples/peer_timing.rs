@@ -9,20 +9,19 @@
 //!    (G(s) = 0.0646/((s − 1.1772)(s² + 10.51 s + 29.26)), k = 600, τ = 0.25) with
 //!    [`closed_loop_roots`]: fastest call over at least `--min-time` seconds, the roots
 //!    and their residuals (the peers' script compares them with its reference set).
-//! 2. **Fig. 7 scenario** (predictor–controller k = 600, poles {−1, −3, −5}, τ̂ = τ = 0.25, outer
-//!    PID kp = 108, ki = 0.3, kd = 0.8 on the measurement; r = 1 from t = 0, d = −2 from t = 50;
-//!    t ∈ [0, 100], output grid 0.01) with our Dormand–Prince integrator at each tolerance, its
-//!    wall time, steps, and the max error of y and u against the jitcdde reference CSV written
-//!    by `bench/jitcdde_fig7.py` (skipped with a note if the file is missing).
+//! 2. **Fig. 7 scenario with the 12 % delay mismatch** (`bench/fig7_mismatch.toml`:
+//!    predictor–controller k = 600, poles {−1, −3, −5}, τ = 0.28, τ̂ = 0.25, outer PID
+//!    kp = 108, ki = 0.3, kd = 0.8 on the measurement; r = 1 from t = 0, d = −2 from t = 50 and
+//!    −4 from t = 100; t ∈ [0, 150], output grid 0.01), integration alone, at each tolerance:
+//!    its wall time, steps, and the max error of y and u against the method-of-steps reference
+//!    CSV written by `bench/fig7_reference.py` (skipped with a note if the file is missing).
 //!
 //! The Fig. 7 run goes through the scenario runner ([`closed_loop::simulate`] on the TOML of
-//! [`fig7_toml`], the issue-3 contract) when the runner accepts it. TODO(lead): the runner does
-//! not support the outer PID (`[controller.pid]`) yet; until it does, the runner's error is
-//! reported in the JSON (`fig7.runner_error`) and the loop is integrated from a direct
-//! [`DdeSystem`] (`Fig7` below: controllable canonical form, the same equations as
-//! `bench/jitcdde_fig7.py`) with [`dde::solve`] — the same integrator, so the timing is that of
-//! our solver on this loop. Once the PID lands the runner is used with no change here (both
-//! paths are then run and `fig7.direct_vs_runner_max_diff_y` cross-checks them).
+//! [`fig7_toml`]: assembly + integration + the sampled signals, no spectrum, no output
+//! formatting) — `wall_s`. It is cross-checked against a direct [`DdeSystem`] (`Fig7` below:
+//! controllable canonical form, the equations of `bench/jitcdde_fig7.py`, reading only the
+//! delayed components it needs) integrated with [`dde::solve`] — `direct_wall_s`, what the
+//! integrator costs with a lean right-hand side (the runner's rhs is the general loop model).
 
 use std::time::Instant;
 
@@ -34,20 +33,24 @@ use delaystab::sim::scenario::Scenario;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
 const NUM: f64 = 0.0646;
+/// Delay of the static loop whose rightmost roots are timed.
+const ROOTS_TAU: f64 = 0.25;
 const K_INJ: f64 = 600.0;
-const TAU: f64 = 0.25;
+const TAU: f64 = 0.28;
 const TAU_HAT: f64 = 0.25;
 const KP: f64 = 108.0;
 const KI: f64 = 0.3;
 const KD: f64 = 0.8;
-const T_DIST: f64 = 50.0;
+/// Disturbance steps (cumulative): −2 from t = 50, −4 from t = 100.
+const T_DIST: [f64; 2] = [50.0, 100.0];
 const D_STEP: f64 = -2.0;
 const R_STEP: f64 = 1.0;
-const T_END: f64 = 100.0;
+const T_END: f64 = 150.0;
 const DT_OUT: f64 = 0.01;
 
 /// The Fig. 7 scenario in the scenario-file format of issue 3, at the given tolerances.
 fn fig7_toml(rtol: f64, atol: f64) -> String {
+    let [t1, t2] = T_DIST;
     format!(
         r#"[plant]
 transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
@@ -70,7 +73,11 @@ at = 0.0
 value = {R_STEP}
 [[input]]
 kind = "disturbance"
-at = {T_DIST}
+at = {t1}
+value = {D_STEP}
+[[input]]
+kind = "disturbance"
+at = {t2}
 value = {D_STEP}
 
 [simulation]
@@ -136,7 +143,7 @@ impl DdeSystem for Fig7 {
     fn rhs(&self, t: f64, x: &[f64], delayed: &[&[f64]], dx: &mut [f64]) {
         let x_del = delayed[0];
         let xh_del = delayed[delayed.len() - 1];
-        let dist = if t >= T_DIST { D_STEP } else { 0.0 };
+        let dist = D_STEP * T_DIST.iter().filter(|&&at| t >= at).count() as f64;
         let u = self.control(x, x_del);
         let y = NUM * x_del[0];
         let innov = K_INJ * (y - NUM * xh_del[3]);
@@ -148,7 +155,15 @@ impl DdeSystem for Fig7 {
         dx[6] = R_STEP - y;
     }
     fn discontinuities(&self) -> Vec<f64> {
-        vec![T_DIST]
+        T_DIST.to_vec()
+    }
+    /// The rhs reads x(t − τ)[0..3] (y, y') and x̂(t − τ̂)[3] (ŷ).
+    fn delayed_components(&self, j: usize) -> std::ops::Range<usize> {
+        match (self.delays.len(), j) {
+            (1, _) => 0..6,
+            (_, 0) => 0..3,
+            _ => 3..6,
+        }
     }
 }
 
@@ -235,7 +250,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // 1. Rightmost roots of the static loop.
     let d = denominator();
-    let plant = Plant::new(Poly::constant(NUM), Poly::new(d.to_vec()), TAU)?;
+    let plant = Plant::new(Poly::constant(NUM), Poly::new(d.to_vec()), ROOTS_TAU)?;
     let opts = RootsOptions {
         count: 6,
         ..RootsOptions::default()
@@ -274,6 +289,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let res = res?;
             let (y_d, u_d) = outputs(&sys, &res.x);
             let mut stats = (wall_d, res.stats.steps, res.stats.rejected, "direct");
+            let direct = (wall_d, res.stats.steps);
             let (mut y, mut u) = (y_d.clone(), u_d);
             // Scenario runner, when it supports the scenario.
             let sc = Scenario::from_toml_str(&fig7_toml(rtol, atol))?;
@@ -294,6 +310,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut run = serde_json::json!({
                 "rtol": rtol, "atol": atol, "wall_s": wall, "via": via,
                 "steps": steps, "rejected": rejected,
+                "direct_wall_s": direct.0, "direct_steps": direct.1,
                 "steps_per_s": steps as f64 / wall,
                 "y_final": y.last().copied().unwrap_or(f64::NAN),
             });
