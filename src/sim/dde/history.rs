@@ -29,7 +29,9 @@ impl std::fmt::Debug for History {
     }
 }
 
-/// Ring buffer of dense-output segments `[t_start, t_start + h]`, 5 coefficient vectors each.
+/// Ring buffer of dense-output segments `[t_start, t_start + h]`: 5 coefficients per component,
+/// interleaved (`r1..r5` of component `i` at `[5i, 5i + 5)` of the segment's block), so a
+/// lookup of a few components touches one contiguous run of memory.
 pub(super) struct Segments {
     n: usize,
     start: Vec<f64>,
@@ -93,7 +95,7 @@ impl Segments {
         self.head = 0;
     }
 
-    /// Appends a segment; returns the mutable coefficient block to fill.
+    /// Appends a segment; returns the mutable coefficient block to fill (interleaved layout).
     pub(super) fn push(&mut self, t: f64, h: f64) -> &mut [f64] {
         if self.len == self.cap() {
             self.grow();
@@ -123,23 +125,13 @@ impl Segments {
     /// Evaluates components `r` of segment `i` at time `s` into `out` (length `r.len()`).
     #[inline]
     pub(super) fn eval_range(&self, i: usize, s: f64, r: std::ops::Range<usize>, out: &mut [f64]) {
-        let n = self.n;
         let k = self.slot(i);
         let th = (s - self.start[k]) * self.inv_h[k];
         let th1 = 1.0 - th;
-        let c = &self.coef[k * 5 * n..(k + 1) * 5 * n];
-        let (r1, r2, r3, r4, r5) = (
-            &c[r.start..r.end],
-            &c[n + r.start..n + r.end],
-            &c[2 * n + r.start..2 * n + r.end],
-            &c[3 * n + r.start..3 * n + r.end],
-            &c[4 * n + r.start..4 * n + r.end],
-        );
-        let len = r.len();
-        let out = &mut out[..len];
-        let (r2, r3, r4, r5) = (&r2[..len], &r3[..len], &r4[..len], &r5[..len]);
-        for i in 0..len {
-            out[i] = r1[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
+        let base = k * 5 * self.n;
+        let c = &self.coef[base + 5 * r.start..base + 5 * r.end];
+        for (o, q) in out.iter_mut().zip(c.chunks_exact(5)) {
+            *o = q[0] + th * (q[1] + th1 * (q[2] + th * (q[3] + th1 * q[4])));
         }
     }
 
@@ -230,9 +222,14 @@ mod tests {
             c.copy_from_slice(&[1.0, 2.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]);
         }
         let mut cur = 0;
-        for q in [0.1, 0.2, 3.3, 3.4, 14.9, 0.0, 7.25, 7.0, 14.5, 2.6, 2.7, 2.75] {
+        for q in [
+            0.1, 0.2, 3.3, 3.4, 14.9, 0.0, 7.25, 7.0, 14.5, 2.6, 2.7, 2.75,
+        ] {
             let (i, j) = (r.find(&mut cur, q), r.search(q));
-            assert!(i == j || (i == j + 1 && r.start_of(i) == q), "q = {q}: {i} vs {j}");
+            assert!(
+                i == j || (i == j + 1 && r.start_of(i) == q),
+                "q = {q}: {i} vs {j}"
+            );
             assert!(r.start_of(i) <= q && q <= r.end_of(i), "q = {q}");
             let (mut full, mut part) = ([0.0; 2], [0.0; 1]);
             r.eval(cur, q, &mut full);

@@ -7,6 +7,15 @@ use super::tableau::*;
 use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
 use crate::error::{Error, Result};
 
+/// One delay's lookup state.
+struct Lag {
+    tau: f64,
+    /// Segment of the last lookup (lookups move forward: O(1) amortised).
+    cursor: usize,
+    /// Components of `x(t − τ)` the system reads.
+    range: std::ops::Range<usize>,
+}
+
 /// One-step Dormand–Prince DDE solver (state of an integration).
 ///
 /// Create with [`DdeSolver::new`], advance with [`DdeSolver::step`]; between steps the
@@ -32,9 +41,8 @@ pub struct DdeSolver<'a> {
     xs: Vec<f64>,
     k: [Vec<f64>; 7],
     delayed: Vec<f64>,
-    cursors: Vec<usize>,
-    /// Components of each delayed state the system reads.
-    ranges: Vec<std::ops::Range<usize>>,
+    /// Per delay: the lookup cursor and the components the system reads.
+    lags: Vec<Lag>,
     /// Cursor of [`DdeSolver::eval`] (observers query monotonically: O(1) amortised).
     eval_cursor: std::cell::Cell<usize>,
     segs: Segments,
@@ -153,8 +161,8 @@ impl<'a> DdeSolver<'a> {
                 format!("state {i} is not finite at t0 = {t0}"),
             ));
         }
-        let mut ranges = Vec::with_capacity(m);
-        for j in 0..m {
+        let mut lags = Vec::with_capacity(m);
+        for (j, &tau) in delays.iter().enumerate() {
             let r = sys.delayed_components(j);
             if r.start > r.end || r.end > n {
                 return Err(Error::invalid(
@@ -162,7 +170,11 @@ impl<'a> DdeSolver<'a> {
                     format!("{r:?} is not a range of 0..{n}"),
                 ));
             }
-            ranges.push(r);
+            lags.push(Lag {
+                tau,
+                cursor: 0,
+                range: r,
+            });
         }
         // Segment capacity: enough for τ_max at moderate steps; grows if needed.
         let cap = if m == 0 { 4 } else { 64 };
@@ -187,8 +199,7 @@ impl<'a> DdeSolver<'a> {
             xs: vec![0.0; n],
             k: std::array::from_fn(|_| vec![0.0; n]),
             delayed: vec![0.0; m * n],
-            cursors: vec![0; m],
-            ranges,
+            lags,
             eval_cursor: std::cell::Cell::new(0),
             segs: Segments::new(n, cap),
             breaks,
@@ -282,14 +293,13 @@ impl<'a> DdeSolver<'a> {
     /// Evaluates `f` at `(t, xs)` into `k[idx]`, looking delayed values up at `td − τ_j`.
     fn rhs(&mut self, t: f64, td: f64, from_state: bool, idx: usize) {
         let n = self.n;
-        for (j, &tau) in self.delays.iter().enumerate() {
-            let s = td - tau;
-            let out = &mut self.delayed[j * n..(j + 1) * n];
+        for (lag, out) in self.lags.iter_mut().zip(self.delayed.chunks_exact_mut(n)) {
+            let s = td - lag.tau;
             if s <= self.t0 || self.segs.len == 0 {
                 self.history.eval(s, out);
             } else {
-                let i = self.segs.locate(&mut self.cursors[j], s);
-                let r = self.ranges[j].clone();
+                let i = self.segs.locate(&mut lag.cursor, s);
+                let r = lag.range.clone();
                 self.segs.eval_range(i, s, r.clone(), &mut out[r]);
             }
         }
@@ -451,8 +461,7 @@ impl<'a> DdeSolver<'a> {
             let (atol, rtol) = (self.atol, self.rtol);
             for i in 0..n {
                 let e = h
-                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i]
-                        + E7 * k6[i]);
+                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i] + E7 * k6[i]);
                 let sk = atol + rtol * x[i].abs().max(x1[i].abs());
                 let q = e / sk;
                 err += q * q;
@@ -508,24 +517,19 @@ impl<'a> DdeSolver<'a> {
         {
             let (x, x1, k) = (&self.x, &self.x_new, &self.k);
             let c = self.segs.push(t, t_new - t);
-            let (r1, rest) = c.split_at_mut(n);
-            let (r2, rest) = rest.split_at_mut(n);
-            let (r3, rest) = rest.split_at_mut(n);
-            let (r4, r5) = rest.split_at_mut(n);
-            for i in 0..n {
+            let (x, x1) = (&x[..n], &x1[..n]);
+            let [k0, _, k2, k3, k4, k5, k6] = k;
+            let (k0, k2, k3, k4, k5, k6) =
+                (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+            for (i, r) in c.chunks_exact_mut(5).enumerate().take(n) {
                 let ydiff = x1[i] - x[i];
-                let bspl = h * k[0][i] - ydiff;
-                r1[i] = x[i];
-                r2[i] = ydiff;
-                r3[i] = bspl;
-                r4[i] = ydiff - h * k[6][i] - bspl;
-                r5[i] = h
-                    * (D1 * k[0][i]
-                        + D3 * k[2][i]
-                        + D4 * k[3][i]
-                        + D5 * k[4][i]
-                        + D6 * k[5][i]
-                        + D7 * k[6][i]);
+                let bspl = h * k0[i] - ydiff;
+                r[0] = x[i];
+                r[1] = ydiff;
+                r[2] = bspl;
+                r[3] = ydiff - h * k6[i] - bspl;
+                r[4] = h
+                    * (D1 * k0[i] + D3 * k2[i] + D4 * k3[i] + D5 * k4[i] + D6 * k5[i] + D7 * k6[i]);
             }
         }
         std::mem::swap(&mut self.x, &mut self.x_new);
@@ -542,8 +546,8 @@ impl<'a> DdeSolver<'a> {
             dropped += 1;
         }
         if dropped > 0 {
-            for c in &mut self.cursors {
-                *c = c.saturating_sub(dropped);
+            for lag in &mut self.lags {
+                lag.cursor = lag.cursor.saturating_sub(dropped);
             }
             self.eval_cursor
                 .set(self.eval_cursor.get().saturating_sub(dropped));
