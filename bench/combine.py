@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
 """Combine the peers' and our JSON into bench/results/peers.json and print a Markdown table.
 
-Usage: combine.py JITCDDE.json ROOTS.json OURS.json [REGION.json] > table.md
+Usage: combine.py JITCDDE.json ROOTS.json OURS.json PROCESS.json [REGION.json] > table.md
 
 Ratios are peer time / our time at equal error:
-  * Fig. 7: for each of our runs (max |y - y_ref|), jitcdde's time at that same error is
-    interpolated log-log on its work-precision ladder (extrapolated from the two nearest points
-    if our error lies outside the ladder, and flagged).
+  * Fig. 7 (delay mismatch): for each of our runs (max |y - y_ref| against the method-of-steps
+    reference), jitcdde's time at that same error is interpolated log-log on its
+    work-precision ladder (extrapolated from the two nearest points if our error lies outside
+    the ladder, and flagged). Ours is timed twice: the whole `delaystab simulate` process
+    (PROCESS.json, hyperfine) and the integration alone (OURS.json, library call). Also at the
+    issue's target errors 1e-8 and 1e-10, both sides interpolated log-log.
   * Rightmost roots: every side reaches the same accuracy (relative residual <= 1e-12 on the
     same 6 roots), so the ratio is the plain time ratio.
 """
@@ -36,6 +39,11 @@ def loglog_time_at(err, ladder):
     return math.exp(lt), not inside
 
 
+def loglog_at(err, pts):
+    """Value at error `err` by log-log interpolation on (error, value) pairs."""
+    return loglog_time_at(err, [{"max_err_y": e, "wall_s": v} for e, v in pts])
+
+
 def fmt_t(s):
     if s is None:
         return "—"
@@ -50,17 +58,43 @@ def main():
     jit = json.load(open(sys.argv[1]))
     roots = json.load(open(sys.argv[2]))
     ours = json.load(open(sys.argv[3]))
-    region = json.load(open(sys.argv[4])) if len(sys.argv) > 4 and os.path.exists(sys.argv[4]) else None
+    proc = json.load(open(sys.argv[4]))
+    region = json.load(open(sys.argv[5])) if len(sys.argv) > 5 and os.path.exists(sys.argv[5]) else None
 
     fig7_rows = []
-    for r in ours["fig7"]["runs"]:
-        err = r.get("max_err_y")
-        row = {"rtol": r["rtol"], "atol": r["atol"], "ours_s": r["wall_s"], "ours_err_y": err,
-               "ours_steps": r["steps"], "ours_steps_per_s": r["steps_per_s"], "via": r.get("via")}
-        if err:
-            tj, extrap = loglog_time_at(err, jit["runs"])
-            row.update({"jitcdde_s_at_equal_err": tj, "ratio": tj / r["wall_s"], "extrapolated": extrap})
+    by_tol = {(r["rtol"], r["atol"]): r for r in ours["fig7"]["runs"]}
+    for p in proc["runs"]:
+        r = by_tol.get((p["rtol"], p["atol"]), {})
+        err = p["max_err_y"]
+        tj, extrap = loglog_time_at(err, jit["runs"])
+        tjc, _ = loglog_at(err, [(x["max_err_y"], x["cpu_s"]) for x in jit["runs"]])
+        row = {"jitcdde_cpu_s_at_equal_err": tjc,
+               "ratio_process_cpu": tjc / p["process_csv"]["cpu_mean_s"],
+               "ratio_process_json_cpu": tjc / p["process_json"]["cpu_mean_s"],
+               "process_json_cpu_s": p["process_json"]["cpu_mean_s"],"rtol": p["rtol"], "atol": p["atol"], "ours_err_y": err, "ours_steps": p["steps"],
+               "process_csv_s": p["process_csv"]["min_s"], "process_json_s": p["process_json"]["min_s"],
+               "process_csv_cpu_s": p["process_csv"]["cpu_mean_s"],
+               "integration_s": r.get("wall_s"), "direct_s": r.get("direct_wall_s"),
+               "jitcdde_s_at_equal_err": tj, "extrapolated": extrap,
+               "ratio_process": tj / p["process_csv"]["min_s"],
+               "ratio_process_json": tj / p["process_json"]["min_s"],
+               "ratio_integration": tj / r["wall_s"] if r.get("wall_s") else None}
         fig7_rows.append(row)
+    targets = []
+    for e in (1e-8, 1e-10):
+        tj, _ = loglog_time_at(e, jit["runs"])
+        pts = lambda key: [(x["ours_err_y"], x[key]) for x in fig7_rows if x.get(key)]
+        t_csv, _ = loglog_at(e, pts("process_csv_s"))
+        t_json, _ = loglog_at(e, pts("process_json_s"))
+        t_int, _ = loglog_at(e, pts("integration_s"))
+        tjc, _ = loglog_at(e, [(x["max_err_y"], x["cpu_s"]) for x in jit["runs"]])
+        c_csv, _ = loglog_at(e, pts("process_csv_cpu_s"))
+        c_json, _ = loglog_at(e, pts("process_json_cpu_s"))
+        targets.append({"error": e, "jitcdde_s": tj, "process_csv_s": t_csv, "process_json_s": t_json,
+                        "integration_s": t_int, "ratio_process": tj / t_csv,
+                        "ratio_process_json": tj / t_json, "ratio_integration": tj / t_int,
+                        "jitcdde_cpu_s": tjc, "process_csv_cpu_s": c_csv, "process_json_cpu_s": c_json,
+                        "ratio_process_cpu": tjc / c_csv, "ratio_process_json_cpu": tjc / c_json})
 
     rt = ours["roots"]
     cheb = roots.get("numpy_chebyshev") or {}
@@ -82,7 +116,7 @@ def main():
 
     combined = {
         "jitcdde": jit, "roots_peers": roots, "ours": ours, "region": region,
-        "fig7_ratios": fig7_rows, "roots_ratios": roots_rows,
+        "process": proc, "fig7_ratios": fig7_rows, "fig7_targets": targets, "roots_ratios": roots_rows,
         "ours_roots_max_dist_to_reference": ours_match,
     }
     out_dir = os.path.dirname(os.path.abspath(sys.argv[1]))
@@ -94,22 +128,45 @@ def main():
     p.append(f"Peers: jitcdde {jit['version']}, qpmr {v['qpmr']}, numpy {v['numpy']}, "
              f"Python {v['python']}; ours: delaystab {ours['version']} (release). "
              f"Machine: {os.cpu_count()} cores.\n")
-    p.append("**Fig. 7 scenario** (t ∈ [0, 100], output grid 0.01; error = max |y − y_ref| against "
-             f"jitcdde at rtol {jit['reference']['rtol']:g}, atol {jit['reference']['atol']:g}; "
-             f"jitcdde's one-time C compile {jit['compile_s']:.2f} s not included):\n")
-    p.append("| rtol / atol | ours: time | steps | steps/s | error y | jitcdde time at equal error | ratio |")
-    p.append("|---|---|---|---|---|---|---|")
+    ref = jit["reference"]
+    p.append("**Fig. 7 with the 12 % delay mismatch** (`bench/fig7_mismatch.toml`: τ = 0.28, τ̂ = 0.25, "
+             "outer PID 108/0.3/0.8, d = −2 at 50 and again at 100; t ∈ [0, 150], 15 001 rows; error = "
+             "max |y − y_ref| against the method-of-steps reference `fig7_reference.py`; jitcdde's own "
+             f"rtol {ref['own_tightest']['rtol']:g} run is {ref['own_tightest']['max_err_y']:.1e} from it; "
+             f"jitcdde's one-time C compile {jit['compile_s']:.2f} s not included). Ours: the whole "
+             "`delaystab simulate F --csv OUT` process (hyperfine min; in brackets `--json`, no table "
+             "printed), and the integration alone (`closed_loop::simulate`, best of repeated calls; in "
+             "brackets a lean hand-written `DdeSystem` of the same loop):\n")
+    p.append("| rtol / atol | steps | error y | ours: process (--json) | ours: integration (lean) | "
+             "jitcdde at equal error | ratio process (--json) | ratio integration |")
+    p.append("|---|---|---|---|---|---|---|---|")
     for r in fig7_rows:
-        ratio = f"{r['ratio']:.0f}×" + (" (extrap.)" if r.get("extrapolated") else "") if r.get("ratio") else "—"
-        err = f"{r['ours_err_y']:.1e}" if r["ours_err_y"] else "—"
-        p.append(f"| {r['rtol']:g} / {r['atol']:g} | {fmt_t(r['ours_s'])} | {r['ours_steps']} | "
-                 f"{r['ours_steps_per_s']:.3g} | {err} | {fmt_t(r.get('jitcdde_s_at_equal_err'))} | {ratio} |")
+        x = " (extrap.)" if r.get("extrapolated") else ""
+        ri = f"{r['ratio_integration']:.0f}×" if r.get("ratio_integration") else "—"
+        p.append(f"| {r['rtol']:g} / {r['atol']:g} | {r['ours_steps']} | {r['ours_err_y']:.1e} | "
+                 f"{fmt_t(r['process_csv_s'])} ({fmt_t(r['process_json_s'])}) | "
+                 f"{fmt_t(r['integration_s'])} ({fmt_t(r['direct_s'])}) | "
+                 f"{fmt_t(r['jitcdde_s_at_equal_err'])}{x} | {r['ratio_process']:.1f}× "
+                 f"({r['ratio_process_json']:.1f}×) | {ri} |")
+    p.append("")
+    p.append("At the issue's target errors (both sides interpolated log-log on their ladders; wall "
+             "time = best of, CPU = user + system, hyperfine mean / jitcdde best of 5):\n")
+    p.append("| error y | clock | jitcdde | ours: process --csv | ratio | process --json | ratio | integration | ratio |")
+    p.append("|---|---|---|---|---|---|---|---|---|")
+    for t in targets:
+        p.append(f"| {t['error']:g} | wall | {fmt_t(t['jitcdde_s'])} | {fmt_t(t['process_csv_s'])} | "
+                 f"{t['ratio_process']:.1f}× | {fmt_t(t['process_json_s'])} | {t['ratio_process_json']:.1f}× | "
+                 f"{fmt_t(t['integration_s'])} | {t['ratio_integration']:.1f}× |")
+        p.append(f"| {t['error']:g} | CPU | {fmt_t(t['jitcdde_cpu_s'])} | {fmt_t(t['process_csv_cpu_s'])} | "
+                 f"{t['ratio_process_cpu']:.1f}× | {fmt_t(t['process_json_cpu_s'])} | "
+                 f"{t['ratio_process_json_cpu']:.1f}× | — | — |")
     p.append("")
     p.append("jitcdde work–precision ladder (same script, same run):\n")
-    p.append("| rtol / atol | time | steps | steps/s | error y |")
-    p.append("|---|---|---|---|---|")
+    p.append("| rtol / atol | wall (best of 5) | CPU | sampling | steps | steps/s | error y |")
+    p.append("|---|---|---|---|---|---|---|")
     for r in jit["runs"]:
-        p.append(f"| {r['rtol']:g} / {r['atol']:g} | {fmt_t(r['wall_s'])} | {r['steps']} | "
+        p.append(f"| {r['rtol']:g} / {r['atol']:g} | {fmt_t(r['wall_s'])} | {fmt_t(r['cpu_s'])} | "
+                 f"{r['sampling']} | {r['steps']} | "
                  f"{r['steps_per_s']:.3g} | {r['max_err_y']:.1e} |")
     p.append("")
     p.append(f"**Rightmost roots** of D(s) + k N(s) e^(−τs), k = 600, τ = 0.25, the 6 rightmost roots "

@@ -273,21 +273,23 @@ def main():
         rtol, atol = (float(s) for s in spec.split(":"))
         row = {"rtol": rtol, "atol": atol}
         for sampling in ("dense", "integrate"):
-            best = None
+            best = cpu = None
             for _ in range(max(1, args.repeat)):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 tgi, X, st = simulate(dde, rtol, atol, sampling)
-                wall = time.perf_counter() - t0
+                wall, c = time.perf_counter() - t0, time.process_time() - c0
                 best = wall if best is None else min(best, wall)
+                cpu = c if cpu is None else min(cpu, c)
             yv, u = outputs(tgi, X)
             row[sampling] = {
                 "wall_s": best,
+                "cpu_s": cpu,
                 "max_err_y": float(np.max(np.abs(yv - y_ref))),
                 "max_err_u": float(np.max(np.abs(u - u_ref))),
             }
         fast = min(("dense", "integrate"), key=lambda k: row[k]["wall_s"])
         row.update({
-            "wall_s": row[fast]["wall_s"], "sampling": fast,
+            "wall_s": row[fast]["wall_s"], "cpu_s": row[fast]["cpu_s"], "sampling": fast,
             "steps": st["steps"], "rejected": st["rejected"],
             "steps_per_s": st["steps"] / row[fast]["wall_s"],
             "max_err_y": row[fast]["max_err_y"], "max_err_u": row[fast]["max_err_u"],

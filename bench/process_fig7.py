@@ -25,7 +25,8 @@ def hyperfine(cmd, runs):
                         fh.name, "--output", "null", cmd], check=True, stdout=subprocess.DEVNULL,
                        stderr=subprocess.DEVNULL)
         r = json.load(open(fh.name))["results"][0]
-    return {"min_s": r["min"], "median_s": r["median"], "mean_s": r["mean"], "runs": len(r["times"])}
+    return {"min_s": r["min"], "median_s": r["median"], "mean_s": r["mean"],
+            "cpu_mean_s": r["user"] + r["system"], "runs": len(r["times"])}
 
 
 def main():

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Peer benchmarks, side by side in one run (issues 3 and 5):
-#   Fig. 7 scenario: ours (examples/peer_timing.rs) vs jitcdde, at equal error;
+#   Fig. 7 with the delay mismatch: ours (the whole `delaystab simulate` process, hyperfine, and
+#   the integration alone, examples/peer_timing.rs) vs jitcdde, at equal error against an
+#   independent method-of-steps reference (fig7_reference.py);
 #   rightmost roots: ours vs qpmr and a numpy Chebyshev collocation, at equal accuracy;
 #   region sweep (plants per second per core), if `delaystab region` exists.
-# Writes bench/results/{jitcdde_fig7,roots_peers,ours,peers}.json, fig7_reference.csv and
+# Writes bench/results/{jitcdde_fig7,roots_peers,ours,process,peers}.json, fig7_reference.csv and
 # peers.md, and prints the Markdown table. Needs PyPI only on the first run (bench/setup.sh).
 #
 # Usage: bench/run_peers.sh            (from anywhere)
@@ -27,7 +29,12 @@ PEER_ENV=(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE)
 echo "== building our side (release)" >&2
 (cd "$ROOT" && cargo build --release --quiet --example peer_timing --bin delaystab)
 
-echo "== jitcdde: Fig. 7 (compile, reference at its tightest tolerance, ladder)" >&2
+command -v hyperfine >/dev/null 2>&1 || { echo "error: hyperfine not found (Debian: apt-get install hyperfine)" >&2; exit 1; }
+
+echo "== Fig. 7 mismatch: independent reference (method of steps, scipy DOP853 rtol 1e-13)" >&2
+"${PEER_ENV[@]}" "$PY" "$HERE/fig7_reference.py" --out "$OUT/fig7_reference.csv" --check
+
+echo "== jitcdde: Fig. 7 mismatch (compile, ladder)" >&2
 "${PEER_ENV[@]}" "$PY" "$HERE/jitcdde_fig7.py" --reference "$OUT/fig7_reference.csv" >"$OUT/jitcdde_fig7.json"
 
 echo "== qpmr and numpy Chebyshev: rightmost roots" >&2
@@ -35,9 +42,12 @@ echo "== qpmr and numpy Chebyshev: rightmost roots" >&2
 
 echo "== ours: roots and Fig. 7" >&2
 TOLS=()
-# ours stops at 1e-10: below ~1e-12 the error would be that of the reference itself
-for p in 4 5 6 7 8 9 10; do TOLS+=(--tol "1e-$p:1e-$((p + 3))"); done
+PTOLS=()
+for p in 4 5 6 7 8 9 10; do TOLS+=(--tol "1e-$p:1e-$((p + 3))"); PTOLS+=("1e-$p:1e-$((p + 3))"); done
 (cd "$ROOT" && ./target/release/examples/peer_timing --reference "$OUT/fig7_reference.csv" "${TOLS[@]}") >"$OUT/ours.json"
+
+echo "== ours: whole delaystab simulate process (hyperfine)" >&2
+"$PY" "$HERE/process_fig7.py" "$ROOT/target/release/delaystab" "$OUT/fig7_reference.csv" "${PTOLS[@]}" >"$OUT/process.json"
 
 REGION_JSON="$OUT/region.json"
 rm -f "$REGION_JSON"
@@ -59,6 +69,6 @@ else
     echo "== region sweep skipped: \`delaystab region\` does not exist yet" >&2
 fi
 
-"$PY" "$HERE/combine.py" "$OUT/jitcdde_fig7.json" "$OUT/roots_peers.json" "$OUT/ours.json" "$REGION_JSON" | tee "$OUT/peers.md"
+"$PY" "$HERE/combine.py" "$OUT/jitcdde_fig7.json" "$OUT/roots_peers.json" "$OUT/ours.json" "$OUT/process.json" "$REGION_JSON" | tee "$OUT/peers.md"
 echo >&2
 echo "wrote $OUT/peers.json and $OUT/peers.md" >&2
