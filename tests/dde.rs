@@ -634,3 +634,67 @@ fn delayed_components_subset_matches_full_lookup() {
         Err(Error::InvalidParameter { .. })
     ));
 }
+
+/// Source: closed form by the method of steps (Bellen & Zennaro 2003, §2.1): `x' = −x(t − 1)`,
+/// `x = 1` for `t ≤ 0` gives `x = 1 − t` on `[0, 1]` and `1 − t + (t − 1)²/2` on `[1, 2]`; the
+/// second state is `z = t` (`z' = 1`, history `z = t`). Interleaved queries at `s`, `s − 1` and
+/// `s − 0.5` from an observer, one component at a time, match the closed forms.
+#[test]
+fn eval_range_interleaved_queries_match_closed_form() {
+    struct LagClock;
+    impl DdeSystem for LagClock {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn delays(&self) -> &[f64] {
+            &[1.0]
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = -d[0][0];
+            dx[1] = 1.0;
+        }
+    }
+    let exact = |t: f64| {
+        if t <= 0.0 {
+            1.0
+        } else if t <= 1.0 {
+            1.0 - t
+        } else {
+            1.0 - t + 0.5 * (t - 1.0) * (t - 1.0)
+        }
+    };
+    let h = History::Function(Box::new(|t, out| {
+        out[0] = 1.0;
+        out[1] = t;
+    }));
+    let o = opts(1e-11, 1e-13);
+    let mut checked = 0;
+    let mut worst: f64 = 0.0;
+    let mut obs = |s: &DdeSolver<'_>| {
+        let (a, b) = (s.t_prev(), s.t());
+        for th in [0.25, 0.5, 0.75, 1.0] {
+            let t = a + th * (b - a);
+            for q in [t, t - 1.0, t - 0.5] {
+                let (mut x, mut z) = ([0.0], [0.0]);
+                s.eval_range(q, 0..1, &mut x).unwrap();
+                s.eval_range(q, 1..2, &mut z).unwrap();
+                worst = worst.max((x[0] - exact(q)).abs()).max((z[0] - q).abs());
+                checked += 1;
+            }
+        }
+    };
+    solve_observed(&LagClock, &h, 0.0, 2.0, &o, &mut obs).unwrap();
+    assert!(checked > 30, "{checked}");
+    assert!(worst < 1e-9, "worst {worst:e}");
+    // bad ranges and lengths are typed errors
+    let s = DdeSolver::new(&LagClock, &h, 0.0, 2.0, &o).unwrap();
+    let mut one = [0.0];
+    assert!(matches!(
+        s.eval_range(0.0, 1..3, &mut one),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        s.eval_range(0.0, 0..2, &mut one),
+        Err(Error::InvalidParameter { .. })
+    ));
+}

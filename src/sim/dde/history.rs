@@ -154,19 +154,6 @@ impl Segments {
         c
     }
 
-    /// Index of the segment containing `s`: the cursor's segment or its successor when the
-    /// query is near it (monotone queries: O(1)), else a binary search; moves the cursor.
-    pub(super) fn find(&self, cursor: &mut usize, s: f64) -> usize {
-        let c = (*cursor).min(self.len - 1);
-        let i = if s >= self.start_of(c) && (c + 1 >= self.len || s <= self.end_of(c + 1)) {
-            self.locate(cursor, s)
-        } else {
-            self.search(s)
-        };
-        *cursor = i;
-        i
-    }
-
     /// Index of the segment containing `s` by binary search.
     pub(super) fn search(&self, s: f64) -> usize {
         let (mut lo, mut hi) = (0, self.len);
@@ -211,11 +198,11 @@ mod tests {
         assert_eq!(r.locate(&mut cur, 2.1), 0);
     }
 
-    /// Source: a second algorithm: the cursor search `find` agrees with the binary search for
+    /// Source: a second algorithm: the cursor walk `locate` agrees with the binary search for
     /// queries in any order (at a shared endpoint either neighbour is right: both contain it),
     /// and `eval_range` with the matching components of `eval`.
     #[test]
-    fn cursor_find_matches_binary_search() {
+    fn cursor_locate_matches_binary_search() {
         let mut r = Segments::new(2, 4);
         for i in 0..30 {
             let c = r.push(i as f64 * 0.5, 0.5);
@@ -225,7 +212,7 @@ mod tests {
         for q in [
             0.1, 0.2, 3.3, 3.4, 14.9, 0.0, 7.25, 7.0, 14.5, 2.6, 2.7, 2.75,
         ] {
-            let (i, j) = (r.find(&mut cur, q), r.search(q));
+            let (i, j) = (r.locate(&mut cur, q), r.search(q));
             assert!(
                 i == j || (i == j + 1 && r.start_of(i) == q),
                 "q = {q}: {i} vs {j}"

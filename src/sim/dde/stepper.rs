@@ -6,6 +6,7 @@ use super::history::{History, Segments};
 use super::tableau::*;
 use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
 use crate::error::{Error, Result};
+use std::ops::Range;
 
 /// One delay's lookup state.
 struct Lag {
@@ -43,8 +44,6 @@ pub struct DdeSolver<'a> {
     delayed: Vec<f64>,
     /// Per delay: the lookup cursor and the components the system reads.
     lags: Vec<Lag>,
-    /// Cursor of [`DdeSolver::eval`] (observers query monotonically: O(1) amortised).
-    eval_cursor: std::cell::Cell<usize>,
     segs: Segments,
     /// Breaking points (sorted, merged), ending with `t_end`; flag: declared input step.
     breaks: Vec<(f64, bool)>,
@@ -200,7 +199,6 @@ impl<'a> DdeSolver<'a> {
             k: std::array::from_fn(|_| vec![0.0; n]),
             delayed: vec![0.0; m * n],
             lags,
-            eval_cursor: std::cell::Cell::new(0),
             segs: Segments::new(n, cap),
             breaks,
             next_break: 0,
@@ -261,17 +259,44 @@ impl<'a> DdeSolver<'a> {
 
     /// Writes the computed solution `x(s)` into `out`, for `s ≤ t0` (the history) or
     /// `s ∈ [t_prev − τ_max, t]` (the stored dense output: everything an observer of the last
-    /// step may need at `[t_prev, t] − τ_j`).
+    /// step may need at `[t_prev, t] − τ_j`), by binary search over the stored segments
+    /// (a handful: about `τ_max / h`).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `s` is outside the stored range or `out` has the wrong
     /// length.
     pub fn eval(&self, s: f64, out: &mut [f64]) -> Result<()> {
-        if out.len() != self.n {
-            return Err(Error::invalid("out", format!("length must be {}", self.n)));
+        self.eval_range(s, 0..self.n, out)
+    }
+
+    /// Writes components `range` of `x(s)` into `out` (length `range.len()`), on the same
+    /// range of `s` as [`DdeSolver::eval`]: an observer that needs only the plant part of a
+    /// delayed state interpolates only that.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `s` is outside the stored range, `range` is not inside
+    /// `0..n`, or `out` has the wrong length.
+    pub fn eval_range(&self, s: f64, range: Range<usize>, out: &mut [f64]) -> Result<()> {
+        if range.start > range.end || range.end > self.n {
+            return Err(Error::invalid(
+                "range",
+                format!("{range:?} is not a range of 0..{}", self.n),
+            ));
+        }
+        if out.len() != range.len() {
+            return Err(Error::invalid(
+                "out",
+                format!("length must be {}", range.len()),
+            ));
         }
         if s <= self.t0 {
-            self.history.eval(s, out);
+            if range.len() == self.n {
+                self.history.eval(s, out);
+            } else {
+                let mut full = vec![0.0; self.n];
+                self.history.eval(s, &mut full);
+                out.copy_from_slice(&full[range]);
+            }
             return Ok(());
         }
         let ok = self.segs.len > 0
@@ -283,10 +308,8 @@ impl<'a> DdeSolver<'a> {
                 format!("time {s} is outside the stored history (t = {})", self.t),
             ));
         }
-        let mut c = self.eval_cursor.get();
-        let i = self.segs.find(&mut c, s);
-        self.eval_cursor.set(c);
-        self.segs.eval(i, s, out);
+        let i = self.segs.search(s);
+        self.segs.eval_range(i, s, range, out);
         Ok(())
     }
 
@@ -549,8 +572,6 @@ impl<'a> DdeSolver<'a> {
             for lag in &mut self.lags {
                 lag.cursor = lag.cursor.saturating_sub(dropped);
             }
-            self.eval_cursor
-                .set(self.eval_cursor.get().saturating_sub(dropped));
         }
         self.stats.max_history = self.stats.max_history.max(self.segs.len);
     }
