@@ -6,6 +6,16 @@ use super::history::{History, Segments};
 use super::tableau::*;
 use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
 use crate::error::{Error, Result};
+use std::ops::Range;
+
+/// One delay's lookup state.
+struct Lag {
+    tau: f64,
+    /// Segment of the last lookup (lookups move forward: O(1) amortised).
+    cursor: usize,
+    /// Components of `x(t − τ)` the system reads.
+    range: std::ops::Range<usize>,
+}
 
 /// One-step Dormand–Prince DDE solver (state of an integration).
 ///
@@ -32,7 +42,8 @@ pub struct DdeSolver<'a> {
     xs: Vec<f64>,
     k: [Vec<f64>; 7],
     delayed: Vec<f64>,
-    cursors: Vec<usize>,
+    /// Per delay: the lookup cursor and the components the system reads.
+    lags: Vec<Lag>,
     segs: Segments,
     /// Breaking points (sorted, merged), ending with `t_end`; flag: declared input step.
     breaks: Vec<(f64, bool)>,
@@ -149,6 +160,21 @@ impl<'a> DdeSolver<'a> {
                 format!("state {i} is not finite at t0 = {t0}"),
             ));
         }
+        let mut lags = Vec::with_capacity(m);
+        for (j, &tau) in delays.iter().enumerate() {
+            let r = sys.delayed_components(j);
+            if r.start > r.end || r.end > n {
+                return Err(Error::invalid(
+                    format!("delayed_components({j})"),
+                    format!("{r:?} is not a range of 0..{n}"),
+                ));
+            }
+            lags.push(Lag {
+                tau,
+                cursor: 0,
+                range: r,
+            });
+        }
         // Segment capacity: enough for τ_max at moderate steps; grows if needed.
         let cap = if m == 0 { 4 } else { 64 };
         let mut s = DdeSolver {
@@ -172,7 +198,7 @@ impl<'a> DdeSolver<'a> {
             xs: vec![0.0; n],
             k: std::array::from_fn(|_| vec![0.0; n]),
             delayed: vec![0.0; m * n],
-            cursors: vec![0; m],
+            lags,
             segs: Segments::new(n, cap),
             breaks,
             next_break: 0,
@@ -233,17 +259,44 @@ impl<'a> DdeSolver<'a> {
 
     /// Writes the computed solution `x(s)` into `out`, for `s ≤ t0` (the history) or
     /// `s ∈ [t_prev − τ_max, t]` (the stored dense output: everything an observer of the last
-    /// step may need at `[t_prev, t] − τ_j`).
+    /// step may need at `[t_prev, t] − τ_j`), by binary search over the stored segments
+    /// (a handful: about `τ_max / h`).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `s` is outside the stored range or `out` has the wrong
     /// length.
     pub fn eval(&self, s: f64, out: &mut [f64]) -> Result<()> {
-        if out.len() != self.n {
-            return Err(Error::invalid("out", format!("length must be {}", self.n)));
+        self.eval_range(s, 0..self.n, out)
+    }
+
+    /// Writes components `range` of `x(s)` into `out` (length `range.len()`), on the same
+    /// range of `s` as [`DdeSolver::eval`]: an observer that needs only the plant part of a
+    /// delayed state interpolates only that.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `s` is outside the stored range, `range` is not inside
+    /// `0..n`, or `out` has the wrong length.
+    pub fn eval_range(&self, s: f64, range: Range<usize>, out: &mut [f64]) -> Result<()> {
+        if range.start > range.end || range.end > self.n {
+            return Err(Error::invalid(
+                "range",
+                format!("{range:?} is not a range of 0..{}", self.n),
+            ));
+        }
+        if out.len() != range.len() {
+            return Err(Error::invalid(
+                "out",
+                format!("length must be {}", range.len()),
+            ));
         }
         if s <= self.t0 {
-            self.history.eval(s, out);
+            if range.len() == self.n {
+                self.history.eval(s, out);
+            } else {
+                let mut full = vec![0.0; self.n];
+                self.history.eval(s, &mut full);
+                out.copy_from_slice(&full[range]);
+            }
             return Ok(());
         }
         let ok = self.segs.len > 0
@@ -256,26 +309,26 @@ impl<'a> DdeSolver<'a> {
             ));
         }
         let i = self.segs.search(s);
-        self.segs.eval(i, s, out);
+        self.segs.eval_range(i, s, range, out);
         Ok(())
     }
 
     /// Evaluates `f` at `(t, xs)` into `k[idx]`, looking delayed values up at `td − τ_j`.
     fn rhs(&mut self, t: f64, td: f64, from_state: bool, idx: usize) {
         let n = self.n;
-        for (j, &tau) in self.delays.iter().enumerate() {
-            let s = td - tau;
-            let out = &mut self.delayed[j * n..(j + 1) * n];
+        for (lag, out) in self.lags.iter_mut().zip(self.delayed.chunks_exact_mut(n)) {
+            let s = td - lag.tau;
             if s <= self.t0 || self.segs.len == 0 {
                 self.history.eval(s, out);
             } else {
-                let i = self.segs.locate(&mut self.cursors[j], s);
-                self.segs.eval(i, s, out);
+                let i = self.segs.locate(&mut lag.cursor, s);
+                let r = lag.range.clone();
+                self.segs.eval_range(i, s, r.clone(), &mut out[r]);
             }
         }
         let x = if from_state { &self.x } else { &self.xs };
         let m = self.delays.len();
-        const STACK: usize = 16;
+        const STACK: usize = 4;
         if m <= STACK {
             let mut refs: [&[f64]; STACK] = [&[]; STACK];
             for (j, r) in refs.iter_mut().enumerate().take(m) {
@@ -389,56 +442,53 @@ impl<'a> DdeSolver<'a> {
         };
 
         let n = self.n;
+        // Stage combinations x + h Σ a_ij k_j, on slices of length n (no bounds checks).
         macro_rules! stage {
-            ($idx:expr, $c:expr, $tc:expr, |$i:ident| $e:expr) => {{
-                for $i in 0..n {
-                    self.xs[$i] = $e;
+            ($idx:expr, $c:expr, $tc:expr, [$($a:expr => $j:expr),+]) => {{
+                {
+                    let x = &self.x[..n];
+                    let xs = &mut self.xs[..n];
+                    let k = &self.k;
+                    for i in 0..n {
+                        xs[i] = x[i] + h * (0.0 $(+ $a * k[$j][i])+);
+                    }
                 }
                 self.rhs($tc, t + $c * h, false, $idx);
             }};
         }
-        stage!(1, C2, t + C2 * h, |i| self.x[i] + h * A21 * self.k[0][i]);
-        stage!(2, C3, t + C3 * h, |i| self.x[i]
-            + h * (A31 * self.k[0][i] + A32 * self.k[1][i]));
-        stage!(3, C4, t + C4 * h, |i| self.x[i]
-            + h * (A41 * self.k[0][i]
-                + A42 * self.k[1][i]
-                + A43 * self.k[2][i]));
-        stage!(4, C5, t + C5 * h, |i| self.x[i]
-            + h * (A51 * self.k[0][i]
-                + A52 * self.k[1][i]
-                + A53 * self.k[2][i]
-                + A54 * self.k[3][i]));
-        stage!(5, 1.0, t_c1, |i| self.x[i]
-            + h * (A61 * self.k[0][i]
-                + A62 * self.k[1][i]
-                + A63 * self.k[2][i]
-                + A64 * self.k[3][i]
-                + A65 * self.k[4][i]));
-        for i in 0..n {
-            self.x_new[i] = self.x[i]
-                + h * (A71 * self.k[0][i]
-                    + A73 * self.k[2][i]
-                    + A74 * self.k[3][i]
-                    + A75 * self.k[4][i]
-                    + A76 * self.k[5][i]);
+        stage!(1, C2, t + C2 * h, [A21 => 0]);
+        stage!(2, C3, t + C3 * h, [A31 => 0, A32 => 1]);
+        stage!(3, C4, t + C4 * h, [A41 => 0, A42 => 1, A43 => 2]);
+        stage!(4, C5, t + C5 * h, [A51 => 0, A52 => 1, A53 => 2, A54 => 3]);
+        stage!(5, 1.0, t_c1, [A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4]);
+        {
+            let x = &self.x[..n];
+            let x1 = &mut self.x_new[..n];
+            let [k0, _, k2, k3, k4, k5, _] = &self.k;
+            let (k0, k2, k3, k4, k5) = (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n]);
+            for i in 0..n {
+                x1[i] = x[i]
+                    + h * (A71 * k0[i] + A73 * k2[i] + A74 * k3[i] + A75 * k4[i] + A76 * k5[i]);
+            }
         }
         std::mem::swap(&mut self.xs, &mut self.x_new);
         self.rhs(t_c1, t + h, false, 6);
         std::mem::swap(&mut self.xs, &mut self.x_new);
 
         let mut err = 0.0;
-        for i in 0..n {
-            let k = &self.k;
-            let e = h
-                * (E1 * k[0][i]
-                    + E3 * k[2][i]
-                    + E4 * k[3][i]
-                    + E5 * k[4][i]
-                    + E6 * k[5][i]
-                    + E7 * k[6][i]);
-            let sk = self.sk(self.x[i], self.x_new[i]);
-            err += (e / sk).powi(2);
+        {
+            let (x, x1) = (&self.x[..n], &self.x_new[..n]);
+            let [k0, _, k2, k3, k4, k5, k6] = &self.k;
+            let (k0, k2, k3, k4, k5, k6) =
+                (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+            let (atol, rtol) = (self.atol, self.rtol);
+            for i in 0..n {
+                let e = h
+                    * (E1 * k0[i] + E3 * k2[i] + E4 * k3[i] + E5 * k4[i] + E6 * k5[i] + E7 * k6[i]);
+                let sk = atol + rtol * x[i].abs().max(x1[i].abs());
+                let q = e / sk;
+                err += q * q;
+            }
         }
         let err = (err / n as f64).sqrt();
 
@@ -490,24 +540,19 @@ impl<'a> DdeSolver<'a> {
         {
             let (x, x1, k) = (&self.x, &self.x_new, &self.k);
             let c = self.segs.push(t, t_new - t);
-            let (r1, rest) = c.split_at_mut(n);
-            let (r2, rest) = rest.split_at_mut(n);
-            let (r3, rest) = rest.split_at_mut(n);
-            let (r4, r5) = rest.split_at_mut(n);
-            for i in 0..n {
+            let (x, x1) = (&x[..n], &x1[..n]);
+            let [k0, _, k2, k3, k4, k5, k6] = k;
+            let (k0, k2, k3, k4, k5, k6) =
+                (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+            for (i, r) in c.chunks_exact_mut(5).enumerate().take(n) {
                 let ydiff = x1[i] - x[i];
-                let bspl = h * k[0][i] - ydiff;
-                r1[i] = x[i];
-                r2[i] = ydiff;
-                r3[i] = bspl;
-                r4[i] = ydiff - h * k[6][i] - bspl;
-                r5[i] = h
-                    * (D1 * k[0][i]
-                        + D3 * k[2][i]
-                        + D4 * k[3][i]
-                        + D5 * k[4][i]
-                        + D6 * k[5][i]
-                        + D7 * k[6][i]);
+                let bspl = h * k0[i] - ydiff;
+                r[0] = x[i];
+                r[1] = ydiff;
+                r[2] = bspl;
+                r[3] = ydiff - h * k6[i] - bspl;
+                r[4] = h
+                    * (D1 * k0[i] + D3 * k2[i] + D4 * k3[i] + D5 * k4[i] + D6 * k5[i] + D7 * k6[i]);
             }
         }
         std::mem::swap(&mut self.x, &mut self.x_new);
@@ -524,8 +569,8 @@ impl<'a> DdeSolver<'a> {
             dropped += 1;
         }
         if dropped > 0 {
-            for c in &mut self.cursors {
-                *c = c.saturating_sub(dropped);
+            for lag in &mut self.lags {
+                lag.cursor = lag.cursor.saturating_sub(dropped);
             }
         }
         self.stats.max_history = self.stats.max_history.max(self.segs.len);
