@@ -3,7 +3,7 @@
 //!
 //! A [`Loop`] is a plant, a controller, step inputs and integration options. Everything that
 //! runs or analyses a loop takes `&Loop` ([`Loop::simulate`], [`Loop::spectrum`],
-//! [`crate::analysis::robust`], [`crate::analysis::sweep`], the report); a perturbation is a
+//! `analysis::robust`, `analysis::sweep`, the report, all above `sim`); a perturbation is a
 //! change of a field. TOML files are one way to build a loop
 //! ([`crate::sim::scenario::Scenario::into_loop`]); [`Loop::assemble`] compiles it into the
 //! delay equation that is integrated and whose spectrum is reported
