@@ -199,7 +199,7 @@ fn mismatched_plant_spectrum_agrees_with_the_block_construction() {
         .unwrap();
         let run = sc.into_loop().unwrap().run().unwrap();
         let true_ss =
-            StateSpace::from_plant(&run.closed_loop.plant_tf(), Realization::Controllable).unwrap();
+            StateSpace::from_plant(run.closed_loop.plant_tf(), Realization::Controllable).unwrap();
         let other = pc
             .spectrum(&true_ss, tau, 2)
             .unwrap()

@@ -397,7 +397,7 @@ pub fn cstr_report(p: &CstrParams, chosen: usize) -> Result<CstrReport> {
         MEASUREMENT_DELAY,
     )?;
     Ok(CstrReport {
-        parameters: p.clone(),
+        parameters: *p,
         steady_states: ss.steady_states,
         chosen,
         transfer_function: g.pretty(5),

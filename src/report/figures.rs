@@ -218,7 +218,7 @@ pub fn nyquist_figure(d: &NyquistData) -> Result<Figure> {
     let mut spec = nyquist_spec(&[NyquistCurve::new(label, pts)], &opts)?;
     spec.x_label = "Re L(jω) [-]".into();
     spec.y_label = "Im L(jω) [-]".into();
-    let cross = axis_crossings(&set, k);
+    let cross = axis_crossings(set, k);
     let mut caption = format!(
         "Nyquist diagram of k·G(jω)e^(−jωτ) for G(s)e^(−τs) = {}, k = {}. ",
         plant_label(plant),

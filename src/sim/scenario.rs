@@ -312,10 +312,10 @@ impl Scenario {
             ));
         }
         let c = &self.controller;
-        if let Some(k) = c.gain {
-            if !k.is_finite() {
-                return Err(Error::scenario("controller.gain", "must be finite"));
-            }
+        if let Some(k) = c.gain
+            && !k.is_finite()
+        {
+            return Err(Error::scenario("controller.gain", "must be finite"));
         }
         if let Some(t) = c.model_delay {
             nonneg("controller.model_delay", t)?;
