@@ -109,7 +109,8 @@ pub enum Command {
     },
 }
 
-/// A plant: an expression, or one of the paper's parametric forms.
+/// A plant: an expression, one of the paper's parametric forms, coefficient vectors,
+/// zeros–poles–gain or state space. Exactly one form; `--delay` goes with the last three.
 #[derive(Args, Debug, Clone)]
 pub struct PlantArg {
     /// The plant as an expression, e.g. "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)".
@@ -126,26 +127,194 @@ pub struct PlantArg {
     /// Third-order form α/((s−a)(s²+2ζω_n s+ω_n²))·e^(−τs), eq. (9): ALPHA,A,ZETA,WN,TAU.
     #[arg(long, value_name = "ALPHA,A,ZETA,WN,TAU", conflicts_with_all = ["expr", "first_order"], allow_hyphen_values = true)]
     pub third_order: Option<String>,
+    /// Numerator coefficients, highest power first (with --den): --num 1,2 --den 1,3,2 is
+    /// (s+2)/(s²+3s+2).
+    #[arg(
+        long,
+        value_name = "C,C,…",
+        requires = "den",
+        allow_hyphen_values = true
+    )]
+    pub num: Option<String>,
+    /// Denominator coefficients, highest power first (with --num).
+    #[arg(
+        long,
+        value_name = "C,C,…",
+        requires = "num",
+        allow_hyphen_values = true
+    )]
+    pub den: Option<String>,
+    /// Zeros, poles and gain K·Π(s−z)/Π(s−p) in one string "ZEROS;POLES;GAIN", complex as
+    /// RE±IMj in conjugate pairs, e.g. --zpk ";1,-2+1j,-2-1j;3" (no zeros).
+    #[arg(long, value_name = "ZEROS;POLES;GAIN", allow_hyphen_values = true)]
+    pub zpk: Option<String>,
+    /// Zeros of the split zpk form (with --zpk-poles and --zpk-gain; may be omitted for none).
+    #[arg(
+        long,
+        value_name = "Z,Z,…",
+        requires = "zpk_poles",
+        allow_hyphen_values = true
+    )]
+    pub zpk_zeros: Option<String>,
+    /// Poles of the split zpk form, e.g. --zpk-poles=1,-2+1j,-2-1j.
+    #[arg(
+        long,
+        value_name = "P,P,…",
+        requires = "zpk_gain",
+        allow_hyphen_values = true
+    )]
+    pub zpk_poles: Option<String>,
+    /// Gain K of the split zpk form.
+    #[arg(
+        long,
+        value_name = "K",
+        requires = "zpk_poles",
+        allow_hyphen_values = true
+    )]
+    pub zpk_gain: Option<f64>,
+    /// State space from a TOML file with keys a (rows), b, c, optional d = 0 and delay.
+    #[arg(long, value_name = "FILE.toml")]
+    pub ss: Option<std::path::PathBuf>,
+    /// State matrix A by rows, e.g. --a "0,1;2,-1" (with --b and --c).
+    #[arg(long = "a", value_name = "ROW;ROW", requires_all = ["ss_b", "ss_c"], allow_hyphen_values = true)]
+    pub ss_a: Option<String>,
+    /// Input vector B, as a row or a column ("0,1" or "0;1").
+    #[arg(
+        long = "b",
+        value_name = "B",
+        requires = "ss_a",
+        allow_hyphen_values = true
+    )]
+    pub ss_b: Option<String>,
+    /// Output vector C.
+    #[arg(
+        long = "c",
+        value_name = "C",
+        requires = "ss_a",
+        allow_hyphen_values = true
+    )]
+    pub ss_c: Option<String>,
+    /// Feedthrough D (must be 0: a plant with delay must be strictly proper).
+    #[arg(
+        long = "d",
+        value_name = "D",
+        requires = "ss_a",
+        allow_hyphen_values = true
+    )]
+    pub ss_d: Option<f64>,
+    /// Delay τ of a --num/--den, zpk or state-space plant (default 0; for --ss it replaces the
+    /// file's delay).
+    #[arg(long, value_name = "TAU", allow_hyphen_values = true)]
+    pub delay: Option<f64>,
 }
 
 impl PlantArg {
     pub fn plant(&self) -> Result<Plant> {
-        match (&self.expr, &self.first_order, &self.third_order) {
-            (Some(e), None, None) => {
+        use delaystab::lti::forms;
+        let split_zpk = self.zpk_poles.is_some() || self.zpk_zeros.is_some();
+        let given = [
+            ("PLANT", self.expr.is_some()),
+            ("--first-order", self.first_order.is_some()),
+            ("--third-order", self.third_order.is_some()),
+            ("--num/--den", self.num.is_some() || self.den.is_some()),
+            ("--zpk", self.zpk.is_some()),
+            ("--zpk-poles", split_zpk),
+            ("--ss", self.ss.is_some()),
+            ("--a/--b/--c", self.ss_a.is_some()),
+        ];
+        let forms_given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+        if forms_given.len() != 1 {
+            return Err(delaystab::Error::invalid(
+                "PLANT",
+                if forms_given.is_empty() {
+                    "give the plant as an expression, or with --first-order / --third-order, \
+                     --num/--den, --zpk (or --zpk-poles/--zpk-gain), --ss FILE or --a/--b/--c"
+                        .to_string()
+                } else {
+                    format!("give one plant form, not {}", forms_given.join(" and "))
+                },
+            )
+            .into());
+        }
+        let form = forms_given[0];
+        let takes_delay = !matches!(form, "PLANT" | "--first-order" | "--third-order");
+        if self.delay.is_some() && !takes_delay {
+            return Err(delaystab::Error::invalid(
+                "--delay",
+                format!(
+                    "applies to --num/--den, --zpk and state-space plants; with {form} write the \
+                     delay in the plant itself"
+                ),
+            )
+            .into());
+        }
+        let tau = self.delay.unwrap_or(0.0);
+        match form {
+            "PLANT" => {
+                let e = self.expr.as_deref().unwrap_or_default();
                 parse_plant(e).with_context(|| format!("in the plant expression {e:?}"))
             }
-            (None, Some(f), None) => {
-                delaystab::lti::parse::parse_first_order(f).context("in --first-order")
+            "--first-order" => {
+                forms_first(self.first_order.as_deref(), true).context("in --first-order")
             }
-            (None, None, Some(t)) => {
-                delaystab::lti::parse::parse_third_order(t).context("in --third-order")
+            "--third-order" => {
+                forms_first(self.third_order.as_deref(), false).context("in --third-order")
             }
-            _ => Err(delaystab::Error::invalid(
-                "PLANT",
-                "give the plant as an expression or with --first-order / --third-order",
-            )
-            .into()),
+            "--num/--den" => {
+                let n = forms::parse_real_list("--num", self.num.as_deref().unwrap_or_default())?;
+                let d = forms::parse_real_list("--den", self.den.as_deref().unwrap_or_default())?;
+                Ok(Plant::from_coeffs(&n, &d, tau).context("in --num/--den")?)
+            }
+            "--zpk" => {
+                let (z, p, k) = forms::parse_zpk("--zpk", self.zpk.as_deref().unwrap_or_default())?;
+                Ok(Plant::from_zpk(&z, &p, k, tau).context("in --zpk")?)
+            }
+            "--zpk-poles" => {
+                let z = forms::parse_complex_list(
+                    "--zpk-zeros",
+                    self.zpk_zeros.as_deref().unwrap_or_default(),
+                )?;
+                let p = forms::parse_complex_list(
+                    "--zpk-poles",
+                    self.zpk_poles.as_deref().unwrap_or_default(),
+                )?;
+                let k = self.zpk_gain.ok_or_else(|| {
+                    delaystab::Error::invalid("--zpk-gain", "is required with --zpk-poles")
+                })?;
+                Ok(Plant::from_zpk(&z, &p, k, tau)
+                    .context("in --zpk-zeros/--zpk-poles/--zpk-gain")?)
+            }
+            "--ss" => {
+                let path = self.ss.as_ref().expect("form checked");
+                let text = std::fs::read_to_string(path).map_err(|e| {
+                    delaystab::Error::invalid(
+                        "--ss",
+                        format!("cannot read {}: {e}", path.display()),
+                    )
+                })?;
+                Ok(forms::state_space_from_toml_str(&text, self.delay)
+                    .with_context(|| format!("in --ss {}", path.display()))?)
+            }
+            _ => {
+                let a = forms::parse_matrix("--a", self.ss_a.as_deref().unwrap_or_default())?;
+                let b = forms::parse_vector("--b", self.ss_b.as_deref().unwrap_or_default())?;
+                let c = forms::parse_vector("--c", self.ss_c.as_deref().unwrap_or_default())?;
+                Ok(
+                    Plant::from_state_space(&a, &b, &c, self.ss_d.unwrap_or(0.0), tau)
+                        .context("in --a/--b/--c/--d")?,
+                )
+            }
         }
+    }
+}
+
+/// The paper's forms: `--first-order` (true) or `--third-order` (false).
+fn forms_first(spec: Option<&str>, first: bool) -> delaystab::Result<Plant> {
+    let spec = spec.unwrap_or_default();
+    if first {
+        delaystab::lti::parse::parse_first_order(spec)
+    } else {
+        delaystab::lti::parse::parse_third_order(spec)
     }
 }
 

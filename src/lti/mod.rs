@@ -1,5 +1,6 @@
 //! Linear time-invariant models: plants with delay, the expression parser, state space.
 
+pub mod forms;
 pub mod parse;
 pub mod plant;
 pub mod ss;
