@@ -82,6 +82,12 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Bode data of k·G(jω)e^(−jωτ): magnitude (dB) and continuous phase with the delay; CSV,
+    /// JSON and a figure.
+    Bode(crate::bode_cmd::BodeArgs),
+    /// Root locus in k: the rightmost roots of D(s) + k·N(s)e^(−τs) traced as k varies, with the
+    /// imaginary-axis crossings at the exact stabilising-set boundaries.
+    Locus(crate::locus_cmd::LocusArgs),
     /// Draw a figure (SVG, or PNG when FILE ends in .png).
     Plot(crate::plot_cmd::PlotCommand),
     /// Exact stable sets of the true delay, the unstable pole and the gain for a scenario's design.
@@ -417,6 +423,8 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
                 crate::text::cstr(out, &report)?;
             }
         }
+        Command::Bode(a) => out.push_str(&crate::bode_cmd::run(a)?),
+        Command::Locus(a) => out.push_str(&crate::locus_cmd::run(a)?),
         Command::Plot(c) => out.push_str(&crate::plot_cmd::run(c)?),
         Command::Robust(a) => out.push_str(&crate::robust_cmd::run(a)?),
         Command::Sweep(a) => out.push_str(&crate::sweep_cmd::run(a)?),

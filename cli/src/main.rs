@@ -1,7 +1,9 @@
 //! `delaystab`: the command line. Parses arguments, calls the library, prints.
 //! Numerics never live here.
 
+mod bode_cmd;
 mod cli;
+mod locus_cmd;
 mod plot_cmd;
 mod region_cmd;
 mod robust_cmd;

@@ -136,12 +136,26 @@ pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<
 }
 
 pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margins) -> Result<()> {
+    if !m.stable {
+        // An unstable loop has no margins: say so first, then show the crossovers as data.
+        writeln!(
+            out,
+            "UNSTABLE: the closed loop is unstable at k = {} (exact gain set), so it has no gain, \
+             phase, delay or disk margin",
+            m.k
+        )?;
+        writeln!(out, "  plant {p}")?;
+        for c in &m.gain_crossovers {
+            writeln!(
+                out,
+                "  gain crossover |L| = 1 at ω = {:.6}: arg L = {:.4}° (data, not a margin)",
+                c.omega, c.phase_deg
+            )?;
+        }
+        return Ok(());
+    }
     writeln!(out, "Margins of the static loop, k = {}, plant {p}", m.k)?;
-    writeln!(
-        out,
-        "  closed loop {}",
-        if m.stable { "stable" } else { "UNSTABLE" }
-    )?;
+    writeln!(out, "  closed loop stable")?;
     if let Some(g) = &m.gain_margin {
         let lo = g.lower_factor.map_or("−∞".into(), |x| format!("{x:.6}"));
         let hi = g.upper_factor.map_or("+∞".into(), |x| format!("{x:.6}"));
@@ -166,6 +180,38 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
             )?,
             _ => writeln!(out, "  delay margin: unlimited")?,
         }
+    }
+    let at = |w: f64| {
+        if w.is_finite() {
+            format!("ω = {w:.6}")
+        } else {
+            "ω → ∞".to_string()
+        }
+    };
+    if let (Some(ms), Some(mt)) = (&m.ms, &m.mt) {
+        writeln!(
+            out,
+            "  Ms = max|1/(1+L)| = {:.6} at {}; Mt = max|L/(1+L)| = {:.6} at {}",
+            ms.value,
+            at(ms.omega),
+            mt.value,
+            at(mt.omega)
+        )?;
+    }
+    if let Some(d) = &m.disk_margin {
+        let hi = if d.gain_factors.hi.is_finite() {
+            format!("{:.6}", d.gain_factors.hi)
+        } else {
+            "+∞".into()
+        };
+        writeln!(
+            out,
+            "  disk margin α = {:.6} at {}: gain × ({:.6}, {hi}) or phase ±{:.4}°, together",
+            d.alpha,
+            at(d.omega),
+            d.gain_factors.lo,
+            d.phase_deg
+        )?;
     }
     Ok(())
 }

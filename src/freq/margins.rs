@@ -12,6 +12,15 @@
 //!   turn). Starting from a stable loop, the first axis crossing as the delay grows can only
 //!   move roots into the right half-plane, so Δ is the largest extra delay keeping stability.
 //!   Without crossovers `|kG| < 1` for all ω > 0 and the loop is stable for every extra delay.
+//! - **Sensitivity peaks and disk margin** ([`crate::freq::sensitivity`]): Ms, Mt and the
+//!   balanced disk margin, exact with the delay and certified.
+//!
+//! **An unstable loop has no margins.** When the closed loop is unstable at `k`, `stable` is
+//! false and every margin is absent: `gain_margin`, `delay_margin`, `ms`, `mt` and
+//! `disk_margin` are `None` (JSON `null`) and `phase_margins` is empty — a "phase margin" of
+//! −17° or an "extra delay to reach −1" of an already unstable loop reads like a margin and is
+//! not one. The gain crossovers and the loop's phase there are still reported, as data, in
+//! `gain_crossovers`.
 //!
 //! ## References
 //! - K. Gu, V. L. Kharitonov, J. Chen, *Stability of Time-Delay Systems*, Birkhäuser, 2003,
@@ -19,6 +28,7 @@
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10.3.
 
 use crate::error::{Error, Result};
+use crate::freq::sensitivity::{DiskMargin, Peak, disk_margin, sensitivity_peaks};
 use crate::lti::Plant;
 use crate::poly::Poly;
 use crate::stability::gains::{GainInterval, stabilizing_gains};
@@ -59,19 +69,36 @@ pub struct DelayMargin {
     pub omega: Option<f64>,
 }
 
-/// All margins at gain `k`.
+/// A gain crossover `|L(jω)| = 1` and the loop's phase there (data, also for unstable loops).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct GainCrossover {
+    /// Crossover frequency.
+    pub omega: f64,
+    /// `arg L(jω)` in degrees, in `(−180, 180]`.
+    pub phase_deg: f64,
+}
+
+/// All margins at gain `k` (none when the loop is unstable: module docs).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Margins {
+    /// The loop is stable at `k` (exact gain set). When false, no margin is reported.
+    pub stable: bool,
     /// The gain.
     pub k: f64,
-    /// The loop is stable at `k` (exact gain set).
-    pub stable: bool,
     /// Gain margin (`None` when unstable or `k = 0`).
     pub gain_margin: Option<GainMargin>,
-    /// Phase margins at every gain crossover, by increasing frequency.
+    /// Phase margins at every gain crossover, by increasing frequency (empty when unstable).
     pub phase_margins: Vec<PhaseMargin>,
     /// Delay margin (`None` when unstable).
     pub delay_margin: Option<DelayMargin>,
+    /// `Ms = sup |1/(1 + L)|`, certified (`None` when unstable).
+    pub ms: Option<Peak>,
+    /// `Mt = sup |L/(1 + L)|`, certified (`None` when unstable).
+    pub mt: Option<Peak>,
+    /// Balanced disk margin with its gain and phase ranges (`None` when unstable).
+    pub disk_margin: Option<DiskMargin>,
+    /// Every gain crossover with the loop's phase, stable or not (data, not margins).
+    pub gain_crossovers: Vec<GainCrossover>,
 }
 
 /// Gain crossovers `|kG(jω)| = 1`, ω > 0, ascending.
@@ -159,15 +186,22 @@ pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
         _ => None,
     };
     let mut phase_margins = Vec::new();
+    let mut crossovers = Vec::new();
     for w in gain_crossovers(plant, k)? {
         let l = plant.freq_response(w) * k;
         let phi = (l.arg() + PI).rem_euclid(2.0 * PI);
         let pm = if phi > PI { phi - 2.0 * PI } else { phi };
-        phase_margins.push(PhaseMargin {
+        crossovers.push(GainCrossover {
             omega: w,
-            degrees: pm.to_degrees(),
-            delay_to_instability: phi / w,
+            phase_deg: l.arg().to_degrees(),
         });
+        if stable {
+            phase_margins.push(PhaseMargin {
+                omega: w,
+                degrees: pm.to_degrees(),
+                delay_to_instability: phi / w,
+            });
+        }
     }
     let delay_margin = stable.then(|| {
         match phase_margins
@@ -184,11 +218,21 @@ pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
             },
         }
     });
+    let (ms, mt, disk) = if stable {
+        let peaks = sensitivity_peaks(plant, k)?;
+        (Some(peaks.ms), Some(peaks.mt), Some(disk_margin(plant, k)?))
+    } else {
+        (None, None, None)
+    };
     Ok(Margins {
-        k,
         stable,
+        k,
         gain_margin,
         phase_margins,
         delay_margin,
+        ms,
+        mt,
+        disk_margin: disk,
+        gain_crossovers: crossovers,
     })
 }

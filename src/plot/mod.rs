@@ -11,6 +11,8 @@
 //! | Nyquist diagram (paper, Figs. 1 and 4) | [`NyquistCurve`] | [`nyquist`] |
 //! | time responses (Figs. 5–7) | [`ResponseFigure`] of [`Panel`]s | [`time_response`] |
 //! | root map | [`RootSet`] | [`root_map`] |
+//! | Bode diagram (magnitude, continuous phase) | [`BodeFigure`] | [`bode_plot`] |
+//! | root locus in k | [`crate::stability::locus::RootLocus`] | [`locus_plot`] |
 //! | stability chart in the (τ, k) plane | [`StabilityChart`] | [`stability_chart`] |
 //! | exact region vs the paper's line | [`RegionChart`] | [`region_chart`] |
 //! | line chart (optionally log axes) | [`ChartSpec`] | [`chart`] |
@@ -33,8 +35,10 @@
 //! - plotters, a Rust drawing library: <https://github.com/plotters-rs/plotters>.
 //! - DejaVu fonts (bundled, Bitstream Vera licence): <https://dejavu-fonts.github.io/>.
 
+mod bode;
 mod charts;
 mod draw;
+mod locus;
 pub(crate) use draw::clip_segment;
 mod nyquist;
 mod response;
@@ -44,10 +48,12 @@ use std::path::Path;
 
 use crate::Result;
 
+pub use bode::{BodeFigure, bode_plot, bode_svg};
 pub use charts::{
     RegionChart, StabilityChart, region_chart, region_chart_svg, stability_chart,
     stability_chart_svg,
 };
+pub use locus::{locus_plot, locus_spec, locus_svg};
 pub use nyquist::{NyquistCurve, NyquistOptions, nyquist, nyquist_spec, nyquist_svg};
 pub use response::{Panel, ResponseFigure, time_response, time_response_svg};
 pub use roots::{RootMapOptions, RootSet, root_map, root_map_spec, root_map_svg};

@@ -3,6 +3,7 @@
 
 pub mod chart;
 pub mod gains;
+pub mod locus;
 pub mod paper;
 pub mod region;
 pub mod robust;

@@ -1,0 +1,111 @@
+//! `delaystab locus`: the root locus in k of the delayed loop, as text, JSON and a figure.
+
+use anyhow::Result;
+use clap::Args;
+use delaystab::stability::locus::{LocusOptions, root_locus};
+use std::fmt::Write;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct LocusArgs {
+    #[command(flatten)]
+    pub plant: crate::cli::PlantArg,
+    /// Lowest gain (default: 0, or 1.5 × the lowest finite end of the stabilising set if negative).
+    #[arg(long, allow_hyphen_values = true)]
+    pub k_min: Option<f64>,
+    /// Highest gain (default: 1.5 × the largest finite crossing gain, at least 1).
+    #[arg(long, allow_hyphen_values = true)]
+    pub k_max: Option<f64>,
+    /// Number of equally spaced gains (the exact crossing gains are added).
+    #[arg(long, default_value_t = 200)]
+    pub points: usize,
+    /// Rightmost roots traced per gain.
+    #[arg(long, default_value_t = 6)]
+    pub count: usize,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the locus (.svg, or .png for PNG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(a: &LocusArgs) -> Result<String> {
+    let p = a.plant.plant()?;
+    if let Some(o) = &a.out {
+        crate::bode_cmd::check_output("--out", o, &["svg", "png"])?;
+    }
+    let (k_min, k_max) = match (a.k_min, a.k_max) {
+        (Some(lo), Some(hi)) => (lo, hi),
+        (lo, hi) => {
+            let set = delaystab::stability::gains::stabilizing_gains(&p)?;
+            let gains: Vec<f64> = set.crossings.iter().map(|c| c.gain).collect();
+            let big = gains.iter().fold(1.0f64, |m, g| m.max(g.abs()));
+            let neg = gains.iter().copied().fold(0.0f64, f64::min);
+            (lo.unwrap_or(1.5 * neg), hi.unwrap_or(1.5 * big))
+        }
+    };
+    let opts = LocusOptions {
+        k_min,
+        k_max,
+        points: a.points,
+        count: a.count,
+    };
+    let l = root_locus(&p, &opts)?;
+    if let Some(o) = &a.out {
+        delaystab::plot::locus_plot(
+            &l,
+            &format!("Root locus of D(s) + k·N(s)e^(−τs), k from {k_min} to {k_max}"),
+            o,
+        )?;
+    }
+    let mut out = String::new();
+    if a.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&l)?)?;
+        return Ok(out);
+    }
+    writeln!(
+        out,
+        "Root locus of D(s) + k·N(s)e^(−τs), plant {p}: {} gains from {k_min} to {k_max}, {} branches",
+        l.samples.len(),
+        l.branches.len()
+    )?;
+    let fmt_end = |x: f64| {
+        if x.is_finite() {
+            format!("{x:.6}")
+        } else if x > 0.0 {
+            "+∞".into()
+        } else {
+            "−∞".into()
+        }
+    };
+    if l.stabilizing_gains.is_empty() {
+        writeln!(out, "  no gain stabilises the loop")?;
+    }
+    for r in &l.stabilizing_gains {
+        writeln!(
+            out,
+            "  stable for {} < k < {}",
+            fmt_end(r.lo),
+            fmt_end(r.hi)
+        )?;
+    }
+    for c in &l.crossings {
+        writeln!(
+            out,
+            "  crossing at k = {:.9}: roots at ±{:.6}j, {:+} RHP roots as k increases{}",
+            c.k,
+            c.omega,
+            c.rhp_change,
+            if c.boundary {
+                " (end of a stabilising interval)"
+            } else {
+                ""
+            }
+        )?;
+    }
+    if let Some(o) = &a.out {
+        writeln!(out, "wrote {}", o.display())?;
+    }
+    Ok(out)
+}
