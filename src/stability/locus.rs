@@ -186,7 +186,7 @@ fn continue_root(plant: &Plant, s: Complex64, k0: f64, k1: f64, steps: usize) ->
 /// # Example
 /// ```
 /// use delaystab::{lti::Plant, stability::locus::{root_locus, LocusOptions}};
-/// // 1/(s − 1)e^(−0.5 s): stable for 1 < k < 1.5...; the locus crosses the axis at both ends.
+/// // 1/(s − 1)e^(−0.5 s): stable for 1 < k < 2.54…; the locus crosses the axis at both ends.
 /// let p = Plant::first_order(1.0, 1.0, 0.5)?;
 /// let l = root_locus(&p, &LocusOptions { k_min: 0.0, k_max: 3.0, points: 31, count: 4 })?;
 /// assert!(l.crossings.iter().filter(|c| c.boundary).count() == 2);
