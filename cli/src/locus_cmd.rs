@@ -10,10 +10,11 @@ use std::path::PathBuf;
 pub struct LocusArgs {
     #[command(flatten)]
     pub plant: crate::cli::PlantArg,
-    /// Lowest gain (default: 0, or 1.5 × the lowest finite end of the stabilising set if negative).
+    /// Lowest gain (default: 0, or 1.5 × the stabilising set's lowest end when negative).
     #[arg(long, allow_hyphen_values = true)]
     pub k_min: Option<f64>,
-    /// Highest gain (default: 1.5 × the largest finite crossing gain, at least 1).
+    /// Highest gain (default: 1.5 × the stabilising set's largest finite end, or × the
+    /// smallest crossing gain when no gain stabilises).
     #[arg(long, allow_hyphen_values = true)]
     pub k_max: Option<f64>,
     /// Number of equally spaced gains (the exact crossing gains are added).
@@ -38,11 +39,31 @@ pub fn run(a: &LocusArgs) -> Result<String> {
     let (k_min, k_max) = match (a.k_min, a.k_max) {
         (Some(lo), Some(hi)) => (lo, hi),
         (lo, hi) => {
+            // Default: 1.5 × the stabilising set's largest finite end (or the smallest crossing
+            // gain when nothing stabilises), from 0 unless the set has negative ends.
             let set = delaystab::stability::gains::stabilizing_gains(&p)?;
-            let gains: Vec<f64> = set.crossings.iter().map(|c| c.gain).collect();
-            let big = gains.iter().fold(1.0f64, |m, g| m.max(g.abs()));
-            let neg = gains.iter().copied().fold(0.0f64, f64::min);
-            (lo.unwrap_or(1.5 * neg), hi.unwrap_or(1.5 * big))
+            let ends: Vec<f64> = set
+                .intervals
+                .iter()
+                .flat_map(|i| [i.lo, i.hi])
+                .flatten()
+                .collect();
+            let scale = if ends.is_empty() {
+                set.crossings
+                    .iter()
+                    .map(|c| c.gain.abs())
+                    .filter(|g| *g > 0.0)
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                ends.iter().fold(0.0f64, |m, e| m.max(e.abs()))
+            };
+            let scale = if scale.is_finite() && scale > 0.0 {
+                scale
+            } else {
+                1.0
+            };
+            let neg = ends.iter().copied().fold(0.0f64, f64::min);
+            (lo.unwrap_or(1.5 * neg), hi.unwrap_or(1.5 * scale))
         }
     };
     let opts = LocusOptions {
@@ -55,7 +76,7 @@ pub fn run(a: &LocusArgs) -> Result<String> {
     if let Some(o) = &a.out {
         delaystab::plot::locus_plot(
             &l,
-            &format!("Root locus of D(s) + k·N(s)e^(−τs), k from {k_min} to {k_max}"),
+            &format!("Root locus of D(s) + k·N(s)e^(−τs), k from {k_min:.4} to {k_max:.4}"),
             o,
         )?;
     }
@@ -66,7 +87,7 @@ pub fn run(a: &LocusArgs) -> Result<String> {
     }
     writeln!(
         out,
-        "Root locus of D(s) + k·N(s)e^(−τs), plant {p}: {} gains from {k_min} to {k_max}, {} branches",
+        "Root locus of D(s) + k·N(s)e^(−τs), plant {p}: {} gains from {k_min:.6} to {k_max:.6}, {} branches",
         l.samples.len(),
         l.branches.len()
     )?;
