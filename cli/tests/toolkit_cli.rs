@@ -94,7 +94,11 @@ fn bad_plant_forms_exit_2() {
     bad(&["analyze", "--zpk", "-1;1"]);
     bad(&["analyze", "--a", "1,2;3", "--b", "1", "--c", "1"]);
     bad(&["analyze", "--a", "1", "--b", "1", "--c", "1", "--d", "1"]);
-    bad(&["analyze", "--ss", "/nonexistent/plant.toml"]);
+    bad(&[
+        "analyze",
+        "--ss",
+        tmp("missing_dir_ss").join("plant.toml").to_str().unwrap(),
+    ]);
     let e = bad(&["analyze", "--num", "1,x", "--den", "1,1"]);
     assert!(e.contains("--num"), "{e}");
 }
@@ -201,7 +205,11 @@ fn bode_json_csv_and_svg() {
     let s = std::fs::read_to_string(&svg).unwrap();
     roxmltree::Document::parse(&s).expect("valid SVG");
     bad(&["bode", PAPER, "--out", "x.pdf"]);
-    bad(&["bode", PAPER, "--csv", "/nonexistent/dir/x.csv"]);
+    let missing = tmp("missing_dir");
+    let _ = std::fs::remove_dir_all(&missing);
+    let into_missing = missing.join("x.csv");
+    bad(&["bode", PAPER, "--csv", into_missing.to_str().unwrap()]);
+    assert!(!missing.exists(), "no folder is created");
     bad(&["bode", PAPER, "--w-min", "10", "--w-max", "1"]);
 }
 
