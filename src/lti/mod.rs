@@ -2,6 +2,7 @@
 //! delay equations.
 
 pub mod delay_equation;
+pub mod forms;
 pub mod parse;
 pub mod phase;
 pub mod plant;
