@@ -36,10 +36,7 @@ const LAYERS: &[(&str, usize)] = &[
 /// `stability::robust` to `analysis/` (it analyses simulated loops, so it imports `sim`), the
 /// sweep to `analysis/` and the CSTR to `models/cstr/`. An entry that no longer matches an
 /// import fails the test, so the list cannot go stale.
-const PENDING: &[(&str, &str)] = &[
-    // stability::robust builds perturbed loops through sim::closed_loop / sim::scenario.
-    ("src/stability/robust.rs", "sim"),
-];
+const PENDING: &[(&str, &str)] = &[];
 
 fn rank(module: &str) -> Option<usize> {
     LAYERS.iter().find(|l| l.0 == module).map(|l| l.1)
