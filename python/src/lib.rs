@@ -448,6 +448,260 @@ fn cstr(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>, state: usize) -> 
     to_dict(py, &r)
 }
 
+
+// ---------------------------------------------------------------- closed loops
+
+use delaystab::sim::model::{Controller, Input, Loop, Predictor, ReferenceGain, SimOptions};
+
+/// A closed-loop experiment: plant, controller, inputs, horizon — the typed model behind a
+/// scenario file. Build it from TOML (`Loop.from_toml(text)`, `Loop.from_file(path)`) or in code
+/// (`Loop.static(plant, k)`, `Loop.predictor(...)`, `Loop.pid(...)`), then add inputs.
+#[pyclass(name = "Loop", module = "delaystab", frozen)]
+#[derive(Clone)]
+pub struct PyLoop {
+    inner: Loop,
+}
+
+fn pid(kp: f64, ki: f64, kd: f64, filter: Option<f64>, u_min: Option<f64>, u_max: Option<f64>)
+    -> delaystab::Result<delaystab::design::pid::Pid> {
+    let mut p = delaystab::design::pid::Pid::new(kp, ki, kd)?;
+    if let Some(n) = filter {
+        p = p.with_filter(n)?;
+    }
+    if u_min.is_some() || u_max.is_some() {
+        p = p.with_limits(u_min.unwrap_or(-f64::MAX), u_max.unwrap_or(f64::MAX))?;
+    }
+    Ok(p)
+}
+
+#[pymethods]
+impl PyLoop {
+    /// A scenario's TOML text (the format of `delaystab simulate`).
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let t = text.to_owned();
+        Ok(PyLoop { inner: run(py, move || Loop::from_toml_str(&t))? })
+    }
+
+    /// A scenario file.
+    #[staticmethod]
+    fn from_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        Ok(PyLoop { inner: run(py, move || Loop::from_file(&path))? })
+    }
+
+    /// The static loop u = r − k·y.
+    #[staticmethod]
+    #[pyo3(name = "static")]
+    fn static_(plant: &PyPlant, k: f64) -> Self {
+        PyLoop { inner: Loop::new(plant.inner.clone(), Controller::Static { k }) }
+    }
+
+    /// The predictor–controller of the paper's Fig. 2 (gain k, F placing `poles`, model delay
+    /// τ̂), optionally with an outer PID (`outer=(kp, ki, kd)`).
+    #[staticmethod]
+    #[pyo3(signature = (plant, k, poles, model_delay = None, reference_gain = "unity-dc", model = None, outer = None, realization = "controllable"))]
+    #[allow(clippy::too_many_arguments)]
+    fn predictor(
+        plant: &PyPlant,
+        k: f64,
+        poles: &Bound<'_, PyAny>,
+        model_delay: Option<f64>,
+        reference_gain: &str,
+        model: Option<&PyPlant>,
+        outer: Option<(f64, f64, f64)>,
+        realization: &str,
+    ) -> PyResult<Self> {
+        let poles = complex_list("poles", poles)?;
+        let tau_hat = model_delay.unwrap_or(plant.inner.delay());
+        let mut pr = Predictor::new(k, &[], tau_hat).with_poles(poles);
+        pr = pr.with_reference_gain(match reference_gain {
+            "none" => ReferenceGain::None,
+            "unity-dc" | "unity_dc" => ReferenceGain::UnityDc,
+            other => {
+                return Err(to_py(Error::invalid(
+                    "reference_gain",
+                    format!("expected \"none\" or \"unity-dc\", got {other:?}"),
+                )));
+            }
+        });
+        pr = pr.with_realization(realization.parse().map_err(to_py)?);
+        if let Some(m) = model {
+            pr = pr.with_model(m.inner.clone());
+        }
+        if let Some((kp, ki, kd)) = outer {
+            pr = pr.with_outer(pid(kp, ki, kd, None, None, None).map_err(to_py)?);
+        }
+        Ok(PyLoop { inner: Loop::new(plant.inner.clone(), pr) })
+    }
+
+    /// The PID loop u = PID(r − y) (derivative on the measurement, optional filter N and
+    /// output limits with anti-windup).
+    #[staticmethod]
+    #[pyo3(signature = (plant, kp, ki = 0.0, kd = 0.0, filter = None, u_min = None, u_max = None))]
+    fn pid(
+        plant: &PyPlant,
+        kp: f64,
+        ki: f64,
+        kd: f64,
+        filter: Option<f64>,
+        u_min: Option<f64>,
+        u_max: Option<f64>,
+    ) -> PyResult<Self> {
+        let c = pid(kp, ki, kd, filter, u_min, u_max).map_err(to_py)?;
+        Ok(PyLoop { inner: Loop::new(plant.inner.clone(), Controller::Pid(c)) })
+    }
+
+    /// A reference step of `value` at time `at` (a new Loop; loops are values).
+    fn with_step(&self, at: f64, value: f64) -> Self {
+        PyLoop { inner: self.inner.clone().with_input(Input::reference(at, value)) }
+    }
+
+    /// A step disturbance added to the plant input.
+    fn with_disturbance(&self, at: f64, value: f64) -> Self {
+        PyLoop { inner: self.inner.clone().with_input(Input::disturbance(at, value)) }
+    }
+
+    /// The simulation horizon, output grid and tolerances.
+    #[pyo3(signature = (t_end, output_step = 0.01, rtol = 1e-9, atol = 1e-12))]
+    fn with_horizon(&self, t_end: f64, output_step: f64, rtol: f64, atol: f64) -> Self {
+        let mut o = SimOptions::until(t_end).with_output_step(output_step);
+        o.rtol = rtol;
+        o.atol = atol;
+        PyLoop { inner: self.inner.clone().with_options(o) }
+    }
+
+    /// The same loop with another true delay τ (the predictor keeps its τ̂).
+    fn with_delay(&self, py: Python<'_>, delay: f64) -> PyResult<Self> {
+        let mut l = self.inner.clone();
+        run(py, move || {
+            l.set_delay(delay)?;
+            Ok(PyLoop { inner: l })
+        })
+    }
+
+    /// True delay τ.
+    #[getter]
+    fn delay(&self) -> f64 {
+        self.inner.delay()
+    }
+
+    fn __repr__(&self) -> String {
+        let c = match &self.inner.controller {
+            Controller::Static { k } => format!("static k={k}"),
+            Controller::Predictor(p) => format!(
+                "predictor k={} τ̂={}{}",
+                p.k,
+                p.model_delay,
+                if p.outer.is_some() { " + outer PID" } else { "" }
+            ),
+            Controller::Pid(p) => format!("PID kp={} ki={} kd={}", p.kp, p.ki, p.kd),
+        };
+        format!(
+            "Loop({c}, τ={}, {} input(s), t_end={})",
+            self.inner.delay(),
+            self.inner.inputs.len(),
+            self.inner.options.t_end
+        )
+    }
+}
+
+/// Simulates a loop: `(report dict, t, r, y, u, d, y_hat, e_y)` — the dict is the CLI's
+/// `simulate --json`, the arrays numpy (y_hat, e_y NaN without a predictor).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn simulate<'py>(py: Python<'py>, lp: &PyLoop) -> PyResult<(Py<PyAny>, Py<PyDict>)> {
+    let l = lp.inner.clone();
+    let r = run(py, move || l.run())?;
+    let rep = to_dict(py, &r.report())?;
+    let s = &r.result.samples;
+    let cols = PyDict::new(py);
+    let col = |f: fn(&delaystab::sim::run::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
+    cols.set_item("t", col(|x| x.t).into_pyarray(py))?;
+    cols.set_item("r", col(|x| x.r).into_pyarray(py))?;
+    cols.set_item("y", col(|x| x.y).into_pyarray(py))?;
+    cols.set_item("u", col(|x| x.u).into_pyarray(py))?;
+    cols.set_item("d", col(|x| x.d).into_pyarray(py))?;
+    cols.set_item("y_hat", col(|x| x.y_hat).into_pyarray(py))?;
+    cols.set_item("e_y", col(|x| x.e_y).into_pyarray(py))?;
+    Ok((rep, cols.unbind()))
+}
+
+/// Exact stable sets of the true delay, the unstable pole and the gain for a loop's design
+/// (the CLI's `robust --json`).
+#[pyfunction]
+#[pyo3(signature = (lp, tau_max = None, points = 401, factor_range = (0.05, 3.0)))]
+fn robust(
+    py: Python<'_>,
+    lp: &PyLoop,
+    tau_max: Option<f64>,
+    points: usize,
+    factor_range: (f64, f64),
+) -> PyResult<Py<PyAny>> {
+    let l = lp.inner.clone();
+    let opts = delaystab::analysis::robust::RobustOptions {
+        tau_max,
+        points,
+        factor_range,
+        ..Default::default()
+    };
+    let r = run(py, move || delaystab::analysis::robust::robustness(&l, &opts))?;
+    to_dict(py, &r)
+}
+
+/// Monte Carlo over relative spreads of the plant's parameters (the CLI's `sweep --json`).
+#[pyfunction]
+#[pyo3(signature = (lp, samples = 1000, spread = 0.16, seed = 1, simulate = true, threads = None))]
+fn sweep(
+    py: Python<'_>,
+    lp: &PyLoop,
+    samples: usize,
+    spread: f64,
+    seed: u64,
+    simulate: bool,
+    threads: Option<usize>,
+) -> PyResult<Py<PyAny>> {
+    let l = lp.inner.clone();
+    let opts = delaystab::analysis::sweep::SweepOptions {
+        samples,
+        spread,
+        seed,
+        simulate,
+        threads,
+    };
+    let r = run(py, move || delaystab::analysis::sweep::sweep(&l, &opts, None))?;
+    to_dict(py, &r)
+}
+
+/// The exact stabilisability region of the paper's class over a (ζ, ω_n/a) grid.
+#[pyfunction]
+fn region(
+    py: Python<'_>,
+    zeta: (f64, f64, usize),
+    wn_over_a: (f64, f64, usize),
+) -> PyResult<Py<PyAny>> {
+    let g = run(py, move || {
+        if zeta.2 == 0 || wn_over_a.2 == 0 {
+            return Err(Error::invalid("grid", "needs at least one node per axis"));
+        }
+        delaystab::stability::region::region_sweep(
+            zeta.0..=zeta.1,
+            wn_over_a.0..=wn_over_a.1,
+            zeta.2,
+            wn_over_a.2,
+            &|_, _| {},
+        )
+    })?;
+    to_dict(py, &g)
+}
+
+/// Regenerates the whole paper into `out_dir` (index.html, figures, summary.json); returns the
+/// summary.
+#[pyfunction]
+fn reproduce(py: Python<'_>, out_dir: std::path::PathBuf) -> PyResult<Py<PyAny>> {
+    let s = run(py, move || delaystab::report::reproduce::reproduce(&out_dir))?;
+    to_dict(py, &s)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -464,5 +718,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(margins, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(cstr, m)?)?;
+    m.add_class::<PyLoop>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(robust, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(region, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     Ok(())
 }

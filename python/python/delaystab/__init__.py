@@ -277,3 +277,126 @@ def to_control(plant: Plant) -> Any:
 # `plant.to_control()`.
 Plant.from_control = staticmethod(from_control)  # type: ignore[attr-defined]
 Plant.to_control = to_control  # type: ignore[attr-defined]
+
+
+# ---------------------------------------------------------------- closed loops
+from ._native import Loop  # noqa: E402
+
+__all__ += [
+    "Loop",
+    "Simulation",
+    "Robustness",
+    "Sweep",
+    "Region",
+    "simulate",
+    "robust",
+    "sweep",
+    "region",
+    "reproduce",
+]
+
+
+def _as_loop(scenario: Any) -> "Loop":
+    """A Loop from a Loop, a path to a TOML file, or TOML text."""
+    import os
+
+    if isinstance(scenario, Loop):
+        return scenario
+    if isinstance(scenario, os.PathLike) or (
+        isinstance(scenario, str) and "\n" not in scenario and scenario.endswith(".toml")
+    ):
+        return Loop.from_file(os.fspath(scenario))
+    if isinstance(scenario, str):
+        return Loop.from_toml(scenario)
+    raise InputError(
+        f"expected a Loop, a scenario path or TOML text, got {type(scenario).__name__}"
+    )
+
+
+class Simulation(Result):
+    """`simulate`: numpy arrays ``t, r, y, u, d, y_hat, e_y`` and the run's report (the CLI's
+    ``simulate --json`` as ``to_dict()``)."""
+
+    __slots__ = ("t", "r", "y", "u", "d", "y_hat", "e_y")
+
+    def __init__(self, data: Dict[str, Any], cols: Dict[str, np.ndarray]):
+        super().__init__(data)
+        for k in self.__slots__:
+            object.__setattr__(self, k, cols[k])
+
+    def to_pandas(self):
+        """The signals as a pandas DataFrame indexed by t (needs pandas)."""
+        try:
+            import pandas as pd  # type: ignore
+        except ImportError as e:  # pragma: no cover
+            raise ImportError("pandas is needed: pip install 'delaystab[pandas]'") from e
+        return pd.DataFrame(
+            {k: getattr(self, k) for k in ("r", "y", "u", "d", "y_hat", "e_y")},
+            index=pd.Index(self.t, name="t"),
+        )
+
+    def __repr__(self) -> str:
+        d = self._data
+        return (
+            f"Simulation(stable={d.get('stable')}, spectral_abscissa="
+            f"{d.get('spectral_abscissa', float('nan')):.6g}, rows={len(self.t)})"
+        )
+
+
+class Robustness(Result):
+    """`robust`: exact stable sets of the true delay, pole and gain mismatch."""
+
+    __slots__ = ()
+
+
+class Sweep(Result):
+    """`sweep`: Monte Carlo over parameter spreads (seeded, thread-count independent)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        d = self._data
+        return f"Sweep(samples={d.get('samples')}, fraction_stable={d.get('fraction_stable')})"
+
+
+class Region(Result):
+    """`region`: the exact stabilisability limit of the paper's class against Lemma 2."""
+
+    __slots__ = ()
+
+
+def simulate(scenario: Any) -> Simulation:
+    """Simulate a closed loop given as a :class:`Loop`, a scenario path or TOML text.
+
+    >>> p = Plant("1/(s-1)*exp(-0.2*s)")
+    >>> run = simulate(Loop.static(p, 2.0).with_step(0.0, 1.0).with_horizon(10.0, 0.1))
+    >>> run.stable, round(float(run.y[-1]), 3)   # y/r → G(0)/(1 + k·G(0)) = −1/(1 − 2) = 1
+    (True, 1.0)
+    """
+    data, cols = _native.simulate(_as_loop(scenario))
+    return Simulation(data, cols)
+
+
+def robust(scenario: Any, tau_max: Optional[float] = None, points: int = 401,
+           factor_range=(0.05, 3.0)) -> Robustness:
+    """Exact stable sets of the true delay, unstable pole and gain for a loop's design."""
+    return Robustness(_native.robust(_as_loop(scenario), tau_max, int(points), tuple(factor_range)))
+
+
+def sweep(scenario: Any, samples: int = 1000, spread: float = 0.16, seed: int = 1,
+          simulate: bool = True, threads: Optional[int] = None) -> Sweep:
+    """Monte Carlo over relative spreads of the plant's parameters (one process)."""
+    return Sweep(_native.sweep(_as_loop(scenario), int(samples), float(spread), int(seed),
+                               bool(simulate), threads))
+
+
+def region(zeta=(0.0, 1.5, 61), wn_over_a=(1.0, 10.0, 4)) -> Region:
+    """The exact stabilisability region over a (ζ, ω_n/a) grid given as (lo, hi, n)."""
+    return Region(_native.region(tuple(zeta), tuple(wn_over_a)))
+
+
+def reproduce(out_dir: str = "reproduce-out") -> Result:
+    """Regenerate every number and figure of the paper into ``out_dir``."""
+    import os
+
+    return Result(_native.reproduce(os.fspath(out_dir)))
