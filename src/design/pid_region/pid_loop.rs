@@ -1,0 +1,263 @@
+//! The PID loop as a value: the plant, the structure (PID alone, or outer loop around the
+//! predictor–controller), the optional derivative filter; its loop transfer `H(s)` (delay
+//! included), and its exact spectrum.
+//!
+//! `H(s)` is the transfer from the PID's output to the measurement with the loop otherwise
+//! closed: `G(s)e^(−τs)` alone; around the predictor–controller (ERRATA 8: the PID's output is
+//! the predictor–controller's reference `v`) it is read off the inner loop's delay equation,
+//! `H(s) = e^(−τs)·C_p·[Δ(s)⁻¹ b_v]_(x_p)` with `b_v = N̄·[B_p; B]`, so a model-delay mismatch
+//! `τ̂ ≠ τ` is exact too. With `τ̂ = τ` and model = plant, `H = N̄·N(s)/D_F(s)·e^(−τs)`
+//! (`D_F` the placed polynomial) and the error dynamics (15) are a fixed factor of the
+//! characteristic function that does not depend on the PID.
+
+use crate::design::pid::Pid;
+use crate::design::predictor::{PredictorController, pid_closed_loop};
+use crate::error::{Error, Result, finite};
+use crate::lti::Plant;
+use crate::lti::ss::{Realization, StateSpace};
+use crate::stability::roots::{DelayEquation, RootsOptions, lu_in_place, lu_solve, rightmost_roots};
+use num_complex::Complex64;
+
+/// Where the PID sits.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Structure {
+    /// `u = PID(r − y)` on the plant (structure (a) of Fig. 7).
+    Alone,
+    /// `v = PID(r − y)` is the reference of the predictor–controller (structure (b), Fig. 7).
+    AroundPredictor(PredictorController),
+}
+
+/// A PID loop `C(s)·H(s)`, `C = kp + ki/s + kd·s/(1 + s·T_f)`, `T_f = kd/(N·kp)` (or `T_f = 0`).
+#[derive(Debug, Clone)]
+pub struct PidLoop {
+    plant: Plant,
+    plant_ss: StateSpace,
+    structure: Structure,
+    filter_n: Option<f64>,
+    inner: Option<DelayEquation>,
+    input: Vec<f64>,
+}
+
+impl PidLoop {
+    /// The PID alone on `plant`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a plant without dynamics or with a pole on the
+    /// imaginary axis (its frequency response is undefined there).
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::{design::pid_region::PidLoop, lti::Plant};
+    /// let lp = PidLoop::alone(&Plant::first_order(1.0, 1.0, 0.2).unwrap()).unwrap();
+    /// assert_eq!(lp.relative_degree(), 1);
+    /// ```
+    pub fn alone(plant: &Plant) -> Result<PidLoop> {
+        Self::build(plant, Structure::Alone)
+    }
+
+    /// The PID as the outer loop around `pc` (its model may differ from `plant`).
+    ///
+    /// # Errors
+    /// As [`PidLoop::alone`].
+    pub fn around_predictor(plant: &Plant, pc: &PredictorController) -> Result<PidLoop> {
+        Self::build(plant, Structure::AroundPredictor(pc.clone()))
+    }
+
+    fn build(plant: &Plant, structure: Structure) -> Result<PidLoop> {
+        if plant.order() == 0 {
+            return Err(Error::invalid("plant", "has no dynamics"));
+        }
+        let poles = plant.poles()?;
+        let scale = poles.iter().map(|p| p.norm()).fold(1.0, f64::max);
+        if poles.iter().any(|p| p.re.abs() <= 1e-12 * scale) {
+            return Err(Error::invalid(
+                "plant",
+                "a pole on the imaginary axis (e.g. an integrator) is not supported by the PID sets",
+            ));
+        }
+        let plant_ss = StateSpace::from_plant(plant, Realization::Controllable)?;
+        let (inner, input) = match &structure {
+            Structure::Alone => (None, Vec::new()),
+            Structure::AroundPredictor(pc) => {
+                let eq = pc.closed_loop(&plant_ss, plant.delay())?;
+                let mut input: Vec<f64> = plant_ss.b.iter().map(|b| pc.reference_gain * b).collect();
+                input.extend(pc.ss.b.iter().map(|b| pc.reference_gain * b));
+                (Some(eq), input)
+            }
+        };
+        Ok(PidLoop {
+            plant: plant.clone(),
+            plant_ss,
+            structure,
+            filter_n: None,
+            inner,
+            input,
+        })
+    }
+
+    /// The same loop with the derivative filter `1/(1 + s·kd/(N·kp))`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `N ≤ 0` or non-finite.
+    pub fn with_filter(mut self, n: f64) -> Result<PidLoop> {
+        let n = finite("N", n)?;
+        if n <= 0.0 {
+            return Err(Error::invalid("N", format!("must be > 0, got {n}")));
+        }
+        self.filter_n = Some(n);
+        Ok(self)
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The structure.
+    pub fn structure(&self) -> &Structure {
+        &self.structure
+    }
+
+    /// The filter divisor `N`, if any.
+    pub fn filter_n(&self) -> Option<f64> {
+        self.filter_n
+    }
+
+    /// Relative degree of `H` (that of the plant: the predictor–controller keeps it).
+    pub fn relative_degree(&self) -> usize {
+        self.plant.den().degree() - self.plant.num().degree()
+    }
+
+    /// True when `kd ≠ 0` makes the loop a neutral delay equation (relative degree 1,
+    /// unfiltered derivative).
+    pub fn neutral_with_derivative(&self) -> bool {
+        self.relative_degree() == 1 && self.filter_n.is_none()
+    }
+
+    /// A typed refusal of a neutral loop.
+    pub(crate) fn neutral_error() -> Error {
+        Error::Design(
+            "kd ≠ 0 on a plant of relative degree 1 without a derivative filter gives a neutral \
+             delay equation (roots may accumulate at the imaginary axis); give a filter N or \
+             keep kd = 0"
+                .into(),
+        )
+    }
+
+    /// Derivative filter time constant `T_f = kd/(N·kp)` (0 without a filter or with `kd = 0`).
+    pub fn filter_time(&self, kp: f64, kd: f64) -> f64 {
+        match self.filter_n {
+            Some(n) if kd != 0.0 && kp != 0.0 => kd / (n * kp),
+            _ => 0.0,
+        }
+    }
+
+    /// The controller with these gains (and this loop's filter).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] from [`Pid`] (e.g. a filter with `kp ≤ 0` and `kd ≠ 0`).
+    pub fn pid(&self, kp: f64, ki: f64, kd: f64) -> Result<Pid> {
+        let pid = Pid::new(kp, ki, kd)?;
+        match self.filter_n {
+            Some(n) if kd != 0.0 => pid.with_filter(n),
+            _ => Ok(pid),
+        }
+    }
+
+    /// `H(s)`: PID output → measurement, delay included.
+    pub fn h(&self, s: Complex64) -> Complex64 {
+        match &self.inner {
+            None => self.plant.g(s) * (-s * self.plant.delay()).exp(),
+            Some(eq) => {
+                let d = eq.dim();
+                let m = eq.char_matrix(s);
+                let mut buf: Vec<Complex64> = (0..d * d).map(|k| m[(k / d, k % d)]).collect();
+                let Some((_, piv)) = lu_in_place(&mut buf, d) else {
+                    return Complex64::new(f64::INFINITY, 0.0);
+                };
+                let mut x: Vec<Complex64> =
+                    piv.iter().map(|&i| Complex64::new(self.input[i], 0.0)).collect();
+                lu_solve(&buf, d, &mut x);
+                let y: Complex64 = self.plant_ss.c.iter().zip(&x).map(|(c, xi)| xi * *c).sum();
+                y * (-s * self.plant.delay()).exp()
+            }
+        }
+    }
+
+    /// `H'(s)`: analytic for the PID alone, central difference (step `10⁻⁶·max(1, |s|)`)
+    /// around the predictor.
+    pub fn dh(&self, s: Complex64) -> Complex64 {
+        match &self.inner {
+            None => {
+                let (n, dn) = self.plant.num().eval_c_d(s);
+                let (d, dd) = self.plant.den().eval_c_d(s);
+                let tau = self.plant.delay();
+                ((dn * d - n * dd) / (d * d) - tau * n / d) * (-s * tau).exp()
+            }
+            Some(_) => {
+                let h = 1e-6 * s.norm().max(1.0);
+                let e = Complex64::new(h, 0.0);
+                (self.h(s + e) - self.h(s - e)) / (2.0 * h)
+            }
+        }
+    }
+
+    /// The closed loop's delay equation (derivative on the measurement, as simulated).
+    ///
+    /// # Errors
+    /// [`Error::Design`] for a neutral loop; errors of [`Pid`] and of the loop builders.
+    pub fn delay_equation(&self, kp: f64, ki: f64, kd: f64) -> Result<DelayEquation> {
+        if kd != 0.0 && self.neutral_with_derivative() {
+            return Err(Self::neutral_error());
+        }
+        let pid = self.pid(kp, ki, kd)?;
+        match &self.structure {
+            Structure::Alone => pid_closed_loop(&pid, &self.plant_ss, self.plant.delay()),
+            Structure::AroundPredictor(pc) => {
+                pc.closed_loop_with_pid(&pid, &self.plant_ss, self.plant.delay())
+            }
+        }
+    }
+
+    /// Spectral verdict at one gain triple: the number of characteristic roots with
+    /// `Re s > 0` and the spectral abscissa (spectral method, [`rightmost_roots`]).
+    ///
+    /// # Errors
+    /// As [`PidLoop::delay_equation`] and [`rightmost_roots`].
+    pub fn spectral_count(&self, kp: f64, ki: f64, kd: f64) -> Result<(usize, f64)> {
+        let eq = self.delay_equation(kp, ki, kd)?;
+        // Few roots first: certifying many rightmost roots needs a much finer discretisation.
+        let mut count = 2;
+        loop {
+            let r = rightmost_roots(&eq, &RootsOptions { count, nodes: None })?;
+            let n = r.roots.iter().filter(|c| c.s.re > 0.0).count();
+            if n < r.roots.len() || count >= 64 {
+                return Ok((n, r.spectral_abscissa));
+            }
+            count = r.roots.len() + 2;
+        }
+    }
+
+    /// A frequency scale of the loop: the largest pole/zero modulus (plant and placed
+    /// poles), at least `1/τ`'s tenth and 10⁻³.
+    pub(crate) fn omega_scale(&self) -> f64 {
+        let mut w: f64 = 1e-3;
+        for p in self.plant.poles().unwrap_or_default() {
+            w = w.max(p.norm());
+        }
+        for z in self.plant.zeros().unwrap_or_default() {
+            w = w.max(z.norm());
+        }
+        if let Structure::AroundPredictor(pc) = &self.structure {
+            let a = crate::design::place::closed_loop_matrix(&pc.ss, &pc.f);
+            for p in crate::lti::ss::eigenvalues(&a).unwrap_or_default() {
+                w = w.max(p.norm());
+            }
+        }
+        let tau = self.plant.delay();
+        if tau > 0.0 {
+            w = w.max(0.1 / tau);
+        }
+        w
+    }
+}

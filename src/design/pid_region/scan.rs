@@ -1,0 +1,469 @@
+//! Boundary values of ki along one slab coordinate, and the slab decomposition (module docs
+//! of [`super`]).
+
+use super::pid_loop::PidLoop;
+use super::{Plane, Window};
+use crate::error::{Error, Result};
+use num_complex::Complex64;
+
+/// One boundary value of ki at a slab coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Branch {
+    /// The ki value.
+    pub q: f64,
+    /// Crossing frequency (0 for the `ki = 0` boundary).
+    pub omega: f64,
+    /// Change of the RHP count as ki increases through `q` (±1, ±2; 0 when degenerate).
+    pub delta: i32,
+}
+
+/// A slab `[pa, pb]` with its boundary values at both edges and the midline.
+#[derive(Debug, Clone)]
+pub(crate) struct Slab {
+    pub pa: f64,
+    pub pb: f64,
+    pub left: Vec<Branch>,
+    pub right: Vec<Branch>,
+    pub mid: Vec<Branch>,
+}
+
+/// `1/H(jω)` on a frequency grid.
+struct Grid {
+    w: Vec<f64>,
+    inv_h: Vec<Complex64>,
+}
+
+pub(crate) struct Scanner<'a> {
+    lp: &'a PidLoop,
+    plane: Plane,
+    ws: f64,
+    tau: f64,
+}
+
+/// Largest doubling steps of the frequency bound search.
+const DOUBLINGS: usize = 48;
+
+impl<'a> Scanner<'a> {
+    pub fn new(lp: &'a PidLoop, plane: Plane) -> Result<Scanner<'a>> {
+        let tau = match lp.structure() {
+            super::Structure::Alone => lp.plant().delay(),
+            super::Structure::AroundPredictor(pc) => lp.plant().delay().max(pc.model_delay),
+        };
+        Ok(Scanner {
+            lp,
+            plane,
+            ws: lp.omega_scale(),
+            tau,
+        })
+    }
+
+    /// A slab coordinate where a root comes from infinity (not across the axis): kd = 0 in
+    /// the (ki, kd) plane with a derivative filter (the filter pole `−N·kp/kd` passes through
+    /// ∞). Counts are not carried across it.
+    pub fn barrier(&self) -> Option<f64> {
+        (matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_some()).then_some(0.0)
+    }
+
+    fn lines(&self) -> bool {
+        matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_none()
+    }
+
+    /// A frequency beyond which no boundary meets the box `|kp| ≤ kp_max`, `|ki| ≤ ki_max`,
+    /// `|kd| ≤ kd_max`: at a boundary `|ki − kd ω²/(1+ω²T_f²)| = ω·|Im(1/H)|` and
+    /// `|Re(1/H)| ≤ kp_max(1 + N)`, so once `ω·√(|1/H|² − (kp_max(1+N))²)` exceeds
+    /// `ki_max + min(kd_max ω², N kp_max ω/2)` for three successive doublings the search
+    /// stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0 unfiltered).
+    pub fn omega_max_for(&self, kp_max: f64, ki_max: f64, kd_max: f64) -> Result<f64> {
+        let n = self.lp.filter_n();
+        let re_bound = kp_max * (1.0 + n.unwrap_or(0.0));
+        let ki_max = if ki_max.is_finite() {
+            ki_max
+        } else {
+            1e3 * kp_scale(self.lp)? * self.ws
+        };
+        let holds = |w: f64| {
+            let ih = 1.0 / self.lp.h(Complex64::new(0.0, w)).norm();
+            let lhs = w * (ih * ih - re_bound * re_bound).max(0.0).sqrt();
+            let kd_term = match n {
+                Some(n) => (kd_max * w * w).min(0.5 * n * kp_max * w),
+                None => kd_max * w * w,
+            };
+            lhs > 2.0 * (ki_max + kd_term)
+        };
+        let mut w = self.ws;
+        let mut run = 0;
+        for _ in 0..DOUBLINGS {
+            if holds(w) {
+                run += 1;
+                if run == 3 {
+                    return Ok(w);
+                }
+            } else {
+                run = 0;
+            }
+            w *= 2.0;
+        }
+        Err(Error::Numerical(
+            "no frequency bound for the PID boundary search (is the loop neutral?)".into(),
+        ))
+    }
+
+    fn grid(&self, wmax: f64) -> Grid {
+        let mut w = vec![];
+        let mut x = 1e-4 * self.ws;
+        let cap = if self.tau > 0.0 {
+            std::f64::consts::PI / (12.0 * self.tau)
+        } else {
+            f64::INFINITY
+        };
+        let cap = cap.min(0.05 * self.ws.max(1e-3) * 10.0);
+        while x < wmax {
+            w.push(x);
+            x += (0.06 * x).min(cap).max(1e-9 * self.ws);
+        }
+        w.push(wmax);
+        let inv_h = w
+            .iter()
+            .map(|&x| 1.0 / self.lp.h(Complex64::new(0.0, x)))
+            .collect();
+        Grid { w, inv_h }
+    }
+
+    /// `φ(ω) = −Re(1/H(jω)) − kp − kd ω² T_f/(1 + ω²T_f²)`; boundaries at its roots.
+    fn phi(kp: f64, kd: f64, tf: f64, w: f64, inv_h: Complex64) -> f64 {
+        let wt2 = w * w * tf * tf;
+        -inv_h.re - kp - kd * w * w * tf / (1.0 + wt2)
+    }
+
+    fn check_gains(&self, kp: f64, kd: f64) -> Result<()> {
+        if self.lp.filter_n().is_some() && kd != 0.0 && kp <= 0.0 {
+            return Err(Error::invalid(
+                "kp",
+                format!("a derivative filter kd/(N kp) needs kp > 0 (got kp = {kp})"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn roots(&self, g: &Grid, kp: f64, kd: f64) -> Vec<f64> {
+        let tf = self.lp.filter_time(kp, kd);
+        let f = |w: f64| Self::phi(kp, kd, tf, w, 1.0 / self.lp.h(Complex64::new(0.0, w)));
+        let vals: Vec<f64> = g
+            .w
+            .iter()
+            .zip(&g.inv_h)
+            .map(|(&w, &ih)| Self::phi(kp, kd, tf, w, ih))
+            .collect();
+        let mut out = Vec::new();
+        for i in 1..g.w.len() {
+            let (fa, fb) = (vals[i - 1], vals[i]);
+            if fa == 0.0 {
+                out.push(g.w[i - 1]);
+            } else if fa * fb < 0.0 {
+                out.push(illinois(&f, g.w[i - 1], g.w[i], fa, fb));
+            }
+        }
+        out
+    }
+
+    /// The boundary at frequency ω > 0: ki and the crossing direction.
+    fn branch(&self, kp: f64, kd: f64, w: f64) -> Branch {
+        let s = Complex64::new(0.0, w);
+        let h = self.lp.h(s);
+        let tf = self.lp.filter_time(kp, kd);
+        let ih = 1.0 / h;
+        let ki = w * ih.im + kd * w * w / (1.0 + w * w * tf * tf);
+        Branch {
+            q: ki,
+            omega: w,
+            delta: 2 * self.direction(kp, ki, kd, s, h),
+        }
+    }
+
+    /// `sign Re(ds/dki)` at a root `s` on the axis; 0 when degenerate.
+    fn direction(&self, kp: f64, ki: f64, kd: f64, s: Complex64, h: Complex64) -> i32 {
+        let tf = self.lp.filter_time(kp, kd);
+        let one = Complex64::new(1.0, 0.0);
+        let c = kp * s * (one + tf * s) + ki * (one + tf * s) + kd * s * s;
+        let cp = kp * (one + 2.0 * tf * s) + ki * tf + 2.0 * kd * s;
+        let psi_s = one + 2.0 * tf * s + cp * h + c * self.lp.dh(s);
+        let ds = -(one + tf * s) * h / psi_s;
+        if !(ds.re.is_finite()) || ds.re.abs() <= 1e-10 * ds.norm() {
+            0
+        } else if ds.re > 0.0 {
+            1
+        } else {
+            -1
+        }
+    }
+
+    /// The `ki = 0` boundary (root at s = 0).
+    fn zero_branch(&self, kp: f64, kd: f64) -> Option<Branch> {
+        let h0 = self.lp.h(Complex64::new(0.0, 0.0));
+        if !(h0.norm().is_finite() && h0.norm() > 0.0) {
+            return None;
+        }
+        let d = self.direction(kp, 0.0, kd, Complex64::new(0.0, 0.0), h0);
+        Some(Branch {
+            q: 0.0,
+            omega: 0.0,
+            delta: d,
+        })
+    }
+
+    fn branches_on(&self, g: &Grid, p: f64) -> Result<Vec<Branch>> {
+        let (kp, kd) = self.plane.pk(p);
+        self.check_gains(kp, kd)?;
+        let mut out: Vec<Branch> = self
+            .roots(g, kp, kd)
+            .into_iter()
+            .map(|w| self.branch(kp, kd, w))
+            .collect();
+        out.extend(self.zero_branch(kp, kd));
+        out.sort_by(|a, b| a.q.total_cmp(&b.q));
+        Ok(out)
+    }
+
+    /// All boundary values at slab coordinate `p` (frequencies up to `wmax`).
+    pub fn branches(&self, p: f64, wmax: f64) -> Result<Vec<Branch>> {
+        let g = self.grid(wmax);
+        self.branches_on(&g, p)
+    }
+
+    /// The slab decomposition of `[p_lo, p_hi]`.
+    pub fn slabs(
+        &self,
+        p_lo: f64,
+        p_hi: f64,
+        q_lo: f64,
+        q_hi: f64,
+        wmax: f64,
+        n: usize,
+    ) -> Result<Vec<Slab>> {
+        let g = self.grid(wmax);
+        if self.lines() {
+            return self.line_slabs(&g, p_lo, p_hi, q_lo, q_hi);
+        }
+        let n = n.max(4);
+        let mut ps: Vec<f64> = (0..=n)
+            .map(|i| p_lo + (p_hi - p_lo) * i as f64 / n as f64)
+            .collect();
+        if let Some(b) = self.barrier().filter(|b| *b > p_lo && *b < p_hi) {
+            ps.push(b);
+            ps.sort_by(f64::total_cmp);
+            ps.dedup();
+        }
+        let mut at = Vec::with_capacity(ps.len());
+        for &p in &ps {
+            at.push(self.branches_on(&g, p)?);
+        }
+        let mut out = Vec::new();
+        let tol = 1e-9 * (p_hi - p_lo);
+        for i in 0..n {
+            self.refine(&g, (ps[i], &at[i]), (ps[i + 1], &at[i + 1]), tol, 0, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    fn refine(
+        &self,
+        g: &Grid,
+        a: (f64, &Vec<Branch>),
+        b: (f64, &Vec<Branch>),
+        tol: f64,
+        depth: usize,
+        out: &mut Vec<Slab>,
+    ) -> Result<()> {
+        let pm = 0.5 * (a.0 + b.0);
+        let mid = self.branches_on(g, pm)?;
+        let same_len = a.1.len() == b.1.len() && mid.len() == a.1.len();
+        let same_order = same_len && order(a.1) == order(&mid) && order(&mid) == order(b.1);
+        if same_order || (same_len && b.0 - a.0 <= tol) {
+            out.push(Slab {
+                pa: a.0,
+                pb: b.0,
+                left: a.1.clone(),
+                right: b.1.clone(),
+                mid,
+            });
+            return Ok(());
+        }
+        if b.0 - a.0 <= tol || depth > 60 {
+            return Ok(()); // a gap around a change of the number of boundaries
+        }
+        self.refine(g, a, (pm, &mid), tol, depth + 1, out)?;
+        self.refine(g, (pm, &mid), b, tol, depth + 1, out)
+    }
+
+    /// Straight boundaries (unfiltered, fixed kp): slab edges at every intersection.
+    fn line_slabs(&self, g: &Grid, p_lo: f64, p_hi: f64, q_lo: f64, q_hi: f64) -> Result<Vec<Slab>> {
+        let (kp, _) = self.plane.pk(0.0);
+        // (a, b, ω): ki = a·kd + b.
+        let mut lines: Vec<(f64, f64, f64)> = self
+            .roots(g, kp, 0.0)
+            .into_iter()
+            .map(|w| {
+                let ih = 1.0 / self.lp.h(Complex64::new(0.0, w));
+                (w * w, w * ih.im, w)
+            })
+            .collect();
+        if self.zero_branch(kp, 0.0).is_some() {
+            lines.push((0.0, 0.0, 0.0));
+        }
+        lines.retain(|&(a, b, _)| {
+            let (y0, y1) = (a * p_lo + b, a * p_hi + b);
+            y0.max(y1) >= q_lo && y0.min(y1) <= q_hi
+        });
+        let mut ps = vec![p_lo, p_hi];
+        for i in 0..lines.len() {
+            for j in i + 1..lines.len() {
+                let da = lines[i].0 - lines[j].0;
+                if da != 0.0 {
+                    let p = (lines[j].1 - lines[i].1) / da;
+                    if p > p_lo && p < p_hi {
+                        ps.push(p);
+                    }
+                }
+            }
+        }
+        ps.sort_by(f64::total_cmp);
+        let tol = 1e-12 * (p_hi - p_lo);
+        ps.dedup_by(|a, b| (*a - *b).abs() <= tol);
+        let at = |p: f64| -> Vec<Branch> {
+            let mut v: Vec<Branch> = lines
+                .iter()
+                .map(|&(a, b, w)| {
+                    let q = a * p + b;
+                    let s = Complex64::new(0.0, w);
+                    let d = self.direction(kp, q, p, s, self.lp.h(s));
+                    Branch {
+                        q,
+                        omega: w,
+                        delta: if w > 0.0 { 2 * d } else { d },
+                    }
+                })
+                .collect();
+            v.sort_by(|a, b| a.q.total_cmp(&b.q));
+            v
+        };
+        let mut out = Vec::with_capacity(ps.len());
+        for win in ps.windows(2) {
+            let (pa, pb) = (win[0], win[1]);
+            out.push(Slab {
+                pa,
+                pb,
+                left: at(pa),
+                right: at(pb),
+                mid: at(0.5 * (pa + pb)),
+            });
+        }
+        Ok(out)
+    }
+
+    /// A first window from the low-frequency boundaries: the intersections of the six lowest
+    /// (ki, kd) lines (fixed kp), or the (kp, ki) curve up to its second return to ki = 0
+    /// (fixed kd), expanded by 30 %.
+    pub fn initial_window(&self) -> Result<Window> {
+        let k0 = kp_scale(self.lp)?;
+        let g = self.grid(40.0 * self.ws);
+        let mut pts: Vec<[f64; 2]> = vec![];
+        match self.plane {
+            Plane::KiKd { kp } => {
+                // Scales of the lowest boundary line ki = ω₁²kd + …: ki ~ kp·ω₁, kd ~ kp/ω₁.
+                let w1 = self.roots(&g, kp, 0.0).first().copied().unwrap_or(self.ws);
+                let k = if kp != 0.0 { kp.abs() } else { k0 };
+                pts.push([3.0 * k * w1, 3.0 * k / w1]);
+                pts.push([-3.0 * k * w1, -3.0 * k / w1]);
+            }
+            Plane::KpKi { kd } => {
+                let mut returns = 0;
+                let mut last = 0.0_f64;
+                for (&w, ih) in g.w.iter().zip(&g.inv_h) {
+                    let kp = -ih.re;
+                    let ki = w * ih.im + kd * w * w;
+                    if last != 0.0 && ki * last < 0.0 {
+                        returns += 1;
+                    }
+                    last = ki;
+                    pts.push([kp, ki]);
+                    if returns >= 2 {
+                        break;
+                    }
+                }
+            }
+        }
+        let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut y = x;
+        for v in &pts {
+            if v[0].is_finite() && v[1].is_finite() {
+                x = (x.0.min(v[0]), x.1.max(v[0]));
+                y = (y.0.min(v[1]), y.1.max(v[1]));
+            }
+        }
+        let fix = |r: (f64, f64), s: f64| {
+            if r.1 - r.0 > 1e-12 * s { r } else { (r.0 - s, r.1 + s) }
+        };
+        let mut w = Window {
+            x: fix(x, k0),
+            y: fix(y, k0),
+        }
+        .expanded(0.3);
+        if self.lp.filter_n().is_some() {
+            if let Plane::KpKi { .. } = self.plane {
+                w.x.0 = w.x.0.max(1e-6 * k0);
+                if w.x.1 <= w.x.0 {
+                    w.x.1 = w.x.0 + k0;
+                }
+            }
+        }
+        Ok(w)
+    }
+}
+
+/// The boundaries' frequency ranks in ki order: two boundaries crossed inside a slab change it.
+fn order(v: &[Branch]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&i, &j| v[i].omega.total_cmp(&v[j].omega));
+    let mut rank = vec![0; v.len()];
+    for (r, &i) in idx.iter().enumerate() {
+        rank[i] = r;
+    }
+    rank
+}
+
+/// A gain scale of the loop: `max(|1/H(0)|, |1/H(jω_s)|)`.
+pub(crate) fn kp_scale(lp: &PidLoop) -> Result<f64> {
+    let ws = lp.omega_scale();
+    let a = 1.0 / lp.h(Complex64::new(0.0, 0.0)).norm();
+    let b = 1.0 / lp.h(Complex64::new(0.0, ws)).norm();
+    let k = a.max(b);
+    if k.is_finite() && k > 0.0 {
+        Ok(k)
+    } else {
+        Err(Error::Numerical("loop transfer is zero or undefined".into()))
+    }
+}
+
+/// Illinois (modified regula falsi) on a bracket with `fa·fb < 0` (private; to be replaced by
+/// the `num` root finder).
+fn illinois(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64) -> f64 {
+    for _ in 0..100 {
+        let c = b - fb * (b - a) / (fb - fa);
+        let fc = f(c);
+        if fc == 0.0 || !fc.is_finite() {
+            return c;
+        }
+        if fc * fb < 0.0 {
+            a = b;
+            fa = fb;
+        } else {
+            fa *= 0.5;
+        }
+        b = c;
+        fb = fc;
+        if (b - a).abs() <= 1e-14 * a.abs().max(b.abs()) {
+            break;
+        }
+    }
+    b
+}
