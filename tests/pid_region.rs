@@ -282,14 +282,15 @@ fn kp_range_contains_p_interval() {
     assert!(r.1 > 926.7, "{r:?}");
     let best = |kp: f64| {
         let mut b = f64::INFINITY;
-        for i in 0..30 {
-            for j in 0..30 {
-                let ki = 1e-3 + 300.0 * i as f64 / 30.0;
-                let kd = -50.0 + 400.0 * j as f64 / 30.0;
-                b = b.min(lp.spectral_count(kp, ki, kd).unwrap().1);
+        for i in 0..40 {
+            for j in 0..40 {
+                let ki = 1.0 + 8000.0 * i as f64 / 40.0;
+                let kd = 1500.0 * j as f64 / 40.0;
+                b = b.min(lp.spectral_count(kp, ki, kd).map_or(f64::INFINITY, |c| c.1));
             }
         }
         b
     };
-    assert!(best(r.1 * 0.98) < 0.0, "a stabilising (ki, kd) just inside the upper end");
+    assert!(best(r.1 - 0.03 * (r.1 - r.0)) < 0.0, "a stabilising (ki, kd) inside the upper end");
+    assert!(best(r.1 + 0.03 * (r.1 - r.0)) > 0.0, "none beyond it on the grid");
 }

@@ -372,8 +372,8 @@ impl<'a> Scanner<'a> {
                 // Scales of the lowest boundary line ki = ω₁²kd + …: ki ~ kp·ω₁, kd ~ kp/ω₁.
                 let w1 = self.roots(&g, kp, 0.0).first().copied().unwrap_or(self.ws);
                 let k = if kp != 0.0 { kp.abs() } else { k0 };
-                pts.push([3.0 * k * w1, 3.0 * k / w1]);
-                pts.push([-3.0 * k * w1, -3.0 * k / w1]);
+                pts.push([10.0 * k * w1, 10.0 * k / w1]);
+                pts.push([-10.0 * k * w1, -10.0 * k / w1]);
             }
             Plane::KpKi { kd } => {
                 let mut returns = 0;
