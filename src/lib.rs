@@ -94,6 +94,7 @@
 //! - [`sim`]: the delay-equation integrator, scenarios, the CSTR model.
 //! - [`plot`], [`report`]: figures and the `reproduce` report.
 
+pub mod analysis;
 pub mod design;
 pub mod error;
 pub mod freq;

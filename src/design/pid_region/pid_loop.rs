@@ -227,12 +227,25 @@ impl PidLoop {
     pub fn spectral_count(&self, kp: f64, ki: f64, kd: f64) -> Result<(usize, f64)> {
         let eq = self.delay_equation(kp, ki, kd)?;
         // Few roots first: certifying many rightmost roots needs a much finer discretisation.
+        // With ki = 0 the integral state is decoupled (z' = −y feeds nothing): its root s = 0
+        // is not part of the loop and is dropped.
+        let scale = eq.a0().norm_max().max(1.0);
         let mut count = 2;
         loop {
             let r = rightmost_roots(&eq, &RootsOptions { count, nodes: None })?;
-            let n = r.roots.iter().filter(|c| c.s.re > 0.0).count();
-            if n < r.roots.len() || count >= 64 {
-                return Ok((n, r.spectral_abscissa));
+            let mut roots: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
+            if ki == 0.0 {
+                if let Some(i) = (0..roots.len())
+                    .filter(|&i| roots[i].norm() <= 1e-9 * scale)
+                    .min_by(|&a, &b| roots[a].norm().total_cmp(&roots[b].norm()))
+                {
+                    roots.remove(i);
+                }
+            }
+            let n = roots.iter().filter(|s| s.re > 0.0).count();
+            if (n < roots.len() && !roots.is_empty()) || count >= 64 {
+                let sa = roots.iter().map(|s| s.re).fold(f64::NEG_INFINITY, f64::max);
+                return Ok((n, sa));
             }
             count = r.roots.len() + 2;
         }

@@ -1,0 +1,3 @@
+//! Analyses of closed loops: tuning over exact stabilising sets.
+
+pub mod tune;
