@@ -90,6 +90,10 @@ pub enum Command {
     Sweep(crate::sweep_cmd::SweepArgs),
     /// Exact stabilisability region of the paper's class in (ζ, ω_n/a, a·τ) against Lemma 2.
     Region(crate::region_cmd::RegionArgs),
+    /// Exact PID stabilising set: (ki, kd) at fixed kp or (kp, ki) at fixed kd, regions by RHP root count.
+    PidRegion(crate::pid_cmd::PidRegionArgs),
+    /// Tune p | pi | pid | predictor over the exact stabilising set, with a certificate.
+    Tune(crate::pid_cmd::TuneArgs),
     /// Regenerate every number and figure of the paper into DIR/index.html (the main job).
     Reproduce {
         /// Output folder.
@@ -252,6 +256,8 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         Command::Robust(a) => out.push_str(&crate::robust_cmd::run(a)?),
         Command::Sweep(a) => out.push_str(&crate::sweep_cmd::run(a)?),
         Command::Region(a) => out.push_str(&crate::region_cmd::run(a)?),
+        Command::PidRegion(a) => out.push_str(&crate::pid_cmd::run_region(a)?),
+        Command::Tune(a) => out.push_str(&crate::pid_cmd::run_tune(a)?),
         Command::Reproduce { out: dir } => {
             let summary = delaystab::report::reproduce::reproduce(dir)?;
             crate::text::reproduce(out, dir, &summary)?;
@@ -292,7 +298,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
 }
 
 /// `-1,-3,-5` or `-1+2j,-1-2j,-3`.
-fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
+pub(crate) fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
     let mut out = Vec::new();
     for (i, item) in text.split(',').enumerate() {
         let t: String = item.chars().filter(|c| !c.is_whitespace()).collect();
@@ -340,7 +346,7 @@ fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
     Ok(out)
 }
 
-fn check_gain(k: f64) -> Result<()> {
+pub(crate) fn check_gain(k: f64) -> Result<()> {
     if !k.is_finite() {
         return Err(delaystab::Error::invalid(
             "--gain",

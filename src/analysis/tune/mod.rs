@@ -449,8 +449,12 @@ fn predictor_abscissa(pc: &PredictorController, ss: &StateSpace, tau: f64) -> Re
 }
 
 /// The largest true delay above τ keeping the scheme stable (τ̂ = τ fixed): a scan in steps of
-/// τ/8 up to 4τ + 1, then bisection to `10⁻⁶τ`.
-pub(crate) fn delay_tolerated(pc: &PredictorController, plant: &Plant) -> Result<f64> {
+/// τ/8 up to 4τ + 1, then bisection to `10⁻⁶τ` (spectral method at each delay). NaN when the
+/// nominal scheme is unstable, ∞ when still stable at 4τ + 1.
+///
+/// # Errors
+/// Realisation errors.
+pub fn delay_tolerated(pc: &PredictorController, plant: &Plant) -> Result<f64> {
     let ss = StateSpace::from_plant(plant, Realization::Controllable)?;
     let tau = plant.delay();
     let step = (tau / 8.0).max(1e-3);
