@@ -61,7 +61,15 @@ fn simulated_growth(lp: &PidLoop, kp: f64, ki: f64, kd: f64, t_end: f64) -> f64 
         atol: 1e-12,
         ..Default::default()
     };
-    let r = solve(&sys, &History::Constant(vec![1.0; d]), 0.0, t_end, t_end / 200.0, &opts).unwrap();
+    let r = solve(
+        &sys,
+        &History::Constant(vec![1.0; d]),
+        0.0,
+        t_end,
+        t_end / 200.0,
+        &opts,
+    )
+    .unwrap();
     let norm = |x: &Vec<f64>| x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     let n = r.x.len();
     let early = r.x[..n / 10].iter().map(norm).fold(0.0, f64::max);
@@ -106,7 +114,12 @@ fn p_only_limits_match_static_gain_set() {
     }
     // The same limits from the (ki, kd) plane: at a P-stable kp the origin's neighbourhood
     // ki = 0⁺, kd = 0 is stable; at a P-unstable kp it is not.
-    for (kp, want) in [(lo + 5.0, true), (hi - 5.0, true), (lo - 5.0, false), (hi + 5.0, false)] {
+    for (kp, want) in [
+        (lo + 5.0, true),
+        (hi - 5.0, true),
+        (lo - 5.0, false),
+        (hi + 5.0, false),
+    ] {
         let s = region(&lp, Plane::KiKd { kp }, (-5.0, 5.0), (-3.0, 3.0));
         assert_eq!(s.region_at(eps, 0.0).unwrap().stable, want, "kp = {kp}");
     }
@@ -126,7 +139,9 @@ fn counts_agree_with_spectral_grid() {
         for j in 0..9 {
             let ki = -300.0 + 1200.0 * (i as f64 + 0.37) / 9.0;
             let kd = -20.0 + 60.0 * (j as f64 + 0.41) / 9.0;
-            let Some(r) = set.region_at(ki, kd) else { continue };
+            let Some(r) = set.region_at(ki, kd) else {
+                continue;
+            };
             let (n, _) = lp.spectral_count(kp, ki, kd).unwrap();
             assert_eq!(n, r.rhp_roots, "ki = {ki}, kd = {kd}");
             checked += 1;
@@ -155,7 +170,10 @@ fn simulation_on_both_sides_of_boundaries() {
     ] {
         let step = [dir * 1.0, 0.0];
         let mut t = 1.0;
-        while set.region_at(s[0] + t * step[0], s[1] + t * step[1]).is_some_and(|r| r.stable) {
+        while set
+            .region_at(s[0] + t * step[0], s[1] + t * step[1])
+            .is_some_and(|r| r.stable)
+        {
             t += 1.0;
             if t > 2000.0 {
                 break;
@@ -249,18 +267,32 @@ fn neutral_loop_refused_filtered_accepted() {
 fn around_predictor_transfer_and_counts() {
     let plant = paper_plant();
     let poles = [-1.0, -3.0, -5.0].map(|p| Complex64::new(p, 0.0));
-    let pc = PredictorController::design(&plant, Realization::Controllable, 600.0, &poles, ReferenceScaling::None)
-        .unwrap();
+    let pc = PredictorController::design(
+        &plant,
+        Realization::Controllable,
+        600.0,
+        &poles,
+        ReferenceScaling::None,
+    )
+    .unwrap();
     let lp = PidLoop::around_predictor(&plant, &pc).unwrap();
     for w in [0.0, 0.3, 1.7, 6.0] {
         let s = Complex64::new(0.0, w);
         let closed = 0.0646 / ((s + 1.0) * (s + 3.0) * (s + 5.0)) * (-0.25 * s).exp();
         assert!((lp.h(s) - closed).norm() < 1e-9 * closed.norm(), "ω = {w}");
     }
-    let set = region(&lp, Plane::KiKd { kp: 108.0 }, (-50.0, 150.0), (-10.0, 25.0));
+    let set = region(
+        &lp,
+        Plane::KiKd { kp: 108.0 },
+        (-50.0, 150.0),
+        (-10.0, 25.0),
+    );
     assert!(set.confirmed);
     let paper = set.region_at(0.3, 0.8).unwrap();
-    assert!(paper.stable, "the paper's PID 108/0.3/0.8 lies in a stable region");
+    assert!(
+        paper.stable,
+        "the paper's PID 108/0.3/0.8 lies in a stable region"
+    );
     for r in set.regions.iter().take(6) {
         let (kp, ki, kd) = set.plane.gains(r.sample[0], r.sample[1]);
         assert_eq!(lp.spectral_count(kp, ki, kd).unwrap().0, r.rhp_roots);
@@ -291,6 +323,12 @@ fn kp_range_contains_p_interval() {
         }
         b
     };
-    assert!(best(r.1 - 0.03 * (r.1 - r.0)) < 0.0, "a stabilising (ki, kd) inside the upper end");
-    assert!(best(r.1 + 0.03 * (r.1 - r.0)) > 0.0, "none beyond it on the grid");
+    assert!(
+        best(r.1 - 0.03 * (r.1 - r.0)) < 0.0,
+        "a stabilising (ki, kd) inside the upper end"
+    );
+    assert!(
+        best(r.1 + 0.03 * (r.1 - r.0)) > 0.0,
+        "none beyond it on the grid"
+    );
 }

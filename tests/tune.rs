@@ -53,14 +53,23 @@ fn p_abscissa_at_least_as_good_as_grid_and_best_gain() {
     let t = tune(&plant, ControllerKind::P, Objective::Abscissa, &no_step()).unwrap();
     let gs = stabilizing_gains(&plant).unwrap();
     let b = best_gain(&plant, &gs).unwrap().unwrap();
-    assert!(t.spectral_abscissa <= b.spectral_abscissa + 1e-6, "{} vs {}", t.spectral_abscissa, b.spectral_abscissa);
+    assert!(
+        t.spectral_abscissa <= b.spectral_abscissa + 1e-6,
+        "{} vs {}",
+        t.spectral_abscissa,
+        b.spectral_abscissa
+    );
     let lp = PidLoop::alone(&plant).unwrap();
     let iv = gs.intervals[0];
     let (lo, hi) = (iv.lo.unwrap(), iv.hi.unwrap());
     let grid = (1..400)
         .map(|i| abscissa(&lp, lo + (hi - lo) * i as f64 / 400.0, 0.0, 0.0))
         .fold(f64::INFINITY, f64::min);
-    assert!(t.spectral_abscissa <= grid + 1e-9, "{} vs grid {grid}", t.spectral_abscissa);
+    assert!(
+        t.spectral_abscissa <= grid + 1e-9,
+        "{} vs grid {grid}",
+        t.spectral_abscissa
+    );
 }
 
 /// Source: brute-force 30 × 30 spectral grid over a box containing the PI stable set.
@@ -78,7 +87,11 @@ fn pi_abscissa_at_least_as_good_as_grid() {
         }
     }
     assert!(grid < 0.0);
-    assert!(t.spectral_abscissa <= grid + 1e-9, "{} vs grid {grid}", t.spectral_abscissa);
+    assert!(
+        t.spectral_abscissa <= grid + 1e-9,
+        "{} vs grid {grid}",
+        t.spectral_abscissa
+    );
     assert!(t.value == t.spectral_abscissa);
 }
 
@@ -98,7 +111,8 @@ fn pi_ki_ms_at_least_as_good_as_grid() {
         for j in 0..16 {
             let kp = 1.0 + 3.0 * (i as f64 + 0.5) / 16.0;
             let ki = 2.0 * (j as f64 + 0.5) / 16.0;
-            if ki > grid && abscissa(&lp, kp, ki, 0.0) < 0.0 && ms_brute_fast(&plant, kp, ki) <= 1.8 {
+            if ki > grid && abscissa(&lp, kp, ki, 0.0) < 0.0 && ms_brute_fast(&plant, kp, ki) <= 1.8
+            {
                 grid = ki;
             }
         }
@@ -123,7 +137,13 @@ fn ms_brute_fast(plant: &Plant, kp: f64, ki: f64) -> f64 {
 #[test]
 fn p_delay_margin_matches_freq_margins_and_beats_grid() {
     let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
-    let t = tune(&plant, ControllerKind::P, Objective::DelayMargin, &no_step()).unwrap();
+    let t = tune(
+        &plant,
+        ControllerKind::P,
+        Objective::DelayMargin,
+        &no_step(),
+    )
+    .unwrap();
     let (k, _, _) = pid_of(&t.controller);
     let m = delaystab::freq::margins::margins(&plant, k).unwrap();
     let dm = m.delay_margin.unwrap().delay.unwrap();
@@ -133,7 +153,10 @@ fn p_delay_margin_matches_freq_margins_and_beats_grid() {
     let grid = (1..200)
         .filter_map(|i| {
             let k = lo + (hi - lo) * i as f64 / 200.0;
-            delaystab::freq::margins::margins(&plant, k).ok()?.delay_margin?.delay
+            delaystab::freq::margins::margins(&plant, k)
+                .ok()?
+                .delay_margin?
+                .delay
         })
         .fold(0.0, f64::max);
     assert!(t.value >= grid * (1.0 - 1e-6), "{} vs grid {grid}", t.value);
@@ -157,7 +180,11 @@ fn pid_abscissa_at_least_as_good_as_grid() {
         }
     }
     assert!(grid < 0.0);
-    assert!(t.spectral_abscissa <= grid + 1e-9, "{} vs grid {grid}", t.spectral_abscissa);
+    assert!(
+        t.spectral_abscissa <= grid + 1e-9,
+        "{} vs grid {grid}",
+        t.spectral_abscissa
+    );
 }
 
 /// Source: the spectrum of the predictor scheme is eig(A − BF) ∪ {roots of D + kN e^(−τs)}
@@ -166,13 +193,27 @@ fn pid_abscissa_at_least_as_good_as_grid() {
 #[test]
 fn predictor_versus_paper_design() {
     let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
-    let t = tune(&plant, ControllerKind::Predictor, Objective::Abscissa, &no_step()).unwrap();
-    let b = best_gain(&plant, &stabilizing_gains(&plant).unwrap()).unwrap().unwrap();
+    let t = tune(
+        &plant,
+        ControllerKind::Predictor,
+        Objective::Abscissa,
+        &no_step(),
+    )
+    .unwrap();
+    let b = best_gain(&plant, &stabilizing_gains(&plant).unwrap())
+        .unwrap()
+        .unwrap();
     assert!((t.spectral_abscissa - b.spectral_abscissa).abs() < 1e-6);
     // The paper's design: max(−1, abscissa of the k = 600 loop = −0.342920).
     let paper = delaystab::stability::roots::spectral_abscissa(&plant, 600.0).unwrap();
     assert!(t.spectral_abscissa < paper.max(-1.0));
-    let d = tune(&plant, ControllerKind::Predictor, Objective::DelayMargin, &no_step()).unwrap();
+    let d = tune(
+        &plant,
+        ControllerKind::Predictor,
+        Objective::DelayMargin,
+        &no_step(),
+    )
+    .unwrap();
     let pc = delaystab::design::predictor::PredictorController::design(
         &plant,
         delaystab::lti::ss::Realization::Controllable,
@@ -181,7 +222,11 @@ fn predictor_versus_paper_design() {
         delaystab::design::predictor::ReferenceScaling::UnityDc,
     )
     .unwrap();
-    let ss = delaystab::lti::ss::StateSpace::from_plant(&plant, delaystab::lti::ss::Realization::Controllable).unwrap();
+    let ss = delaystab::lti::ss::StateSpace::from_plant(
+        &plant,
+        delaystab::lti::ss::Realization::Controllable,
+    )
+    .unwrap();
     let tol = d.delay_tolerated.unwrap();
     // Independent check of the tolerated delay: stable just below, unstable just above.
     let (_, poles) = match &d.controller {
@@ -196,7 +241,10 @@ fn predictor_versus_paper_design() {
         &plant,
         delaystab::lti::ss::Realization::Controllable,
         k,
-        &poles.iter().map(|&p| Complex64::new(p, 0.0)).collect::<Vec<_>>(),
+        &poles
+            .iter()
+            .map(|&p| Complex64::new(p, 0.0))
+            .collect::<Vec<_>>(),
         delaystab::design::predictor::ReferenceScaling::UnityDc,
     )
     .unwrap();
@@ -216,7 +264,12 @@ fn inapplicable_objectives_are_errors() {
     let p = fopdt();
     assert!(tune(&p, ControllerKind::P, Objective::KiMs(1.8), &no_step()).is_err());
     let e = tune(&p, ControllerKind::Pid, Objective::Abscissa, &no_step()).unwrap_err();
-    assert!(tune(&p, ControllerKind::Pi, Objective::KiMs(1.4), &no_step()).unwrap_err().to_string().contains("Ms"));
+    assert!(
+        tune(&p, ControllerKind::Pi, Objective::KiMs(1.4), &no_step())
+            .unwrap_err()
+            .to_string()
+            .contains("Ms")
+    );
     assert!(e.to_string().contains("neutral"), "{e}");
     assert!(Objective::parse("ki-ms", 0.9).is_err());
 }
@@ -226,7 +279,17 @@ fn inapplicable_objectives_are_errors() {
 #[test]
 fn step_certificate_tracks_the_reference() {
     let p = fopdt();
-    let t = tune(&p, ControllerKind::Pi, Objective::KiMs(1.8), &TuneOptions::default()).unwrap();
-    assert!((t.step.final_value - 1.0).abs() < 1e-2, "{}", t.step.final_value);
+    let t = tune(
+        &p,
+        ControllerKind::Pi,
+        Objective::KiMs(1.8),
+        &TuneOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        (t.step.final_value - 1.0).abs() < 1e-2,
+        "{}",
+        t.step.final_value
+    );
     assert!(t.step.settling_time.is_some());
 }

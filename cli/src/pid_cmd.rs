@@ -54,21 +54,37 @@ impl LoopArgs {
             }
             "around-predictor" => {
                 let k = self.gain.ok_or_else(|| {
-                    Error::invalid("--gain", "around-predictor needs the predictor gain --gain K")
+                    Error::invalid(
+                        "--gain",
+                        "around-predictor needs the predictor gain --gain K",
+                    )
                 })?;
                 crate::cli::check_gain(k)?;
                 let poles = self.poles.as_deref().ok_or_else(|| {
-                    Error::invalid("--poles", "around-predictor needs the poles of F, e.g. --poles -1,-3,-5")
+                    Error::invalid(
+                        "--poles",
+                        "around-predictor needs the poles of F, e.g. --poles -1,-3,-5",
+                    )
                 })?;
                 let poles = crate::cli::parse_poles(poles)?;
                 let scaling: ReferenceScaling = self.reference_gain.parse()?;
-                let mut pc = PredictorController::design(plant, Realization::Controllable, k, &poles, scaling)?;
+                let mut pc = PredictorController::design(
+                    plant,
+                    Realization::Controllable,
+                    k,
+                    &poles,
+                    scaling,
+                )?;
                 if let Some(t) = self.model_delay {
                     pc = pc.with_model_delay(t)?;
                 }
                 Ok(Some(pc))
             }
-            o => Err(Error::invalid("--structure", format!("`{o}`: expected alone|around-predictor")).into()),
+            o => Err(Error::invalid(
+                "--structure",
+                format!("`{o}`: expected alone|around-predictor"),
+            )
+            .into()),
         }
     }
 
@@ -90,7 +106,12 @@ pub struct PidRegionArgs {
     #[command(flatten)]
     pub plant: PlantArg,
     /// Fixed proportional gain: the (ki, kd) plane.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "kd", required_unless_present = "kd")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "kd",
+        required_unless_present = "kd"
+    )]
     pub kp: Option<f64>,
     /// Fixed derivative gain: the (kp, ki) plane.
     #[arg(long, allow_hyphen_values = true)]
@@ -135,7 +156,10 @@ fn parse_range(s: &str) -> Result<Window, Error> {
     let (x, y) = s.split_once(',').ok_or_else(bad)?;
     let pair = |t: &str| -> Result<(f64, f64), Error> {
         let (a, b) = t.split_once(':').ok_or_else(bad)?;
-        Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
+        Ok((
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        ))
     };
     Window::new(pair(x)?, pair(y)?)
 }
@@ -174,7 +198,10 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
             .map_err(Error::from)
             .with_context(|| format!("writing {}", csv.display()))?;
         let svg = dir.join("pid_region.svg");
-        delaystab::plot::chart(&pid_region_chart(&set, "Exact PID stabilising set", &[])?, &svg)?;
+        delaystab::plot::chart(
+            &pid_region_chart(&set, "Exact PID stabilising set", &[])?,
+            &svg,
+        )?;
         if !a.json {
             writeln!(out, "wrote {}", csv.display())?;
             writeln!(out, "wrote {}", svg.display())?;
@@ -187,14 +214,20 @@ fn region_text(set: &PidRegion) -> Result<String> {
     let mut o = String::new();
     let [x, y] = set.plane.axes();
     let (name, v) = set.plane.fixed();
-    writeln!(o, "exact PID stabilising set in the ({x}, {y}) plane at {name} = {v}")?;
+    writeln!(
+        o,
+        "exact PID stabilising set in the ({x}, {y}) plane at {name} = {v}"
+    )?;
     writeln!(
         o,
         "  window {x} ∈ [{:.6}, {:.6}], {y} ∈ [{:.6}, {:.6}]",
         set.window.x.0, set.window.x.1, set.window.y.0, set.window.y.1
     )?;
     match set.kp_range {
-        Some((lo, hi)) => writeln!(o, "  kp range with some stabilising (ki, kd): ({lo:.6}, {hi:.6})")?,
+        Some((lo, hi)) => writeln!(
+            o,
+            "  kp range with some stabilising (ki, kd): ({lo:.6}, {hi:.6})"
+        )?,
         None => writeln!(o, "  no kp admits a stabilising (ki, kd)")?,
     }
     let stable: Vec<_> = set.regions.iter().filter(|r| r.stable).collect();
@@ -203,7 +236,11 @@ fn region_text(set: &PidRegion) -> Result<String> {
         "  {} regions, {} stable{}",
         set.regions.len(),
         stable.len(),
-        if set.confirmed { " (confirmed by the spectral method)" } else { " (spectral check disagreed somewhere: see --json)" }
+        if set.confirmed {
+            " (confirmed by the spectral method)"
+        } else {
+            " (spectral check disagreed somewhere: see --json)"
+        }
     )?;
     for r in &stable {
         writeln!(
@@ -245,7 +282,11 @@ pub fn run_tune(a: &TuneArgs) -> Result<String> {
 
 fn tune_text(t: &Tuning) -> Result<String> {
     let mut o = String::new();
-    writeln!(o, "tuned controller: {}", serde_json::to_string(&t.controller)?)?;
+    writeln!(
+        o,
+        "tuned controller: {}",
+        serde_json::to_string(&t.controller)?
+    )?;
     writeln!(o, "  objective {}: {:.6}", t.objective, t.value)?;
     writeln!(o, "certificate")?;
     writeln!(o, "  spectral abscissa  {:.6}", t.spectral_abscissa)?;
@@ -257,7 +298,11 @@ fn tune_text(t: &Tuning) -> Result<String> {
         f(t.margins.gain_margin.0),
         f(t.margins.gain_margin.1)
     )?;
-    writeln!(o, "  phase margin       {} deg", f(t.margins.phase_margin_deg))?;
+    writeln!(
+        o,
+        "  phase margin       {} deg",
+        f(t.margins.phase_margin_deg)
+    )?;
     writeln!(o, "  delay margin       {}", f(t.margins.delay_margin))?;
     if let Some(d) = t.delay_tolerated {
         writeln!(o, "  true delay tolerated up to {d:.4}")?;

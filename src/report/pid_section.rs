@@ -9,9 +9,7 @@ use std::fmt::Write as _;
 use crate::analysis::tune::{
     ControllerKind, Objective, TuneOptions, Tuned, Tuning, step_response, tune,
 };
-use crate::design::pid_region::{
-    PidLoop, PidRegion, Plane, RegionOptions, Structure, pid_region,
-};
+use crate::design::pid_region::{PidLoop, PidRegion, Plane, RegionOptions, Structure, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
 use crate::error::Result;
 use crate::lti::{parse_plant, ss::Realization};
@@ -35,7 +33,11 @@ pub fn pid_region_csv(set: &PidRegion) -> String {
 ///
 /// # Errors
 /// [`crate::Error::InvalidParameter`] for a degenerate window.
-pub fn pid_region_chart(set: &PidRegion, title: &str, marks: &[(&str, [f64; 2])]) -> Result<ChartSpec> {
+pub fn pid_region_chart(
+    set: &PidRegion,
+    title: &str,
+    marks: &[(&str, [f64; 2])],
+) -> Result<ChartSpec> {
     let [xn, yn] = set.plane.axes();
     let (fname, fv) = set.plane.fixed();
     let mut spec = ChartSpec::new(
@@ -55,7 +57,11 @@ pub fn pid_region_chart(set: &PidRegion, title: &str, marks: &[(&str, [f64; 2])]
         }
         let stable = regs.iter().any(|r| r.stable);
         let raster = Raster::from_fn(
-            if stable { "stable (0 RHP roots)".to_string() } else { format!("{n} RHP roots") },
+            if stable {
+                "stable (0 RHP roots)".to_string()
+            } else {
+                format!("{n} RHP roots")
+            },
             w.x,
             w.y,
             nx,
@@ -77,9 +83,14 @@ pub fn pid_region_chart(set: &PidRegion, title: &str, marks: &[(&str, [f64; 2])]
         if let Some(&p) = pts.first() {
             pts.push(p);
         }
-        spec.series.push(Series::new("", pts, Style::line().color(Rgb(60, 60, 60)).width(1)));
+        spec.series.push(Series::new(
+            "",
+            pts,
+            Style::line().color(Rgb(60, 60, 60)).width(1),
+        ));
         if r.stable {
-            spec.annotations.push(Annotation::text((r.sample[0], r.sample[1]), "stable"));
+            spec.annotations
+                .push(Annotation::text((r.sample[0], r.sample[1]), "stable"));
         }
     }
     for (i, (label, p)) in marks.iter().enumerate() {
@@ -137,7 +148,13 @@ pub struct PaperSection {
 pub fn paper_section() -> Result<PaperSection> {
     let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")?;
     let poles = [-1.0, -3.0, -5.0].map(|p| Complex64::new(p, 0.0));
-    let pc = PredictorController::design(&plant, Realization::Controllable, 600.0, &poles, ReferenceScaling::None)?;
+    let pc = PredictorController::design(
+        &plant,
+        Realization::Controllable,
+        600.0,
+        &poles,
+        ReferenceScaling::None,
+    )?;
     let lp = PidLoop::around_predictor(&plant, &pc)?;
     let set = pid_region(&lp, Plane::KiKd { kp: 108.0 }, &RegionOptions::default())?;
     let paper_pid_stable = set.region_at(0.3, 0.8).is_some_and(|r| r.stable);
@@ -146,7 +163,10 @@ pub fn paper_section() -> Result<PaperSection> {
     let set_svg = chart_svg(&pid_region_chart(
         &set,
         "Exact (ki, kd) set around the predictor",
-        &[("paper PID (108, 0.3, 0.8)", [0.3, 0.8]), ("See et al. (kp = 69: 0.3973, 0.4)", [0.3973, 0.4])],
+        &[
+            ("paper PID (108, 0.3, 0.8)", [0.3, 0.8]),
+            ("See et al. (kp = 69: 0.3973, 0.4)", [0.3973, 0.4]),
+        ],
     )?)?;
     let opts = TuneOptions {
         around: Some(pc.clone()),
@@ -154,7 +174,17 @@ pub fn paper_section() -> Result<PaperSection> {
     };
     let tuned_pid = tune(&plant, ControllerKind::Pid, Objective::Abscissa, &opts)?;
     let structure = Structure::AroundPredictor(pc.clone());
-    let paper_run = step_response(&plant, &structure, &Tuned::Pid { kp: 108.0, ki: 0.3, kd: 0.8 }, None, 100.0)?;
+    let paper_run = step_response(
+        &plant,
+        &structure,
+        &Tuned::Pid {
+            kp: 108.0,
+            ki: 0.3,
+            kd: 0.8,
+        },
+        None,
+        100.0,
+    )?;
     let tuned_run = step_response(&plant, &structure, &tuned_pid.controller, None, 100.0)?;
     let pid_runs_svg = runs_svg(
         "Fig. 7 loop: paper's PID and the tuned PID around the predictor",
@@ -163,16 +193,38 @@ pub fn paper_section() -> Result<PaperSection> {
             ("tuned PID (min abscissa)", &tuned_run),
         ],
     )?;
-    let paper_pc = PredictorController::design(&plant, Realization::Controllable, 600.0, &poles, ReferenceScaling::UnityDc)?;
+    let paper_pc = PredictorController::design(
+        &plant,
+        Realization::Controllable,
+        600.0,
+        &poles,
+        ReferenceScaling::UnityDc,
+    )?;
     let ss = crate::lti::ss::StateSpace::from_plant(&plant, Realization::Controllable)?;
-    let paper_sa = paper_pc.spectrum(&ss, plant.delay(), 2)?.rightmost.spectral_abscissa;
+    let paper_sa = paper_pc
+        .spectrum(&ss, plant.delay(), 2)?
+        .rightmost
+        .spectral_abscissa;
     let paper_tol = crate::analysis::tune::delay_tolerated(&paper_pc, &plant)?;
-    let t_abs = tune(&plant, ControllerKind::Predictor, Objective::Abscissa, &TuneOptions::default())?;
-    let t_dm = tune(&plant, ControllerKind::Predictor, Objective::DelayMargin, &TuneOptions::default())?;
+    let t_abs = tune(
+        &plant,
+        ControllerKind::Predictor,
+        Objective::Abscissa,
+        &TuneOptions::default(),
+    )?;
+    let t_dm = tune(
+        &plant,
+        ControllerKind::Predictor,
+        Objective::DelayMargin,
+        &TuneOptions::default(),
+    )?;
     let paper_pred_run = step_response(
         &plant,
         &Structure::Alone,
-        &Tuned::Predictor { k: 600.0, poles: vec![-1.0, -3.0, -5.0] },
+        &Tuned::Predictor {
+            k: 600.0,
+            poles: vec![-1.0, -3.0, -5.0],
+        },
         None,
         20.0,
     )?;
@@ -191,7 +243,11 @@ pub fn paper_section() -> Result<PaperSection> {
          (spectral abscissa {:.5}); the tuned PID {} reaches {:.4}. The paper's predictor has abscissa \
          {:.4} and tolerates true delays up to {:.4} h; the tuned predictor reaches {:.4} (abscissa) \
          and tolerates up to {:.4} h (delay objective).",
-        if paper_pid_stable { "stable" } else { "unstable" },
+        if paper_pid_stable {
+            "stable"
+        } else {
+            "unstable"
+        },
         paper_pid_abscissa,
         serde_json::to_string(&tuned_pid.controller).unwrap_or_default(),
         tuned_pid.spectral_abscissa,
@@ -226,4 +282,3 @@ fn runs_svg(title: &str, runs: &[(&str, &Vec<(f64, f64, f64)>)]) -> Result<Strin
     }
     chart_svg(&spec)
 }
-

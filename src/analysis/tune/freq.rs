@@ -67,7 +67,10 @@ pub(crate) fn max_sensitivity(lp: &PidLoop, kp: f64, ki: f64, kd: f64) -> f64 {
         }
     }
     let i = best.1;
-    let (mut a, mut b) = (ws_grid[i.saturating_sub(1)], ws_grid[(i + 1).min(ws_grid.len() - 1)]);
+    let (mut a, mut b) = (
+        ws_grid[i.saturating_sub(1)],
+        ws_grid[(i + 1).min(ws_grid.len() - 1)],
+    );
     let r = 0.5 * (5f64.sqrt() - 1.0);
     for _ in 0..40 {
         let c = b - r * (b - a);

@@ -241,7 +241,8 @@ pub fn tune(
         // Phase 1: a feasible point, by minimising Ms over the stable set from the best
         // starting points.
         let ms_cost = |g: &[f64]| ms_of(&lp, controller, g);
-        let mut scored: Vec<(f64, Vec<f64>)> = starts.iter().map(|g| (ms_cost(g), g.clone())).collect();
+        let mut scored: Vec<(f64, Vec<f64>)> =
+            starts.iter().map(|g| (ms_cost(g), g.clone())).collect();
         scored.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut feasible: Vec<Vec<f64>> = scored
             .iter()
@@ -249,7 +250,12 @@ pub fn tune(
             .map(|s| s.1.clone())
             .collect();
         if feasible.is_empty() {
-            let (x, _) = search::nelder_mead(&|g: &[f64]| ms_of(&lp, controller, g), &scored[0].1, 0.05, 300);
+            let (x, _) = search::nelder_mead(
+                &|g: &[f64]| ms_of(&lp, controller, g),
+                &scored[0].1,
+                0.05,
+                300,
+            );
             let m = ms_of(&lp, controller, &x);
             if m > ms_max {
                 return Err(Error::Design(format!(
@@ -440,7 +446,13 @@ fn scaled_poles(n: usize, sigma: f64) -> Vec<f64> {
 
 fn predictor(plant: &Plant, k: f64, poles: &[f64]) -> Result<PredictorController> {
     let pc: Vec<Complex64> = poles.iter().map(|&p| Complex64::new(p, 0.0)).collect();
-    PredictorController::design(plant, Realization::Controllable, k, &pc, ReferenceScaling::UnityDc)
+    PredictorController::design(
+        plant,
+        Realization::Controllable,
+        k,
+        &pc,
+        ReferenceScaling::UnityDc,
+    )
 }
 
 /// Spectral abscissa of the predictor scheme with the true delay `tau`.
@@ -458,7 +470,11 @@ pub fn delay_tolerated(pc: &PredictorController, plant: &Plant) -> Result<f64> {
     let ss = StateSpace::from_plant(plant, Realization::Controllable)?;
     let tau = plant.delay();
     let step = (tau / 8.0).max(1e-3);
-    let stable = |t: f64| predictor_abscissa(pc, &ss, t).map(|a| a < 0.0).unwrap_or(false);
+    let stable = |t: f64| {
+        predictor_abscissa(pc, &ss, t)
+            .map(|a| a < 0.0)
+            .unwrap_or(false)
+    };
     if !stable(tau) {
         return Ok(f64::NAN);
     }
@@ -495,9 +511,15 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
         }
         Objective::Abscissa => {
             let Some(b) = crate::stability::gains::best_gain(plant, &gs)? else {
-                return Err(Error::Design("no static gain stabilises the error dynamics (15)".into()));
+                return Err(Error::Design(
+                    "no static gain stabilises the error dynamics (15)".into(),
+                ));
             };
-            (b.k, scaled_poles(n, 1.05 * b.spectral_abscissa), b.spectral_abscissa)
+            (
+                b.k,
+                scaled_poles(n, 1.05 * b.spectral_abscissa),
+                b.spectral_abscissa,
+            )
         }
         Objective::DelayMargin => {
             let mut best: Option<(f64, f64, f64)> = None;
@@ -557,7 +579,10 @@ fn step_certificate(
 ) -> Result<StepCertificate> {
     let t_end = (8.0 / sigma.abs()).clamp(10.0, 200.0);
     let samples = step_response(plant, structure, c, filter_n, t_end)?;
-    let peak = samples.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    let peak = samples
+        .iter()
+        .map(|s| s.1)
+        .fold(f64::NEG_INFINITY, f64::max);
     let final_value = samples.last().map_or(f64::NAN, |s| s.1);
     let band = 0.02 * final_value.abs().max(1e-12);
     let settling_time = samples
@@ -611,14 +636,29 @@ pub fn step_response(
                 Tuned::Pid { kp, ki, kd } => (*kp, *ki, *kd),
                 Tuned::Predictor { .. } => unreachable!(),
             };
-            let eig = crate::lti::ss::eigenvalues(&crate::design::place::closed_loop_matrix(&pc.ss, &pc.f))?;
+            let eig = crate::lti::ss::eigenvalues(&crate::design::place::closed_loop_matrix(
+                &pc.ss, &pc.f,
+            ))?;
             ControllerSpec {
                 kind: ControllerKind::Predictor,
                 gain: Some(pc.k),
-                poles: eig.iter().map(|p| if p.im == 0.0 { PoleSpec::Real(p.re) } else { PoleSpec::Complex([p.re, p.im]) }).collect(),
+                poles: eig
+                    .iter()
+                    .map(|p| {
+                        if p.im == 0.0 {
+                            PoleSpec::Real(p.re)
+                        } else {
+                            PoleSpec::Complex([p.re, p.im])
+                        }
+                    })
+                    .collect(),
                 model_delay: Some(pc.model_delay),
                 model_transfer: None,
-                reference_gain: if pc.reference_gain == 1.0 { ReferenceGain::None } else { ReferenceGain::UnityDc },
+                reference_gain: if pc.reference_gain == 1.0 {
+                    ReferenceGain::None
+                } else {
+                    ReferenceGain::UnityDc
+                },
                 realization: None,
                 pid: Some(pid(kp, ki, kd)),
             }

@@ -6,7 +6,12 @@
 /// the rectangle keeps zero-width bridges along its edges, harmless for filling).
 pub(crate) fn clip_to_rect(poly: &[[f64; 2]], xr: (f64, f64), yr: (f64, f64)) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = poly.to_vec();
-    let planes: [(usize, f64, bool); 4] = [(0, xr.0, true), (0, xr.1, false), (1, yr.0, true), (1, yr.1, false)];
+    let planes: [(usize, f64, bool); 4] = [
+        (0, xr.0, true),
+        (0, xr.1, false),
+        (1, yr.0, true),
+        (1, yr.1, false),
+    ];
     for (axis, c, keep_ge) in planes {
         if out.is_empty() {
             break;

@@ -316,8 +316,11 @@ pub fn kp_range(lp: &PidLoop, plane: Plane) -> Result<Option<(f64, f64)>> {
             // The PI segment kd = 0 first: exact in 1-D, it also catches the corners where a
             // 2-D region shrinks below the polygon resolution onto the kd = 0 axis.
             None => {
-                line_set(lp, kp, 0.0)?
-                    || pid_region(lp, Plane::KiKd { kp }, &opts)?.stabilizable()
+                line_set(lp, kp, 0.0)? || {
+                    let plane = Plane::KiKd { kp };
+                    let w = Scanner::new(lp, plane)?.initial_window()?;
+                    regions_in(lp, plane, w, opts.slabs)?.stabilizable()
+                }
             }
         };
         Ok(set)
@@ -331,9 +334,11 @@ pub fn kp_range(lp: &PidLoop, plane: Plane) -> Result<Option<(f64, f64)>> {
         }
     };
     let k0 = scan::kp_scale(lp)?;
-    let n = 55;
+    let n = 40;
     let (lo, hi) = (-1.5 * k0, 4.0 * k0);
-    let grid: Vec<f64> = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
+    let grid: Vec<f64> = (0..=n)
+        .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+        .collect();
     let mut flags = Vec::with_capacity(grid.len());
     for &k in &grid {
         flags.push(test(k)?);
@@ -356,13 +361,32 @@ pub fn kp_range(lp: &PidLoop, plane: Plane) -> Result<Option<(f64, f64)>> {
         }
         Ok(0.5 * (good + bad))
     };
+    // Still stabilisable at an end of the scan: extend it (doubling, a few times).
+    let extend = |mut good: f64, dir: f64| -> Result<(f64, Option<f64>)> {
+        let mut step = hi - lo;
+        for _ in 0..6 {
+            let t = good + dir * step;
+            if !test(t)? {
+                return Ok((good, Some(t)));
+            }
+            good = t;
+            step *= 2.0;
+        }
+        Ok((good, None))
+    };
     let a = if first == 0 {
-        grid[0]
+        match extend(grid[0], -1.0)? {
+            (g, Some(b)) => bisect(g, b)?,
+            (g, None) => g,
+        }
     } else {
         bisect(grid[first], grid[first - 1])?
     };
     let b = if last == n {
-        grid[n]
+        match extend(grid[n], 1.0)? {
+            (g, Some(b)) => bisect(g, b)?,
+            (g, None) => g,
+        }
     } else {
         bisect(grid[last], grid[last + 1])?
     };
@@ -373,16 +397,22 @@ pub fn kp_range(lp: &PidLoop, plane: Plane) -> Result<Option<(f64, f64)>> {
 /// spectral count in the cell just above ki = 0 (or the lowest cell when no boundary).
 fn line_set(lp: &PidLoop, kp: f64, kd: f64) -> Result<bool> {
     let sc = Scanner::new(lp, Plane::KpKi { kd })?;
-    let wmax = sc.omega_max_for(kp.abs(), f64::INFINITY, kd.abs())?;
+    // ki is searched within |ki| ≤ K = 5·k₀·ω_s (k₀, ω_s the loop's gain and frequency
+    // scales): far beyond every stabilising ki of the loops tested.
+    let k_max = 5.0 * scan::kp_scale(lp)? * lp.omega_scale();
+    let wmax = sc.omega_max_for(kp.abs(), k_max, kd.abs())?;
     let br = sc.branches(kp, wmax)?;
     let qs: Vec<f64> = br.iter().map(|b| b.q).collect();
     let scale = qs.iter().fold(1e-9_f64, |a, q| a.max(q.abs()));
+    // A point of cell j near its lower end (at most 1 % of K inside): small gains keep the
+    // spectral method cheap and well conditioned.
+    let d = 0.01 * k_max;
     let probe = |j: usize| -> f64 {
         match (j, qs.len()) {
             (_, 0) => 0.0,
-            (0, _) => qs[0] - 0.1 * scale,
-            (j, l) if j == l => qs[l - 1] + 0.1 * scale,
-            (j, _) => 0.5 * (qs[j - 1] + qs[j]),
+            (0, _) => qs[0] - d.min(0.1 * scale),
+            (j, l) if j == l => qs[l - 1] + d.min(0.1 * scale),
+            (j, _) => qs[j - 1] + (0.5 * (qs[j] - qs[j - 1])).min(d),
         }
     };
     let r = qs.iter().position(|&q| q > 0.0).unwrap_or(qs.len());
@@ -396,7 +426,7 @@ fn line_set(lp: &PidLoop, kp: f64, kd: f64) -> Result<bool> {
         counts[j] = counts[j + 1] - i64::from(br[j].delta);
     }
     for (j, &c) in counts.iter().enumerate() {
-        if c == 0 && lp.spectral_count(kp, probe(j), kd)?.1 < 0.0 {
+        if c == 0 && probe(j).abs() <= k_max && lp.spectral_count(kp, probe(j), kd)?.1 < 0.0 {
             return Ok(true);
         }
     }
@@ -426,28 +456,57 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     let slab_list = sc.slabs(p_lo, p_hi, q_lo, q_hi, wmax, slabs)?;
     let clamp = |v: f64| v.clamp(q_lo - span, q_hi + span);
     let bound = |vals: &[f64], j: usize| -> (f64, f64) {
-        let lo = if j == 0 { f64::NEG_INFINITY } else { vals[j - 1] };
-        let hi = if j == vals.len() { f64::INFINITY } else { vals[j] };
+        let lo = if j == 0 {
+            f64::NEG_INFINITY
+        } else {
+            vals[j - 1]
+        };
+        let hi = if j == vals.len() {
+            f64::INFINITY
+        } else {
+            vals[j]
+        };
         (clamp(lo), clamp(hi))
     };
+    // Runs of slabs linked through shared edges share their bottom count; each run is counted
+    // at one reference point, the one nearest the origin (cheapest and best conditioned for
+    // the spectral method).
+    let linked: Vec<bool> = (0..slab_list.len())
+        .map(|i| {
+            i > 0
+                && slab_list[i - 1].pb == slab_list[i].pa
+                && slab_list[i - 1].mid.len() == slab_list[i].mid.len()
+                && sc.barrier() != Some(slab_list[i].pa)
+        })
+        .collect();
+    let mut bottom = vec![0i64; slab_list.len()];
+    let mut start = 0;
+    while start < slab_list.len() {
+        let mut end = start + 1;
+        while end < slab_list.len() && linked[end] {
+            end += 1;
+        }
+        let r = (start..end)
+            .min_by(|&a, &b| {
+                let pa = 0.5 * (slab_list[a].pa + slab_list[a].pb);
+                let pb = 0.5 * (slab_list[b].pa + slab_list[b].pb);
+                pa.abs().total_cmp(&pb.abs())
+            })
+            .unwrap_or(start);
+        let c0 = reference_count(lp, plane, &slab_list[r], q_lo, q_hi)?;
+        bottom[start..end].fill(c0);
+        start = end;
+    }
     let mut consistent = true;
     let mut chains: Vec<Vec<Cell>> = Vec::new();
     let mut prev: Option<(f64, Vec<usize>, Vec<i64>, Vec<f64>)> = None; // (pb, chain ids, counts, right values)
-    for slab in &slab_list {
+    for (si, slab) in slab_list.iter().enumerate() {
         let left: Vec<f64> = slab.left.iter().map(|b| b.q).collect();
         let right: Vec<f64> = slab.right.iter().map(|b| b.q).collect();
         let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
         let ncell = mid.len() + 1;
-        let adjacent = prev
-            .as_ref()
-            .is_some_and(|(pb, ids, _, _)| *pb == slab.pa && ids.len() == ncell)
-            && sc.barrier() != Some(slab.pa);
-        // Bottom count: from the previous slab through the shared edge, else a reference point.
-        let c0 = if adjacent {
-            prev.as_ref().map(|(_, _, c, _)| c[0]).unwrap_or(0)
-        } else {
-            reference_count(lp, plane, slab, &mid, q_lo, q_hi)?
-        };
+        let adjacent = linked[si];
+        let c0 = bottom[si];
         let mut counts = Vec::with_capacity(ncell);
         let mut c = c0;
         for j in 0..ncell {
@@ -548,28 +607,37 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     })
 }
 
-/// Bottom-cell count of a slab from a reference point (the spectral count in the tallest
-/// in-window cell of its midline).
+/// Bottom-cell count of a slab from a reference point: the spectral count at the midline
+/// point of the in-window cell whose middle is nearest ki = 0.
 fn reference_count(
     lp: &PidLoop,
     plane: Plane,
     slab: &scan::Slab,
-    mid: &[f64],
     q_lo: f64,
     q_hi: f64,
 ) -> Result<i64> {
     let pm = 0.5 * (slab.pa + slab.pb);
-    let mut best = (f64::NEG_INFINITY, 0usize, 0.5 * (q_lo + q_hi));
+    let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
+    let mut best: Option<(f64, usize, f64)> = None;
     for j in 0..=mid.len() {
         let lo = if j == 0 { q_lo } else { mid[j - 1].max(q_lo) };
-        let hi = if j == mid.len() { q_hi } else { mid[j].min(q_hi) };
-        if hi - lo > best.0 {
-            best = (hi - lo, j, 0.5 * (lo + hi));
+        let hi = if j == mid.len() {
+            q_hi
+        } else {
+            mid[j].min(q_hi)
+        };
+        if hi - lo <= 1e-6 * (q_hi - q_lo) {
+            continue;
+        }
+        let c = 0.5 * (lo + hi);
+        if best.is_none_or(|b| c.abs() < b.0) {
+            best = Some((c.abs(), j, c));
         }
     }
+    let (_, j, q) = best.unwrap_or((0.0, 0, 0.5 * (q_lo + q_hi)));
     let (kp, kd) = plane.pk(pm);
-    let (n, _) = lp.spectral_count(kp, best.2, kd)?;
-    let below: i64 = slab.mid[..best.1].iter().map(|b| i64::from(b.delta)).sum();
+    let (n, _) = lp.spectral_count(kp, q, kd)?;
+    let below: i64 = slab.mid[..j].iter().map(|b| i64::from(b.delta)).sum();
     Ok(n as i64 - below)
 }
 
@@ -599,4 +667,3 @@ fn auto_window(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<Windo
     let w = Window::new(x, y)?.expanded(0.25);
     Ok(w)
 }
-

@@ -15,7 +15,9 @@ use crate::design::predictor::{PredictorController, pid_closed_loop};
 use crate::error::{Error, Result, finite};
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
-use crate::stability::roots::{DelayEquation, RootsOptions, lu_in_place, lu_solve, rightmost_roots};
+use crate::stability::roots::{
+    DelayEquation, RootsOptions, lu_in_place, lu_solve, rightmost_roots,
+};
 use num_complex::Complex64;
 
 /// Where the PID sits.
@@ -80,7 +82,8 @@ impl PidLoop {
             Structure::Alone => (None, Vec::new()),
             Structure::AroundPredictor(pc) => {
                 let eq = pc.closed_loop(&plant_ss, plant.delay())?;
-                let mut input: Vec<f64> = plant_ss.b.iter().map(|b| pc.reference_gain * b).collect();
+                let mut input: Vec<f64> =
+                    plant_ss.b.iter().map(|b| pc.reference_gain * b).collect();
                 input.extend(pc.ss.b.iter().map(|b| pc.reference_gain * b));
                 (Some(eq), input)
             }
@@ -175,8 +178,10 @@ impl PidLoop {
                 let Some((_, piv)) = lu_in_place(&mut buf, d) else {
                     return Complex64::new(f64::INFINITY, 0.0);
                 };
-                let mut x: Vec<Complex64> =
-                    piv.iter().map(|&i| Complex64::new(self.input[i], 0.0)).collect();
+                let mut x: Vec<Complex64> = piv
+                    .iter()
+                    .map(|&i| Complex64::new(self.input[i], 0.0))
+                    .collect();
                 lu_solve(&buf, d, &mut x);
                 let y: Complex64 = self.plant_ss.c.iter().zip(&x).map(|(c, xi)| xi * *c).sum();
                 y * (-s * self.plant.delay()).exp()

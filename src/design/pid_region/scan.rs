@@ -148,12 +148,11 @@ impl<'a> Scanner<'a> {
     fn roots(&self, g: &Grid, kp: f64, kd: f64) -> Vec<f64> {
         let tf = self.lp.filter_time(kp, kd);
         let f = |w: f64| Self::phi(kp, kd, tf, w, 1.0 / self.lp.h(Complex64::new(0.0, w)));
-        let vals: Vec<f64> = g
-            .w
-            .iter()
-            .zip(&g.inv_h)
-            .map(|(&w, &ih)| Self::phi(kp, kd, tf, w, ih))
-            .collect();
+        let vals: Vec<f64> =
+            g.w.iter()
+                .zip(&g.inv_h)
+                .map(|(&w, &ih)| Self::phi(kp, kd, tf, w, ih))
+                .collect();
         let mut out = Vec::new();
         for i in 1..g.w.len() {
             let (fa, fb) = (vals[i - 1], vals[i]);
@@ -260,7 +259,14 @@ impl<'a> Scanner<'a> {
         let mut out = Vec::new();
         let tol = 1e-9 * (p_hi - p_lo);
         for i in 0..n {
-            self.refine(&g, (ps[i], &at[i]), (ps[i + 1], &at[i + 1]), tol, 0, &mut out)?;
+            self.refine(
+                &g,
+                (ps[i], &at[i]),
+                (ps[i + 1], &at[i + 1]),
+                tol,
+                0,
+                &mut out,
+            )?;
         }
         Ok(out)
     }
@@ -296,7 +302,14 @@ impl<'a> Scanner<'a> {
     }
 
     /// Straight boundaries (unfiltered, fixed kp): slab edges at every intersection.
-    fn line_slabs(&self, g: &Grid, p_lo: f64, p_hi: f64, q_lo: f64, q_hi: f64) -> Result<Vec<Slab>> {
+    fn line_slabs(
+        &self,
+        g: &Grid,
+        p_lo: f64,
+        p_hi: f64,
+        q_lo: f64,
+        q_hi: f64,
+    ) -> Result<Vec<Slab>> {
         let (kp, _) = self.plane.pk(0.0);
         // (a, b, ω): ki = a·kd + b.
         let mut lines: Vec<(f64, f64, f64)> = self
@@ -401,7 +414,11 @@ impl<'a> Scanner<'a> {
             }
         }
         let fix = |r: (f64, f64), s: f64| {
-            if r.1 - r.0 > 1e-12 * s { r } else { (r.0 - s, r.1 + s) }
+            if r.1 - r.0 > 1e-12 * s {
+                r
+            } else {
+                (r.0 - s, r.1 + s)
+            }
         };
         let mut w = Window {
             x: fix(x, k0),
@@ -431,16 +448,21 @@ fn order(v: &[Branch]) -> Vec<usize> {
     rank
 }
 
-/// A gain scale of the loop: `max(|1/H(0)|, |1/H(jω_s)|)`.
+/// A gain scale of the loop: `|1/H(0)|` (or `|1/H(jω_s)|` when `H(0)` is 0 or ∞).
 pub(crate) fn kp_scale(lp: &PidLoop) -> Result<f64> {
     let ws = lp.omega_scale();
     let a = 1.0 / lp.h(Complex64::new(0.0, 0.0)).norm();
-    let b = 1.0 / lp.h(Complex64::new(0.0, ws)).norm();
-    let k = a.max(b);
+    let k = if a.is_finite() && a > 0.0 {
+        a
+    } else {
+        1.0 / lp.h(Complex64::new(0.0, ws)).norm()
+    };
     if k.is_finite() && k > 0.0 {
         Ok(k)
     } else {
-        Err(Error::Numerical("loop transfer is zero or undefined".into()))
+        Err(Error::Numerical(
+            "loop transfer is zero or undefined".into(),
+        ))
     }
 }
 
