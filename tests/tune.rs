@@ -293,3 +293,21 @@ fn step_certificate_tracks_the_reference() {
     );
     assert!(t.step.settling_time.is_some());
 }
+
+/// Source: issue 10's measurement of the paper's Fig. 7 loop (PID 108/0.3/0.8 around the
+/// predictor k = 600, {−1, −3, −5}): "an integral mode near −0.0009". The report section puts
+/// that point in the exact set's stable region, and the tuned PID and predictor beat the
+/// paper's designs on their objectives.
+#[test]
+fn paper_section_numbers_and_figures() {
+    let s = delaystab::report::pid_section::paper_section().unwrap();
+    assert!(s.paper_pid_stable);
+    assert!((s.paper_pid_abscissa + 0.0009).abs() < 0.0001, "{}", s.paper_pid_abscissa);
+    assert!(s.tuned_pid.spectral_abscissa < s.paper_pid_abscissa);
+    assert!(s.tuned_predictor.0.spectral_abscissa < s.paper_predictor.0);
+    assert!(s.tuned_predictor.1.delay_tolerated.unwrap() >= s.paper_predictor.1);
+    for svg in [&s.set_svg, &s.pid_runs_svg, &s.predictor_runs_svg] {
+        roxmltree::Document::parse(svg).unwrap();
+    }
+    assert!(s.summary.contains("108/0.3/0.8"));
+}

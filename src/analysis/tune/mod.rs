@@ -269,11 +269,11 @@ pub fn tune(
     let mut best: Option<(f64, Vec<f64>)> = None;
     let mut scored: Vec<(f64, Vec<f64>)> = starts.into_iter().map(|g| (cost(&g), g)).collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for (c, g) in scored.iter().take(3) {
+    for (c, g) in scored.iter().take(2) {
         if !c.is_finite() {
             continue;
         }
-        let (x, fx) = search::nelder_mead(&cost, g, 0.05, 250);
+        let (x, fx) = search::nelder_mead(&cost, g, 0.05, 200);
         if best.as_ref().is_none_or(|b| fx < b.0) {
             best = Some((fx, x));
         }
@@ -373,10 +373,10 @@ fn starting_points(lp: &PidLoop, c: ControllerKind) -> Result<Vec<Vec<f64>>> {
                 let kp = lo + (hi - lo) * (i as f64 + 0.5) / 6.0;
                 let set = pid_region(lp, Plane::KiKd { kp }, &opts)?;
                 let w = set.window;
-                for a in 0..12 {
-                    for b in 0..12 {
-                        let x = w.x.0 + (w.x.1 - w.x.0) * (a as f64 + 0.5) / 12.0;
-                        let y = w.y.0 + (w.y.1 - w.y.0) * (b as f64 + 0.5) / 12.0;
+                for a in 0..10 {
+                    for b in 0..10 {
+                        let x = w.x.0 + (w.x.1 - w.x.0) * (a as f64 + 0.5) / 10.0;
+                        let y = w.y.0 + (w.y.1 - w.y.0) * (b as f64 + 0.5) / 10.0;
                         if set.region_at(x, y).is_some_and(|r| r.stable) {
                             out.push(vec![kp, x, y]);
                         }
