@@ -4,6 +4,7 @@
 mod bode_cmd;
 mod cli;
 mod locus_cmd;
+mod pid_cmd;
 mod plot_cmd;
 mod region_cmd;
 mod robust_cmd;

@@ -1,5 +1,6 @@
-//! Analyses of closed loops (above `sim`): exact robustness intervals and Monte Carlo sweeps
-//! of a [`crate::sim::model::Loop`].
+//! Analyses of closed loops (above `sim`): exact robustness intervals, Monte Carlo sweeps
+//! of a [`crate::sim::model::Loop`], and tuning over exact stabilising sets.
 
 pub mod robust;
 pub mod sweep;
+pub mod tune;

@@ -5,5 +5,6 @@ pub mod csv;
 pub mod errata;
 pub mod figures;
 pub mod html;
+pub mod pid_section;
 pub mod region_figures;
 pub mod reproduce;
