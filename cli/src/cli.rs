@@ -179,6 +179,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         Command::Analyze { plant, json } => {
             let p = plant.plant()?;
             let a = delaystab::stability::gains::analyze(&p)?;
+            warn(a.plant.conditioning.warning.as_deref());
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&a)?)?;
             } else {
@@ -194,14 +195,12 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         } => {
             let p = plant.plant()?;
             check_gain(*gain)?;
-            if *count == 0 {
-                return Err(delaystab::Error::invalid("--count", "must be at least 1").into());
-            }
             let opts = delaystab::stability::roots::RootsOptions {
                 count: *count,
                 nodes: *nodes,
             };
             let r = delaystab::stability::roots::closed_loop_roots(&p, *gain, &opts)?;
+            warn(r.conditioning.as_ref().and_then(|c| c.warning.as_deref()));
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
             } else {
@@ -338,6 +337,13 @@ fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
         out.push(z);
     }
     Ok(out)
+}
+
+/// A conditioning warning goes to stderr (stdout keeps the report or the JSON).
+fn warn(w: Option<&str>) {
+    if let Some(w) = w {
+        eprintln!("warning: {w}");
+    }
 }
 
 fn check_gain(k: f64) -> Result<()> {

@@ -32,7 +32,15 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
         "  order {}, delay τ = {}, open-loop RHP poles: {}",
         a.plant.order, a.plant.delay, a.plant.unstable_poles
     )?;
-    let poles: Vec<String> = a.plant.poles.iter().map(|z| complex(z[0], z[1])).collect();
+    let poles: Vec<String> = a
+        .plant
+        .distinct_poles
+        .iter()
+        .map(|z| match z.multiplicity {
+            1 => complex(z.re, z.im),
+            m => format!("{} (×{m})", complex(z.re, z.im)),
+        })
+        .collect();
     writeln!(out, "  poles: {}", poles.join(", "))?;
     if !a.plant.zeros.is_empty() {
         let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z[0], z[1])).collect();

@@ -140,6 +140,7 @@ pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
     if !k.is_finite() {
         return Err(Error::invalid("k", format!("gain must be finite, got {k}")));
     }
+    plant.check_loop_gain(k)?;
     let set = stabilizing_gains(plant)?;
     let interval = set.interval_containing(k);
     let stable = interval.is_some();

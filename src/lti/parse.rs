@@ -76,6 +76,7 @@
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::Poly;
+use crate::poly::factored::Factored;
 
 /// Largest polynomial degree the parser builds (a guard against `(s+1)^200^…`-style blow-up).
 pub const MAX_DEGREE: usize = 200;
@@ -146,7 +147,8 @@ pub fn parse_plant(input: &str) -> Result<Plant> {
             "coefficients overflow: the expanded N(s)/D(s) has non-finite coefficients",
         ));
     }
-    Plant::new(v.num, v.den, v.delay.map_or(0.0, |d| d.tau))
+    let plant = Plant::new(v.num, v.den, v.delay.map_or(0.0, |d| d.tau))?;
+    Ok(plant.with_factored(v.fac))
 }
 
 /// Parses the command line's first-order form `"ALPHA,A,TAU"`: `α/(s − a)·e^(−τs)`, eq. (5).
@@ -444,12 +446,14 @@ struct Delay {
     pos: usize,
 }
 
-/// A rational function `num/den`, possibly times a delay factor.
+/// A rational function `num/den`, possibly times a delay factor, with the same function in
+/// the factored form the user wrote (`fac`; a sum becomes one new factor).
 #[derive(Debug, Clone)]
 struct Value {
     num: Poly,
     den: Poly,
     delay: Option<Delay>,
+    fac: Factored,
 }
 
 impl Value {
@@ -458,6 +462,7 @@ impl Value {
             num: Poly::constant(x),
             den: Poly::constant(1.0),
             delay: None,
+            fac: Factored::constant(x),
         }
     }
 
@@ -496,22 +501,31 @@ fn add(a: Value, b: Value, minus: bool, pos: usize) -> Result<Value> {
     no_delay_in_sum(&a)?;
     no_delay_in_sum(&b)?;
     let combine = |x: &Poly, y: &Poly| if minus { x - y } else { x + y };
-    if a.den == b.den {
-        return Ok(Value {
-            num: combine(&a.num, &b.num),
-            den: a.den,
+    // The sum's numerator is a new factor; the denominators keep theirs.
+    let with_den = |num: Poly, den: Poly, den_fac: Factored| {
+        let fac = Factored::from_poly(&num)
+            .mul(&den_fac)
+            .mul(&Factored::constant(1.0 / den.leading()));
+        Value {
+            num,
+            den,
             delay: None,
-        });
+            fac,
+        }
+    };
+    if a.den == b.den {
+        let den_fac = a.fac.reciprocal_denominator();
+        return Ok(with_den(combine(&a.num, &b.num), a.den, den_fac));
     }
     let num = combine(
         &poly_mul(&a.num, &b.den, pos)?,
         &poly_mul(&b.num, &a.den, pos)?,
     );
-    Ok(Value {
-        num,
-        den: poly_mul(&a.den, &b.den, pos)?,
-        delay: None,
-    })
+    let den_fac = a
+        .fac
+        .reciprocal_denominator()
+        .mul(&b.fac.reciprocal_denominator());
+    Ok(with_den(num, poly_mul(&a.den, &b.den, pos)?, den_fac))
 }
 
 fn merge_delays(a: Option<Delay>, b: Option<Delay>) -> Option<Delay> {
@@ -530,6 +544,7 @@ fn mul(a: Value, b: Value, pos: usize) -> Result<Value> {
         num: poly_mul(&a.num, &b.num, pos)?,
         den: poly_mul(&a.den, &b.den, pos)?,
         delay: merge_delays(a.delay, b.delay),
+        fac: a.fac.mul(&b.fac),
     })
 }
 
@@ -552,6 +567,7 @@ fn div(a: Value, b: Value, pos: usize) -> Result<Value> {
         num: poly_mul(&a.num, &b.den, pos)?,
         den: poly_mul(&a.den, &b.num, pos)?,
         delay: a.delay,
+        fac: a.fac.div(&b.fac),
     })
 }
 
@@ -577,6 +593,7 @@ fn pow(base: Value, n: i64, pos: usize, exp_pos: usize) -> Result<Value> {
             num: base.den,
             den: base.num,
             delay: None,
+            fac: base.fac.powi(-1),
         }
     } else {
         base
@@ -592,6 +609,7 @@ fn pow(base: Value, n: i64, pos: usize, exp_pos: usize) -> Result<Value> {
             num: Poly::constant(base.num.coeff(0).powi(e)),
             den: Poly::constant(base.den.coeff(0).powi(e)),
             delay: tau,
+            fac: base.fac.powi(m as i64),
         });
     }
     let d = base.num.degree().max(base.den.degree()) as u64;
@@ -610,6 +628,7 @@ fn pow(base: Value, n: i64, pos: usize, exp_pos: usize) -> Result<Value> {
         num,
         den,
         delay: tau,
+        fac: base.fac.powi(m as i64),
     })
 }
 
@@ -657,6 +676,7 @@ fn delay_factor(arg: Value, arg_pos: usize, pos: usize) -> Result<Value> {
         num: Poly::constant(1.0),
         den: Poly::constant(1.0),
         delay: Some(Delay { tau, pos }),
+        fac: Factored::constant(1.0),
     })
 }
 
@@ -781,7 +801,11 @@ impl Parser {
                 let v = self.signed()?;
                 self.depth -= 1;
                 if t.kind == Tok::Minus {
-                    Ok(Value { num: -&v.num, ..v })
+                    Ok(Value {
+                        num: -&v.num,
+                        fac: v.fac.neg(),
+                        ..v
+                    })
                 } else {
                     Ok(v)
                 }
@@ -904,6 +928,7 @@ impl Parser {
                             num: Poly::s(),
                             den: Poly::constant(1.0),
                             delay: None,
+                            fac: Factored::from_poly(&Poly::s()),
                         },
                         false,
                     )),

@@ -2,17 +2,82 @@
 
 use crate::error::{Error, Result, finite};
 use crate::poly::Poly;
+use crate::poly::factored::{Factored, RootGroup, root_condition};
 use num_complex::Complex64;
+
+/// Largest estimated relative root error `κ·u` (κ the root condition number of
+/// [`root_condition`], u the unit roundoff) accepted without a conditioning warning: beyond it
+/// fewer than ~8 digits of a pole or zero are trustworthy.
+pub const MAX_ROOT_ERROR: f64 = 1e-8;
+
+/// Largest dimensionless loop gain `|k|·|c_m|·ρ^(m−n)` accepted by the static-loop analyses
+/// ([`Plant::check_loop_gain`]): 160 dB above the plant's own high-frequency gain at its root
+/// scale ρ. Beyond it the closed-loop roots leave the plant's scale by a factor
+/// `L^(1/(n−m))` (and, with delay, move right by `ln(L)/τ`), where the Chebyshev
+/// discretisation (N ≤ 512) and double precision no longer resolve `D + kN e^(−τs)`: the
+/// answer would be a numerical failure, not a control result.
+pub const MAX_LOOP_GAIN: f64 = 1e8;
 
 /// A SISO plant `G(s)·e^(−τs)` with `G = N/D` real-rational and strictly proper.
 ///
 /// The denominator is stored **monic**; the numerator is scaled to match, so `G` is unchanged.
 /// For the paper's forms the numerator is then the constant α of eqs. (4)–(5).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+///
+/// When the plant was written in factors (`(s − 1)^60`, `(s² + bs + c)`, constants), the
+/// factored form is kept beside the coefficients ([`Plant::factored`]); poles, zeros and
+/// `G(s)` are then computed from the factors (exact multiplicities, product-form evaluation).
+/// Equality compares the coefficients and the delay only.
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Plant {
     num: Poly,
     den: Poly,
     delay: f64,
+    #[serde(skip)]
+    factored: Option<Factored>,
+}
+
+impl PartialEq for Plant {
+    fn eq(&self, o: &Plant) -> bool {
+        self.num == o.num && self.den == o.den && self.delay == o.delay
+    }
+}
+
+/// Which representation the poles and zeros were computed from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RootBasis {
+    /// The factors the user wrote (each factor's roots separately).
+    Factored,
+    /// The expanded coefficients of N and D.
+    Expanded,
+}
+
+/// How trustworthy the poles and zeros are: the largest root condition number of the
+/// polynomials they were computed from ([`root_condition`], Wilkinson 1963), and a warning
+/// when the estimated relative error `κ·u` exceeds [`MAX_ROOT_ERROR`].
+///
+/// Serialises as `{"basis", "condition_estimate", "relative_error", "warning"}` (`"inf"` for an
+/// infinite estimate, `warning: null` when well conditioned).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Conditioning {
+    /// Factored or expanded.
+    pub basis: RootBasis,
+    /// Largest root condition number κ over the poles and zeros (1 for exact roots).
+    #[serde(serialize_with = "ser_inf")]
+    pub condition_estimate: f64,
+    /// `κ·u`: the estimated relative error of the worst root.
+    #[serde(serialize_with = "ser_inf")]
+    pub relative_error: f64,
+    /// Set when `relative_error > MAX_ROOT_ERROR`.
+    pub warning: Option<String>,
+}
+
+fn ser_inf<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if x.is_finite() {
+        s.serialize_f64(*x)
+    } else {
+        s.serialize_str(if *x > 0.0 { "inf" } else { "-inf" })
+    }
 }
 
 /// The paper's plant classes, recognised from any transfer function by [`Plant::paper_class`].
@@ -76,7 +141,25 @@ impl Plant {
             num: num.scale(1.0 / l),
             den: den.scale(1.0 / l),
             delay,
+            factored: None,
         })
+    }
+
+    /// Attaches the factored form of the same `N/D` (the parser's; kept only when its degrees
+    /// and gain match the coefficients, so a mismatch can never change a result).
+    pub(crate) fn with_factored(mut self, f: Factored) -> Plant {
+        let lead = self.num.leading();
+        let ok = f.num_degree() == self.num.degree()
+            && f.den_degree() == self.den.degree()
+            && f.gain().is_finite()
+            && (f.gain() - lead).abs() <= 1e-9 * lead.abs();
+        self.factored = ok.then_some(f);
+        self
+    }
+
+    /// The factored form the plant was written in, when known (see [`Plant`]).
+    pub fn factored(&self) -> Option<&Factored> {
+        self.factored.as_ref()
     }
 
     /// `α/(s − a)·e^(−τs)`, eq. (5).
@@ -85,11 +168,9 @@ impl Plant {
     /// As [`Plant::new`], plus α = 0 is rejected.
     pub fn first_order(alpha: f64, a: f64, tau: f64) -> Result<Plant> {
         nonzero_gain(alpha)?;
-        Plant::new(
-            Poly::constant(alpha),
-            Poly::new(vec![-finite("a", a)?, 1.0]),
-            tau,
-        )
+        let den = Poly::new(vec![-finite("a", a)?, 1.0]);
+        let f = Factored::constant(alpha).div(&Factored::from_poly(&den));
+        Ok(Plant::new(Poly::constant(alpha), den, tau)?.with_factored(f))
     }
 
     /// `α/((s − a)(s² + 2ζω_n s + ω_n²))·e^(−τs)`, eq. (4) with the sign of eq. (9)
@@ -107,11 +188,11 @@ impl Plant {
             ));
         }
         let pair = Poly::new(vec![wn * wn, 2.0 * zeta * wn, 1.0]);
-        Plant::new(
-            Poly::constant(alpha),
-            &Poly::new(vec![-a, 1.0]) * &pair,
-            tau,
-        )
+        let real = Poly::new(vec![-a, 1.0]);
+        let f = Factored::constant(alpha)
+            .div(&Factored::from_poly(&real))
+            .div(&Factored::from_poly(&pair));
+        Ok(Plant::new(Poly::constant(alpha), &real * &pair, tau)?.with_factored(f))
     }
 
     /// Note 2's pole form `α/((s − a)(s + b + j b_i)(s + b − j b_i))·e^(−τs)`, so that
@@ -133,7 +214,11 @@ impl Plant {
     /// # Errors
     /// Negative or non-finite delay.
     pub fn with_delay(&self, tau: f64) -> Result<Plant> {
-        Plant::new(self.num.clone(), self.den.clone(), tau)
+        let p = Plant::new(self.num.clone(), self.den.clone(), tau)?;
+        Ok(match &self.factored {
+            Some(f) => p.with_factored(f.clone()),
+            None => p,
+        })
     }
 
     /// Numerator N(s) (scaled so that D is monic).
@@ -156,26 +241,144 @@ impl Plant {
         self.den.degree()
     }
 
-    /// Poles (roots of D), by decreasing real part.
+    /// Poles (roots of D, each repeated by its multiplicity), by decreasing real part; from
+    /// the factors when known.
     ///
     /// # Errors
     /// Numerical failure of the eigenvalue solver.
     pub fn poles(&self) -> Result<Vec<Complex64>> {
-        if self.den.degree() == 0 {
-            return Ok(vec![]);
-        }
-        self.den.roots()
+        Ok(ungroup(&self.pole_groups()?))
     }
 
-    /// Zeros (roots of N), by decreasing real part.
+    /// Zeros (roots of N, repeated by multiplicity), by decreasing real part; from the
+    /// factors when known.
     ///
     /// # Errors
     /// Numerical failure of the eigenvalue solver.
     pub fn zeros(&self) -> Result<Vec<Complex64>> {
-        if self.num.degree() == 0 {
-            return Ok(vec![]);
+        Ok(ungroup(&self.zero_groups()?))
+    }
+
+    /// Distinct poles with their multiplicities, by decreasing real part. Multiplicities are
+    /// structural (from the factors); without factors every computed root counts once.
+    ///
+    /// # Errors
+    /// Numerical failure of the eigenvalue solver.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::lti::parse_plant;
+    /// let p = parse_plant("1/((s-1)^60*(s+2))*exp(-0.1s)").unwrap();
+    /// let g = p.pole_groups().unwrap();
+    /// assert_eq!((g[0].re, g[0].multiplicity), (1.0, 60));
+    /// assert_eq!((g[1].re, g[1].multiplicity), (-2.0, 1));
+    /// ```
+    pub fn pole_groups(&self) -> Result<Vec<RootGroup>> {
+        match &self.factored {
+            Some(f) => f.poles(),
+            None => expanded_groups(&self.den),
         }
-        self.num.roots()
+    }
+
+    /// Distinct zeros with their multiplicities (as [`Plant::pole_groups`]).
+    ///
+    /// # Errors
+    /// Numerical failure of the eigenvalue solver.
+    pub fn zero_groups(&self) -> Result<Vec<RootGroup>> {
+        match &self.factored {
+            Some(f) => f.zeros(),
+            None => expanded_groups(&self.num),
+        }
+    }
+
+    /// The conditioning of the poles and zeros as computed ([`Conditioning`]): the largest
+    /// root condition number of the factors (or of the expanded N and D without factors),
+    /// with a warning above [`MAX_ROOT_ERROR`].
+    ///
+    /// # Errors
+    /// Numerical failure of the eigenvalue solver.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::{lti::{Plant, parse_plant}, poly::Poly};
+    /// let factored = parse_plant("1/(s-1)^12").unwrap();
+    /// assert!(factored.conditioning().unwrap().warning.is_none());
+    /// let expanded = Plant::new(Poly::constant(1.0), factored.den().clone(), 0.0).unwrap();
+    /// assert!(expanded.conditioning().unwrap().warning.is_some());
+    /// ```
+    pub fn conditioning(&self) -> Result<Conditioning> {
+        let (basis, kappa, degree) = match &self.factored {
+            Some(f) => {
+                let deg = f
+                    .num_factors()
+                    .iter()
+                    .chain(f.den_factors())
+                    .map(|x| x.poly.degree())
+                    .max()
+                    .unwrap_or(0);
+                (RootBasis::Factored, f.condition()?, deg)
+            }
+            None => {
+                let mut k = 1.0f64;
+                for p in [&self.num, &self.den] {
+                    if p.degree() >= 2 {
+                        k = k.max(root_condition(p, &p.roots()?));
+                    }
+                }
+                (
+                    RootBasis::Expanded,
+                    k,
+                    self.num.degree().max(self.den.degree()),
+                )
+            }
+        };
+        let err = kappa * 0.5 * f64::EPSILON;
+        let warning = (!(err <= MAX_ROOT_ERROR)).then(|| {
+            let what = match basis {
+                RootBasis::Factored => format!("a factor of degree {degree}"),
+                RootBasis::Expanded => format!("the expanded polynomials (degree {degree})"),
+            };
+            format!(
+                "poles/zeros computed from {what} are ill-conditioned: root condition estimate \
+                 {kappa:.1e} (Wilkinson), relative error up to ~{err:.0e}; write the plant in \
+                 factors such as (s-a)^k and (s^2+b*s+c) to compute them from the factors"
+            )
+        });
+        Ok(Conditioning {
+            basis,
+            condition_estimate: kappa,
+            relative_error: err,
+            warning,
+        })
+    }
+
+    /// N(s) and N′(s) (N scaled so that D is monic), in product form when the factors are
+    /// known (better conditioned near clustered roots than Horner's rule on coefficients).
+    pub fn eval_num_d(&self, s: Complex64) -> (Complex64, Complex64) {
+        match &self.factored {
+            Some(f) => {
+                let (v, d) = f.eval_num(s);
+                (f.gain() * v, f.gain() * d)
+            }
+            None => self.num.eval_c_d(s),
+        }
+    }
+
+    /// D(s) and D′(s) (D monic), in product form when the factors are known.
+    pub fn eval_den_d(&self, s: Complex64) -> (Complex64, Complex64) {
+        match &self.factored {
+            Some(f) => f.eval_den(s),
+            None => self.den.eval_c_d(s),
+        }
+    }
+
+    /// `G(s) = N(s)/D(s)` at complex `s`, in product form when the factors are known
+    /// (the same as [`Plant::g`]).
+    pub fn eval(&self, s: Complex64) -> Complex64 {
+        match &self.factored {
+            Some(f) => f.eval(s),
+            None => self.num.eval_c(s) / self.den.eval_c(s),
+        }
     }
 
     /// DC gain G(0); `None` when G has a pole at the origin.
@@ -188,9 +391,57 @@ impl Plant {
         }
     }
 
-    /// Delay-free frequency response `G(s)` at complex `s`.
+    /// Delay-free frequency response `G(s)` at complex `s` (product form when factored).
     pub fn g(&self, s: Complex64) -> Complex64 {
-        self.num.eval_c(s) / self.den.eval_c(s)
+        self.eval(s)
+    }
+
+    /// The plant's gain scale for [`MAX_LOOP_GAIN`]: `|c_m|·ρ^(m−n)` with `c_m` the leading
+    /// numerator coefficient and ρ = max(1, largest pole/zero modulus) — `|G(jω)|` at the
+    /// plant's root scale, asymptotically.
+    ///
+    /// # Errors
+    /// Numerical failure of the eigenvalue solver.
+    pub fn gain_scale(&self) -> Result<f64> {
+        let rho = self
+            .poles()?
+            .iter()
+            .chain(self.zeros()?.iter())
+            .map(|p| p.norm())
+            .fold(1.0, f64::max);
+        let rel = self.num.degree() as f64 - self.den.degree() as f64;
+        Ok(self.num.leading().abs() * rho.powf(rel))
+    }
+
+    /// Checks a static loop gain `k` of `u = r − k·y`: finite and
+    /// `|k|·`[`Plant::gain_scale`]` ≤ `[`MAX_LOOP_GAIN`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] named `gain`, stating the limit.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::lti::Plant;
+    /// let p = Plant::first_order(1.0, 1.0, 0.1).unwrap();
+    /// assert!(p.check_loop_gain(1e6).is_ok());
+    /// let e = p.check_loop_gain(1e300).unwrap_err().to_string();
+    /// assert!(e.contains("gain") && e.contains("1e8"), "{e}");
+    /// ```
+    pub fn check_loop_gain(&self, k: f64) -> Result<f64> {
+        let k = finite("gain", k)?;
+        let scale = self.gain_scale()?;
+        let limit = MAX_LOOP_GAIN / scale;
+        if k.abs() * scale > MAX_LOOP_GAIN {
+            return Err(Error::invalid(
+                "gain",
+                format!(
+                    "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
+                     (MAX_LOOP_GAIN; for this plant |k| ≤ {limit:.3e})",
+                    k.abs()
+                ),
+            ));
+        }
+        Ok(k)
     }
 
     /// Full frequency response `G(jω)·e^(−jωτ)`.
@@ -247,6 +498,31 @@ impl Plant {
             _ => None,
         }
     }
+}
+
+fn ungroup(g: &[RootGroup]) -> Vec<Complex64> {
+    g.iter()
+        .flat_map(|r| std::iter::repeat_n(r.root(), r.multiplicity))
+        .collect()
+}
+
+/// Roots of an expanded polynomial, exactly equal ones grouped.
+fn expanded_groups(p: &Poly) -> Result<Vec<RootGroup>> {
+    if p.degree() == 0 {
+        return Ok(vec![]);
+    }
+    let mut out: Vec<RootGroup> = Vec::new();
+    for r in p.roots()? {
+        match out.last_mut() {
+            Some(g) if g.root() == r => g.multiplicity += 1,
+            _ => out.push(RootGroup {
+                re: r.re,
+                im: r.im,
+                multiplicity: 1,
+            }),
+        }
+    }
+    Ok(out)
 }
 
 fn nonzero_gain(alpha: f64) -> Result<()> {

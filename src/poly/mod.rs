@@ -7,6 +7,7 @@
 use crate::error::{Error, Result};
 use num_complex::Complex64;
 
+pub mod factored;
 pub mod quasi;
 
 /// A polynomial with real coefficients, ascending order.

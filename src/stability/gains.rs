@@ -83,7 +83,9 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::lti::plant::Conditioning;
 use crate::poly::Poly;
+use crate::poly::factored::RootGroup;
 use crate::stability::paper::{PaperCondition, bracketed_root};
 use crate::stability::roots::spectral_abscissa;
 use num_complex::Complex64;
@@ -404,8 +406,8 @@ struct CrossRoot {
 fn crossing_direction(plant: &Plant, s0: Complex64, k0: f64, mult: i64) -> Option<(i64, i64)> {
     let tau = plant.delay();
     let e = (-s0 * tau).exp();
-    let (d, dd) = plant.den().eval_c_d(s0);
-    let (n, dn) = plant.num().eval_c_d(s0);
+    let (d, dd) = plant.eval_den_d(s0);
+    let (n, dn) = plant.eval_num_d(s0);
     let fs = dd + k0 * (dn - n * tau) * e;
     let scale = dd.norm() + (k0 * dn).norm() + (k0 * n * tau).norm() + d.norm() / (1.0 + s0.norm());
     if !(fs.norm() > 1e-10 * scale) {
@@ -522,11 +524,11 @@ fn d_subdivision(plant: &Plant) -> Result<GainSet> {
 
     let gain_at = |w: f64| -> Option<f64> {
         let s = Complex64::new(0.0, w);
-        let nv = num.eval_c(s);
+        let nv = plant.eval_num_d(s).0;
         if nv.norm() == 0.0 {
             return None;
         }
-        let k = -(plant.den().eval_c(s) * (s * tau).exp() / nv).re;
+        let k = -(plant.eval_den_d(s).0 * (s * tau).exp() / nv).re;
         k.is_finite().then_some(k)
     };
     let lead = num.leading().abs();
@@ -989,6 +991,11 @@ pub struct PlantSummary {
     pub unstable_poles: usize,
     /// `G(0)` (`None` with a pole at the origin).
     pub dc_gain: Option<f64>,
+    /// Distinct poles with their multiplicities (structural when the plant was written in
+    /// factors, [`Plant::pole_groups`]).
+    pub distinct_poles: Vec<RootGroup>,
+    /// How trustworthy the poles and zeros are ([`Plant::conditioning`]).
+    pub conditioning: Conditioning,
 }
 
 impl PlantSummary {
@@ -1007,6 +1014,8 @@ impl PlantSummary {
             poles: ri(poles),
             zeros: ri(plant.zeros()?),
             dc_gain: plant.dc_gain(),
+            distinct_poles: plant.pole_groups()?,
+            conditioning: plant.conditioning()?,
         })
     }
 }

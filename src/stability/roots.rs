@@ -360,6 +360,50 @@ pub struct RootsOptions {
     pub nodes: Option<usize>,
 }
 
+/// Most roots [`rightmost_roots`] / [`closed_loop_roots`] return: the discretised generator
+/// has at most 1024 eigenvalues (N ≤ 512), of which only the rightmost part approximates
+/// characteristic roots to Newton-refinable accuracy; beyond ~64 the certification fails even
+/// for the paper's third-order plant (e.g. 100 roots at k = 600: 258 roots right of the last
+/// found, 100 found), so a larger request is refused up front.
+pub const MAX_ROOTS: usize = 64;
+
+impl RootsOptions {
+    /// Checks `1 ≤ count ≤ MAX_ROOTS` and `nodes ∈ 2..=512`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] named `count` or `nodes`, stating the limit.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::stability::roots::RootsOptions;
+    /// let e = RootsOptions { count: 1_000_000, nodes: None }.validate().unwrap_err();
+    /// assert!(e.to_string().contains("MAX_ROOTS = 64"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        if self.count == 0 {
+            return Err(Error::invalid("count", "must be at least 1"));
+        }
+        if self.count > MAX_ROOTS {
+            return Err(Error::invalid(
+                "count",
+                format!(
+                    "at most MAX_ROOTS = {MAX_ROOTS} roots can be certified, got {}",
+                    self.count
+                ),
+            ));
+        }
+        if let Some(n) = self.nodes
+            && !(2..=N_MAX).contains(&n)
+        {
+            return Err(Error::invalid(
+                "nodes",
+                format!("must be between 2 and {N_MAX}, got {n}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RootsOptions {
     /// Six roots, automatic N.
     fn default() -> Self {
@@ -379,6 +423,10 @@ pub struct RightmostRoots {
     pub nodes: usize,
     /// Largest real part of the characteristic roots.
     pub spectral_abscissa: f64,
+    /// For [`closed_loop_roots`]: the conditioning of the plant's polynomials the
+    /// characteristic function was evaluated from ([`Plant::conditioning`]); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub conditioning: Option<crate::lti::plant::Conditioning>,
 }
 
 /// Largest N tried automatically / accepted.
@@ -417,8 +465,9 @@ pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<Rightm
 /// more accurate than on `det Δ`. Residuals are relative `|Q(s)|` (module docs).
 ///
 /// # Errors
-/// As [`rightmost_roots`], plus [`Error::InvalidParameter`] for a non-finite `k` or a plant of
-/// order 0.
+/// As [`rightmost_roots`], plus [`Error::InvalidParameter`] for a non-finite `k`, a `k` beyond
+/// the loop-gain limit ([`Plant::check_loop_gain`]), a `count` above [`MAX_ROOTS`] or a plant
+/// of order 0.
 ///
 /// # Example
 /// ```
@@ -430,9 +479,18 @@ pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<Rightm
 /// assert!(r.roots.iter().all(|c| c.residual < 1e-12));
 /// ```
 pub fn closed_loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
+    opts.validate()?;
+    let k = plant.check_loop_gain(k)?;
+    let mut r = loop_roots(plant, k, opts)?;
+    r.conditioning = Some(plant.conditioning()?);
+    Ok(r)
+}
+
+/// [`closed_loop_roots`] without the loop-gain limit (internal sweeps over gains).
+fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
     let eq = DelayEquation::static_feedback(plant, k)?;
     let q = QuasiPoly::closed_loop(plant.den(), plant.num(), k, plant.delay());
-    let f = QuasiFn { q };
+    let f = QuasiFn { q, plant, k };
     let (den, num, tau) = (plant.den(), plant.num(), plant.delay());
     solve(&eq, &f, |sigma| cauchy_bound(den, num, k, tau, sigma), opts)
 }
@@ -454,7 +512,7 @@ pub fn spectral_abscissa(plant: &Plant, k: f64) -> Result<f64> {
         count: 1,
         nodes: None,
     };
-    Ok(closed_loop_roots(plant, k, &opts)?.spectral_abscissa)
+    Ok(loop_roots(plant, k, &opts)?.spectral_abscissa)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -468,17 +526,32 @@ trait CharFn {
     fn residual(&self, s: Complex64) -> f64;
 }
 
-/// `Q(s)` of the static loop.
-struct QuasiFn {
+/// `Q(s)` of the static loop; evaluated through the plant's factors when it has them.
+struct QuasiFn<'a> {
     q: QuasiPoly,
+    plant: &'a Plant,
+    k: f64,
 }
 
-impl CharFn for QuasiFn {
+impl QuasiFn<'_> {
+    fn eval_d(&self, s: Complex64) -> (Complex64, Complex64) {
+        if self.plant.factored().is_none() {
+            return self.q.eval_d(s);
+        }
+        let (d, dd) = self.plant.eval_den_d(s);
+        let (n, dn) = self.plant.eval_num_d(s);
+        let tau = self.plant.delay();
+        let e = (-s * tau).exp() * self.k;
+        (d + n * e, dd + (dn - n * tau) * e)
+    }
+}
+
+impl CharFn for QuasiFn<'_> {
     fn value(&self, s: Complex64) -> Complex64 {
-        self.q.eval(s)
+        self.eval_d(s).0
     }
     fn newton_step(&self, s: Complex64) -> Option<Complex64> {
-        let (v, d) = self.q.eval_d(s);
+        let (v, d) = self.eval_d(s);
         if v == Complex64::new(0.0, 0.0) {
             return Some(v);
         }
@@ -488,7 +561,7 @@ impl CharFn for QuasiFn {
     fn residual(&self, s: Complex64) -> f64 {
         let sc = self.q.scale_at(s);
         if sc > 0.0 {
-            self.q.eval(s).norm() / sc
+            self.value(s).norm() / sc
         } else {
             0.0
         }
@@ -652,18 +725,8 @@ fn solve<F: CharFn>(
     bound: impl Fn(f64) -> f64,
     opts: &RootsOptions,
 ) -> Result<RightmostRoots> {
+    opts.validate()?;
     let count = opts.count;
-    if count == 0 {
-        return Err(Error::invalid("count", "must be at least 1"));
-    }
-    if let Some(n) = opts.nodes
-        && !(2..=N_MAX).contains(&n)
-    {
-        return Err(Error::invalid(
-            "nodes",
-            format!("must be between 2 and {N_MAX}, got {n}"),
-        ));
-    }
     let tau = eq.max_delay();
     if tau == 0.0 {
         let ev = eigenvalues(eq.a0.clone())?;
@@ -720,6 +783,7 @@ fn finish(sel: Vec<CharRoot>, nodes: usize) -> RightmostRoots {
         roots: sel,
         nodes,
         spectral_abscissa,
+        conditioning: None,
     }
 }
 
