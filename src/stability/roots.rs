@@ -490,7 +490,11 @@ pub fn closed_loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<R
 fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
     let eq = DelayEquation::static_feedback(plant, k)?;
     let q = QuasiPoly::closed_loop(plant.den(), plant.num(), k, plant.delay());
-    let f = QuasiFn { q, plant, k };
+    let f = QuasiFn {
+        q,
+        plant: Some(plant),
+        k,
+    };
     let (den, num, tau) = (plant.den(), plant.num(), plant.delay());
     solve(&eq, &f, |sigma| cauchy_bound(den, num, k, tau, sigma), opts)
 }
@@ -529,18 +533,19 @@ trait CharFn {
 /// `Q(s)` of the static loop; evaluated through the plant's factors when it has them.
 struct QuasiFn<'a> {
     q: QuasiPoly,
-    plant: &'a Plant,
+    /// The plant, when its factored form should be used.
+    plant: Option<&'a Plant>,
     k: f64,
 }
 
 impl QuasiFn<'_> {
     fn eval_d(&self, s: Complex64) -> (Complex64, Complex64) {
-        if self.plant.factored().is_none() {
+        let Some(plant) = self.plant.filter(|p| p.factored().is_some()) else {
             return self.q.eval_d(s);
-        }
-        let (d, dd) = self.plant.eval_den_d(s);
-        let (n, dn) = self.plant.eval_num_d(s);
-        let tau = self.plant.delay();
+        };
+        let (d, dd) = plant.eval_den_d(s);
+        let (n, dn) = plant.eval_num_d(s);
+        let tau = plant.delay();
         let e = (-s * tau).exp() * self.k;
         (d + n * e, dd + (dn - n * tau) * e)
     }
@@ -1493,7 +1498,11 @@ mod tests {
                 0.0,
             )],
         };
-        let f = QuasiFn { q };
+        let f = QuasiFn {
+            q,
+            plant: None,
+            k: 0.0,
+        };
         let sq = [
             Complex64::new(0.0, -5.0),
             Complex64::new(5.0, -5.0),
