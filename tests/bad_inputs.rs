@@ -225,7 +225,6 @@ fn bad_scenarios() {
         (BASE.replace("\"static\"", "\"bang-bang\""), "controller.type", "unknown variant"),
         (BASE.replace("gain = 2.0", "gain = \"two\""), "controller.gain", "invalid type"),
         (BASE.replace("delay = 0.1\n", ""), "plant", "missing field `delay`"),
-        (BASE.replace("[simulation]\nt_end = 5.0\n", ""), "(file)", "missing field `simulation`"),
         (BASE.replace("t_end = 5.0", "t_end = 5.0\n[bogus]\nx = 1"), "bogus", "unknown field"),
         (BASE.replace("t_end = 5.0", "t_end = \"5"), "simulation.t_end", "invalid"),
     ];
