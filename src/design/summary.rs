@@ -44,7 +44,8 @@ pub struct DesignReport {
 ///
 /// # Errors
 /// Realisation and placement errors ([`crate::Error::Design`] for uncontrollable models or
-/// poles that are not conjugate-closed), spectral failures.
+/// poles that are not conjugate-closed), spectral failures; [`crate::Error::InvalidParameter`]
+/// for a gain beyond the loop-gain limit ([`Plant::check_loop_gain`]).
 ///
 /// # Example
 /// ```
@@ -60,6 +61,7 @@ pub fn design_report(
     k: f64,
     poles: &[Complex64],
 ) -> Result<DesignReport> {
+    plant.check_loop_gain(k)?;
     let ss = StateSpace::from_plant(plant, realization)?;
     let placed = place(&ss, poles, PlacementMethod::Auto)?;
     let pc = PredictorController::design(plant, realization, k, poles, ReferenceScaling::UnityDc)?;
