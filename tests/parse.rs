@@ -398,3 +398,86 @@ proptest! {
         }
     }
 }
+
+/// Strategy: a plant written in factors — a gain over a product of `(s − a)^m`,
+/// `(s² + bs + c)^m` and constants, optionally with a factored numerator and a delay.
+fn arb_factored_expr() -> impl Strategy<Value = (String, Vec<(f64, usize)>)> {
+    let real = (-5.0..5.0f64, 1usize..4).prop_map(|(a, m)| (format!("(s-({a}))^{m}"), vec![(a, m)]));
+    let pair = (0.1..4.0f64, 0.1..9.0f64, 1usize..3)
+        .prop_map(|(b, c, m)| (format!("(s^2+{b}*s+{c})^{m}"), vec![]));
+    let factor = prop_oneof![3 => real, 1 => pair];
+    (
+        -9.0..9.0f64,
+        prop::collection::vec(factor, 1..5),
+        prop::option::of(-3.0..3.0f64),
+        0.0..2.0f64,
+    )
+        .prop_filter("nonzero gain", |t| t.0 != 0.0)
+        .prop_map(|(g, fs, zero, tau)| {
+            let den: Vec<String> = fs.iter().map(|f| f.0.clone()).collect();
+            let mut poles: Vec<(f64, usize)> = fs.iter().flat_map(|f| f.1.clone()).collect();
+            poles.sort_by(|x, y| y.0.total_cmp(&x.0));
+            let num = zero.map_or(format!("{g}"), |z| format!("{g}*(s-({z}))"));
+            // The zero needs a denominator of degree ≥ 2: use an extra (s+1)^2 factor.
+            let extra = if zero.is_some() { "*(s+1)^2" } else { "" };
+            if zero.is_some() {
+                poles.push((-1.0, 2));
+            }
+            (format!("{num}/({}{extra})*exp(-{tau}*s)", den.join("*")), poles)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Source: second computation — the factored form agrees with the expanded coefficients
+    /// (Horner on N and D) away from the poles, and every written real pole `a` of power `m`
+    /// is reported exactly with multiplicity ≥ m.
+    #[test]
+    fn factored_form_agrees_with_the_coefficients((text, poles) in arb_factored_expr()) {
+        let p = parse_plant(&text).unwrap();
+        prop_assert!(p.factored().is_some(), "{}", text);
+        for w in [0.37, 3.1, 17.0] {
+            let s = num_complex::Complex64::new(0.5, w);
+            let horner = p.num().eval_c(s) / p.den().eval_c(s);
+            let prod = p.g(s);
+            prop_assert!((horner - prod).norm() <= 1e-7 * prod.norm(), "{}: {} vs {}", text, horner, prod);
+        }
+        let groups = p.pole_groups().unwrap();
+        for &(a, m) in &poles {
+            let g = groups.iter().find(|g| g.re == a && g.im == 0.0);
+            prop_assert!(g.is_some_and(|g| g.multiplicity >= m), "{}: {} ×{} in {:?}", text, a, m, groups);
+        }
+        let total: usize = groups.iter().map(|g| g.multiplicity).sum();
+        prop_assert_eq!(total, p.order());
+        prop_assert_eq!(p.poles().unwrap().len(), p.order());
+    }
+
+    /// Mangled factored expressions (a character dropped, duplicated or replaced) never panic:
+    /// Ok, a parse error inside the input, or the properness error.
+    #[test]
+    fn mangled_factored_expressions_give_typed_errors(
+        (text, _) in arb_factored_expr(),
+        at in any::<prop::sample::Index>(),
+        op in 0..3u8,
+        c in prop::sample::select(vec!['(', ')', '^', '-', '*', '/', 's', 'e', '9', '.', ' ', 'x']),
+    ) {
+        let mut chars: Vec<char> = text.chars().collect();
+        let i = at.index(chars.len());
+        match op {
+            0 => { chars.remove(i); }
+            1 => chars.insert(i, chars[i]),
+            _ => chars[i] = c,
+        }
+        let s: String = chars.iter().collect();
+        match parse_plant(&s) {
+            Ok(p) => prop_assert!(p.order() >= 1),
+            Err(Error::Parse { position, message }) => {
+                prop_assert!(position <= chars.len(), "{}: {} at {}", s, message, position);
+                prop_assert!(!message.is_empty());
+            }
+            Err(Error::NotStrictlyProper { .. }) => {}
+            Err(e) => return Err(TestCaseError::fail(format!("{s}: untyped {e:?}"))),
+        }
+    }
+}
