@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use num_complex::Complex64;
 
 pub mod bound;
+pub mod factored;
 pub mod quasi;
 pub mod real;
 

@@ -130,8 +130,8 @@ pub(super) fn crossing_direction(
 ) -> Option<(i64, i64)> {
     let tau = plant.delay();
     let e = (-s0 * tau).exp();
-    let (d, dd) = plant.den().eval_c_d(s0);
-    let (n, dn) = plant.num().eval_c_d(s0);
+    let (d, dd) = plant.eval_den_d(s0);
+    let (n, dn) = plant.eval_num_d(s0);
     let fs = dd + k0 * (dn - n * tau) * e;
     let scale = dd.norm() + (k0 * dn).norm() + (k0 * n * tau).norm() + d.norm() / (1.0 + s0.norm());
     // Also rejects a NaN derivative.
@@ -238,11 +238,11 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
 
     let gain_at = |w: f64| -> Option<f64> {
         let s = Complex64::new(0.0, w);
-        let nv = num.eval_c(s);
+        let nv = plant.eval_num_d(s).0;
         if nv.norm() == 0.0 {
             return None;
         }
-        let k = -(plant.den().eval_c(s) * (s * tau).exp() / nv).re;
+        let k = -(plant.eval_den_d(s).0 * (s * tau).exp() / nv).re;
         k.is_finite().then_some(k)
     };
     let lead = num.leading().abs();

@@ -278,6 +278,11 @@ pub struct PlantSummary {
     pub unstable_poles: usize,
     /// `G(0)` (`None` with a pole at the origin).
     pub dc_gain: Option<f64>,
+    /// Distinct poles with their multiplicities (structural when the plant was written in
+    /// factors, [`Plant::pole_groups`]).
+    pub distinct_poles: Vec<crate::poly::factored::RootGroup>,
+    /// How trustworthy the poles and zeros are ([`Plant::conditioning`]).
+    pub conditioning: crate::lti::plant::Conditioning,
 }
 
 impl PlantSummary {
@@ -296,6 +301,8 @@ impl PlantSummary {
             poles: ri(poles),
             zeros: ri(plant.zeros()?),
             dc_gain: plant.dc_gain(),
+            distinct_poles: plant.pole_groups()?,
+            conditioning: plant.conditioning()?,
         })
     }
 }

@@ -138,6 +138,50 @@ pub struct RootsOptions {
     pub nodes: Option<usize>,
 }
 
+/// Most roots [`rightmost_roots`] / [`closed_loop_roots`] return: the discretised generator
+/// has at most 1024 eigenvalues (N ≤ 512), of which only the rightmost part approximates
+/// characteristic roots to Newton-refinable accuracy; beyond ~64 the certification fails even
+/// for the paper's third-order plant (e.g. 100 roots at k = 600: 258 roots right of the last
+/// found, 100 found), so a larger request is refused up front.
+pub const MAX_ROOTS: usize = 64;
+
+impl RootsOptions {
+    /// Checks `1 ≤ count ≤ MAX_ROOTS` and `nodes ∈ 2..=512`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] named `count` or `nodes`, stating the limit.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::stability::roots::RootsOptions;
+    /// let e = RootsOptions { count: 1_000_000, nodes: None }.validate().unwrap_err();
+    /// assert!(e.to_string().contains("MAX_ROOTS = 64"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        if self.count == 0 {
+            return Err(Error::invalid("count", "must be at least 1"));
+        }
+        if self.count > MAX_ROOTS {
+            return Err(Error::invalid(
+                "count",
+                format!(
+                    "at most MAX_ROOTS = {MAX_ROOTS} roots can be certified, got {}",
+                    self.count
+                ),
+            ));
+        }
+        if let Some(n) = self.nodes
+            && !(2..=N_MAX).contains(&n)
+        {
+            return Err(Error::invalid(
+                "nodes",
+                format!("must be between 2 and {N_MAX}, got {n}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RootsOptions {
     /// Six roots, automatic N.
     fn default() -> Self {
@@ -157,6 +201,10 @@ pub struct RightmostRoots {
     pub nodes: usize,
     /// Largest real part of the characteristic roots.
     pub spectral_abscissa: f64,
+    /// For [`closed_loop_roots`]: the conditioning of the plant's polynomials the
+    /// characteristic function was evaluated from ([`Plant::conditioning`]); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub conditioning: Option<crate::lti::plant::Conditioning>,
 }
 
 /// Largest N tried automatically / accepted.
@@ -196,8 +244,9 @@ pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<Rightm
 /// more accurate than on `det Δ`. Residuals are relative `|Q(s)|` (module docs).
 ///
 /// # Errors
-/// As [`rightmost_roots`], plus [`Error::InvalidParameter`] for a non-finite `k` or a plant of
-/// order 0.
+/// As [`rightmost_roots`], plus [`Error::InvalidParameter`] for a non-finite `k`, a `k` beyond
+/// the loop-gain limit ([`Plant::check_loop_gain`]), a `count` above [`MAX_ROOTS`] or a plant
+/// of order 0.
 ///
 /// # Example
 /// ```
@@ -209,9 +258,22 @@ pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<Rightm
 /// assert!(r.roots.iter().all(|c| c.residual < 1e-12));
 /// ```
 pub fn closed_loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
+    opts.validate()?;
+    let k = plant.check_loop_gain(k)?;
+    let mut r = loop_roots(plant, k, opts)?;
+    r.conditioning = Some(plant.conditioning()?);
+    Ok(r)
+}
+
+/// [`closed_loop_roots`] without the loop-gain limit (internal sweeps over gains).
+fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
     let eq = DelayEquation::static_feedback(plant, k)?;
     let q = QuasiPoly::closed_loop(plant.den(), plant.num(), k, plant.delay());
-    let f = QuasiFn { q };
+    let f = QuasiFn {
+        q,
+        plant: Some(plant),
+        k,
+    };
     let (den, num, tau) = (plant.den(), plant.num(), plant.delay());
     solve(&eq, &f, |sigma| loop_bound(den, num, k, tau, sigma), opts)
 }
@@ -233,7 +295,7 @@ pub fn spectral_abscissa(plant: &Plant, k: f64) -> Result<f64> {
         count: 1,
         nodes: None,
     };
-    Ok(closed_loop_roots(plant, k, &opts)?.spectral_abscissa)
+    Ok(loop_roots(plant, k, &opts)?.spectral_abscissa)
 }
 
 /// *Transitional* (for `stability::robust` until it uses [`ComplexLu`]): LU in place of a
@@ -258,18 +320,8 @@ fn solve<F: CharFn>(
     bound: impl Fn(f64) -> f64,
     opts: &RootsOptions,
 ) -> Result<RightmostRoots> {
+    opts.validate()?;
     let count = opts.count;
-    if count == 0 {
-        return Err(Error::invalid("count", "must be at least 1"));
-    }
-    if let Some(n) = opts.nodes
-        && !(2..=N_MAX).contains(&n)
-    {
-        return Err(Error::invalid(
-            "nodes",
-            format!("must be between 2 and {N_MAX}, got {n}"),
-        ));
-    }
     let tau = eq.max_delay();
     if tau == 0.0 {
         let ev = eigenvalues(eq.a0().clone())?;
@@ -330,6 +382,7 @@ fn finish(sel: Vec<CharRoot>, nodes: usize) -> RightmostRoots {
         roots: sel,
         nodes,
         spectral_abscissa,
+        conditioning: None,
     }
 }
 
@@ -400,7 +453,11 @@ mod tests {
                 0.0,
             )],
         };
-        let f = QuasiFn { q };
+        let f = QuasiFn {
+            q,
+            plant: None,
+            k: 0.0,
+        };
         let sq = [
             Complex64::new(0.0, -5.0),
             Complex64::new(5.0, -5.0),

@@ -1,6 +1,7 @@
 //! Characteristic functions and their Newton refinement (step 2 of the method in
 //! [`super`]).
 
+use crate::lti::Plant;
 use super::*;
 
 /// A characteristic function: value (for the argument principle), Newton step, residual.
@@ -12,16 +13,32 @@ pub(super) trait CharFn {
 }
 
 /// `Q(s)` of the static loop.
-pub(super) struct QuasiFn {
+pub(super) struct QuasiFn<'a> {
     pub(super) q: QuasiPoly,
+    /// The plant, when its factored form should be used.
+    pub(super) plant: Option<&'a Plant>,
+    pub(super) k: f64,
 }
 
-impl CharFn for QuasiFn {
+impl QuasiFn<'_> {
+    fn eval_d(&self, s: Complex64) -> (Complex64, Complex64) {
+        let Some(plant) = self.plant.filter(|p| p.factored().is_some()) else {
+            return self.q.eval_d(s);
+        };
+        let (d, dd) = plant.eval_den_d(s);
+        let (n, dn) = plant.eval_num_d(s);
+        let tau = plant.delay();
+        let e = (-s * tau).exp() * self.k;
+        (d + n * e, dd + (dn - n * tau) * e)
+    }
+}
+
+impl CharFn for QuasiFn<'_> {
     fn value(&self, s: Complex64) -> Complex64 {
-        self.q.eval(s)
+        self.eval_d(s).0
     }
     fn newton_step(&self, s: Complex64) -> Option<Complex64> {
-        let (v, d) = self.q.eval_d(s);
+        let (v, d) = self.eval_d(s);
         if v == Complex64::new(0.0, 0.0) {
             return Some(v);
         }
@@ -31,7 +48,7 @@ impl CharFn for QuasiFn {
     fn residual(&self, s: Complex64) -> f64 {
         let sc = self.q.scale_at(s);
         if sc > 0.0 {
-            self.q.eval(s).norm() / sc
+            self.value(s).norm() / sc
         } else {
             0.0
         }
