@@ -3,10 +3,10 @@
 //! Chebyshev discretisation size N.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use delaystab::lti::Plant;
+use delaystab::lti::{DelayEquation, Plant};
 use delaystab::poly::Poly;
 use delaystab::stability::roots::{
-    DelayEquation, RootsOptions, closed_loop_roots, rightmost_roots, spectral_abscissa,
+    RootsOptions, closed_loop_roots, rightmost_roots, spectral_abscissa,
 };
 use faer::Mat;
 use std::hint::black_box;

@@ -72,14 +72,10 @@ pub enum Error {
         /// The complex frequency where it is singular, if it depends on one.
         at: Option<num_complex::Complex64>,
     },
-    /// *Transitional*: a numerical failure still described by a message only, kept while the
-    /// modules owned by other branches (sim, robust, report) migrate to the variants above.
-    #[error("numerical failure: {0}")]
-    Numerical(String),
     /// Reading or writing a file failed.
     #[error("cannot access {}: {source}", path.display())]
     Io {
-        /// The file or folder (empty when unknown: the transitional `From<io::Error>`).
+        /// The file or folder.
         path: std::path::PathBuf,
         /// The operating system's error (shared, so that `Error` stays `Clone`).
         #[source]
@@ -117,7 +113,7 @@ impl PartialEq for Error {
                 },
             ) => a == c && b == d,
             (Scenario { key: a, message: b }, Scenario { key: c, message: d }) => a == c && b == d,
-            (Design(a), Design(b)) | (Numerical(a), Numerical(b)) => a == b,
+            (Design(a), Design(b)) => a == b,
             (
                 NoConvergence {
                     method: a,
@@ -170,20 +166,11 @@ impl Error {
     pub fn is_input_error(&self) -> bool {
         !matches!(
             self,
-            Error::Numerical(_)
-                | Error::NoConvergence { .. }
+            Error::NoConvergence { .. }
                 | Error::NotCertified { .. }
                 | Error::Singular { .. }
                 | Error::Io { .. }
         )
-    }
-}
-
-/// *Transitional*: an i/o error without its path (for modules not yet migrated to
-/// [`Error::io`]).
-impl From<std::io::Error> for Error {
-    fn from(e: std::io::Error) -> Self {
-        Error::io(std::path::PathBuf::new(), e)
     }
 }
 

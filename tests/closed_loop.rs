@@ -219,7 +219,7 @@ fn mismatched_plant_spectrum_agrees_with_the_block_construction() {
 /// parser + controllable realisation instead of the Jacobian); the difference relative to the
 /// step shrinks linearly with the step size. The spectra of both loops coincide.
 #[test]
-fn nonlinear_cstr_loop_matches_its_linearisation_for_small_steps() {
+fn nonlinear_cstr_loop_matches_its_linearization_for_small_steps() {
     let base = |step: f64| {
         format!(
             "[plant]\nmodel = \"cstr\"\ndelay = 0.25\nsteady_state = 1\n[plant.cstr]\nTjf = 0.037322\n\

@@ -209,7 +209,7 @@ fn tf_step(num: &[f64], den: &[f64], poles: &[Complex64], t: f64) -> f64 {
 /// against the transfer function's step response (partial fractions), for all outputs.
 /// The relative difference is small and shrinks like the step size.
 #[test]
-fn linearisation_round_trip() {
+fn linearization_round_trip() {
     // A stable steady state at Table 2's inputs.
     let p = CstrParams::default();
     let ss = steady_states(&p).unwrap().steady_states;

@@ -526,7 +526,7 @@ fn bad_input_is_an_error() {
     };
     assert!(matches!(
         solve(&lag(), &h, 0.0, 100.0, 1.0, &few),
-        Err(Error::Numerical(_))
+        Err(Error::NoConvergence { .. })
     ));
 }
 
@@ -555,7 +555,7 @@ fn blow_up_reports_time() {
         &opts(1e-8, 1e-8),
     );
     match r {
-        Err(Error::Numerical(msg)) => {
+        Err(Error::NoConvergence { detail: msg, .. }) => {
             let t: f64 = msg
                 .split("t = ")
                 .nth(1)
@@ -579,7 +579,7 @@ fn non_finite_rhs_is_an_error() {
     };
     let h = History::Constant(vec![1.0]);
     let r = DdeSolver::new(&sys, &h, 0.0, 1.0, &Default::default());
-    assert!(matches!(r, Err(Error::Numerical(_))));
+    assert!(matches!(r, Err(Error::NoConvergence { .. })));
 }
 
 /// Source: a second run of the same solver with full lookups: a system that declares it reads

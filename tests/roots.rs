@@ -2,10 +2,10 @@
 //! Lambert W closed forms, similarity-invariant coupled systems, plain eigenvalues, and the
 //! scalar quasi-polynomial path against the matrix path on random plants.
 
-use delaystab::lti::Plant;
+use delaystab::lti::{DelayEquation, Plant};
 use delaystab::poly::Poly;
 use delaystab::stability::roots::{
-    DelayEquation, RootsOptions, closed_loop_roots, rightmost_roots, spectral_abscissa,
+    RootsOptions, closed_loop_roots, rightmost_roots, spectral_abscissa,
 };
 use faer::Mat;
 use num_complex::Complex64;

@@ -464,53 +464,20 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
     Ok(())
 }
 
-/// `-1,-3,-5` or `-1+2j,-1-2j,-3`.
+/// `-1,-3,-5` or `-1+2j,-1-2j,-3`, each entry by [`delaystab::lti::forms::parse_complex`].
 fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
-    let mut out = Vec::new();
-    for (i, item) in text.split(',').enumerate() {
-        let t: String = item.chars().filter(|c| !c.is_whitespace()).collect();
-        let bad = || {
-            delaystab::Error::invalid(
-                "--poles",
-                format!("entry {} ({item:?}) is not a number or RE±IMj", i + 1),
-            )
-        };
-        let z = if let Some(body) = t.strip_suffix(['j', 'i']) {
-            let split = body
-                .char_indices()
-                .skip(1)
-                .filter(|(_, c)| *c == '+' || *c == '-')
-                .map(|(k, _)| k)
-                .filter(|&k| !body[..k].ends_with(['e', 'E']))
-                .last();
-            match split {
-                Some(k) => {
-                    let re: f64 = body[..k].parse().map_err(|_| bad())?;
-                    let im: f64 = match &body[k..] {
-                        "+" => 1.0,
-                        "-" => -1.0,
-                        s => s.parse().map_err(|_| bad())?,
-                    };
-                    num_complex::Complex64::new(re, im)
-                }
-                None => num_complex::Complex64::new(
-                    0.0,
-                    match body {
-                        "" | "+" => 1.0,
-                        "-" => -1.0,
-                        s => s.parse().map_err(|_| bad())?,
-                    },
-                ),
-            }
-        } else {
-            num_complex::Complex64::new(t.parse().map_err(|_| bad())?, 0.0)
-        };
-        if !(z.re.is_finite() && z.im.is_finite()) {
-            return Err(bad().into());
-        }
-        out.push(z);
-    }
-    Ok(out)
+    text.split(',')
+        .enumerate()
+        .map(|(i, item)| {
+            delaystab::lti::forms::parse_complex("--poles", item).map_err(|_| {
+                delaystab::Error::invalid(
+                    "--poles",
+                    format!("entry {} ({item:?}) is not a number or RE±IMj", i + 1),
+                )
+                .into()
+            })
+        })
+        .collect()
 }
 
 fn check_gain(k: f64) -> Result<()> {

@@ -111,11 +111,11 @@ pub fn run(args: &RegionArgs) -> Result<String> {
     let mut out = report(&grid)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
-            .map_err(Error::from)
+            .map_err(|e| Error::io(dir, e))
             .with_context(|| format!("creating {}", dir.display()))?;
         let csv = dir.join("region.csv");
         std::fs::write(&csv, region_csv(&grid))
-            .map_err(Error::from)
+            .map_err(|e| Error::io(&csv, e))
             .with_context(|| format!("writing {}", csv.display()))?;
         let svg = dir.join("region.svg");
         region_chart(&region_theta_chart(&grid)?, &svg)?;

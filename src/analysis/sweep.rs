@@ -241,10 +241,10 @@ enum Param {
 /// # Errors
 /// [`Error::Scenario`] if the plant is not a linear transfer function.
 pub fn sweep_parameters(lp: &Loop) -> Result<Vec<SweepParameter>> {
-    Ok(parametrise(lp)?.1)
+    Ok(parametrize(lp)?.1)
 }
 
-fn parametrise(lp: &Loop) -> Result<(Param, Vec<SweepParameter>)> {
+fn parametrize(lp: &Loop) -> Result<(Param, Vec<SweepParameter>)> {
     let plant = lp.linear_plant()?;
     let p = |name: &str, nominal: f64| SweepParameter {
         name: name.into(),
@@ -389,7 +389,7 @@ fn run_sample(
 /// # Errors
 /// [`Error::InvalidParameter`] for `samples = 0`, a spread outside `[0, 1)`, or 0 threads;
 /// scenario errors (a nonlinear model, a design that cannot be built) of the nominal loop;
-/// [`Error::Numerical`] if every sample fails.
+/// [`Error::NotCertified`] if every sample fails.
 ///
 /// # Example
 /// ```
@@ -420,7 +420,7 @@ pub fn sweep(
     if opts.threads == Some(0) {
         return Err(Error::invalid("threads", "must be at least 1"));
     }
-    let (param, parameters) = parametrise(lp)?;
+    let (param, parameters) = parametrize(lp)?;
     let mut base = lp.clone();
     base.pin_model()?;
     let nominal_loop = base.assemble()?;
@@ -445,13 +445,13 @@ pub fn sweep(
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| Error::Numerical(format!("cannot start {n} threads: {e}")))?
+            .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?
             .install(work),
     };
-    summarise(opts, parameters, nominal_spectral_abscissa, records)
+    summarize(opts, parameters, nominal_spectral_abscissa, records)
 }
 
-fn summarise(
+fn summarize(
     opts: &SweepOptions,
     parameters: Vec<SweepParameter>,
     nominal_spectral_abscissa: f64,
@@ -460,14 +460,15 @@ fn summarise(
     let ok: Vec<&SweepSample> = records.iter().filter(|r| r.error.is_none()).collect();
     let failed = records.len() - ok.len();
     let sigmas: Vec<f64> = ok.iter().map(|r| r.spectral_abscissa).collect();
-    let spectral_abscissa = Quantiles::of(&sigmas).ok_or_else(|| {
-        Error::Numerical(format!(
+    let spectral_abscissa = Quantiles::of(&sigmas).ok_or_else(|| Error::NotCertified {
+        what: "sweep statistics",
+        detail: format!(
             "every sample failed; first: {}",
             records
                 .first()
                 .and_then(|r| r.error.clone())
                 .unwrap_or_default()
-        ))
+        ),
     })?;
     let stable = ok.iter().filter(|r| r.stable).count();
     let settle: Vec<f64> = ok.iter().filter_map(|r| r.settling_time).collect();
@@ -489,7 +490,10 @@ fn summarise(
                 w
             }
         })
-        .ok_or_else(|| Error::Numerical("no sample".into()))?;
+        .ok_or_else(|| Error::NotCertified {
+            what: "sweep statistics",
+            detail: "no sample".into(),
+        })?;
     let worst_case = WorstCase {
         index: worst.index,
         parameters: parameters

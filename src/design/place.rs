@@ -23,6 +23,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::ss::{StateSpace, solve};
+use crate::num::Complex64Json;
 use faer::Mat;
 use num_complex::Complex64;
 
@@ -52,8 +53,6 @@ pub struct Placement {
     /// Algorithm used.
     pub method: PlacementMethod,
 }
-
-pub use crate::num::Complex64Json;
 
 /// Checks a pole set: finite and closed under conjugation (with multiplicities); returns the
 /// poles with exactly-real entries snapped real and pairs made exact conjugates, sorted by

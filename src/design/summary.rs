@@ -1,10 +1,11 @@
 //! The `delaystab design` summary: realisation, F, and the predictor's exact verdict.
 
-use crate::design::place::{Complex64Json, PlacementMethod, place};
+use crate::design::place::{PlacementMethod, place};
 use crate::design::predictor::{Existence, PredictorController, ReferenceScaling};
 use crate::error::Result;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
+use crate::num::Complex64Json;
 use num_complex::Complex64;
 
 /// A predictor–controller design as printed by `delaystab design` (JSON keys are a contract:

@@ -28,7 +28,7 @@ pub struct BodePoint {
     /// Frequency ω (rad per time unit).
     pub omega: f64,
     /// `L(jω) = k·G(jω)e^(−jωτ)`, as `{re, im}`.
-    #[serde(serialize_with = "serialize_re_im")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize")]
     pub response: Complex64,
     /// `|L(jω)|`.
     pub magnitude: f64,
@@ -61,18 +61,6 @@ impl Bode {
         }
         s
     }
-}
-
-/// Serialises a complex number as `{"re": x, "im": y}` (docs/json.md).
-pub(crate) fn serialize_re_im<S: serde::Serializer>(
-    z: &Complex64,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    use serde::ser::SerializeStruct;
-    let mut st = s.serialize_struct("Complex", 2)?;
-    st.serialize_field("re", &z.re)?;
-    st.serialize_field("im", &z.im)?;
-    st.end()
 }
 
 /// The continuous phase of `k·G(jω)e^(−jωτ)` (radians), before the 360° shift of the module
@@ -119,27 +107,13 @@ impl RootPhase {
 }
 
 /// A default frequency band for `plant`: two decades below the smallest nonzero pole or zero
-/// modulus (and `1/τ`) to two decades above the largest; `(0.01, 100)` without any.
+/// modulus (and `1/τ`) to two decades above the largest; `(0.01, 100)` without any
+/// ([`crate::freq::nyquist::dynamics_band`] with the delay).
 ///
 /// # Errors
 /// Numerical failure of the root finder.
 pub fn default_band(plant: &Plant) -> Result<(f64, f64)> {
-    let mut scales: Vec<f64> = plant
-        .poles()?
-        .iter()
-        .chain(plant.zeros()?.iter())
-        .map(|q| q.norm())
-        .filter(|&m| m > 0.0 && m.is_finite())
-        .collect();
-    if plant.delay() > 0.0 {
-        scales.push(1.0 / plant.delay());
-    }
-    let lo = scales.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = scales.iter().copied().fold(0.0, f64::max);
-    if scales.is_empty() {
-        return Ok((0.01, 100.0));
-    }
-    Ok((0.01 * lo, 100.0 * hi))
+    crate::freq::nyquist::dynamics_band(plant, 0.01, 100.0, true)
 }
 
 /// Bode data of `k·G(jω)e^(−jωτ)` at `n` log-spaced frequencies from `w_min` to `w_max`

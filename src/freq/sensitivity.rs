@@ -57,7 +57,7 @@ pub struct Peak {
     /// The largest value found (a lower bound on the supremum, attained at `omega`).
     pub value: f64,
     /// Where: a frequency, or `"inf"` when the supremum is the limit `ω → ∞`.
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub omega: f64,
     /// Certified upper bound on the supremum.
     pub upper_bound: f64,
@@ -76,10 +76,10 @@ pub struct SensitivityPeaks {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Range {
     /// Lower end.
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub lo: f64,
     /// Upper end (`f64::INFINITY` → `"inf"`).
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub hi: f64,
 }
 
@@ -91,7 +91,7 @@ pub struct DiskMargin {
     /// Certified lower bound on α (from the certified upper bound on `‖S − ½‖∞`).
     pub alpha_lower_bound: f64,
     /// Frequency of the worst case (`"inf"` when it is the limit ω → ∞).
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub omega: f64,
     /// Gain factors `f` tolerated: `((1 − α/2)/(1 + α/2), (1 + α/2)/(1 − α/2))`.
     pub gain_factors: Range,
@@ -123,22 +123,6 @@ impl DiskMargin {
             },
             phase_deg: (2.0 * (alpha / 2.0).atan()).to_degrees(),
         }
-    }
-}
-
-/// Serialises a real that may be infinite: a number, `"inf"`, `"-inf"`, or `null` for NaN.
-pub(crate) fn serialize_extended<S: serde::Serializer>(
-    x: &f64,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    if x.is_finite() {
-        s.serialize_f64(*x)
-    } else if x.is_nan() {
-        s.serialize_none()
-    } else if *x > 0.0 {
-        s.serialize_str("inf")
-    } else {
-        s.serialize_str("-inf")
     }
 }
 

@@ -322,7 +322,7 @@ mod tests {
 
     /// Source: paper, Section 4 — a = 1.1772, ω_n² = 29.26, 2ζω_n = 10.51.
     #[test]
-    fn recognises_paper_cstr_plant() {
+    fn recognizes_paper_cstr_plant() {
         let d = &Poly::new(vec![-1.1772, 1.0]) * &Poly::new(vec![29.26, 10.51, 1.0]);
         let p = Plant::new(Poly::constant(0.0646), d, 0.25).unwrap();
         match p.paper_class() {

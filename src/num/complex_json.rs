@@ -1,4 +1,6 @@
-//! The one JSON shape of a complex number: `{"re": …, "im": …}`.
+//! The one JSON shape of a complex number: `{"re": …, "im": …}`, and of a real that may be
+//! infinite (an interval's open end): a number, `"inf"`, `"-inf"`, or `null` for NaN
+//! (docs/json.md).
 
 use num_complex::Complex64;
 
@@ -46,6 +48,23 @@ pub fn serialize_slice<S: serde::Serializer>(z: &[Complex64], s: S) -> Result<S:
     s.collect_seq(z.iter().map(|&z| Complex64Json::from(z)))
 }
 
+/// Serializes a real that may be infinite: a number, `"inf"`, `"-inf"`, or `null` for NaN
+/// (`#[serde(serialize_with = "…::serialize_extended")]`).
+///
+/// # Errors
+/// Those of the serializer.
+pub fn serialize_extended<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if x.is_finite() {
+        s.serialize_f64(*x)
+    } else if x.is_nan() {
+        s.serialize_none()
+    } else if *x > 0.0 {
+        s.serialize_str("inf")
+    } else {
+        s.serialize_str("-inf")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -67,5 +86,16 @@ mod tests {
             serde_json::to_string(&t).unwrap(),
             r#"{"z":{"re":0.5,"im":2.0},"v":[{"re":-1.0,"im":0.0}]}"#
         );
+    }
+
+    #[test]
+    fn extended_reals() {
+        #[derive(serde::Serialize)]
+        struct T(#[serde(serialize_with = "serialize_extended")] f64);
+        let j = |x| serde_json::to_string(&T(x)).unwrap();
+        assert_eq!(j(1.5), "1.5");
+        assert_eq!(j(f64::INFINITY), r#""inf""#);
+        assert_eq!(j(f64::NEG_INFINITY), r#""-inf""#);
+        assert_eq!(j(f64::NAN), "null");
     }
 }

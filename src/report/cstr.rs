@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::models::cstr::*;
+use crate::num::Complex64Json;
 use serde::Serialize;
 
 /// The paper's printed plant `0.0646/((s − 1.1772)(s² + 10.51 s + 29.26)) e^(−0.25 s)`.
@@ -50,7 +51,7 @@ pub struct OperatingPointFit {
     /// The plant as text, `(N)/(D)*exp(-τ*s)`.
     pub plant: String,
     /// Poles (1/h), by decreasing real part.
-    pub poles: Vec<Eigenvalue>,
+    pub poles: Vec<Complex64Json>,
     /// Constant numerator coefficient (the paper's α; negative here, ERRATA 6).
     pub alpha: f64,
     /// Static gain G(0) (lbmol/(ft³ °F)); `None` with a pole at 0.
@@ -157,7 +158,7 @@ fn fit_at(
         num: g.num().coeffs().to_vec(),
         den: g.den().coeffs().to_vec(),
         plant: g.to_string(),
-        poles: poles.into_iter().map(Eigenvalue::from).collect(),
+        poles: poles.into_iter().map(Complex64Json::from).collect(),
         alpha,
         dc_gain: g.dc_gain(),
         a,
@@ -177,7 +178,7 @@ fn fit_at(
 /// Table 2 and printed transfer function (ERRATA 6), using `measurement_delay` on C_A.
 ///
 /// # Errors
-/// Invalid parameters or delay; [`Error::Numerical`] from the steady-state search.
+/// Invalid parameters or delay; [`Error::NoConvergence`] or [`Error::NotCertified`] from the steady-state search.
 ///
 /// # Example
 /// ```
@@ -227,7 +228,10 @@ pub fn compare_with_paper(p: &CstrParams, measurement_delay: f64) -> Result<Pape
         .steady_states
         .into_iter()
         .min_by(|a, b| (a.t - t2).abs().total_cmp(&(b.t - t2).abs()))
-        .ok_or_else(|| Error::Numerical("no steady state at the fitted T_jf".into()))?;
+        .ok_or_else(|| Error::NoConvergence {
+            method: "steady-state search",
+            detail: "no steady state at the fitted T_jf".into(),
+        })?;
     let table2_temperature = fit_at(
         &q,
         s2,
@@ -255,11 +259,9 @@ pub fn compare_with_paper(p: &CstrParams, measurement_delay: f64) -> Result<Pape
             continue;
         };
         let t = if (a0 - paper.a) * (a1 - paper.a) <= 0.0 {
-            crate::models::cstr::bisect(
-                |t| unstable_pole(t).map_or(f64::NAN, |a| a - paper.a),
-                w[0],
-                w[1],
-            )
+            let tol = 4.0 * f64::EPSILON * w[0].abs().max(w[1].abs());
+            let f = |t| unstable_pole(t).map_or(f64::NAN, |a| a - paper.a);
+            crate::num::bracketed_root(f, w[0], w[1], tol)?
         } else if (a0 - paper.a).abs() < (a1 - paper.a).abs() {
             w[0]
         } else {

@@ -31,6 +31,7 @@ use crate::plot::{
     ResponseFigure, Rgb, RootMapOptions, RootSet, Series, StabilityChart, Style, chart, chart_svg,
     nyquist_spec, root_map_spec, time_response, time_response_svg,
 };
+use crate::report::csv::Table;
 use crate::sim::run::Sample;
 use crate::stability::chart::StabilityChartData;
 use crate::stability::gains::{GainSet, stabilizing_gains};
@@ -80,9 +81,10 @@ impl Figure {
     }
 
     /// The plotted curves as CSV, long format with the header `panel,series,x,y` (one row per
-    /// point; rasters and annotations are not included; labels are quoted).
+    /// point; rasters and annotations are not included), written by [`crate::report::csv`]
+    /// (labels quoted where RFC 4180 needs it).
     pub fn csv(&self) -> String {
-        let mut out = String::from("panel,series,x,y\n");
+        let mut out = Table::new(&["panel", "series", "x", "y"]);
         let mut rows = |panel: &str, series: &[Series]| {
             for (i, s) in series.iter().enumerate() {
                 let name = if s.label.is_empty() {
@@ -91,7 +93,12 @@ impl Figure {
                     s.label.clone()
                 };
                 for &(x, y) in &s.points {
-                    let _ = writeln!(out, "{},{},{x},{y}", quote(panel), quote(&name));
+                    out.row([
+                        panel.to_string(),
+                        name.clone(),
+                        x.to_string(),
+                        y.to_string(),
+                    ]);
                 }
             }
         };
@@ -103,32 +110,8 @@ impl Figure {
                 }
             }
         }
-        out
+        out.into_string()
     }
-}
-
-fn quote(s: &str) -> String {
-    format!("\"{}\"", s.replace('"', "\"\""))
-}
-
-/// Frequencies for a Nyquist plot of `plant`: `10⁻³·r` to `10³·r` with `r` the largest pole or
-/// zero modulus (1 for a pure delay-free integrator), plus room for the delay's spiral.
-fn auto_band(plant: &Plant) -> Result<(f64, f64)> {
-    let r = plant
-        .poles()?
-        .iter()
-        .chain(plant.zeros()?.iter())
-        .map(|q| q.norm())
-        .filter(|m| *m > 0.0)
-        .fold(0.0, f64::max);
-    let r = if r > 0.0 { r } else { 1.0 };
-    let rmin = plant
-        .poles()?
-        .iter()
-        .map(|q| q.norm())
-        .filter(|m| *m > 0.0)
-        .fold(r, f64::min);
-    Ok((1e-3 * rmin, 1e2 * r))
 }
 
 /// Number of Nyquist samples: dense enough that the delay's rotation `ωτ` per step stays
@@ -161,8 +144,8 @@ pub struct NyquistData {
 }
 
 impl NyquistData {
-    /// Samples the curve on `band` (default: three decades below the smallest and two above
-    /// the largest pole modulus) and computes the exact gain set.
+    /// Samples the curve on `band` (default: [`crate::freq::nyquist::default_band`]) and
+    /// computes the exact gain set.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `k = 0` or non-finite, or an invalid band; errors of the
@@ -176,7 +159,7 @@ impl NyquistData {
         }
         let (w0, w1) = match band {
             Some(b) => b,
-            None => auto_band(plant)?,
+            None => crate::freq::nyquist::default_band(plant)?,
         };
         Ok(NyquistData {
             plant: plant.clone(),
@@ -326,13 +309,82 @@ impl BetaFamily {
     }
 }
 
+/// One curve of a [`BetaFamilyData`]: a member's plant, its gain, the sampled `k·L(jω)` and
+/// where its loop closes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BetaCurve {
+    /// The member (ζ, ω_n).
+    pub member: BetaMember,
+    /// The gain `k = level·a·ω_n²/α` (so that `k·L(0) = −level`).
+    pub k: f64,
+    /// `(ω, k·L(jω))` from `10⁻³·min(a, ω_n)` to `10²·max(a, ω_n)`, ω increasing.
+    pub points: Vec<(f64, Complex64)>,
+    /// The first crossing of the negative real axis after ω = 0 (from the exact gain set).
+    pub closes_at: Option<f64>,
+    /// `τ < 1/a − 2ζ/ω_n` (Lemma 2): the loop around −1 exists.
+    pub loop_exists: bool,
+}
+
+/// What Fig. 1 draws: the family and one computed curve per member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BetaFamilyData {
+    /// The family.
+    pub family: BetaFamily,
+    /// One curve per member, in order.
+    pub curves: Vec<BetaCurve>,
+}
+
+impl BetaFamilyData {
+    /// Samples each member's Nyquist curve and finds where its loop closes.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an empty family or invalid parameters (see
+    /// [`Plant::third_order`]); `level ≤ 0`; errors of the gain-set computation.
+    pub fn compute(fam: &BetaFamily) -> Result<BetaFamilyData> {
+        if fam.members.is_empty() {
+            return Err(Error::invalid("members", "the family is empty"));
+        }
+        if !(fam.level.is_finite() && fam.level > 0.0) {
+            return Err(Error::invalid(
+                "level",
+                format!("must be > 0, got {}", fam.level),
+            ));
+        }
+        let mut curves = Vec::with_capacity(fam.members.len());
+        for m in &fam.members {
+            let p = Plant::third_order(fam.alpha, fam.a, m.zeta, m.wn, fam.tau)?;
+            let k = fam.level * fam.a * m.wn * m.wn / fam.alpha;
+            let (w0, w1) = (1e-3 * fam.a.min(m.wn), 1e2 * fam.a.max(m.wn));
+            let points = nyquist_points(&p, k, w0, w1, NYQUIST_POINTS)?;
+            let set = stabilizing_gains(&p)?;
+            // The loop closes at the first ω > 0 crossing on the negative real axis.
+            let closes_at = set
+                .crossings
+                .iter()
+                .filter(|c| c.omega > 0.0 && c.gain.signum() == k.signum())
+                .min_by(|a, b| a.omega.total_cmp(&b.omega))
+                .map(|c| -k / c.gain);
+            let tau_star = 1.0 / fam.a - 2.0 * m.zeta / m.wn;
+            curves.push(BetaCurve {
+                member: *m,
+                k,
+                points,
+                closes_at,
+                loop_exists: fam.tau < tau_star,
+            });
+        }
+        Ok(BetaFamilyData {
+            family: fam.clone(),
+            curves,
+        })
+    }
+}
+
 /// Fig. 1: Nyquist diagrams of a [`BetaFamily`], the loop around −1 shrinking to extinction as
-/// β grows. Each legend entry gives `ω_n`, `ζ`, `β(a)` and where the loop closes (the first
-/// crossing of the negative real axis after ω = 0, from the exact gain set).
+/// β grows ([`beta_family_figure`] of [`BetaFamilyData::compute`]).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for an empty family or invalid parameters (see
-/// [`Plant::third_order`]); `level ≤ 0`; errors of the gain-set computation.
+/// Those of [`BetaFamilyData::compute`] and [`beta_family_figure`].
 ///
 /// # Example
 /// ```
@@ -341,38 +393,28 @@ impl BetaFamily {
 /// assert!(fig.caption.contains("ω_n"));
 /// ```
 pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
-    if fam.members.is_empty() {
+    beta_family_figure(&BetaFamilyData::compute(fam)?)
+}
+
+/// Draws Fig. 1 from computed curves. Each legend entry gives `ω_n`, `ζ`, `β(a)` and where the
+/// loop closes.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for data without curves; drawing errors of [`crate::plot`].
+pub fn beta_family_figure(data: &BetaFamilyData) -> Result<Figure> {
+    let fam = &data.family;
+    if data.curves.is_empty() {
         return Err(Error::invalid("members", "the family is empty"));
-    }
-    if !(fam.level.is_finite() && fam.level > 0.0) {
-        return Err(Error::invalid(
-            "level",
-            format!("must be > 0, got {}", fam.level),
-        ));
     }
     let mut curves = Vec::new();
     let mut notes = Vec::new();
-    for (i, m) in fam.members.iter().enumerate() {
-        let p = Plant::third_order(fam.alpha, fam.a, m.zeta, m.wn, fam.tau)?;
-        let k1 = fam.a * m.wn * m.wn / fam.alpha;
-        let k = fam.level * k1;
-        let (w0, w1) = (1e-3 * fam.a.min(m.wn), 1e2 * fam.a.max(m.wn));
-        let pts = nyquist_points(&p, k, w0, w1, NYQUIST_POINTS)?;
-        let set = stabilizing_gains(&p)?;
-        // The loop closes at the first ω > 0 crossing on the negative real axis.
-        let close = set
-            .crossings
-            .iter()
-            .filter(|c| c.omega > 0.0 && c.gain.signum() == k.signum())
-            .min_by(|a, b| a.omega.total_cmp(&b.omega))
-            .map(|c| -k / c.gain);
-        let tau_star = 1.0 / fam.a - 2.0 * m.zeta / m.wn;
-        let loop_exists = fam.tau < tau_star;
-        let what = match close {
-            Some(x) if loop_exists && x > -1.0 => {
+    for (i, bc) in data.curves.iter().enumerate() {
+        let m = &bc.member;
+        let what = match bc.closes_at {
+            Some(x) if bc.loop_exists && x > -1.0 => {
                 format!("loop closes at {}, −1 inside", minus(&format!("{x:.2}")))
             }
-            Some(x) if loop_exists => {
+            Some(x) if bc.loop_exists => {
                 format!("loop closes at {}, −1 outside", minus(&format!("{x:.2}")))
             }
             _ => "no loop".to_string(),
@@ -383,7 +425,7 @@ pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
             beta(m.zeta, m.wn, fam.a)
         );
         notes.push(format!("ω_n = {:.3} ({what})", m.wn));
-        let mut c = NyquistCurve::new(label, pts);
+        let mut c = NyquistCurve::new(label, bc.points.clone());
         c.style = Style::line().color(Rgb::palette(i));
         curves.push(c);
     }

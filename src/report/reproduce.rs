@@ -260,9 +260,10 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
     let (alpha, aa, zeta, wn) = match plant.paper_class() {
         Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) => (alpha, a, zeta, wn),
         _ => {
-            return Err(Error::Numerical(
-                "the paper's plant is not recognised as its own class".into(),
-            ));
+            return Err(Error::NotCertified {
+                what: "the paper's plant class",
+                detail: "the plant is not recognised as the third-order class (eq. 9)".into(),
+            });
         }
     };
     let tau_star = paper::lemma2_tau_bound(aa, zeta, wn);
@@ -282,7 +283,10 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
         ),
     );
     let c1 = paper::corollary1_interval(alpha, aa, zeta, wn, PAPER_DELAY)?.ok_or_else(|| {
-        Error::Numerical("Corollary 1 gives no interval for the paper's plant".into())
+        Error::NotCertified {
+            what: "Corollary 1's interval",
+            detail: "Corollary 1 gives no interval for the paper's plant".into(),
+        }
     })?;
     let exact = a.stabilizing_gains.first().copied();
     let (k1, k2) = (c1.k1, c1.k2);
@@ -698,9 +702,10 @@ const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
 fn variation(plant: &Plant, factors: &[f64; 4]) -> Result<Loop> {
     let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class()
     else {
-        return Err(Error::Numerical(
-            "the paper's plant is not of the third-order class".into(),
-        ));
+        return Err(Error::NotCertified {
+            what: "the paper's plant class",
+            detail: "the plant is not of the third-order class (eq. 9)".into(),
+        });
     };
     let nominal = [alpha, a, 2.0 * zeta * wn, wn * wn];
     let v: [f64; 4] = std::array::from_fn(|i| nominal[i] * factors[i]);

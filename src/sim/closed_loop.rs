@@ -21,13 +21,13 @@
 use crate::design::pid::{Pid, PidInputs, PidState};
 use crate::design::place::{PlacementMethod, place, reference_gain};
 use crate::error::{Error, Result};
+use crate::lti::DelayEquation;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
 use crate::models::cstr::{CstrInput, CstrPlant};
 use crate::sim::dde::DdeSystem;
 use crate::sim::model::{Controller, Loop, PlantModel, ReferenceGain, Signal};
 use crate::sim::run::Sample;
-use crate::stability::roots::DelayEquation;
 
 /// The predictor–controller part of an assembled loop.
 #[derive(Debug, Clone)]

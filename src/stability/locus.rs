@@ -36,36 +36,11 @@ use num_complex::Complex64;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Range {
     /// Lower end (`f64::NEG_INFINITY` for none).
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub lo: f64,
     /// Upper end (`f64::INFINITY` for none).
-    #[serde(serialize_with = "serialize_extended")]
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub hi: f64,
-}
-
-// Local serde helpers: `stability` sits below `freq`, whose twins these are (one shared helper
-// belongs in a lower layer once it exists).
-fn serialize_extended<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
-    if x.is_finite() {
-        s.serialize_f64(*x)
-    } else if x.is_nan() {
-        s.serialize_none()
-    } else if *x > 0.0 {
-        s.serialize_str("inf")
-    } else {
-        s.serialize_str("-inf")
-    }
-}
-
-fn serialize_re_im<S: serde::Serializer>(
-    z: &Complex64,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    use serde::ser::SerializeStruct;
-    let mut st = s.serialize_struct("Complex", 2)?;
-    st.serialize_field("re", &z.re)?;
-    st.serialize_field("im", &z.im)?;
-    st.end()
 }
 
 /// Options of [`root_locus`].
@@ -84,7 +59,7 @@ pub struct LocusOptions {
 /// A complex number serialised as `{re, im}`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 #[serde(transparent)]
-pub struct Root(#[serde(serialize_with = "serialize_re_im")] pub Complex64);
+pub struct Root(#[serde(serialize_with = "crate::num::complex_json::serialize")] pub Complex64);
 
 /// The certified rightmost roots at one gain.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -322,7 +297,7 @@ impl RootLocus {
     /// Newton steps in k (module docs), by decreasing real part.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-finite `k`; [`Error::Numerical`] when a
+    /// [`Error::InvalidParameter`] for a non-finite `k`; [`Error::NoConvergence`] when a
     /// continuation step does not converge.
     pub fn roots_at(&self, plant: &Plant, k: f64) -> Result<Vec<Complex64>> {
         if !k.is_finite() {
@@ -336,10 +311,10 @@ impl RootLocus {
         let mut out = Vec::with_capacity(nearest.roots.len());
         for r in &nearest.roots {
             let z = continue_root(plant, r.0, nearest.k, k, 16).ok_or_else(|| {
-                Error::Numerical(format!(
-                    "root locus: continuation of {} from k = {} to {k} failed",
-                    r.0, nearest.k
-                ))
+                Error::NoConvergence {
+                    method: "root-locus continuation",
+                    detail: format!("the root {} from k = {} to {k}", r.0, nearest.k),
+                }
             })?;
             out.push(z);
         }

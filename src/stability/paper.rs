@@ -27,10 +27,11 @@
 //! - G. J. Silva, A. Datta, S. P. Bhattacharyya, *PID Controllers for Time-Delay Systems*,
 //!   Birkhäuser, 2005 (first-order plants with delay, Ch. 5).
 //! - M. Dowell, P. Jarratt, *A modified regula falsi method for computing the root of an
-//!   equation*, BIT 11 (1971) 168–174 (the Illinois method used by [`bracketed_root`]).
+//!   equation*, BIT 11 (1971) 168–174 (the Illinois method used by [`crate::num::bracketed_root`]).
 
 use crate::error::{Error, Result};
 use crate::lti::{PaperClass, Plant};
+use crate::num::bracketed_root;
 
 /// Lemma 1: the first-order plant `α/(s − a)·e^(−τs)` is stabilisable iff `τ < 1/a`.
 pub fn lemma1_tau_bound(a: f64) -> f64 {
@@ -89,9 +90,6 @@ pub fn beta(zeta: f64, wn: f64, w: f64) -> f64 {
 pub fn corollary1_phase(a: f64, zeta: f64, wn: f64, tau: f64, w: f64) -> f64 {
     (w / a).atan() - w * tau - beta(zeta, wn, w)
 }
-
-/// The crate's bracketed root finder, re-exported where the paper's phase equations use it.
-pub use crate::num::bracketed_root;
 
 /// First positive root of `φ(ω) = 0` when `φ(ω) > 0` just right of 0: scan with step `h` up to
 /// `w_max`, then refine the first sign change with [`bracketed_root`]. `None` if `φ` stays

@@ -4,7 +4,9 @@
 use super::family::Family;
 use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval};
 use crate::error::{Error, Result};
-use crate::stability::roots::{DelayEquation, RootsOptions, rightmost_roots};
+use crate::lti::DelayEquation;
+use crate::num::{ComplexLu as Lu, bracketed_root};
+use crate::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
@@ -49,57 +51,11 @@ pub(super) fn dchar_ds(eq: &DelayEquation, s: Complex64) -> Vec<Complex64> {
     m
 }
 
-/// Complex LU with partial pivoting (row-major).
-pub(super) struct Lu {
-    m: Vec<Complex64>,
-    piv: Vec<usize>,
-    d: usize,
-    det: Complex64,
-}
-
-impl Lu {
-    pub(super) fn new(mut m: Vec<Complex64>, d: usize) -> Option<Lu> {
-        let (det, piv) = crate::stability::roots::lu_in_place(&mut m, d)?;
-        Some(Lu { m, piv, d, det })
-    }
-
-    /// Column `col` of `Δ⁻¹ B` for row-major `B`, into `x`.
-    pub(super) fn solve_column(&self, b: &[Complex64], col: usize, x: &mut [Complex64]) {
-        let d = self.d;
-        for i in 0..d {
-            x[i] = b[self.piv[i] * d + col];
-        }
-        crate::stability::roots::lu_solve(&self.m, d, x);
-    }
-
-    /// `trace(Δ⁻¹ B)` for row-major `B`.
-    pub(super) fn trace_solve(&self, b: &[Complex64]) -> Complex64 {
-        let mut x = vec![Complex64::new(0.0, 0.0); self.d];
-        (0..self.d)
-            .map(|col| {
-                self.solve_column(b, col, &mut x);
-                x[col]
-            })
-            .sum()
-    }
-
-    /// Frobenius norm of `Δ⁻¹ B`.
-    pub(super) fn solve_norm(&self, b: &[Complex64]) -> f64 {
-        let mut x = vec![Complex64::new(0.0, 0.0); self.d];
-        let mut sum = 0.0;
-        for col in 0..self.d {
-            self.solve_column(b, col, &mut x);
-            sum += x.iter().map(|v| v.norm_sqr()).sum::<f64>();
-        }
-        sum.sqrt()
-    }
-}
-
 /// Relative residual `|det Δ(s)| / Π_i ‖S_i‖₂` (Hadamard bound, as in `roots`).
 pub(super) fn residual(eq: &DelayEquation, s: Complex64) -> f64 {
     let d = eq.dim();
     let m = char_rows(eq, s);
-    let det = Lu::new(m, d).map_or(0.0, |lu| lu.det.norm());
+    let det = Lu::new(m, d, 0.0).map_or(0.0, |lu| lu.det().norm());
     let mut scale = 1.0;
     for i in 0..d {
         let mut row = 0.0;
@@ -120,7 +76,7 @@ pub(super) fn log_derivs(fam: &Family, w: f64, p: f64) -> Result<Option<(Complex
     let s = Complex64::new(0.0, w);
     let eq = fam.equation(p)?;
     let d = eq.dim();
-    let Some(lu) = Lu::new(char_rows(&eq, s), d) else {
+    let Some(lu) = Lu::new(char_rows(&eq, s), d, 0.0) else {
         return Ok(None);
     };
     let ls = lu.trace_solve(&dchar_ds(&eq, s));
@@ -175,23 +131,26 @@ pub(super) fn newton_crossing(
     }
 }
 
-/// A real root crossing: `det Δ(0; p)` (real) changes sign on the cell; safeguarded Newton.
+/// A real root crossing: `det Δ(0; p)` (real) changes sign on the cell; the root of that sign
+/// change by [`crate::num::bracketed_root`], to a few ulps of `p`.
 pub(super) fn real_crossing(fam: &Family, cell: (f64, f64)) -> Result<Option<f64>> {
-    let g = |p: f64| -> Result<(f64, f64)> {
-        let eq = fam.equation(p)?;
-        let d = eq.dim();
-        let s = Complex64::new(0.0, 0.0);
-        match Lu::new(char_rows(&eq, s), d) {
-            None => Ok((0.0, 0.0)),
-            Some(lu) => {
-                let lp = lu.trace_solve(&fam.dchar(p, s)?);
-                Ok((lu.det.re, lu.det.re * lp.re))
-            }
-        }
+    let failure = std::cell::Cell::new(None);
+    let g = |p: f64| -> f64 {
+        let det = fam.equation(p).map(|eq| {
+            let d = eq.dim();
+            Lu::new(char_rows(&eq, Complex64::new(0.0, 0.0)), d, 0.0).map_or(0.0, |lu| lu.det().re)
+        });
+        det.unwrap_or_else(|e| {
+            let first = failure.take().unwrap_or(e);
+            failure.set(Some(first));
+            f64::NAN
+        })
     };
-    let (mut lo, mut hi) = cell;
-    let (glo, _) = g(lo)?;
-    let (ghi, _) = g(hi)?;
+    let (lo, hi) = cell;
+    let (glo, ghi) = (g(lo), g(hi));
+    if let Some(e) = failure.take() {
+        return Err(e);
+    }
     if glo == 0.0 {
         return Ok(Some(lo));
     }
@@ -201,31 +160,12 @@ pub(super) fn real_crossing(fam: &Family, cell: (f64, f64)) -> Result<Option<f64
     if glo.signum() == ghi.signum() {
         return Ok(None);
     }
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..200 {
-        let (gx, dg) = g(x)?;
-        if gx == 0.0 {
-            return Ok(Some(x));
-        }
-        if gx.signum() == glo.signum() {
-            lo = x;
-        } else {
-            hi = x;
-        }
-        let newton = if dg != 0.0 { x - gx / dg } else { f64::NAN };
-        let next = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE)
-            || hi - lo <= 2.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE)
-        {
-            return Ok(Some(next));
-        }
-        x = next;
+    let tol = 4.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let p = bracketed_root(g, lo, hi, tol)?;
+    match failure.take() {
+        Some(e) => Err(e),
+        None => Ok(Some(p)),
     }
-    Ok(Some(x))
 }
 
 /// One grid sample.
@@ -306,7 +246,7 @@ pub(super) fn refine_boundary(fam: &Family, a: GridPoint, b: GridPoint) -> Resul
 }
 
 /// Grid, crossings and intervals of a family over `range`.
-pub(super) fn analyse(
+pub(super) fn analyze(
     fam: &Family,
     parameter: Mismatch,
     nominal: f64,

@@ -2,12 +2,13 @@
 //! bound τ\* beyond which the loop is provably unstable (module docs of [`super`]).
 
 use super::Mismatch;
-use super::crossing::{Lu, char_rows, residual};
+use super::crossing::{char_rows, residual};
 use crate::error::{Error, Result};
+use crate::lti::DelayEquation;
 use crate::lti::Plant;
+use crate::num::ComplexLu as Lu;
 use crate::poly::Poly;
 use crate::sim::model::Loop;
-use crate::stability::roots::DelayEquation;
 use faer::Mat;
 use num_complex::Complex64;
 
@@ -48,7 +49,12 @@ impl Family {
                 let (n, d) = match (mismatch, deflated) {
                     (Mismatch::Gain, _) => (num.scale(p), den.clone()),
                     (Mismatch::Pole, Some((q, a))) => (num.clone(), den + &q.scale(a * (1.0 - p))),
-                    _ => return Err(Error::Numerical("pole family without a pole".into())),
+                    _ => {
+                        return Err(Error::NotCertified {
+                            what: "pole family",
+                            detail: "the family has no deflated pole".into(),
+                        });
+                    }
                 };
                 let mut lp = (**base).clone();
                 lp.set_transfer(Plant::new(n, d, 0.0)?)?;
@@ -103,9 +109,10 @@ pub(super) fn delay_family(lp: &Loop) -> Result<(Family, f64)> {
         } else if predictor && *t == tau_hat {
             hat = Some((tau_hat, a.clone()));
         } else {
-            return Err(Error::Numerical(format!(
-                "unexpected delay {t} in the assembled loop"
-            )));
+            return Err(Error::NotCertified {
+                what: "delay family",
+                detail: format!("unexpected delay {t} in the assembled loop"),
+            });
         }
     }
     Ok((
@@ -187,7 +194,7 @@ pub(super) fn unstable_tail(fam: &Family, lp: &Loop) -> Result<Option<f64>> {
         for k in 0..720 {
             let th = 2.0 * std::f64::consts::PI * k as f64 / 720.0;
             let s = pstar + Complex64::from_polar(r, th);
-            let Some(lu) = Lu::new(char_rows(&m_eq, s), d) else {
+            let Some(lu) = Lu::new(char_rows(&m_eq, s), d, 0.0) else {
                 ok = false;
                 break;
             };

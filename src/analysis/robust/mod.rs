@@ -67,7 +67,7 @@ mod family;
 
 use crate::error::{Error, Result};
 use crate::sim::model::Loop;
-use crossing::{analyse, check_points};
+use crossing::{analyze, check_points};
 use family::{Family, delay_family, true_plant, unstable_real_pole, unstable_tail};
 
 /// Options of the robustness analysis.
@@ -205,7 +205,7 @@ pub struct RobustnessReport {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for bad options; errors of [`Loop::assemble`] (a failed
-/// design) and [`Error::Scenario`] for a nonlinear plant; [`Error::Numerical`]
+/// design) and [`Error::Scenario`] for a nonlinear plant; [`Error::NoConvergence`] or [`Error::NotCertified`]
 /// when a spectrum cannot be certified.
 ///
 /// # Example
@@ -239,7 +239,7 @@ pub fn delay_robustness(lp: &Loop, opts: &RobustOptions) -> Result<ParameterRobu
             None => 10.0 * tau_ref.max(1.0),
         },
     };
-    let mut r = analyse(&fam, Mismatch::Delay, tau_hat, (0.0, tau_max), opts.points)?;
+    let mut r = analyze(&fam, Mismatch::Delay, tau_hat, (0.0, tau_max), opts.points)?;
     r.unstable_beyond = tail;
     Ok(r)
 }
@@ -275,7 +275,7 @@ pub fn pole_robustness(lp: &Loop, opts: &RobustOptions) -> Result<Option<Paramet
         den,
         deflated: Some((q, a)),
     };
-    analyse(&fam, Mismatch::Pole, 1.0, range, opts.points).map(Some)
+    analyze(&fam, Mismatch::Pole, 1.0, range, opts.points).map(Some)
 }
 
 /// Robustness against a factor `g` on the true plant's gain (`N → g·N`, the model fixed).
@@ -293,7 +293,7 @@ pub fn gain_robustness(lp: &Loop, opts: &RobustOptions) -> Result<ParameterRobus
         den,
         deflated: None,
     };
-    analyse(&fam, Mismatch::Gain, 1.0, range, opts.points)
+    analyze(&fam, Mismatch::Gain, 1.0, range, opts.points)
 }
 
 /// All three analyses of a loop.

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::error::{Error, Result, finite};
+use crate::num::{Complex64Json, bracketed_root};
 use crate::poly::sort_roots;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -93,27 +94,6 @@ pub fn steady_state_range(p: &CstrParams) -> Result<TemperatureRange> {
     })
 }
 
-/// One eigenvalue (1/h), serialised as `{"re": x, "im": y}`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Eigenvalue {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
-}
-
-impl From<Complex64> for Eigenvalue {
-    fn from(z: Complex64) -> Self {
-        Eigenvalue { re: z.re, im: z.im }
-    }
-}
-
-impl From<Eigenvalue> for Complex64 {
-    fn from(z: Eigenvalue) -> Self {
-        Complex64::new(z.re, z.im)
-    }
-}
-
 /// A steady state with its local stability.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SteadyState {
@@ -129,8 +109,8 @@ pub struct SteadyState {
     /// All eigenvalues of the Jacobian have real part < −1e-12·‖J‖ (a state at a fold,
     /// with an eigenvalue at 0 up to rounding, is reported unstable).
     pub stable: bool,
-    /// Eigenvalues of the Jacobian, by decreasing real part.
-    pub eigenvalues: Vec<Eigenvalue>,
+    /// Eigenvalues of the Jacobian (1/h), by decreasing real part, as `{re, im}`.
+    pub eigenvalues: Vec<Complex64Json>,
     /// Relative residual of the full balances ([`relative_residual`]).
     pub residual: f64,
     /// `dQ_g/dT − dQ_r/dT` (Btu/(h °F)); > 0 (slope condition violated) implies instability.
@@ -154,15 +134,19 @@ pub struct SteadyStates {
 /// Eigenvalues of a 3×3 matrix (faer), by decreasing real part.
 ///
 /// # Errors
-/// [`Error::Numerical`] if the eigenvalue solver fails.
+/// [`Error::NoConvergence`] if the eigenvalue solver fails.
 pub fn eigenvalues(j: &[[f64; 3]; 3]) -> Result<Vec<Complex64>> {
     if j.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(Error::Numerical("Jacobian has non-finite entries".into()));
+        return Err(Error::NoConvergence {
+            method: "eigenvalues",
+            detail: "the Jacobian has non-finite entries".into(),
+        });
     }
     let m = faer::Mat::<f64>::from_fn(3, 3, |r, c| j[r][c]);
-    let mut ev = m
-        .eigenvalues()
-        .map_err(|e| Error::Numerical(format!("Jacobian eigenvalues: {e:?}")))?;
+    let mut ev = m.eigenvalues().map_err(|e| Error::NoConvergence {
+        method: "eigenvalues",
+        detail: format!("of the Jacobian: {e:?}"),
+    })?;
     sort_roots(&mut ev);
     Ok(ev)
 }
@@ -180,41 +164,15 @@ pub(crate) fn steady_state_at(p: &CstrParams, t: f64) -> Result<SteadyState> {
         t: x[1],
         tj: x[2],
         stable,
-        eigenvalues: ev.into_iter().map(Eigenvalue::from).collect(),
+        eigenvalues: ev.into_iter().map(Complex64Json::from).collect(),
         residual: relative_residual(p, &x),
         heat_slope: h.generation_slope - h.removal_slope,
     })
 }
 
-/// Bisection of a sign change of `f` on `[a, b]` down to adjacent floating-point numbers;
-/// returns the end with the smaller |f|.
-pub(crate) fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let (mut fa, fb) = (f(a), f(b));
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    let mut fb = fb;
-    for _ in 0..2000 {
-        let m = 0.5 * (a + b);
-        if m <= a.min(b) || m >= a.max(b) {
-            break;
-        }
-        let fm = f(m);
-        if fm == 0.0 {
-            return m;
-        }
-        if (fm > 0.0) == (fa > 0.0) {
-            a = m;
-            fa = fm;
-        } else {
-            b = m;
-            fb = fm;
-        }
-    }
-    if fa.abs() <= fb.abs() { a } else { b }
+/// Root of a sign change of `f` on `[a, b]` by [`bracketed_root`], to a few ulps.
+fn root_in(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Result<f64> {
+    bracketed_root(f, a, b, 4.0 * f64::EPSILON * a.abs().max(b.abs()))
 }
 
 /// Number of grid intervals used to bracket roots of the heat balance and its slope.
@@ -224,7 +182,7 @@ const GRID: usize = 4096;
 /// the heat balance, exact search range, monotone pieces, bisection).
 ///
 /// # Errors
-/// Invalid parameters; [`Error::Numerical`] if the eigenvalue solver fails.
+/// Invalid parameters; [`Error::NoConvergence`] if the eigenvalue solver fails.
 ///
 /// # Example
 /// ```
@@ -258,7 +216,7 @@ pub fn steady_states(p: &CstrParams) -> Result<SteadyStates> {
         if dvals[i] == 0.0 {
             breaks.push(grid[i]);
         } else if (dvals[i] > 0.0) != (dvals[i + 1] > 0.0) && dvals[i + 1] != 0.0 {
-            breaks.push(bisect(dg, grid[i], grid[i + 1]));
+            breaks.push(root_in(dg, grid[i], grid[i + 1])?);
         }
     }
     breaks.push(hi);
@@ -270,7 +228,7 @@ pub fn steady_states(p: &CstrParams) -> Result<SteadyStates> {
         if ga == 0.0 {
             temps.push(a);
         } else if gb != 0.0 && (ga > 0.0) != (gb > 0.0) {
-            temps.push(bisect(g, a, b));
+            temps.push(root_in(g, a, b)?);
         }
     }
     if g(hi) == 0.0 {
@@ -286,10 +244,13 @@ pub fn steady_states(p: &CstrParams) -> Result<SteadyStates> {
         .iter()
         .find(|s| s.residual.is_nan() || s.residual >= 1e-9)
     {
-        return Err(Error::Numerical(format!(
-            "steady state at T = {} °F has relative residual {:e}",
-            bad.t, bad.residual
-        )));
+        return Err(Error::NotCertified {
+            what: "steady state",
+            detail: format!(
+                "at T = {} °F the relative residual is {:e}",
+                bad.t, bad.residual
+            ),
+        });
     }
     Ok(SteadyStates { steady_states })
 }

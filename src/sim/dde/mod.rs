@@ -205,7 +205,7 @@ fn run(solver: &mut DdeSolver<'_>, observer: &mut dyn Observer) -> Result<()> {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for bad input (`t_end ≤ t0`, non-positive delays, NaN
-/// options, bad `output_step`, history dimension); [`Error::Numerical`](crate::Error::Numerical) for a non-finite
+/// options, bad `output_step`, history dimension); [`Error::NoConvergence`](crate::Error::NoConvergence) for a non-finite
 /// state (with its time), `max_steps` exceeded, or step-size underflow.
 ///
 /// # Example

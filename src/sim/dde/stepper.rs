@@ -62,7 +62,7 @@ impl<'a> DdeSolver<'a> {
     /// # Errors
     /// [`Error::InvalidParameter`] for `t_end ≤ t0`, non-finite times, non-positive or
     /// non-finite delays, bad tolerances or options, a history of the wrong dimension;
-    /// [`Error::Numerical`] if the right-hand side is not finite at `t0`.
+    /// [`Error::NoConvergence`] if the right-hand side is not finite at `t0`.
     pub fn new(
         sys: &'a dyn DdeSystem,
         history: &'a History,
@@ -347,9 +347,10 @@ impl<'a> DdeSolver<'a> {
         let t = self.t;
         self.rhs(t, t, true, 0);
         if let Some(i) = self.k[0].iter().position(|v| !v.is_finite()) {
-            return Err(Error::Numerical(format!(
-                "right-hand side component {i} is not finite at t = {t}"
-            )));
+            return Err(Error::NoConvergence {
+                method: "Dormand–Prince",
+                detail: format!("right-hand side component {i} is not finite at t = {t}"),
+            });
         }
         Ok(())
     }
@@ -396,17 +397,20 @@ impl<'a> DdeSolver<'a> {
     /// Attempts one step.
     ///
     /// # Errors
-    /// [`Error::Numerical`] when `max_steps` is exceeded, the step size underflows, or the
+    /// [`Error::NoConvergence`] when `max_steps` is exceeded, the step size underflows, or the
     /// state stays non-finite (the error names the time).
     pub fn step(&mut self) -> Result<StepOutcome> {
         if self.finished() {
             return Ok(StepOutcome::Finished);
         }
         if self.stats.steps + self.stats.rejected >= self.max_steps {
-            return Err(Error::Numerical(format!(
-                "maximum number of steps ({}) exceeded at t = {}",
-                self.max_steps, self.t
-            )));
+            return Err(Error::NoConvergence {
+                method: "Dormand–Prince",
+                detail: format!(
+                    "maximum number of steps ({}) exceeded at t = {}",
+                    self.max_steps, self.t
+                ),
+            });
         }
         let t = self.t;
         if self.restart {
@@ -429,9 +433,10 @@ impl<'a> DdeSolver<'a> {
             h = 0.5 * (tb - t);
         }
         if h.is_nan() || h < self.h_min_scale * t.abs().max(1.0) {
-            return Err(Error::Numerical(format!(
-                "step size underflow (h = {h:e}) at t = {t}"
-            )));
+            return Err(Error::NoConvergence {
+                method: "Dormand–Prince",
+                detail: format!("step size underflow (h = {h:e}) at t = {t}"),
+            });
         }
         let t_new = if lands { tb } else { t + h };
         // Stages with c = 1 just left of an input step.
@@ -495,9 +500,10 @@ impl<'a> DdeSolver<'a> {
         if !err.is_finite() {
             self.nonfinite += 1;
             if self.nonfinite >= 5 {
-                return Err(Error::Numerical(format!(
-                    "non-finite state near t = {t} (step {h:e})"
-                )));
+                return Err(Error::NoConvergence {
+                    method: "Dormand–Prince",
+                    detail: format!("non-finite state near t = {t} (step {h:e})"),
+                });
             }
             self.h = 0.1 * h;
             self.stats.rejected += 1;

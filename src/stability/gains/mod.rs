@@ -84,9 +84,10 @@
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
+use crate::num::bracketed_root;
 use crate::num::{Complex64Json, golden_section, tol};
 use crate::poly::Poly;
-use crate::stability::paper::{PaperCondition, bracketed_root};
+use crate::stability::paper::PaperCondition;
 use crate::stability::roots::spectral_abscissa;
 use num_complex::Complex64;
 use std::f64::consts::PI;

@@ -95,7 +95,7 @@ use crate::poly::{Poly, cauchy_bound};
 use faer::Mat;
 use num_complex::Complex64;
 
-pub use crate::lti::DelayEquation;
+use crate::lti::DelayEquation;
 
 mod certify;
 mod generator;
@@ -234,19 +234,6 @@ pub fn spectral_abscissa(plant: &Plant, k: f64) -> Result<f64> {
         nodes: None,
     };
     Ok(closed_loop_roots(plant, k, &opts)?.spectral_abscissa)
-}
-
-/// *Transitional* (for `stability::robust` until it uses [`ComplexLu`]): LU in place of a
-/// row-major d×d matrix; the determinant and the row permutation, `None` if exactly singular.
-pub(crate) fn lu_in_place(m: &mut [Complex64], d: usize) -> Option<(Complex64, Vec<usize>)> {
-    let lu = ComplexLu::new(m.to_vec(), d, 0.0)?;
-    m.copy_from_slice(lu.factors());
-    Some((lu.det(), lu.pivots().to_vec()))
-}
-
-/// *Transitional* (see [`lu_in_place`]): solves `LU x = b` in place (b already permuted).
-pub(crate) fn lu_solve(m: &[Complex64], d: usize, b: &mut [Complex64]) {
-    crate::num::lu::substitute(m, d, b);
 }
 
 // ---------------------------------------------------------------------------------------------
