@@ -250,7 +250,7 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
 pub fn reproduce(
     out: &mut String,
     dir: &std::path::Path,
-    s: &delaystab::report::reproduce::ReproduceSummary,
+    s: &delaystab::report::reproduce::ReproduceData,
 ) -> Result<()> {
     writeln!(
         out,

@@ -7,20 +7,26 @@
 //! result. Choices the paper leaves open (reference scaling, initial conditions, directions of
 //! the uncertainties; ERRATA 8–9) are stated in the report where they are made.
 
+use crate::analysis::robust::RobustnessReport;
 use crate::design::place::{PlacementMethod, place};
 use crate::error::{Error, Result};
+use crate::freq::margins::Margins;
 use crate::lti::ss::{Realization, StateSpace};
 use crate::lti::{Plant, parse_plant};
 use crate::poly::Poly;
+use crate::report::cstr::PaperComparison;
 use crate::report::csv::Table;
 use crate::report::figures::{
     BetaFamily, ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
     beta_family_nyquist, nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
 use crate::sim::model::{Loop, PlantModel};
+use crate::sim::run::RunReport;
 use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
+use crate::stability::gains::{BestGain, GainInterval};
 use crate::stability::paper;
+use crate::stability::region::RegionSummary;
 use num_complex::Complex64;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -105,32 +111,141 @@ pub struct FigureFile {
     pub caption: String,
 }
 
-/// What `reproduce` produced (also written as `summary.json`).
+/// What `reproduce` computed, typed: `summary.json` is its serialization.
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct ReproduceSummary {
+pub struct ReproduceData {
     /// One row per claim.
     pub claims: Vec<Claim>,
     /// The figures.
     pub figures: Vec<FigureFile>,
-    /// Key numbers (machine-readable).
-    pub numbers: serde_json::Value,
+    /// Key numbers (machine-readable). In `summary.json` every object's keys are sorted
+    /// (the file's shape since issue 4), so they are written through `serde_json::Value`.
+    #[serde(serialize_with = "sorted_keys")]
+    pub numbers: ReproduceNumbers,
 }
 
-struct Section {
-    title: String,
-    html: String,
+/// The key numbers of the report, one field per key of `summary.json`'s `numbers` (each
+/// `None` only until its section has run; [`compute`] fills them all, `best_gain` when the
+/// plant has one).
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct ReproduceNumbers {
+    /// F placing {−1, −3, −5} in each realization (by name).
+    #[serde(rename = "F_by_realization", skip_serializing_if = "Option::is_none")]
+    pub f_by_realization: Option<std::collections::BTreeMap<String, Vec<f64>>>,
+    /// F placing {−1, −2, −3} in MATLAB's `tf2ss` coordinates.
+    #[serde(rename = "F_tf2ss_poles_123", skip_serializing_if = "Option::is_none")]
+    pub f_tf2ss_poles_123: Option<Vec<f64>>,
+    /// The best static gain of the paper's plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_gain: Option<BestGain>,
+    /// Corollary 1's `(k₁, k₂)` (with α).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub corollary1: Option<[f64; 2]>,
+    /// Corollary 1's ω_c2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub corollary1_omega_c2: Option<f64>,
+    /// The CSTR model against the paper's printed plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cstr: Option<PaperComparison>,
+    /// The nonlinear CSTR under the predictor–controller.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cstr_predictor: Option<RunReport>,
+    /// The exact stabilizing gain set of the paper's plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_stabilizing_gains: Option<Vec<GainInterval>>,
+    /// Fig. 5: the measured decay rate of the prediction error.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig5_decay_rate: Option<f64>,
+    /// Fig. 5: the static loop's spectral abscissa.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig5_spectral_abscissa: Option<f64>,
+    /// Fig. 6: stable ±16 % corners (of 16).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig6_corners_stable: Option<usize>,
+    /// Fig. 6 with the delay 12 % short.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig6_delay_minus12: Option<RunReport>,
+    /// Fig. 6 with the delay 12 % long.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig6_delay_plus12: Option<RunReport>,
+    /// Fig. 6, nominal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig6_nominal: Option<RunReport>,
+    /// Fig. 6: stable single ±16 % variations (of 8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig6_single_variations_stable: Option<usize>,
+    /// Fig. 7: the predictor with the outer PID.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig7_pid_predictor: Option<RunReport>,
+    /// Fig. 7: See's PID alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig7_see_alone: Option<RunReport>,
+    /// Fig. 7: See's predictor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fig7_see_predictor: Option<RunReport>,
+    /// Margins of the static loop at k = 600.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margins_k600: Option<Margins>,
+    /// Lemma 2 against the exact region.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region_summary: Option<RegionSummary>,
+    /// Exact delay, pole and gain mismatch of the Fig. 6 design.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<RobustnessReport>,
+    /// Lemma 2's delay bound `1/a − 2ζ/ω_n`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_bound: Option<f64>,
+}
+
+/// Serializes through `serde_json::Value`, whose objects keep their keys sorted (as
+/// `summary.json` always had them); NaN becomes `null`.
+fn sorted_keys<T: serde::Serialize, S: serde::Serializer>(
+    v: &T,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(
+        &serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+        s,
+    )
+}
+
+/// A figure of the report, computed and not yet written: its file names and caption, the
+/// figure and its CSV data.
+#[derive(Debug, Clone)]
+pub struct FigureOutput {
+    /// Names and caption (as listed in `summary.json`).
+    pub file: FigureFile,
+    /// The figure (drawn to SVG by [`render`]).
+    pub figure: Figure,
+    /// The CSV data file's text.
+    pub csv: String,
+}
+
+/// A section of `index.html`: its title and HTML body.
+#[derive(Debug, Clone)]
+pub struct Section {
+    /// Title.
+    pub title: String,
+    /// HTML body (figures referenced by file name).
+    pub html: String,
+}
+
+/// Everything `reproduce` writes, computed and not yet written ([`compute`] → [`render`]).
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The typed data (`summary.json`).
+    pub data: ReproduceData,
+    /// The figures, in order (their files are listed in `data.figures`).
+    pub figures: Vec<FigureOutput>,
+    /// The report's sections.
+    pub sections: Vec<Section>,
 }
 
 struct Builder {
-    dir: std::path::PathBuf,
     claims: Vec<Claim>,
-    figures: Vec<FigureFile>,
+    figures: Vec<FigureOutput>,
     sections: Vec<Section>,
-    numbers: serde_json::Map<String, serde_json::Value>,
-}
-
-fn io(path: &Path, e: std::io::Error) -> Error {
-    Error::io(path, e)
+    numbers: ReproduceNumbers,
 }
 
 pub use crate::report::html::esc;
@@ -165,30 +280,19 @@ impl Builder {
         });
     }
 
-    fn number(&mut self, key: &str, v: impl serde::Serialize) {
-        self.numbers.insert(
-            key.into(),
-            serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
-        );
-    }
-
-    fn write(&self, name: &str, text: &str) -> Result<()> {
-        let path = self.dir.join(name);
-        std::fs::write(&path, text).map_err(|e| io(&path, e))
-    }
-
-    /// Writes a figure (SVG + CSV) and returns the HTML that shows it.
+    /// Keeps a figure (SVG + CSV, written by [`render`]) and returns the HTML that shows it.
     fn figure(&mut self, id: &str, fig: &Figure, csv: String) -> Result<String> {
-        let svg = fig.svg()?;
         let svg_name = format!("{id}.svg");
         let csv_name = format!("{id}.csv");
-        self.write(&svg_name, &svg)?;
-        self.write(&csv_name, &csv)?;
-        self.figures.push(FigureFile {
-            id: id.into(),
-            svg: svg_name.clone(),
-            csv: csv_name.clone(),
-            caption: fig.caption.clone(),
+        self.figures.push(FigureOutput {
+            file: FigureFile {
+                id: id.into(),
+                svg: svg_name.clone(),
+                csv: csv_name.clone(),
+                caption: fig.caption.clone(),
+            },
+            figure: fig.clone(),
+            csv,
         });
         Ok(crate::report::html::figure(
             id,
@@ -220,18 +324,27 @@ fn paper_plant() -> Result<Plant> {
 }
 
 /// Regenerates the paper into `dir`: `index.html`, one SVG and one CSV per figure, and
-/// `summary.json`.
+/// `summary.json` ([`compute`], then [`render`]).
 ///
 /// # Errors
 /// [`Error::Io`] when `dir` cannot be written; numerical failures of any step.
-pub fn reproduce(dir: &Path) -> Result<ReproduceSummary> {
-    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+pub fn reproduce(dir: &Path) -> Result<ReproduceData> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let r = compute()?;
+    render(&r, dir)?;
+    Ok(r.data)
+}
+
+/// Computes every claim, number and figure of the report (no file is written).
+///
+/// # Errors
+/// Numerical failures of any step.
+pub fn compute() -> Result<Reproduction> {
     let mut b = Builder {
-        dir: dir.to_path_buf(),
         claims: Vec::new(),
         figures: Vec::new(),
         sections: Vec::new(),
-        numbers: serde_json::Map::new(),
+        numbers: ReproduceNumbers::default(),
     };
     let plant = paper_plant()?;
     let analysis = analyze(&plant)?;
@@ -243,17 +356,35 @@ pub fn reproduce(dir: &Path) -> Result<ReproduceSummary> {
     robustness(&mut b)?;
     region(&mut b)?;
     cstr(&mut b)?;
-    let summary = ReproduceSummary {
-        claims: b.claims.clone(),
-        figures: b.figures.clone(),
-        numbers: serde_json::Value::Object(b.numbers.clone()),
+    Ok(Reproduction {
+        data: ReproduceData {
+            claims: b.claims,
+            figures: b.figures.iter().map(|f| f.file.clone()).collect(),
+            numbers: b.numbers,
+        },
+        figures: b.figures,
+        sections: b.sections,
+    })
+}
+
+/// Writes a computed report into `dir` (which must exist): each figure's SVG and CSV,
+/// `summary.json` and `index.html`.
+///
+/// # Errors
+/// [`Error::Io`] when a file cannot be written; drawing errors of [`crate::plot`].
+pub fn render(r: &Reproduction, dir: &Path) -> Result<()> {
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))
     };
-    b.write(
-        "summary.json",
-        &serde_json::to_string_pretty(&summary).map_err(|e| Error::io("summary.json", e.into()))?,
-    )?;
-    b.write("index.html", &html(&b))?;
-    Ok(summary)
+    for f in &r.figures {
+        write(&f.file.svg, &f.figure.svg()?)?;
+        write(&f.file.csv, &f.csv)?;
+    }
+    let json = serde_json::to_string_pretty(&r.data)
+        .map_err(|e| Error::io(dir.join("summary.json"), e.into()))?;
+    write("summary.json", &json)?;
+    write("index.html", &html(r))
 }
 
 fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
@@ -268,7 +399,7 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
     };
     let tau_star = paper::lemma2_tau_bound(aa, zeta, wn);
     let tau_rounded = paper::lemma2_tau_bound(1.1772, 0.97, 5.4);
-    b.number("tau_bound", tau_star);
+    b.numbers.tau_bound = Some(tau_star);
     b.claim(
         "tau_bound",
         "Theorem 1 / Lemma 2: the loop is stabilisable since τ = 0.25 < 1/a − 2ζ/ω_n (Section 4)",
@@ -290,8 +421,8 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
     })?;
     let exact = a.stabilizing_gains.first().copied();
     let (k1, k2) = (c1.k1, c1.k2);
-    b.number("corollary1", [k1, k2]);
-    b.number("corollary1_omega_c2", c1.omega_c2);
+    b.numbers.corollary1 = Some([k1, k2]);
+    b.numbers.corollary1_omega_c2 = Some(c1.omega_c2);
     let g0 = plant.dc_gain().unwrap_or(f64::NAN).abs();
     let gc = plant.freq_response(c1.omega_c2).norm();
     b.claim(
@@ -320,7 +451,7 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
         })
         .collect::<Vec<_>>()
         .join(" ∪ ");
-    b.number("exact_stabilizing_gains", &a.stabilizing_gains);
+    b.numbers.exact_stabilizing_gains = Some(a.stabilizing_gains.clone());
     let agree = exact.is_some_and(|i| {
         i.lo.is_some_and(|lo| (lo - k1).abs() < 1e-6 * k1)
             && i.hi.is_some_and(|hi| (hi - k2).abs() < 1e-6 * k2)
@@ -340,7 +471,7 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
         ),
     );
     if let Some(best) = &a.best_gain {
-        b.number("best_gain", best);
+        b.numbers.best_gain = Some(*best);
         b.claim(
             "best_gain",
             "(not in the paper) the gain with the fastest guaranteed decay",
@@ -410,7 +541,7 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
     let poles = [-1.0, -3.0, -5.0].map(|x| Complex64::new(x, 0.0));
     let mut rows = String::new();
     let mut any = None;
-    let mut fs = serde_json::Map::new();
+    let mut fs = std::collections::BTreeMap::new();
     for r in Realization::ALL {
         let ss = StateSpace::from_plant(plant, r)?;
         let pl = place(&ss, &poles, PlacementMethod::Auto)?;
@@ -428,7 +559,7 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
         if dist.min(dist_rev) < 0.01 {
             any = Some(r);
         }
-        fs.insert(r.name().into(), serde_json::json!(pl.f));
+        fs.insert(r.name().to_string(), pl.f.clone());
         let _ = write!(
             rows,
             "<tr><td>{}</td><td>[{}]</td><td>{:.1e}</td></tr>",
@@ -437,7 +568,7 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
             pl.max_pole_error
         );
     }
-    b.number("F_by_realization", serde_json::Value::Object(fs));
+    b.numbers.f_by_realization = Some(fs);
     // The printed F in MATLAB's tf2ss coordinates for the poles {−1, −2, −3} instead.
     let alt_poles = [-1.0, -2.0, -3.0].map(|x| Complex64::new(x, 0.0));
     let tf2ss = StateSpace::from_plant(plant, Realization::MatlabTf2ss)?;
@@ -447,7 +578,7 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
         .zip(PAPER_F)
         .map(|(a, p)| (a - p).abs())
         .fold(0.0, f64::max);
-    b.number("F_tf2ss_poles_123", &f_alt);
+    b.numbers.f_tf2ss_poles_123 = Some(f_alt.clone());
     b.claim(
         "F",
         "F = [−3.33 −5.88 40.43] places the poles at {−1, −3, −5} (Section 4)",
@@ -498,8 +629,8 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
             .fold(0.0, f64::max)
     };
     let rate = (env(10.0) / env(2.0)).ln() / 8.0;
-    b.number("fig5_decay_rate", rate);
-    b.number("fig5_spectral_abscissa", sigma);
+    b.numbers.fig5_decay_rate = Some(rate);
+    b.numbers.fig5_spectral_abscissa = Some(sigma);
     b.claim(
         "fig5",
         "Fig. 5: the prediction error ŷ − y tends to 0 (error dynamics eq. 15)",
@@ -535,11 +666,11 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     minus.set_delay(0.22)?;
     let minus = minus.run()?;
     let var = parameter_variations(plant)?;
-    b.number("fig6_delay_plus12", plus.report());
-    b.number("fig6_delay_minus12", minus.report());
-    b.number("fig6_nominal", nominal.report());
-    b.number("fig6_single_variations_stable", var.singles_stable);
-    b.number("fig6_corners_stable", var.corners_stable);
+    b.numbers.fig6_delay_plus12 = Some(plus.report());
+    b.numbers.fig6_delay_minus12 = Some(minus.report());
+    b.numbers.fig6_nominal = Some(nominal.report());
+    b.numbers.fig6_single_variations_stable = Some(var.singles_stable);
+    b.numbers.fig6_corners_stable = Some(var.corners_stable);
     b.claim(
         "fig6_delay",
         "Fig. 6: the scheme stays stable with 12 % uncertainty in the delay",
@@ -613,13 +744,9 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     let ours = run(FIG7_PID_PREDICTOR)?;
     let see_pred = run(FIG7_SEE_PREDICTOR)?;
     let see_alone = run(FIG7_SEE_ALONE)?;
-    for (key, r) in [
-        ("fig7_pid_predictor", &ours),
-        ("fig7_see_predictor", &see_pred),
-        ("fig7_see_alone", &see_alone),
-    ] {
-        b.number(key, r.report());
-    }
+    b.numbers.fig7_pid_predictor = Some(ours.report());
+    b.numbers.fig7_see_predictor = Some(see_pred.report());
+    b.numbers.fig7_see_alone = Some(see_alone.report());
     let verdict = |r: &LoopRun| {
         if r.stable() {
             format!(
@@ -813,7 +940,7 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
     }
     let hr = b.figure("roots", &fr, csv.into_string())?;
     let m = crate::freq::margins::margins(plant, PAPER_K)?;
-    b.number("margins_k600", &m);
+    b.numbers.margins_k600 = Some(m.clone());
     if let Some(dm) = m.delay_margin.and_then(|d| d.delay) {
         b.claim(
             "delay_margin",
@@ -835,7 +962,7 @@ fn robustness(b: &mut Builder) -> Result<()> {
     use crate::analysis::robust::{RobustOptions, robustness};
     use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
     let rep = robustness(&shipped(FIG6_NOMINAL)?, &RobustOptions::default())?;
-    b.number("robustness", &rep);
+    b.numbers.robustness = Some(rep.clone());
     let ivs = |p: &crate::analysis::robust::ParameterRobustness| {
         p.intervals
             .iter()
@@ -917,7 +1044,7 @@ fn region(b: &mut Builder) -> Result<()> {
     use crate::stability::region::{region_sweep, stabilizability_limit};
     let grid = region_sweep(0.0..=1.5, 1.0..=10.0, 61, 4, &|_, _| {})?;
     let sum = grid.summary();
-    b.number("region_summary", &sum);
+    b.numbers.region_summary = Some(sum.clone());
     let cstr = stabilizability_limit(10.51 / (2.0 * 29.26f64.sqrt()), 29.26f64.sqrt() / 1.1772)?;
     b.claim(
         "lemma2_exact",
@@ -960,7 +1087,7 @@ fn region(b: &mut Builder) -> Result<()> {
 fn cstr(b: &mut Builder) -> Result<()> {
     let p = crate::models::cstr::CstrParams::default();
     let cmp = crate::report::cstr::compare_with_paper(&p, PAPER_DELAY)?;
-    b.number("cstr", &cmp);
+    b.numbers.cstr = Some(cmp.clone());
     b.claim(
         "cstr_linearisation",
         "Linearising the CSTR of Table 1 at Table 2 gives 0.0646/((s − 1.1772)(s² + 10.51 s + 29.26))e^(−0.25s)",
@@ -992,7 +1119,7 @@ fn cstr(b: &mut Builder) -> Result<()> {
     }
     let _ = write!(html, "</table><p>{}</p>", esc(&cmp.verdict));
     let nl = run(CSTR_PREDICTOR)?;
-    b.number("cstr_predictor", nl.report());
+    b.numbers.cstr_predictor = Some(nl.report());
     b.claim(
         "cstr_closed_loop",
         "(not in the paper) the nonlinear reactor under a predictor designed on its own linearisation",
@@ -1045,11 +1172,11 @@ fn table2_plant_pretty(f: &crate::report::cstr::OperatingPointFit) -> String {
     .unwrap_or_else(|_| f.plant.clone())
 }
 
-fn html(b: &Builder) -> String {
-    let sections: Vec<(&str, &str)> = b
+fn html(r: &Reproduction) -> String {
+    let sections: Vec<(&str, &str)> = r
         .sections
         .iter()
         .map(|s| (s.title.as_str(), s.html.as_str()))
         .collect();
-    crate::report::html::page(&b.claims, &sections)
+    crate::report::html::page(&r.data.claims, &sections)
 }
