@@ -259,9 +259,13 @@ pub fn compare_with_paper(p: &CstrParams, measurement_delay: f64) -> Result<Pape
             continue;
         };
         let t = if (a0 - paper.a) * (a1 - paper.a) <= 0.0 {
-            let tol = 4.0 * f64::EPSILON * w[0].abs().max(w[1].abs());
-            let f = |t| unstable_pole(t).map_or(f64::NAN, |a| a - paper.a);
-            crate::num::bracketed_root(f, w[0], w[1], tol)?
+            // Bisection to adjacent floats (not the Illinois method, which stops 10⁻¹¹ off
+            // in a on this noisy function and would change the printed comparison).
+            crate::models::cstr::bisect(
+                |t| unstable_pole(t).map_or(f64::NAN, |a| a - paper.a),
+                w[0],
+                w[1],
+            )
         } else if (a0 - paper.a).abs() < (a1 - paper.a).abs() {
             w[0]
         } else {

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::error::{Error, Result, finite};
-use crate::num::{Complex64Json, bracketed_root};
+use crate::num::Complex64Json;
 use crate::poly::sort_roots;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -170,9 +170,38 @@ pub(crate) fn steady_state_at(p: &CstrParams, t: f64) -> Result<SteadyState> {
     })
 }
 
-/// Root of a sign change of `f` on `[a, b]` by [`bracketed_root`], to a few ulps.
-fn root_in(f: impl Fn(f64) -> f64, a: f64, b: f64) -> Result<f64> {
-    bracketed_root(f, a, b, 4.0 * f64::EPSILON * a.abs().max(b.abs()))
+/// Bisection of a sign change of `f` on `[a, b]` down to adjacent floating-point numbers;
+/// returns the end with the smaller |f|. Kept (not [`crate::num::bracketed_root`]): the steady
+/// states are printed to full precision (`cstr --json`, `summary.json`), and the Illinois
+/// method lands a few ulps away on this noisy heat balance (T by 6 ulps, the Jacobian's
+/// eigenvalues by 4·10⁻¹⁰), which would change those outputs.
+pub(crate) fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let (mut fa, fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    let mut fb = fb;
+    for _ in 0..2000 {
+        let m = 0.5 * (a + b);
+        if m <= a.min(b) || m >= a.max(b) {
+            break;
+        }
+        let fm = f(m);
+        if fm == 0.0 {
+            return m;
+        }
+        if (fm > 0.0) == (fa > 0.0) {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+            fb = fm;
+        }
+    }
+    if fa.abs() <= fb.abs() { a } else { b }
 }
 
 /// Number of grid intervals used to bracket roots of the heat balance and its slope.
@@ -216,7 +245,7 @@ pub fn steady_states(p: &CstrParams) -> Result<SteadyStates> {
         if dvals[i] == 0.0 {
             breaks.push(grid[i]);
         } else if (dvals[i] > 0.0) != (dvals[i + 1] > 0.0) && dvals[i + 1] != 0.0 {
-            breaks.push(root_in(dg, grid[i], grid[i + 1])?);
+            breaks.push(bisect(dg, grid[i], grid[i + 1]));
         }
     }
     breaks.push(hi);
@@ -228,7 +257,7 @@ pub fn steady_states(p: &CstrParams) -> Result<SteadyStates> {
         if ga == 0.0 {
             temps.push(a);
         } else if gb != 0.0 && (ga > 0.0) != (gb > 0.0) {
-            temps.push(root_in(g, a, b)?);
+            temps.push(bisect(g, a, b));
         }
     }
     if g(hi) == 0.0 {
