@@ -9,7 +9,7 @@ use delaystab::design::predictor::{PredictorController, ReferenceScaling};
 use delaystab::lti::{Plant, parse_plant, ss::Realization};
 use delaystab::sim::dde::{DdeSystem, History, SolverOptions, solve};
 use delaystab::stability::gains::stabilizing_gains;
-use delaystab::stability::roots::DelayEquation;
+use delaystab::lti::DelayEquation;
 use num_complex::Complex64;
 
 fn paper_plant() -> Plant {

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use delaystab::Error;
 use delaystab::analysis::tune::{ControllerKind, Objective, TuneOptions, Tuning, tune};
@@ -190,13 +190,9 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
         region_text(&set)?
     };
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .map_err(Error::from)
-            .with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let csv = dir.join("pid_region.csv");
-        std::fs::write(&csv, pid_region_csv(&set))
-            .map_err(Error::from)
-            .with_context(|| format!("writing {}", csv.display()))?;
+        std::fs::write(&csv, pid_region_csv(&set)).map_err(|e| Error::io(&csv, e))?;
         let svg = dir.join("pid_region.svg");
         delaystab::plot::chart(
             &pid_region_chart(&set, "Exact PID stabilising set", &[])?,

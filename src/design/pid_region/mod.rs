@@ -260,7 +260,7 @@ impl Default for RegionOptions {
 /// # Errors
 /// [`Error::Design`] for a neutral loop (relative degree 1, unfiltered derivative, kd ≠ 0 in
 /// the plane); [`Error::InvalidParameter`] for non-finite gains, a derivative filter with
-/// `kp ≤ 0`; [`Error::Numerical`] when the spectral method fails.
+/// `kp ≤ 0`; [`Error::NoConvergence`] / [`Error::NotCertified`] when the spectral method fails.
 ///
 /// # Example
 /// ```
@@ -329,7 +329,7 @@ pub fn kp_range(lp: &PidLoop, plane: Plane) -> Result<Option<(f64, f64)>> {
     // stabilisable: conservative.
     let test = |kp: f64| -> Result<bool> {
         match test_exact(kp) {
-            Err(Error::Numerical(_)) => Ok(false),
+            Err(Error::NoConvergence { .. } | Error::NotCertified { .. }) => Ok(false),
             r => r,
         }
     };

@@ -15,9 +15,9 @@ use crate::design::predictor::{PredictorController, pid_closed_loop};
 use crate::error::{Error, Result, finite};
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
-use crate::stability::roots::{
-    DelayEquation, RootsOptions, lu_in_place, lu_solve, rightmost_roots,
-};
+use crate::lti::DelayEquation;
+use crate::num::ComplexLu;
+use crate::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;
 
 /// Where the PID sits.
@@ -174,15 +174,13 @@ impl PidLoop {
             Some(eq) => {
                 let d = eq.dim();
                 let m = eq.char_matrix(s);
-                let mut buf: Vec<Complex64> = (0..d * d).map(|k| m[(k / d, k % d)]).collect();
-                let Some((_, piv)) = lu_in_place(&mut buf, d) else {
+                let buf: Vec<Complex64> = (0..d * d).map(|k| m[(k / d, k % d)]).collect();
+                let Some(lu) = ComplexLu::new(buf, d, 0.0) else {
                     return Complex64::new(f64::INFINITY, 0.0);
                 };
-                let mut x: Vec<Complex64> = piv
-                    .iter()
-                    .map(|&i| Complex64::new(self.input[i], 0.0))
-                    .collect();
-                lu_solve(&buf, d, &mut x);
+                let b: Vec<Complex64> =
+                    self.input.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+                let x = lu.solve(&b);
                 let y: Complex64 = self.plant_ss.c.iter().zip(&x).map(|(c, xi)| xi * *c).sum();
                 y * (-s * self.plant.delay()).exp()
             }

@@ -103,9 +103,10 @@ impl<'a> Scanner<'a> {
             }
             w *= 2.0;
         }
-        Err(Error::Numerical(
-            "no frequency bound for the PID boundary search (is the loop neutral?)".into(),
-        ))
+        Err(Error::NoConvergence {
+            method: "PID boundary frequency bound",
+            detail: "no frequency bound for the PID boundary search (is the loop neutral?)".into(),
+        })
     }
 
     fn grid(&self, wmax: f64) -> Grid {
@@ -460,9 +461,10 @@ pub(crate) fn kp_scale(lp: &PidLoop) -> Result<f64> {
     if k.is_finite() && k > 0.0 {
         Ok(k)
     } else {
-        Err(Error::Numerical(
-            "loop transfer is zero or undefined".into(),
-        ))
+        Err(Error::Singular {
+            matrix: "the loop transfer C(s)H(s) (zero or undefined)",
+            at: None,
+        })
     }
 }
 

@@ -1,4 +1,9 @@
 //! Linearisation: the characteristic polynomial and `c (sI − J)⁻¹ b` by Faddeev–LeVerrier.
+//!
+//! Not [`crate::lti::ss::StateSpace::to_transfer`]: that conversion takes the numerator as a
+//! difference of two characteristic polynomials from eigenvalues, which on the CSTR's
+//! Jacobian (entries up to ~10⁴) leaves a spurious `7.6·10⁻¹⁰ s` term in a numerator that is a
+//! constant; Faddeev–LeVerrier's traces and products are exact to rounding for 3 × 3.
 
 use super::*;
 use crate::error::{Result, finite};
