@@ -96,6 +96,8 @@ pub enum Command {
         #[arg(long, default_value = "reproduce-out")]
         out: std::path::PathBuf,
     },
+    /// The interactive designer in the browser: a local server with one page (no network).
+    Designer(crate::designer_cmd::DesignerArgs),
     /// Run a closed-loop scenario (TOML) and summarise it.
     Simulate {
         /// The scenario file.
@@ -252,6 +254,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         Command::Robust(a) => out.push_str(&crate::robust_cmd::run(a)?),
         Command::Sweep(a) => out.push_str(&crate::sweep_cmd::run(a)?),
         Command::Region(a) => out.push_str(&crate::region_cmd::run(a)?),
+        Command::Designer(a) => out.push_str(&crate::designer_cmd::run(a)?),
         Command::Reproduce { out: dir } => {
             let summary = delaystab::report::reproduce::reproduce(dir)?;
             crate::text::reproduce(out, dir, &summary)?;

@@ -2,6 +2,7 @@
 //! Numerics never live here.
 
 mod cli;
+mod designer_cmd;
 mod plot_cmd;
 mod region_cmd;
 mod robust_cmd;

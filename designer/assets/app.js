@@ -1,0 +1,589 @@
+// delaystab designer: the page. It holds no numerics: it sends the design to the server,
+// which computes every number with the library, and draws the JSON it gets back.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const SVGNS = "http://www.w3.org/2000/svg";
+
+// ---- state --------------------------------------------------------------------------------
+
+const PAPER = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
+const state = {
+  form: "expression",
+  plant: PAPER,
+  ctl: "static",
+  k: 600,
+  poles: [], // [{re, im}]
+  that: null, // τ̂ (null: the plant's delay)
+  tau: null, // true delay (null: the plant's delay)
+  kp: 108, ki: 0.3, kd: 0.8,
+  horizon: null,
+  dist: -2,
+};
+let view = null; // the plant's cached view from /api/plant
+let evaluation = null;
+let seq = 0; // last request sent
+let applied = 0; // last answer drawn
+let plantSeq = 0;
+let timer = null;
+
+const num = (x) => (typeof x === "number" ? x : x === "inf" ? Infinity : x === "-inf" ? -Infinity : NaN);
+const fmt = (x, d = 4) => {
+  x = num(x);
+  if (!isFinite(x)) return x > 0 ? "∞" : x < 0 ? "−∞" : "—";
+  const a = Math.abs(x);
+  let s = a !== 0 && (a < 1e-3 || a >= 1e5) ? x.toExponential(d - 1) : x.toPrecision(d);
+  if (s.includes(".") && !s.includes("e")) s = s.replace(/0+$/, "").replace(/\.$/, "");
+  return s.replace("-", "−");
+};
+
+// ---- URL ----------------------------------------------------------------------------------
+
+function readUrl() {
+  const q = new URLSearchParams(location.search);
+  const f = (k) => (q.has(k) && q.get(k) !== "" && isFinite(+q.get(k)) ? +q.get(k) : null);
+  if (q.has("form")) state.form = q.get("form");
+  if (q.has("plant")) state.plant = q.get("plant");
+  if (q.has("ctl")) state.ctl = q.get("ctl");
+  for (const k of ["k", "kp", "ki", "kd", "dist"]) if (f(k) !== null) state[k] = f(k);
+  state.that = f("that");
+  state.tau = f("tau");
+  state.horizon = f("T");
+  if (q.has("poles")) {
+    state.poles = q.get("poles").split(",").filter((s) => s).map((s) => {
+      const [re, im] = s.split(":");
+      return { re: +re, im: im ? +im : 0 };
+    });
+  }
+  return q.has("plant");
+}
+
+function writeUrl() {
+  const q = new URLSearchParams();
+  q.set("form", state.form);
+  q.set("plant", state.plant);
+  q.set("ctl", state.ctl);
+  q.set("k", state.k);
+  if (state.poles.length) q.set("poles", state.poles.map((p) => (p.im ? `${p.re}:${p.im}` : `${p.re}`)).join(","));
+  if (state.that !== null) q.set("that", state.that);
+  if (state.tau !== null) q.set("tau", state.tau);
+  q.set("kp", state.kp); q.set("ki", state.ki); q.set("kd", state.kd);
+  if (state.horizon !== null) q.set("T", state.horizon);
+  q.set("dist", state.dist);
+  history.replaceState(null, "", "?" + q.toString());
+}
+
+// ---- requests -----------------------------------------------------------------------------
+
+async function post(path, body) {
+  const r = await fetch(path, {
+    method: "POST",
+    headers: { "Content-Type": "application/json" },
+    body: JSON.stringify(body),
+  });
+  let data;
+  try { data = await r.json(); } catch { data = { error: `HTTP ${r.status}`, field: "design" }; }
+  return { ok: r.ok, status: r.status, data };
+}
+
+function designBody() {
+  const hasPred = state.ctl === "predictor" || state.ctl === "pid_predictor";
+  const hasPid = state.ctl === "pid" || state.ctl === "pid_predictor";
+  return {
+    plant: { form: state.form, text: state.plant },
+    controller: {
+      kind: state.ctl,
+      gain: state.k,
+      poles: hasPred ? state.poles : [],
+      model_delay: hasPred ? state.that : null,
+      pid: hasPid ? { kp: state.kp, ki: state.ki, kd: state.kd } : null,
+    },
+    delay: state.tau,
+    horizon: state.horizon,
+    disturbance: state.dist,
+    seq: ++seq,
+  };
+}
+
+function schedule(delay = 25) {
+  writeUrl();
+  clearTimeout(timer);
+  timer = setTimeout(evaluate, delay);
+}
+
+async function evaluate() {
+  if (!view) return;
+  const body = designBody();
+  const mine = body.seq;
+  document.body.dataset.pending = String(mine);
+  const r = await post("/api/evaluate", body);
+  if (mine < applied || mine !== seq) return; // a newer request is out: drop this answer
+  applied = mine;
+  document.body.dataset.pending = "";
+  if (!r.ok) {
+    showParamError(r.data);
+    document.body.dataset.applied = String(mine);
+    return;
+  }
+  showParamError(null);
+  evaluation = r.data;
+  drawAll();
+  document.body.dataset.applied = String(mine);
+}
+
+async function loadPlant() {
+  const mine = ++plantSeq;
+  writeUrl();
+  $("plant-info").textContent = "computing the exact gain set and the (τ, k) chart…";
+  const r = await post("/api/plant", { form: state.form, text: state.plant });
+  if (mine !== plantSeq) return;
+  if (!r.ok) {
+    view = null;
+    showPlantError(r.data);
+    $("plant-info").textContent = "";
+    $("verdict").textContent = "—";
+    $("verdict").dataset.stable = "";
+    document.body.dataset.applied = "plant-error";
+    return;
+  }
+  showPlantError(null);
+  const first = !view || view.summary.order !== r.data.summary.order;
+  view = r.data;
+  if (first && state.poles.length !== view.summary.order) state.poles = view.default_poles.map((p) => ({ ...p }));
+  const gs = view.stabilizing_gains.map((i) => `${fmt(i.lo, 7)} < k < ${fmt(i.hi, 7)}`).join(" ∪ ");
+  $("plant-info").textContent = `G(s) = ${view.pretty}   ·   exact stabilising gains: ${gs || "none"}` +
+    (view.confirmed ? " (confirmed spectrally)" : "");
+  buildParams();
+  drawChart();
+  schedule(0);
+}
+
+// ---- errors -------------------------------------------------------------------------------
+
+function showPlantError(e) {
+  const box = $("plant-error");
+  if (!e) { box.hidden = true; $("plant").classList.remove("bad"); return; }
+  box.hidden = false;
+  $("plant").classList.add("bad");
+  $("plant-message").textContent = e.error;
+  const echo = $("plant-echo");
+  echo.textContent = "";
+  if (typeof e.position === "number") {
+    const t = [...state.plant];
+    const p = Math.min(e.position, t.length);
+    echo.append(t.slice(0, p).join(""));
+    const mark = document.createElement("mark");
+    mark.textContent = p < t.length ? t[p] : " ";
+    echo.append(mark, t.slice(p + 1).join(""), "\n" + " ".repeat(p) + "^");
+    box.dataset.position = String(e.position);
+  } else {
+    echo.textContent = state.plant;
+    delete box.dataset.position;
+  }
+}
+
+function showParamError(e) {
+  const box = $("param-error");
+  document.querySelectorAll(".param.bad").forEach((x) => x.classList.remove("bad"));
+  if (!e) { box.hidden = true; return; }
+  box.hidden = false;
+  box.textContent = `${e.field}: ${e.error}`;
+  box.dataset.field = e.field;
+  document.querySelectorAll(`.param[data-field="${e.field}"]`).forEach((x) => x.classList.add("bad"));
+  $("verdict").textContent = "—";
+  $("verdict").dataset.stable = "";
+}
+
+// ---- parameters ---------------------------------------------------------------------------
+
+// A slider with a number box; `get`/`set` read and write the state.
+function param(id, label, field, lo, hi, get, set) {
+  const row = document.createElement("div");
+  row.className = "param";
+  row.dataset.field = field;
+  const l = document.createElement("label");
+  l.textContent = label;
+  l.htmlFor = id + "-num";
+  const range = document.createElement("input");
+  range.type = "range";
+  range.id = id + "-range";
+  range.min = lo; range.max = hi;
+  range.step = (hi - lo) / 1000 || 1e-6;
+  const box = document.createElement("input");
+  box.type = "number";
+  box.id = id + "-num";
+  box.step = "any";
+  const v = get();
+  range.value = v; box.value = v;
+  range.addEventListener("input", () => { box.value = range.value; set(+range.value); schedule(); });
+  box.addEventListener("input", () => {
+    if (box.value === "" || !isFinite(+box.value)) return;
+    set(+box.value);
+    if (+box.value < +range.min) range.min = box.value;
+    if (+box.value > +range.max) range.max = box.value;
+    range.value = box.value;
+    schedule();
+  });
+  row.append(l, range, box);
+  return row;
+}
+
+function buildParams() {
+  const p = $("params");
+  p.textContent = "";
+  if (!view) return;
+  const g = view.gain_window, dw = view.delay_window;
+  const tau0 = view.summary.delay;
+  const hasPred = state.ctl === "predictor" || state.ctl === "pid_predictor";
+  const hasPid = state.ctl === "pid" || state.ctl === "pid_predictor";
+  if (state.ctl !== "pid") {
+    p.append(param("k", hasPred ? "injection gain k" : "gain k", "gain", num(g.lo), num(g.hi),
+      () => state.k, (v) => (state.k = v)));
+  }
+  if (hasPred) {
+    state.poles.forEach((pole, i) => {
+      p.append(param(`pole${i}`, `pole ${i + 1} (re)`, "poles", -20, 0, () => pole.re, (v) => (pole.re = v)));
+      p.append(param(`pole${i}im`, `pole ${i + 1} (im)`, "poles", -20, 20, () => pole.im, (v) => (pole.im = v)));
+    });
+    p.append(param("that", "model delay τ̂", "model_delay", 0, num(dw.hi),
+      () => (state.that ?? tau0), (v) => (state.that = v)));
+  }
+  if (hasPid) {
+    p.append(param("kp", "PID kp", "pid", 0, 1500, () => state.kp, (v) => (state.kp = v)));
+    p.append(param("ki", "PID ki", "pid", 0, 50, () => state.ki, (v) => (state.ki = v)));
+    p.append(param("kd", "PID kd", "pid", 0, 50, () => state.kd, (v) => (state.kd = v)));
+  }
+  p.append(param("tau", "true delay τ", "delay", 0, num(dw.hi), () => (state.tau ?? tau0), (v) => (state.tau = v)));
+  p.append(param("dist", "disturbance step", "disturbance", -10, 10, () => state.dist, (v) => (state.dist = v)));
+  p.append(param("T", "horizon", "horizon", 0.1, 200, () => state.horizon ?? 20, (v) => (state.horizon = v)));
+}
+
+// Colours a slider's track: green where `intervals` (JSON {lo, hi}) hold, red elsewhere.
+function colourTrack(range, intervals) {
+  if (!range) return;
+  const lo = +range.min, hi = +range.max;
+  const stops = [];
+  const pct = (x) => (100 * (Math.min(Math.max(x, lo), hi) - lo)) / (hi - lo);
+  let last = 0;
+  for (const iv of intervals) {
+    const a = pct(num(iv.lo)), b = pct(num(iv.hi));
+    if (b <= a) continue;
+    stops.push(`var(--bad) ${last}%`, `var(--bad) ${a}%`, `var(--good) ${a}%`, `var(--good) ${b}%`);
+    last = b;
+  }
+  stops.push(`var(--bad) ${last}%`, "var(--bad) 100%");
+  range.style.background = `linear-gradient(to right, ${stops.join(", ")})`;
+  range.dataset.intervals = JSON.stringify(intervals);
+}
+
+// ---- drawing ------------------------------------------------------------------------------
+
+function el(name, attrs, parent) {
+  const e = document.createElementNS(SVGNS, name);
+  for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
+  if (parent) parent.append(e);
+  return e;
+}
+
+function ticks(a, b, n = 5) {
+  const span = b - a;
+  if (!(span > 0) || !isFinite(span)) return [a];
+  const step0 = span / n, mag = Math.pow(10, Math.floor(Math.log10(step0)));
+  const step = [1, 2, 5, 10].map((m) => m * mag).find((s) => span / s <= n) || 10 * mag;
+  const out = [];
+  for (let t = Math.ceil(a / step) * step; t <= b + 1e-9 * span; t += step) out.push(Math.abs(t) < 1e-12 * span ? 0 : t);
+  return out;
+}
+
+// A frame with axes; returns the mapping functions.
+function frame(svg, xr, yr, xlabel, ylabel) {
+  svg.textContent = "";
+  const W = 420, H = 320, L = 56, R = 12, T = 12, B = 40;
+  const X = (x) => L + ((x - xr[0]) / (xr[1] - xr[0])) * (W - L - R);
+  const Y = (y) => H - B - ((y - yr[0]) / (yr[1] - yr[0])) * (H - T - B);
+  el("rect", { x: L, y: T, width: W - L - R, height: H - T - B, class: "plot-bg" }, svg);
+  for (const t of ticks(xr[0], xr[1])) {
+    el("line", { x1: X(t), x2: X(t), y1: T, y2: H - B, class: "grid" }, svg);
+    el("text", { x: X(t), y: H - B + 14, class: "tick", "text-anchor": "middle" }, svg).textContent = fmt(t, 3);
+  }
+  for (const t of ticks(yr[0], yr[1])) {
+    el("line", { x1: L, x2: W - R, y1: Y(t), y2: Y(t), class: "grid" }, svg);
+    el("text", { x: L - 4, y: Y(t) + 4, class: "tick", "text-anchor": "end" }, svg).textContent = fmt(t, 3);
+  }
+  el("text", { x: (L + W - R) / 2, y: H - 6, class: "label", "text-anchor": "middle" }, svg).textContent = xlabel;
+  el("text", { x: 12, y: (T + H - B) / 2, class: "label", "text-anchor": "middle",
+    transform: `rotate(-90 12 ${(T + H - B) / 2})` }, svg).textContent = ylabel;
+  const clip = "c" + svg.id;
+  const defs = el("defs", {}, svg);
+  const cp = el("clipPath", { id: clip }, defs);
+  el("rect", { x: L, y: T, width: W - L - R, height: H - T - B }, cp);
+  const g = el("g", { "clip-path": `url(#${clip})` }, svg);
+  return { X, Y, g, L, R, T, B, W, H };
+}
+
+function polyline(f, xs, ys, cls) {
+  let d = "";
+  let pen = false;
+  for (let i = 0; i < xs.length; i++) {
+    const x = f.X(xs[i]), y = f.Y(ys[i]);
+    if (!isFinite(x) || !isFinite(y) || Math.abs(y) > 1e6 || Math.abs(x) > 1e6) { pen = false; continue; }
+    d += (pen ? "L" : "M") + x.toFixed(1) + " " + y.toFixed(1);
+    pen = true;
+  }
+  return el("path", { d, class: cls }, f.g);
+}
+
+function legend(svg, f, items) {
+  items.forEach(([cls, text], i) => {
+    const y = f.T + 14 + 14 * i, x = f.W - f.R - 110;
+    el("line", { x1: x, x2: x + 18, y1: y - 4, y2: y - 4, class: cls }, svg);
+    el("text", { x: x + 22, y, class: "tick" }, svg).textContent = text;
+  });
+}
+
+function extent(vals, pad = 0.08) {
+  let a = Infinity, b = -Infinity;
+  for (const v of vals) if (isFinite(v)) { a = Math.min(a, v); b = Math.max(b, v); }
+  if (!isFinite(a)) return [-1, 1];
+  if (a === b) { a -= 1; b += 1; }
+  const p = (b - a) * pad;
+  return [a - p, b + p];
+}
+
+function drawNyquist() {
+  const svg = $("nyquist");
+  const n = evaluation.nyquist;
+  if (!n) {
+    svg.textContent = "";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent =
+      "Nyquist: loops with a static gain k only (the PID's L(jω) is not in the library)";
+    return;
+  }
+  const re = n.points.map((p) => p.re), im = n.points.map((p) => p.im);
+  // Window: the curve where |L| ≤ 4 max(1, |crossings|), with −1 and 0 inside.
+  const lim = 6;
+  const rs = re.filter((x, i) => Math.hypot(x, im[i]) < lim).concat([-1.2, 0.2]);
+  const is = im.filter((x, i) => Math.hypot(re[i], x) < lim).concat([0.5, -0.5]);
+  const xr = extent(rs), yr0 = extent(is.concat(is.map((v) => -v)));
+  const f = frame(svg, xr, yr0, "Re L(jω)", "Im L(jω)");
+  polyline(f, re, im.map((v) => -v), "mirror");
+  polyline(f, re, im, "curve");
+  el("circle", { cx: f.X(-1), cy: f.Y(0), r: 4, class: "critical" }, f.g);
+  legend(svg, f, [["curve", n.basis === "injection" ? `k·G e^(−τ̂s), k=${fmt(n.k)}` : `k·G e^(−τs), k=${fmt(n.k)}`], ["mirror", "ω < 0"]]);
+}
+
+function drawRoots() {
+  const svg = $("roots");
+  const rs = evaluation.roots;
+  const xr = extent(rs.map((r) => r.re).concat([0, 0.5]), 0.15);
+  const yr = extent(rs.map((r) => r.im).concat(rs.map((r) => -r.im)), 0.15);
+  const f = frame(svg, xr, yr, "Re s", "Im s");
+  el("rect", { x: f.X(0), y: f.T, width: Math.max(0, f.W - f.R - f.X(0)), height: f.H - f.T - f.B, class: "rhp" }, f.g);
+  el("line", { x1: f.X(0), x2: f.X(0), y1: f.T, y2: f.H - f.B, class: "axis" }, f.g);
+  for (const r of rs) el("circle", { cx: f.X(r.re), cy: f.Y(r.im), r: 4.5, class: r.re > 0 ? "root bad" : "root" }, f.g);
+  const right = Math.max(...rs.map((r) => r.re));
+  svg.dataset.rightmost = String(right);
+  el("text", { x: f.L + 6, y: f.T + 14, class: "tick" }, svg).textContent = `rightmost Re s = ${fmt(right, 5)}`;
+}
+
+function drawResponse() {
+  const svg = $("response");
+  const r = evaluation.response;
+  const ys = r.y.concat(r.r).concat(r.y_hat || []);
+  let yr = extent(ys);
+  // An unstable response grows without bound: keep the window readable.
+  yr = [Math.max(yr[0], -10), Math.min(yr[1], 10)];
+  if (!(yr[1] > yr[0])) yr = [-1, 2];
+  const f = frame(svg, [0, r.t[r.t.length - 1]], yr, "t", "y");
+  polyline(f, r.t, r.r, "ref");
+  if (r.y_hat) polyline(f, r.t, r.y_hat, "yhat");
+  polyline(f, r.t, r.y, "curve");
+  if (r.disturbance_at !== null) {
+    el("line", { x1: f.X(r.disturbance_at), x2: f.X(r.disturbance_at), y1: f.T, y2: f.H - f.B, class: "dist" }, f.g);
+  }
+  const items = [["curve", "y"], ["ref", "r"]];
+  if (r.y_hat) items.push(["yhat", "ŷ (predictor)"]);
+  legend(svg, f, items);
+}
+
+let chartFrame = null;
+function drawChart() {
+  const svg = $("chart");
+  if (state.ctl === "pid") {
+    svg.textContent = "";
+    $("chart-title").textContent = "(ki, kd) region";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note", id: "pid-region-note" }, svg).textContent =
+      "(ki, kd) region: needs the PID module";
+    chartFrame = null;
+    return;
+  }
+  $("chart-title").textContent = "(τ, k) stability chart";
+  if (!view) return;
+  const c = view.chart;
+  const xr = [num(c.tau_range.lo), num(c.tau_range.hi)], yr = [num(c.k_range.lo), num(c.k_range.hi)];
+  const f = frame(svg, xr, yr, "delay τ", "gain k");
+  const dx = (xr[1] - xr[0]) / c.nx, dy = (yr[1] - yr[0]) / c.ny;
+  for (let i = 0; i < c.nx; i++) {
+    let j = 0;
+    while (j < c.ny) {
+      if (c.stable[j * c.nx + i] !== "1") { j++; continue; }
+      let j2 = j;
+      while (j2 < c.ny && c.stable[j2 * c.nx + i] === "1") j2++;
+      const x0 = f.X(xr[0] + i * dx), x1 = f.X(xr[0] + (i + 1) * dx);
+      const y0 = f.Y(yr[0] + j2 * dy), y1 = f.Y(yr[0] + j * dy);
+      el("rect", { x: x0, y: y0, width: x1 - x0 + 0.3, height: y1 - y0, class: "stable-cell" }, f.g);
+      j = j2;
+    }
+  }
+  for (const b of c.boundaries) polyline(f, b.map((p) => p[0]), b.map((p) => p[1]), "boundary");
+  if (c.paper_tau_bound !== null) {
+    const x = f.X(c.paper_tau_bound);
+    el("line", { x1: x, x2: x, y1: f.T, y2: f.H - f.B, class: "dist" }, f.g);
+  }
+  chartFrame = f;
+  el("g", { id: "chart-point" }, f.g);
+}
+
+function drawChartPoint() {
+  if (!chartFrame) return;
+  const g = $("chart-point");
+  if (!g) return;
+  g.textContent = "";
+  const p = evaluation.chart_point;
+  if (!p) return;
+  el("circle", { cx: chartFrame.X(p[0]), cy: chartFrame.Y(p[1]), r: 5, class: evaluation.verdict.stable ? "point" : "point bad" }, g);
+}
+
+function drawVerdict() {
+  const v = evaluation.verdict, m = evaluation.margins;
+  const parts = [
+    v.stable ? "STABLE" : "UNSTABLE",
+    `spectral abscissa ${fmt(v.spectral_abscissa, 5)}`,
+  ];
+  if (m.gain_margin) parts.push(`gain margin ×${fmt(m.gain_margin.lo)} … ×${fmt(m.gain_margin.hi)}` +
+    (m.gain_margin_db ? ` (${fmt(m.gain_margin_db.lo, 3)} … ${fmt(m.gain_margin_db.hi, 3)} dB)` : ""));
+  else parts.push("gain margin —");
+  if (m.phase_margin_deg !== null) parts.push(`phase margin ${fmt(m.phase_margin_deg, 3)}° at ω = ${fmt(m.omega, 3)}`);
+  else if (m.basis !== "static_loop") parts.push("phase margin — (static loops)");
+  parts.push(m.delay_margin === null ? "delay margin —" : `delay margin ${fmt(m.delay_margin)}`);
+  const dr = evaluation.delay_range;
+  parts.push(dr ? `true delay tolerated: ${fmt(dr.lo)} ≤ τ ≤ ${fmt(dr.hi)}` : "unstable at this true delay");
+  if (evaluation.feedback_gain) parts.push(`F = [${evaluation.feedback_gain.map((x) => fmt(x, 5)).join(", ")}], N̄ = ${fmt(evaluation.reference_gain, 5)}`);
+  const box = $("verdict");
+  box.textContent = parts.join("  ·  ");
+  box.dataset.stable = String(v.stable);
+  box.dataset.abscissa = String(v.spectral_abscissa);
+  box.className = v.stable ? "good" : "bad";
+}
+
+function drawAll() {
+  drawVerdict();
+  drawNyquist();
+  drawRoots();
+  drawResponse();
+  drawChartPoint();
+  colourTrack($("k-range"), evaluation.gain_set);
+  colourTrack($("tau-range"), evaluation.delay_intervals);
+}
+
+// ---- buttons ------------------------------------------------------------------------------
+
+function download(name, text, type) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  a.textContent = name;
+  return a;
+}
+
+function say(text, links) {
+  const o = $("output");
+  o.textContent = text;
+  for (const l of links || []) { o.append(" "); o.append(l); }
+}
+
+async function onExport() {
+  const r = await post("/api/export", designBody());
+  if (!r.ok) return showParamError(r.data);
+  const a = download("designer.toml", r.data.toml, "application/toml");
+  say("scenario: ", [a]);
+  const pre = document.createElement("pre");
+  pre.id = "toml";
+  pre.textContent = r.data.toml;
+  $("output").append(pre);
+  a.click();
+}
+
+async function onCopy() {
+  const r = await post("/api/export", designBody());
+  if (!r.ok) return showParamError(r.data);
+  const cmd = r.data.cli;
+  let copied = false;
+  try { await navigator.clipboard.writeText(cmd); copied = true; } catch { copied = false; }
+  say(copied ? "copied: " : "command: ");
+  const code = document.createElement("code");
+  code.id = "cli";
+  code.textContent = cmd;
+  $("output").append(code);
+}
+
+async function onDownload() {
+  say("drawing the figures with the library's plot module…");
+  const r = await post("/api/figures", designBody());
+  if (!r.ok) return showParamError(r.data);
+  const links = r.data.files.map((f) => download(f.name, f.content, f.name.endsWith(".svg") ? "image/svg+xml" : "text/csv"));
+  say("figures and data:", links);
+  for (const a of links) a.click();
+}
+
+async function onTune() {
+  const r = await post("/api/tune", designBody());
+  if (!r.ok) return showParamError(r.data);
+  say(r.data.available ? "tuned" : `tune: ${r.data.message}`);
+}
+
+// ---- start --------------------------------------------------------------------------------
+
+function syncInputs() {
+  $("form").value = state.form;
+  $("plant").value = state.plant;
+  document.querySelectorAll('input[name="ctl"]').forEach((r) => (r.checked = r.value === state.ctl));
+}
+
+async function start() {
+  const fromUrl = readUrl();
+  if (!fromUrl) {
+    try {
+      const c = await (await fetch("/api/config")).json();
+      if (c.plant) { state.form = c.plant.form; state.plant = c.plant.text; }
+    } catch { /* defaults */ }
+  }
+  syncInputs();
+  let ptimer = null;
+  $("plant").addEventListener("input", () => {
+    state.plant = $("plant").value;
+    clearTimeout(ptimer);
+    ptimer = setTimeout(loadPlant, 250);
+  });
+  $("form").addEventListener("change", () => {
+    state.form = $("form").value;
+    if (state.form === "third_order" && !/^[\d.,\s+-e]+$/.test(state.plant)) state.plant = "0.0646,1.1772,0.97,5.4,0.25";
+    if (state.form === "first_order" && !/^[\d.,\s+-e]+$/.test(state.plant)) state.plant = "1,1,0.5";
+    $("plant").value = state.plant;
+    state.tau = null; state.that = null;
+    loadPlant();
+  });
+  document.querySelectorAll('input[name="ctl"]').forEach((r) => r.addEventListener("change", () => {
+    state.ctl = r.value;
+    buildParams();
+    drawChart();
+    schedule(0);
+  }));
+  $("export").addEventListener("click", onExport);
+  $("copy").addEventListener("click", onCopy);
+  $("download").addEventListener("click", onDownload);
+  $("tune").addEventListener("click", onTune);
+  loadPlant();
+}
+
+document.addEventListener("DOMContentLoaded", start);

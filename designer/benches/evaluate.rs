@@ -1,0 +1,116 @@
+//! One slider move of the designer for the paper's plant: the server's work (validation, every
+//! panel's numbers, JSON), with the plant's cached parts warm, as the server runs it. Also the
+//! alternative measured for the decision "draw in the page from JSON or SVG from `plot`".
+//!
+//! Besides criterion's means it prints p50/p95 over a drag of 200 gain values (BENCHMARKS.md).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use delaystab::lti::Plant;
+use delaystab::stability::gains::GainSet;
+use delaystab_designer::engine::{self, GainSets};
+use delaystab_designer::input::*;
+use std::collections::HashMap;
+use std::hint::black_box;
+use std::sync::{Arc, Mutex};
+
+const CSTR: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
+
+#[derive(Default)]
+struct Cache(Mutex<HashMap<String, Arc<GainSet>>>);
+
+impl GainSets for Cache {
+    fn gains(&self, p: &Plant) -> Result<Arc<GainSet>, delaystab::Error> {
+        let key = p.to_string();
+        if let Some(g) = self.0.lock().unwrap().get(&key) {
+            return Ok(g.clone());
+        }
+        let g = Arc::new(delaystab::stability::gains::stabilizing_gains(p)?);
+        self.0.lock().unwrap().insert(key, g.clone());
+        Ok(g)
+    }
+}
+
+fn input(kind: ControllerKind, k: f64) -> DesignInput {
+    DesignInput {
+        plant: PlantInput {
+            form: PlantForm::Expression,
+            text: CSTR.into(),
+        },
+        controller: ControllerInput {
+            kind,
+            gain: k,
+            poles: [-1.0, -3.0, -5.0]
+                .iter()
+                .map(|&re| Pole { re, im: 0.0 })
+                .collect(),
+            model_delay: kind.has_predictor().then_some(0.25),
+            pid: kind.has_pid().then_some(PidGains {
+                kp: 108.0,
+                ki: 0.3,
+                kd: 0.8,
+            }),
+        },
+        delay: Some(0.25),
+        horizon: None,
+        disturbance: Some(-2.0),
+        seq: Some(1),
+    }
+}
+
+/// The whole request as the server handles it: parse, validate, evaluate, serialise.
+fn slider_move(i: &DesignInput, cache: &Cache) -> usize {
+    let d = engine::design(i).unwrap();
+    let e = engine::evaluate(&d, i.seq, cache).unwrap();
+    serde_json::to_vec(&e).unwrap().len()
+}
+
+fn percentiles(kind: ControllerKind, cache: &Cache) {
+    let mut t = Vec::new();
+    for j in 0..200 {
+        let k = 600.0 + 400.0 * (j as f64 / 199.0);
+        let i = input(kind, k);
+        let s = std::time::Instant::now();
+        black_box(slider_move(&i, cache));
+        t.push(s.elapsed().as_secs_f64() * 1e3);
+    }
+    t.sort_by(f64::total_cmp);
+    println!(
+        "designer drag {kind:?} k 600→1000, 200 moves: p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms",
+        t[100], t[190], t[199]
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let cache = Cache::default();
+    for kind in [ControllerKind::Static, ControllerKind::Predictor, ControllerKind::PidPredictor] {
+        let i = input(kind, 600.0);
+        slider_move(&i, &cache);
+        c.bench_function(&format!("designer/slider_move/{kind:?}"), |b| {
+            b.iter(|| slider_move(black_box(&i), &cache))
+        });
+        percentiles(kind, &cache);
+    }
+    // Parts of a static slider move.
+    let d = engine::design(&input(ControllerKind::Static, 600.0)).unwrap();
+    let e = engine::evaluate(&d, None, &cache).unwrap();
+    println!("designer parts (static, k = 600), µs: {:?}", e.timings_us);
+    println!(
+        "designer JSON of one answer: {} bytes",
+        serde_json::to_vec(&e).unwrap().len()
+    );
+    // The alternative: the library's SVG figures for the same move.
+    let view = engine::plant_view(&d.plant).unwrap();
+    c.bench_function("designer/figures_svg/Static", |b| {
+        b.iter(|| engine::figures(black_box(&d), &view).unwrap().len())
+    });
+    c.bench_function("designer/plant_view", |b| {
+        b.iter(|| engine::plant_view(black_box(&d.plant)).unwrap().chart.nx)
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    targets = bench
+}
+criterion_main!(benches);
