@@ -22,10 +22,13 @@ const state = {
 };
 let view = null; // the plant's cached view from /api/plant
 let evaluation = null;
+let robust = null; // the delay range and scan margins (/api/robustness), after each answer
+let robustPending = 0;
 let seq = 0; // last request sent
 let applied = 0; // last answer drawn
 let plantSeq = 0;
 let timer = null;
+let ptimer = null;
 
 const num = (x) => (typeof x === "number" ? x : x === "inf" ? Infinity : x === "-inf" ? -Infinity : NaN);
 const fmt = (x, d = 4) => {
@@ -108,7 +111,7 @@ function designBody() {
 function schedule(delay = 25) {
   writeUrl();
   clearTimeout(timer);
-  timer = setTimeout(evaluate, delay);
+  timer = setTimeout(() => { timer = null; evaluate(); }, delay);
 }
 
 async function evaluate() {
@@ -127,12 +130,28 @@ async function evaluate() {
   }
   showParamError(null);
   evaluation = r.data;
+  robust = null;
   drawAll();
   document.body.dataset.applied = String(mine);
+  robustPending = mine;
+  const rb = await post("/api/robustness", body);
+  if (mine !== applied || mine !== seq) return; // the design moved on: drop it
+  robustPending = 0;
+  if (rb.ok) { robust = rb.data; drawVerdict(); colourTrack($("tau-range"), robust.delay_intervals); }
 }
+
+let plantLoading = false;
+// For tests: true when no request is scheduled or in flight and the last answer is drawn.
+window.designerIdle = () => timer === null && ptimer === null && !plantLoading && applied === seq &&
+  (robustPending === 0 || robustPending !== seq);
 
 async function loadPlant() {
   const mine = ++plantSeq;
+  plantLoading = true;
+  try { await loadPlantInner(mine); } finally { if (mine === plantSeq) plantLoading = false; }
+}
+
+async function loadPlantInner(mine) {
   writeUrl();
   $("plant-info").textContent = "computing the exact gain set and the (τ, k) chart…";
   const r = await post("/api/plant", { form: state.form, text: state.plant });
@@ -455,7 +474,9 @@ function drawChartPoint() {
 }
 
 function drawVerdict() {
-  const v = evaluation.verdict, m = evaluation.margins;
+  const v = evaluation.verdict;
+  const m = evaluation.margins || (robust && robust.margins) ||
+    { gain_margin: null, gain_margin_db: null, phase_margin_deg: null, delay_margin: null, basis: "pending" };
   const parts = [
     v.stable ? "STABLE" : "UNSTABLE",
     `spectral abscissa ${fmt(v.spectral_abscissa, 5)}`,
@@ -466,8 +487,10 @@ function drawVerdict() {
   if (m.phase_margin_deg !== null) parts.push(`phase margin ${fmt(m.phase_margin_deg, 3)}° at ω = ${fmt(m.omega, 3)}`);
   else if (m.basis !== "static_loop") parts.push("phase margin — (static loops)");
   parts.push(m.delay_margin === null ? "delay margin —" : `delay margin ${fmt(m.delay_margin)}`);
-  const dr = evaluation.delay_range;
-  parts.push(dr ? `true delay tolerated: ${fmt(dr.lo)} ≤ τ ≤ ${fmt(dr.hi)}` : "unstable at this true delay");
+  if (robust) {
+    const dr = robust.delay_range;
+    parts.push(dr ? `true delay tolerated: ${fmt(dr.lo)} ≤ τ ≤ ${fmt(dr.hi)}` : "unstable at this true delay");
+  }
   if (evaluation.feedback_gain) parts.push(`F = [${evaluation.feedback_gain.map((x) => fmt(x, 5)).join(", ")}], N̄ = ${fmt(evaluation.reference_gain, 5)}`);
   const box = $("verdict");
   box.textContent = parts.join("  ·  ");
@@ -483,7 +506,6 @@ function drawAll() {
   drawResponse();
   drawChartPoint();
   colourTrack($("k-range"), evaluation.gain_set);
-  colourTrack($("tau-range"), evaluation.delay_intervals);
 }
 
 // ---- buttons ------------------------------------------------------------------------------
@@ -559,11 +581,10 @@ async function start() {
     } catch { /* defaults */ }
   }
   syncInputs();
-  let ptimer = null;
   $("plant").addEventListener("input", () => {
     state.plant = $("plant").value;
     clearTimeout(ptimer);
-    ptimer = setTimeout(loadPlant, 250);
+    ptimer = setTimeout(() => { ptimer = null; loadPlant(); }, 250);
   });
   $("form").addEventListener("change", () => {
     state.form = $("form").value;

@@ -23,14 +23,17 @@ use delaystab::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roo
 use serde::Serialize;
 use std::sync::Arc;
 
-/// Rightmost roots shown on the root map.
+/// Rightmost roots shown on the root map of the static loop (scalar quasi-polynomial: cheap).
 pub const ROOT_COUNT: usize = 8;
+/// Rightmost roots of the predictor and PID loops (their certification region grows fast with
+/// the count: 4 roots take ~0.3 ms for the paper's predictor loop, 8 take 70–350 ms).
+pub const LOOP_ROOT_COUNT: usize = 4;
 /// Samples of the response (the output grid is `horizon / RESPONSE_SAMPLES`).
 pub const RESPONSE_SAMPLES: usize = 400;
 /// Samples of the Nyquist curve.
 pub const NYQUIST_SAMPLES: usize = 600;
 /// Grid points of the delay and gain-factor scans (boundaries are Newton-refined: exact).
-pub const SCAN_POINTS: usize = 41;
+pub const SCAN_POINTS: usize = 31;
 /// Raster of the (τ, k) chart.
 pub const CHART_RASTER: (usize, usize) = (120, 90);
 /// Integrator tolerances of the live response (relative, absolute).
@@ -305,8 +308,9 @@ pub struct Evaluation {
     pub expression: String,
     /// Stable or not, from the exact spectrum of exactly the loop simulated.
     pub verdict: Verdict,
-    /// Margins.
-    pub margins: MarginsView,
+    /// Margins of the static loop (computed here: cheap); `null` for the other loops, whose
+    /// margins come with [`robustness`].
+    pub margins: Option<MarginsView>,
     /// Rightmost roots of the closed loop.
     pub roots: Vec<Complex>,
     /// Nyquist curve (loops with a static gain k only).
@@ -315,12 +319,6 @@ pub struct Evaluation {
     pub response: ResponseView,
     /// The true delay τ.
     pub delay: f64,
-    /// Stable intervals of the true delay (design fixed), and the one containing τ.
-    pub delay_intervals: Vec<Interval>,
-    /// The stable interval of the true delay containing τ (`null` when unstable at τ).
-    pub delay_range: Option<Interval>,
-    /// The searched delay range.
-    pub delay_scan: Interval,
     /// The exact stabilising set of the gain slider's k (static loop at τ, or the predictor's
     /// injection loop at τ̂); empty for the PID alone.
     pub gain_set: Vec<Interval>,
@@ -569,13 +567,17 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     // Spectrum: the scalar quasi-polynomial for the static loop, the probed delay equation of
     // exactly the simulated loop otherwise.
     let lp = ClosedLoop::from_scenario(&d.scenario).map_err(err("design"))?;
-    let opts = RootsOptions {
-        count: ROOT_COUNT,
-        nodes: None,
-    };
     let spectrum = if kind == ControllerKind::Static {
+        let opts = RootsOptions {
+            count: ROOT_COUNT,
+            nodes: None,
+        };
         closed_loop_roots(&true_plant, k, &opts).map_err(err("gain"))?
     } else {
+        let opts = RootsOptions {
+            count: LOOP_ROOT_COUNT,
+            nodes: None,
+        };
         let eq = lp.delay_equation().map_err(err("design"))?;
         rightmost_roots(&eq, &opts).map_err(err("design"))?
     };
@@ -600,51 +602,27 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         None => (Vec::new(), None),
     };
     lap("gain_set", &mut timings);
-    let robust = RobustOptions {
-        points: SCAN_POINTS,
-        ..RobustOptions::default()
-    };
-    let delay = delay_robustness(&d.scenario, &robust).map_err(err("delay"))?;
-    let delay_range = delay.intervals.iter().find(|i| i.contains(d.tau)).copied();
-    lap("delay_range", &mut timings);
-    let delay_margin = delay_range.map(|i| match i.hi {
-        Some(h) => serde_json::json!(h - d.tau),
-        None => serde_json::json!("inf"),
-    });
     let margins = if kind == ControllerKind::Static {
         let m = delaystab::freq::margins::margins(&true_plant, k).map_err(err("gain"))?;
         let pm = m
             .phase_margins
             .iter()
             .min_by(|a, b| a.degrees.total_cmp(&b.degrees));
-        MarginsView {
+        Some(MarginsView {
             gain_margin: m
                 .gain_margin
                 .map(|g| factor_interval(g.lower_factor, g.upper_factor)),
             gain_margin_db: m.gain_margin.map(|g| db_interval(g.lower_db, g.upper_db)),
             phase_margin_deg: m.stable.then(|| pm.map(|p| p.degrees)).flatten(),
             omega: m.stable.then(|| pm.map(|p| p.omega)).flatten(),
-            delay_margin,
-            basis: "static_loop",
-        }
-    } else {
-        let g = gain_robustness(&d.scenario, &robust).map_err(err("design"))?;
-        let iv = verdict
-            .stable
-            .then(|| g.intervals.iter().find(|i| i.contains(1.0)).copied())
-            .flatten();
-        MarginsView {
-            gain_margin: iv.map(|i| robust_interval(&i, g.range)),
-            gain_margin_db: iv.map(|i| {
-                let lo = (i.lo > g.range.0).then(|| 20.0 * i.lo.log10());
-                let hi = i.hi.map(|h| 20.0 * h.log10());
-                db_interval(lo, hi)
+            delay_margin: m.delay_margin.map(|dm| match dm.delay {
+                Some(x) => serde_json::json!(x),
+                None => serde_json::json!("inf"),
             }),
-            phase_margin_deg: None,
-            omega: None,
-            delay_margin,
-            basis: "plant_gain_factor",
-        }
+            basis: "static_loop",
+        })
+    } else {
+        None
     };
     lap("margins", &mut timings);
     let nyquist = match &gain_loop {
@@ -694,13 +672,6 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         nyquist,
         response,
         delay: d.tau,
-        delay_intervals: delay
-            .intervals
-            .iter()
-            .map(|i| robust_interval(i, delay.range))
-            .collect(),
-        delay_range: delay_range.map(|i| robust_interval(&i, delay.range)),
-        delay_scan: Interval::finite(delay.range.0, delay.range.1),
         gain_set,
         gain_set_delay,
         chart_point: gain_loop.as_ref().map(|(p, _)| [p.delay(), k]),
@@ -711,6 +682,79 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
             message: NEEDS_PID_MODULE,
         },
         timings_us: timings,
+    })
+}
+
+/// The second, slower half of a slider move: the exact range of true delays the design
+/// tolerates (a scan of the spectral abscissa with Newton-refined boundaries), and for loops
+/// other than the static gain the gain and delay margins from the same kind of scan. The page
+/// asks for it after each [`evaluate`] answer, so the panels never wait for it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Robustness {
+    /// The request's sequence number.
+    pub seq: Option<u64>,
+    /// Stable intervals of the true delay (design fixed).
+    pub delay_intervals: Vec<Interval>,
+    /// The stable interval containing τ (`null` when unstable at τ).
+    pub delay_range: Option<Interval>,
+    /// The searched delay range.
+    pub delay_scan: Interval,
+    /// The loop is provably unstable for every true delay above this.
+    pub unstable_beyond: Option<f64>,
+    /// Margins from the scans (gain factor on the plant, extra true delay).
+    pub margins: MarginsView,
+    /// Server work by part, microseconds.
+    pub timings_us: Vec<(String, u64)>,
+}
+
+/// Delay range and scan-based margins of the design.
+///
+/// # Errors
+/// Library errors.
+pub fn robustness(d: &Design, seq: Option<u64>) -> Res<Robustness> {
+    let err = |field: &'static str| move |e| Rejection::from_error(field, e);
+    let t0 = std::time::Instant::now();
+    let robust = RobustOptions {
+        points: SCAN_POINTS,
+        ..RobustOptions::default()
+    };
+    let delay = delay_robustness(&d.scenario, &robust).map_err(err("delay"))?;
+    let range = delay.intervals.iter().find(|i| i.contains(d.tau)).copied();
+    let t1 = std::time::Instant::now();
+    let delay_margin = range.map(|i| match i.hi {
+        Some(h) => serde_json::json!(h - d.tau),
+        None => serde_json::json!("inf"),
+    });
+    let g = gain_robustness(&d.scenario, &robust).map_err(err("design"))?;
+    let iv = range
+        .and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
+    let t2 = std::time::Instant::now();
+    Ok(Robustness {
+        seq,
+        delay_intervals: delay
+            .intervals
+            .iter()
+            .map(|i| robust_interval(i, delay.range))
+            .collect(),
+        delay_range: range.map(|i| robust_interval(&i, delay.range)),
+        delay_scan: Interval::finite(delay.range.0, delay.range.1),
+        unstable_beyond: delay.unstable_beyond,
+        margins: MarginsView {
+            gain_margin: iv.map(|i| robust_interval(&i, g.range)),
+            gain_margin_db: iv.map(|i| {
+                let lo = (i.lo > g.range.0).then(|| 20.0 * i.lo.log10());
+                let hi = i.hi.map(|h| 20.0 * h.log10());
+                db_interval(lo, hi)
+            }),
+            phase_margin_deg: None,
+            omega: None,
+            delay_margin,
+            basis: "plant_gain_factor",
+        },
+        timings_us: vec![
+            ("delay_range".into(), (t1 - t0).as_micros() as u64),
+            ("gain_factor_range".into(), (t2 - t1).as_micros() as u64),
+        ],
     })
 }
 

@@ -249,6 +249,7 @@ fn router(state: Arc<AppState>) -> Router {
         .route("/api/config", get(config))
         .route("/api/plant", post(plant))
         .route("/api/evaluate", post(evaluate))
+        .route("/api/robustness", post(robustness))
         .route("/api/export", post(export))
         .route("/api/figures", post(figures))
         .route("/api/tune", post(tune))
@@ -393,6 +394,18 @@ async fn evaluate(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
     compute(&st, move |st| {
         let d = engine::design(&input)?;
         engine::evaluate(&d, input.seq, &st.caches)
+    })
+    .await
+}
+
+async fn robustness(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
+    let input: DesignInput = match parse_body(&body) {
+        Ok(i) => i,
+        Err(r) => return r,
+    };
+    compute(&st, move |_| {
+        let d = engine::design(&input)?;
+        engine::robustness(&d, input.seq)
     })
     .await
 }

@@ -1,0 +1,233 @@
+//! The designer's answers against independent sources: closed forms (Lemma 1, a delay-free
+//! first-order response, the delay bound of a static first-order loop), the separation of the
+//! predictor's spectrum (paper eq. 15) checked against the scalar quasi-polynomial, and the
+//! scenario export read back by the library.
+
+use delaystab_designer::engine::{self, Uncached};
+use delaystab_designer::input::*;
+
+const CSTR: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
+
+fn design(form: PlantForm, text: &str, kind: ControllerKind, k: f64) -> DesignInput {
+    DesignInput {
+        plant: PlantInput {
+            form,
+            text: text.into(),
+        },
+        controller: ControllerInput {
+            kind,
+            gain: k,
+            poles: vec![],
+            model_delay: None,
+            pid: None,
+        },
+        delay: None,
+        horizon: None,
+        disturbance: None,
+        seq: None,
+    }
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// Source: the paper's Lemma 1 for α/(s − a)·e^(−τs): a/α < k < √(a² + ω²)/α with
+/// tan(ωτ) = ω/a, ω ∈ (0, π/(2τ)); solved here by bisection.
+#[test]
+fn gain_track_is_lemma_1_for_a_first_order_plant() {
+    let (alpha, a, tau) = (2.0, 1.0, 0.5);
+    let (mut lo, mut hi) = (1e-9, std::f64::consts::FRAC_PI_2 / tau - 1e-12);
+    for _ in 0..200 {
+        let w = 0.5 * (lo + hi);
+        if (w * tau).tan() - w / a < 0.0 {
+            lo = w;
+        } else {
+            hi = w;
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    let k_hi = (a * a + w * w).sqrt() / alpha;
+    let i = design(PlantForm::FirstOrder, "2,1,0.5", ControllerKind::Static, 1.0);
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    assert_eq!(e.gain_set.len(), 1);
+    assert!((num(&e.gain_set[0].lo) - a / alpha).abs() < 1e-9);
+    assert!((num(&e.gain_set[0].hi) - k_hi).abs() < 1e-9 * k_hi);
+    // The gain margin is the set over k, as factors.
+    let gm = e.margins.unwrap().gain_margin.unwrap();
+    assert!((num(&gm.hi) - k_hi).abs() < 1e-9 * k_hi);
+    assert!(e.verdict.stable);
+}
+
+/// Source: 1/(s − 1) with u = r − 2y is stable iff τ < arccos(1/2)/√3 = π/(3√3) (the
+/// characteristic equation s − 1 + 2e^(−sτ) = 0 at s = jω: cos ωτ = 1/2, ω = √3).
+#[test]
+fn delay_range_is_the_closed_form_bound() {
+    let i = design(PlantForm::FirstOrder, "1,1,0.1", ControllerKind::Static, 2.0);
+    let d = engine::design(&i).unwrap();
+    let bound = std::f64::consts::PI / (3.0 * 3f64.sqrt());
+    // The slider track: the delay scan.
+    let rb = engine::robustness(&d, Some(3)).unwrap();
+    let r = rb.delay_range.unwrap();
+    assert!((num(&r.hi) - bound).abs() < 1e-9, "{r:?}");
+    assert_eq!(num(&r.lo), 0.0);
+    assert_eq!(rb.seq, Some(3));
+    let dm = rb.margins.delay_margin.unwrap().as_f64().unwrap();
+    assert!((dm - (bound - 0.1)).abs() < 1e-9);
+    // The verdict line: the frequency-domain delay margin.
+    let e = engine::evaluate(&d, None, &Uncached).unwrap();
+    let dm = e.margins.unwrap().delay_margin.unwrap().as_f64().unwrap();
+    assert!((dm - (bound - 0.1)).abs() < 1e-9);
+}
+
+/// Source: closed form y(t) = 1 − e^(−t) of y' = y + (1 − 2y) (1/(s − 1), k = 2, no delay).
+#[test]
+fn step_response_matches_the_closed_form() {
+    let mut i = design(PlantForm::Expression, "1/(s-1)", ControllerKind::Static, 2.0);
+    i.horizon = Some(5.0);
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let r = &e.response;
+    assert_eq!(r.t.len(), engine::RESPONSE_SAMPLES + 1);
+    let worst = r
+        .t
+        .iter()
+        .zip(&r.y)
+        .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5, "{worst}");
+    assert!((e.verdict.spectral_abscissa + 1.0).abs() < 1e-12);
+}
+
+/// Source: the nominal predictor scheme's spectrum is eig(A − BF) ∪ roots of the static loop
+/// with k (paper eq. 15); the designer computes it from the probed delay equation of the
+/// whole loop, compared here with the scalar quasi-polynomial of the static loop.
+#[test]
+fn predictor_spectrum_separates() {
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Predictor, 600.0);
+    i.controller.poles = [-1.0, -3.0, -5.0]
+        .iter()
+        .map(|&re| Pole { re, im: 0.0 })
+        .collect();
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let p = delaystab::lti::parse_plant(CSTR).unwrap();
+    let s = delaystab::stability::roots::spectral_abscissa(&p, 600.0).unwrap();
+    assert!(s > -1.0);
+    assert!((e.verdict.spectral_abscissa - s).abs() < 1e-7, "{} vs {s}", e.verdict.spectral_abscissa);
+    for pole in [-1.0, -3.0, -5.0] {
+        assert!(
+            e.roots.iter().any(|r| (r.re - pole).abs() < 1e-6 && r.im.abs() < 1e-6)
+                || e.roots.iter().filter(|r| r.re > pole).count() >= engine::LOOP_ROOT_COUNT,
+            "pole {pole} missing"
+        );
+    }
+    assert_eq!(e.feedback_gain.as_ref().map(Vec::len), Some(3));
+    assert_eq!(e.chart_point, Some([0.25, 600.0]));
+}
+
+/// The verdict flips where the exact set ends (README: 533.202353 < k < 926.697179), and the
+/// rightmost root moves right as k leaves the set.
+#[test]
+fn paper_plant_verdict_flips_at_the_set() {
+    let at = |k| {
+        let i = design(PlantForm::Expression, CSTR, ControllerKind::Static, k);
+        engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap()
+    };
+    let (a, b) = (at(600.0), at(1000.0));
+    assert!(a.verdict.stable && !b.verdict.stable);
+    assert!(b.verdict.spectral_abscissa > a.verdict.spectral_abscissa);
+    assert!((num(&a.gain_set[0].lo) - 533.202353).abs() < 1e-5);
+    assert!((num(&a.gain_set[0].hi) - 926.697179).abs() < 1e-5);
+    assert!(b.margins.unwrap().gain_margin.is_none());
+}
+
+#[test]
+fn export_reads_back_to_the_same_loop() {
+    for kind in [
+        ControllerKind::Static,
+        ControllerKind::Predictor,
+        ControllerKind::Pid,
+        ControllerKind::PidPredictor,
+    ] {
+        let mut i = design(PlantForm::ThirdOrder, "0.0646,1.1772,0.97,5.4,0.25", kind, 600.0);
+        i.disturbance = Some(-2.0);
+        if kind.has_predictor() {
+            i.controller.poles = vec![
+                Pole { re: -2.0, im: 1.0 },
+                Pole { re: -2.0, im: -1.0 },
+                Pole { re: -4.0, im: 0.0 },
+            ];
+            i.controller.model_delay = Some(0.25);
+        }
+        if kind.has_pid() {
+            i.controller.pid = Some(PidGains {
+                kp: 108.0,
+                ki: 0.3,
+                kd: 0.8,
+            });
+        }
+        let d = engine::design(&i).unwrap();
+        let text = engine::scenario_toml(&d).unwrap();
+        let back = delaystab::sim::scenario::Scenario::from_toml_str(&text).unwrap();
+        let mut sc = d.scenario.clone();
+        sc.simulation.rtol = 1e-9;
+        sc.simulation.atol = 1e-12;
+        assert_eq!(back, sc, "{kind:?}\n{text}");
+        let cli = engine::cli_command(&d);
+        assert!(cli.starts_with("delaystab "), "{cli}");
+    }
+}
+
+#[test]
+fn bad_input_names_the_field_with_the_library_message() {
+    let i = design(PlantForm::Expression, "0.0646/((s-1.1772", ControllerKind::Static, 600.0);
+    let r = engine::design(&i).unwrap_err();
+    let lib = delaystab::lti::parse_plant("0.0646/((s-1.1772").unwrap_err();
+    assert_eq!(r.field, "plant");
+    assert_eq!(r.error, lib.to_string());
+    assert!(matches!(lib, delaystab::Error::Parse { position, .. } if Some(position) == r.position));
+    assert!(r.input_error);
+    let i = design(PlantForm::ThirdOrder, "1,2,3", ControllerKind::Static, 1.0);
+    let r = engine::design(&i).unwrap_err();
+    assert_eq!(
+        r.error,
+        delaystab::lti::parse::parse_third_order("1,2,3").unwrap_err().to_string()
+    );
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Predictor, 600.0);
+    i.controller.poles = vec![
+        Pole { re: -1.0, im: 1.0 },
+        Pole { re: -1.0, im: 0.0 },
+        Pole { re: -3.0, im: 0.0 },
+    ];
+    assert_eq!(engine::design(&i).unwrap_err().field, "poles");
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 1e300);
+    assert_eq!(engine::design(&i).unwrap_err().field, "gain");
+    i.controller.gain = 600.0;
+    i.delay = Some(-1.0);
+    assert_eq!(engine::design(&i).unwrap_err().field, "delay");
+    i.delay = None;
+    i.horizon = Some(1e9);
+    assert_eq!(engine::design(&i).unwrap_err().field, "horizon");
+    let long = format!("1/(s-1){}", "+0".repeat(300));
+    let i = design(PlantForm::Expression, &long, ControllerKind::Static, 1.0);
+    assert_eq!(engine::design(&i).unwrap_err().field, "plant");
+}
+
+/// The PID alone has no static-gain Nyquist curve and no gain track; its verdict is the
+/// spectrum of the loop `delaystab simulate` builds (paper's Fig. 7 PID alone: unstable,
+/// README).
+#[test]
+fn pid_alone_is_unstable_as_the_readme_says() {
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Pid, 0.0);
+    i.controller.pid = Some(PidGains {
+        kp: 69.0,
+        ki: 0.3973,
+        kd: 0.4,
+    });
+    let d = engine::design(&i).unwrap();
+    let e = engine::evaluate(&d, None, &Uncached).unwrap();
+    assert!(!e.verdict.stable);
+    assert!(e.nyquist.is_none() && e.gain_set.is_empty());
+    assert!(!e.pid_region.available);
+    let run = engine::reference_run(&d).unwrap();
+    assert!((run.spectrum.spectral_abscissa - e.verdict.spectral_abscissa).abs() < 1e-9);
+}
