@@ -227,7 +227,7 @@ function param(id, label, field, lo, hi, get, set) {
   range.type = "range";
   range.id = id + "-range";
   range.min = lo; range.max = hi;
-  range.step = (hi - lo) / 1000 || 1e-6;
+  range.step = "any";
   const box = document.createElement("input");
   box.type = "number";
   box.id = id + "-num";

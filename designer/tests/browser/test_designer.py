@@ -47,6 +47,8 @@ def browser_context():
             executable_path=CHROMIUM,
             headless=True,
             viewport={"width": 1280, "height": 900},
+            # The page's CSP forbids eval; playwright's wait_for_function needs it.
+            bypass_csp=True,
             args=[
                 "--headless",
                 "--no-sandbox",
