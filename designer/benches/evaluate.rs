@@ -64,19 +64,29 @@ fn slider_move(i: &DesignInput, cache: &Cache) -> usize {
     serde_json::to_vec(&e).unwrap().len()
 }
 
-fn percentiles(kind: ControllerKind, cache: &Cache) {
+/// The second request of a move: the delay range and the scan margins.
+fn robustness(i: &DesignInput) -> usize {
+    let d = engine::design(i).unwrap();
+    let r = engine::robustness(&d, i.seq).unwrap();
+    serde_json::to_vec(&r).unwrap().len()
+}
+
+fn percentiles(what: &str, kind: ControllerKind, n: usize, f: &dyn Fn(&DesignInput) -> usize) {
     let mut t = Vec::new();
-    for j in 0..200 {
-        let k = 600.0 + 400.0 * (j as f64 / 199.0);
+    for j in 0..n {
+        let k = 600.0 + 400.0 * (j as f64 / (n - 1) as f64);
         let i = input(kind, k);
         let s = std::time::Instant::now();
-        black_box(slider_move(&i, cache));
+        black_box(f(&i));
         t.push(s.elapsed().as_secs_f64() * 1e3);
     }
     t.sort_by(f64::total_cmp);
+    let p = |q: f64| t[((n - 1) as f64 * q).round() as usize];
     println!(
-        "designer drag {kind:?} k 600→1000, 200 moves: p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms",
-        t[100], t[190], t[199]
+        "designer {what} {kind:?}, k 600→1000, {n} moves: p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms",
+        p(0.5),
+        p(0.95),
+        t[n - 1]
     );
 }
 
@@ -88,8 +98,12 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("designer/slider_move/{kind:?}"), |b| {
             b.iter(|| slider_move(black_box(&i), &cache))
         });
-        percentiles(kind, &cache);
+        percentiles("evaluate", kind, 200, &|i| slider_move(i, &cache));
     }
+    for kind in [ControllerKind::Static, ControllerKind::Predictor] {
+        percentiles("robustness", kind, 40, &robustness);
+    }
+    percentiles("robustness", ControllerKind::PidPredictor, 3, &robustness);
     // Parts of a static slider move.
     let d = engine::design(&input(ControllerKind::Static, 600.0)).unwrap();
     let e = engine::evaluate(&d, None, &cache).unwrap();
@@ -110,7 +124,7 @@ fn bench(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
     targets = bench
 }
 criterion_main!(benches);

@@ -179,27 +179,35 @@ fn thousand_requests_sixteen_clients() {
             .map(|(_, a)| *a)
             .unwrap()
     };
-    // Warm-up: caches filled, allocator settled.
-    for i in 0..100 {
-        run_one(addr, i, &expected);
-    }
-    let before = rss_kib();
     let clients = 16;
+    let round = |total: usize| {
+        std::thread::scope(|s| {
+            for c in 0..clients {
+                let expected = &expected;
+                s.spawn(move || {
+                    for i in (c..total).step_by(clients) {
+                        run_one(addr, i, expected);
+                    }
+                });
+            }
+        })
+    };
+    // Warm-up with the same concurrency: caches filled, the server's worker and blocking
+    // threads started, the allocator settled.
+    round(160);
+    let before = rss_kib();
     let total = 1000;
-    std::thread::scope(|s| {
-        for c in 0..clients {
-            let expected = &expected;
-            s.spawn(move || {
-                for i in (c..total).step_by(clients) {
-                    run_one(addr, i, expected);
-                }
-            });
-        }
-    });
+    let start = std::time::Instant::now();
+    round(total);
+    let elapsed = start.elapsed();
     let after = rss_kib();
     // The server is still up and answers correctly.
     run_one(addr, 0, &expected);
     let growth = after.saturating_sub(before);
-    eprintln!("load: 1000 requests, 16 clients; VmRSS {before} kB → {after} kB (+{growth} kB)");
-    assert!(growth < 32 * 1024, "RSS grew by {growth} kB");
+    eprintln!(
+        "load: {total} requests, {clients} clients in {:.2} s; VmRSS {before} kB → {after} kB (+{growth} kB)",
+        elapsed.as_secs_f64()
+    );
+    // Under 8 kB per request: allocator arenas of the 16 client threads vary by 1–3 MB.
+    assert!(growth < 8 * 1024, "RSS grew by {growth} kB");
 }
