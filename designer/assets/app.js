@@ -134,6 +134,9 @@ async function evaluate() {
   drawAll();
   document.body.dataset.applied = String(mine);
   robustPending = mine;
+  // The scans are slower: ask only once the design has been still for a moment.
+  await new Promise((ok) => setTimeout(ok, 150));
+  if (mine !== applied || mine !== seq) return; // the design moved on
   const rb = await post("/api/robustness", body);
   if (mine !== applied || mine !== seq) return; // the design moved on: drop it
   robustPending = 0;
@@ -274,7 +277,7 @@ function buildParams() {
   }
   p.append(param("tau", "true delay τ", "delay", 0, num(dw.hi), () => (state.tau ?? tau0), (v) => (state.tau = v)));
   p.append(param("dist", "disturbance step", "disturbance", -10, 10, () => state.dist, (v) => (state.dist = v)));
-  p.append(param("T", "horizon", "horizon", 0.1, 200, () => state.horizon ?? 20, (v) => (state.horizon = v)));
+  p.append(param("T", "horizon", "horizon", 0.1, 200, () => state.horizon ?? view.default_horizon, (v) => (state.horizon = v)));
 }
 
 // Colours a slider's track: green where `intervals` (JSON {lo, hi}) hold, red elsewhere.
@@ -314,6 +317,8 @@ function ticks(a, b, n = 5) {
   return out;
 }
 
+const tickLabel = (t) => (Math.abs(t) >= 1e-3 && Math.abs(t) < 1e6 ? String(+t.toPrecision(6)) : fmt(t, 3)).replace("-", "−");
+
 // A frame with axes; returns the mapping functions.
 function frame(svg, xr, yr, xlabel, ylabel) {
   svg.textContent = "";
@@ -323,11 +328,11 @@ function frame(svg, xr, yr, xlabel, ylabel) {
   el("rect", { x: L, y: T, width: W - L - R, height: H - T - B, class: "plot-bg" }, svg);
   for (const t of ticks(xr[0], xr[1])) {
     el("line", { x1: X(t), x2: X(t), y1: T, y2: H - B, class: "grid" }, svg);
-    el("text", { x: X(t), y: H - B + 14, class: "tick", "text-anchor": "middle" }, svg).textContent = fmt(t, 3);
+    el("text", { x: X(t), y: H - B + 14, class: "tick", "text-anchor": "middle" }, svg).textContent = tickLabel(t);
   }
   for (const t of ticks(yr[0], yr[1])) {
     el("line", { x1: L, x2: W - R, y1: Y(t), y2: Y(t), class: "grid" }, svg);
-    el("text", { x: L - 4, y: Y(t) + 4, class: "tick", "text-anchor": "end" }, svg).textContent = fmt(t, 3);
+    el("text", { x: L - 4, y: Y(t) + 4, class: "tick", "text-anchor": "end" }, svg).textContent = tickLabel(t);
   }
   el("text", { x: (L + W - R) / 2, y: H - 6, class: "label", "text-anchor": "middle" }, svg).textContent = xlabel;
   el("text", { x: 12, y: (T + H - B) / 2, class: "label", "text-anchor": "middle",

@@ -148,6 +148,8 @@ pub struct PlantView {
     pub default_poles: Vec<Pole>,
     /// A gain inside the stabilising set (its midpoint), if any.
     pub suggested_gain: Option<f64>,
+    /// The horizon simulated when none is given.
+    pub default_horizon: f64,
 }
 
 /// The (τ, k) chart as drawn by the page.
@@ -217,6 +219,7 @@ pub fn plant_view(plant: &Plant) -> Res<PlantView> {
             })
             .collect(),
         suggested_gain,
+        default_horizon: default_horizon(plant)?,
     })
 }
 

@@ -25,6 +25,9 @@ use std::sync::{Arc, Mutex};
 pub const MAX_BODY: usize = 16 * 1024;
 /// Computations running at once (more wait).
 pub const MAX_CONCURRENT: usize = 4;
+/// Slow computations (robustness scans, figures) running at once, on their own permits so
+/// that slider answers never queue behind them.
+pub const MAX_SLOW: usize = 1;
 /// Plants whose view is kept.
 pub const PLANT_CACHE: usize = 32;
 /// Gain sets kept (per plant and delay).
@@ -110,6 +113,7 @@ struct AppState {
     listen: IpAddr,
     caches: Caches,
     permits: tokio::sync::Semaphore,
+    slow_permits: tokio::sync::Semaphore,
     initial: Option<PlantInput>,
 }
 
@@ -133,6 +137,7 @@ impl Server {
             listen: opts.listen,
             caches: Caches::default(),
             permits: tokio::sync::Semaphore::new(MAX_CONCURRENT),
+            slow_permits: tokio::sync::Semaphore::new(MAX_SLOW),
             initial: opts.plant.clone(),
         });
         Ok(Server {
@@ -355,7 +360,17 @@ where
     T: serde::Serialize + Send + 'static,
     F: FnOnce(&AppState) -> Result<T, Rejection> + Send + 'static,
 {
-    let Ok(_permit) = st.permits.acquire().await else {
+    compute_on(st, false, f).await
+}
+
+/// Runs `f` on the blocking pool behind the fast or the slow semaphore.
+async fn compute_on<T, F>(st: &Arc<AppState>, slow: bool, f: F) -> Response
+where
+    T: serde::Serialize + Send + 'static,
+    F: FnOnce(&AppState) -> Result<T, Rejection> + Send + 'static,
+{
+    let sem = if slow { &st.slow_permits } else { &st.permits };
+    let Ok(_permit) = sem.acquire().await else {
         return StatusCode::SERVICE_UNAVAILABLE.into_response();
     };
     let st2 = st.clone();
@@ -403,7 +418,7 @@ async fn robustness(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
         Ok(i) => i,
         Err(r) => return r,
     };
-    compute(&st, move |_| {
+    compute_on(&st, true, move |_| {
         let d = engine::design(&input)?;
         engine::robustness(&d, input.seq)
     })
@@ -430,7 +445,7 @@ async fn figures(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
         Ok(i) => i,
         Err(r) => return r,
     };
-    compute(&st, move |st| {
+    compute_on(&st, true, move |st| {
         let d = engine::design(&input)?;
         let view = st.caches.plant_view(&d.plant)?;
         let files = engine::figures(&d, &view)?;
