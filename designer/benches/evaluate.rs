@@ -92,7 +92,11 @@ fn percentiles(what: &str, kind: ControllerKind, n: usize, f: &dyn Fn(&DesignInp
 
 fn bench(c: &mut Criterion) {
     let cache = Cache::default();
-    for kind in [ControllerKind::Static, ControllerKind::Predictor, ControllerKind::PidPredictor] {
+    for kind in [
+        ControllerKind::Static,
+        ControllerKind::Predictor,
+        ControllerKind::PidPredictor,
+    ] {
         let i = input(kind, 600.0);
         slider_move(&i, &cache);
         c.bench_function(&format!("designer/slider_move/{kind:?}"), |b| {

@@ -14,8 +14,8 @@ use delaystab::Error;
 use delaystab::lti::Plant;
 use delaystab::sim::closed_loop::{ClosedLoop, simulate_loop};
 use delaystab::sim::scenario::{
-    ControllerKind as ScKind, ControllerSpec, InputKind, InputStep, PidSpec, PlantSpec,
-    PoleSpec, ReferenceGain, Scenario, SimulationSpec,
+    ControllerKind as ScKind, ControllerSpec, InputKind, InputStep, PidSpec, PlantSpec, PoleSpec,
+    ReferenceGain, Scenario, SimulationSpec,
 };
 use delaystab::stability::gains::{GainSet, stabilizing_gains};
 use delaystab::stability::robust::{RobustOptions, delay_robustness, gain_robustness};
@@ -114,7 +114,10 @@ pub fn parse_plant(input: &PlantInput) -> Res<Plant> {
     if plant.order() > MAX_ORDER {
         return Err(Rejection::invalid(
             "plant",
-            format!("order {} is above the designer's cap {MAX_ORDER}", plant.order()),
+            format!(
+                "order {} is above the designer's cap {MAX_ORDER}",
+                plant.order()
+            ),
         ));
     }
     if plant.delay() > MAX_MAGNITUDE {
@@ -178,8 +181,7 @@ pub struct ChartView {
 pub fn plant_view(plant: &Plant) -> Res<PlantView> {
     let err = |e| Rejection::from_error("plant", e);
     let set = stabilizing_gains(plant).map_err(err)?;
-    let ((t0, t1), (k0, k1)) =
-        delaystab::stability::chart::default_window(plant).map_err(err)?;
+    let ((t0, t1), (k0, k1)) = delaystab::stability::chart::default_window(plant).map_err(err)?;
     let t1 = t1.max(1.5 * plant.delay());
     let opts = delaystab::stability::chart::ChartOptions::new((t0, t1), (k0, k1))
         .raster(CHART_RASTER.0, CHART_RASTER.1);
@@ -189,7 +191,11 @@ pub fn plant_view(plant: &Plant) -> Res<PlantView> {
         k_range: Interval::finite(k0, k1),
         nx: data.nx,
         ny: data.ny,
-        stable: data.stable.iter().map(|&s| if s { '1' } else { '0' }).collect(),
+        stable: data
+            .stable
+            .iter()
+            .map(|&s| if s { '1' } else { '0' })
+            .collect(),
         boundaries: data
             .boundaries
             .iter()
@@ -729,8 +735,7 @@ pub fn robustness(d: &Design, seq: Option<u64>) -> Res<Robustness> {
         None => serde_json::json!("inf"),
     });
     let g = gain_robustness(&d.scenario, &robust).map_err(err("design"))?;
-    let iv = range
-        .and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
+    let iv = range.and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
     let t2 = std::time::Instant::now();
     Ok(Robustness {
         seq,
@@ -830,10 +835,7 @@ pub fn figures(d: &Design, view: &PlantView) -> Res<Vec<(String, String)>> {
             true_plant.clone()
         };
         figs.push(("nyquist", nyquist_figure(&p, k, None).map_err(err)?));
-        figs.push((
-            "roots",
-            root_map_figure(&p, &[k], ROOT_COUNT).map_err(err)?,
-        ));
+        figs.push(("roots", root_map_figure(&p, &[k], ROOT_COUNT).map_err(err)?));
         let (t0, t1) = (view.chart.tau_range.lo_f64(), view.chart.tau_range.hi_f64());
         let (k0, k1) = (view.chart.k_range.lo_f64(), view.chart.k_range.hi_f64());
         let opts = delaystab::stability::chart::ChartOptions::new((t0, t1), (k0, k1))

@@ -2,7 +2,9 @@
 
 use crate::engine::Design;
 use crate::input::ControllerKind;
-use delaystab::sim::scenario::{ControllerKind as ScKind, InputKind, PoleSpec, ReferenceGain, Scenario};
+use delaystab::sim::scenario::{
+    ControllerKind as ScKind, InputKind, PoleSpec, ReferenceGain, Scenario,
+};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -82,10 +84,9 @@ pub fn scenario_toml(sc: &Scenario) -> Result<String, String> {
                 .iter()
                 .map(|p| match *p {
                     PoleSpec::Real(r) => toml::Value::Float(r),
-                    PoleSpec::Complex([re, im]) => toml::Value::Array(vec![
-                        toml::Value::Float(re),
-                        toml::Value::Float(im),
-                    ]),
+                    PoleSpec::Complex([re, im]) => {
+                        toml::Value::Array(vec![toml::Value::Float(re), toml::Value::Float(im)])
+                    }
                 })
                 .collect(),
             model_delay: c.model_delay,

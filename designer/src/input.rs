@@ -52,7 +52,10 @@ pub enum ControllerKind {
 impl ControllerKind {
     /// Has the predictor (k, poles, τ̂).
     pub fn has_predictor(self) -> bool {
-        matches!(self, ControllerKind::Predictor | ControllerKind::PidPredictor)
+        matches!(
+            self,
+            ControllerKind::Predictor | ControllerKind::PidPredictor
+        )
     }
     /// Has a PID (kp, ki, kd).
     pub fn has_pid(self) -> bool {

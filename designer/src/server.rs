@@ -155,7 +155,9 @@ impl Server {
     /// The page's URL.
     pub fn url(&self) -> String {
         match self.addr.ip() {
-            IpAddr::V4(ip) if ip.is_unspecified() => format!("http://127.0.0.1:{}/", self.addr.port()),
+            IpAddr::V4(ip) if ip.is_unspecified() => {
+                format!("http://127.0.0.1:{}/", self.addr.port())
+            }
             IpAddr::V6(ip) if ip.is_unspecified() => format!("http://[::1]:{}/", self.addr.port()),
             _ => format!("http://{}/", self.addr),
         }
@@ -233,9 +235,8 @@ pub fn spawn(opts: ServeOptions) -> std::io::Result<SocketAddr> {
 
 /// `xdg-open URL` when it exists; best effort, silent on failure.
 fn open_browser(url: &str) {
-    let found = std::env::var_os("PATH").is_some_and(|p| {
-        std::env::split_paths(&p).any(|d| d.join("xdg-open").is_file())
-    });
+    let found = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("xdg-open").is_file()));
     if found {
         let _ = std::process::Command::new("xdg-open")
             .arg(url)
@@ -249,8 +250,14 @@ fn open_browser(url: &str) {
 fn router(state: Arc<AppState>) -> Router {
     Router::new()
         .route("/", get(|| async { html(INDEX_HTML) }))
-        .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", APP_JS) }))
-        .route("/app.css", get(|| async { asset("text/css; charset=utf-8", APP_CSS) }))
+        .route(
+            "/app.js",
+            get(|| async { asset("text/javascript; charset=utf-8", APP_JS) }),
+        )
+        .route(
+            "/app.css",
+            get(|| async { asset("text/css; charset=utf-8", APP_CSS) }),
+        )
         .route("/api/config", get(config))
         .route("/api/plant", post(plant))
         .route("/api/evaluate", post(evaluate))

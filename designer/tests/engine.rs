@@ -48,7 +48,12 @@ fn gain_track_is_lemma_1_for_a_first_order_plant() {
     }
     let w = 0.5 * (lo + hi);
     let k_hi = (a * a + w * w).sqrt() / alpha;
-    let i = design(PlantForm::FirstOrder, "2,1,0.5", ControllerKind::Static, 1.0);
+    let i = design(
+        PlantForm::FirstOrder,
+        "2,1,0.5",
+        ControllerKind::Static,
+        1.0,
+    );
     let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
     assert_eq!(e.gain_set.len(), 1);
     assert!((num(&e.gain_set[0].lo) - a / alpha).abs() < 1e-9);
@@ -63,7 +68,12 @@ fn gain_track_is_lemma_1_for_a_first_order_plant() {
 /// characteristic equation s − 1 + 2e^(−sτ) = 0 at s = jω: cos ωτ = 1/2, ω = √3).
 #[test]
 fn delay_range_is_the_closed_form_bound() {
-    let i = design(PlantForm::FirstOrder, "1,1,0.1", ControllerKind::Static, 2.0);
+    let i = design(
+        PlantForm::FirstOrder,
+        "1,1,0.1",
+        ControllerKind::Static,
+        2.0,
+    );
     let d = engine::design(&i).unwrap();
     let bound = std::f64::consts::PI / (3.0 * 3f64.sqrt());
     // The slider track: the delay scan.
@@ -83,17 +93,21 @@ fn delay_range_is_the_closed_form_bound() {
 /// Source: closed form y(t) = 1 − e^(−t) of y' = y + (1 − 2y) (1/(s − 1), k = 2, no delay).
 #[test]
 fn step_response_matches_the_closed_form() {
-    let mut i = design(PlantForm::Expression, "1/(s-1)", ControllerKind::Static, 2.0);
+    let mut i = design(
+        PlantForm::Expression,
+        "1/(s-1)",
+        ControllerKind::Static,
+        2.0,
+    );
     i.horizon = Some(5.0);
     let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
     let r = &e.response;
     assert_eq!(r.t.len(), engine::RESPONSE_SAMPLES + 1);
-    let worst = r
-        .t
-        .iter()
-        .zip(&r.y)
-        .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
-        .fold(0.0, f64::max);
+    let worst =
+        r.t.iter()
+            .zip(&r.y)
+            .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
+            .fold(0.0, f64::max);
     assert!(worst < 1e-5, "{worst}");
     assert!((e.verdict.spectral_abscissa + 1.0).abs() < 1e-12);
 }
@@ -103,7 +117,12 @@ fn step_response_matches_the_closed_form() {
 /// whole loop, compared here with the scalar quasi-polynomial of the static loop.
 #[test]
 fn predictor_spectrum_separates() {
-    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Predictor, 600.0);
+    let mut i = design(
+        PlantForm::Expression,
+        CSTR,
+        ControllerKind::Predictor,
+        600.0,
+    );
     i.controller.poles = [-1.0, -3.0, -5.0]
         .iter()
         .map(|&re| Pole { re, im: 0.0 })
@@ -112,10 +131,16 @@ fn predictor_spectrum_separates() {
     let p = delaystab::lti::parse_plant(CSTR).unwrap();
     let s = delaystab::stability::roots::spectral_abscissa(&p, 600.0).unwrap();
     assert!(s > -1.0);
-    assert!((e.verdict.spectral_abscissa - s).abs() < 1e-7, "{} vs {s}", e.verdict.spectral_abscissa);
+    assert!(
+        (e.verdict.spectral_abscissa - s).abs() < 1e-7,
+        "{} vs {s}",
+        e.verdict.spectral_abscissa
+    );
     for pole in [-1.0, -3.0, -5.0] {
         assert!(
-            e.roots.iter().any(|r| (r.re - pole).abs() < 1e-6 && r.im.abs() < 1e-6)
+            e.roots
+                .iter()
+                .any(|r| (r.re - pole).abs() < 1e-6 && r.im.abs() < 1e-6)
                 || e.roots.iter().filter(|r| r.re > pole).count() >= engine::LOOP_ROOT_COUNT,
             "pole {pole} missing"
         );
@@ -148,7 +173,12 @@ fn export_reads_back_to_the_same_loop() {
         ControllerKind::Pid,
         ControllerKind::PidPredictor,
     ] {
-        let mut i = design(PlantForm::ThirdOrder, "0.0646,1.1772,0.97,5.4,0.25", kind, 600.0);
+        let mut i = design(
+            PlantForm::ThirdOrder,
+            "0.0646,1.1772,0.97,5.4,0.25",
+            kind,
+            600.0,
+        );
         i.disturbance = Some(-2.0);
         if kind.has_predictor() {
             i.controller.poles = vec![
@@ -179,20 +209,34 @@ fn export_reads_back_to_the_same_loop() {
 
 #[test]
 fn bad_input_names_the_field_with_the_library_message() {
-    let i = design(PlantForm::Expression, "0.0646/((s-1.1772", ControllerKind::Static, 600.0);
+    let i = design(
+        PlantForm::Expression,
+        "0.0646/((s-1.1772",
+        ControllerKind::Static,
+        600.0,
+    );
     let r = engine::design(&i).unwrap_err();
     let lib = delaystab::lti::parse_plant("0.0646/((s-1.1772").unwrap_err();
     assert_eq!(r.field, "plant");
     assert_eq!(r.error, lib.to_string());
-    assert!(matches!(lib, delaystab::Error::Parse { position, .. } if Some(position) == r.position));
+    assert!(
+        matches!(lib, delaystab::Error::Parse { position, .. } if Some(position) == r.position)
+    );
     assert!(r.input_error);
     let i = design(PlantForm::ThirdOrder, "1,2,3", ControllerKind::Static, 1.0);
     let r = engine::design(&i).unwrap_err();
     assert_eq!(
         r.error,
-        delaystab::lti::parse::parse_third_order("1,2,3").unwrap_err().to_string()
+        delaystab::lti::parse::parse_third_order("1,2,3")
+            .unwrap_err()
+            .to_string()
     );
-    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Predictor, 600.0);
+    let mut i = design(
+        PlantForm::Expression,
+        CSTR,
+        ControllerKind::Predictor,
+        600.0,
+    );
     i.controller.poles = vec![
         Pole { re: -1.0, im: 1.0 },
         Pole { re: -1.0, im: 0.0 },

@@ -29,7 +29,10 @@ fn request(addr: SocketAddr, method: &str, path: &str, host: &str, body: &str) -
         .nth(1)
         .and_then(|c| c.parse().ok())
         .unwrap_or(0);
-    let body = if headers.to_ascii_lowercase().contains("transfer-encoding: chunked") {
+    let body = if headers
+        .to_ascii_lowercase()
+        .contains("transfer-encoding: chunked")
+    {
         dechunk(rest)
     } else {
         rest.to_string()
@@ -104,7 +107,10 @@ fn run_one(addr: SocketAddr, i: usize, expected: &dyn Fn(f64) -> f64) {
             let v: serde_json::Value = serde_json::from_str(&body).unwrap();
             let a = v["verdict"]["spectral_abscissa"].as_f64().unwrap();
             let want = expected(k);
-            assert!((a - want).abs() < 1e-9 * (1.0 + want.abs()), "k = {k}: {a} vs {want}");
+            assert!(
+                (a - want).abs() < 1e-9 * (1.0 + want.abs()),
+                "k = {k}: {a} vs {want}"
+            );
             assert_eq!(v["verdict"]["stable"].as_bool(), Some(want < 0.0));
             assert_eq!(v["seq"].as_u64(), Some(7));
         }
@@ -118,7 +124,12 @@ fn run_one(addr: SocketAddr, i: usize, expected: &dyn Fn(f64) -> f64) {
             let v: serde_json::Value = serde_json::from_str(&body).unwrap();
             assert_eq!(
                 v["error"].as_str(),
-                Some(delaystab::lti::parse_plant("1/(s-1").unwrap_err().to_string().as_str())
+                Some(
+                    delaystab::lti::parse_plant("1/(s-1")
+                        .unwrap_err()
+                        .to_string()
+                        .as_str()
+                )
             );
             assert_eq!(v["field"], "plant");
         }
@@ -132,7 +143,13 @@ fn run_one(addr: SocketAddr, i: usize, expected: &dyn Fn(f64) -> f64) {
             assert_eq!(st, 400, "{body}");
         }
         Case::ForeignHost => {
-            let (st, _) = request(addr, "POST", "/api/evaluate", "rebind.example:80", &static_body(600.0));
+            let (st, _) = request(
+                addr,
+                "POST",
+                "/api/evaluate",
+                "rebind.example:80",
+                &static_body(600.0),
+            );
             assert_eq!(st, 403);
         }
         Case::ForeignOrigin => {
@@ -169,7 +186,10 @@ fn thousand_requests_sixteen_clients() {
     let table: Vec<(f64, f64)> = (0..11)
         .map(|j| {
             let k = 500.0 + 50.0 * j as f64;
-            (k, delaystab::stability::roots::spectral_abscissa(&plant, k).unwrap())
+            (
+                k,
+                delaystab::stability::roots::spectral_abscissa(&plant, k).unwrap(),
+            )
         })
         .collect();
     let expected = move |k: f64| {
