@@ -413,6 +413,12 @@ function drawRoots() {
 function drawResponse() {
   const svg = $("response");
   const r = evaluation.response;
+  if (!r) {
+    svg.textContent = "";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent =
+      "no response: " + (evaluation.response_error || "the integrator failed");
+    return;
+  }
   const ys = r.y.concat(r.r).concat(r.y_hat || []);
   let yr = extent(ys);
   // An unstable response grows without bound: keep the window readable.

@@ -324,8 +324,11 @@ pub struct Evaluation {
     pub roots: Vec<Complex>,
     /// Nyquist curve (loops with a static gain k only).
     pub nyquist: Option<NyquistView>,
-    /// Step and disturbance response.
-    pub response: ResponseView,
+    /// Step and disturbance response (`null` when the integrator failed, e.g. an unstable
+    /// loop overflowing before the horizon: see `response_error`).
+    pub response: Option<ResponseView>,
+    /// Why the response is missing.
+    pub response_error: Option<String>,
     /// The true delay τ.
     pub delay: f64,
     /// The exact stabilising set of the gain slider's k (static loop at τ, or the predictor's
@@ -650,27 +653,38 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         _ => None,
     };
     lap("nyquist", &mut timings);
-    let sim = simulate_loop(&lp, &d.scenario).map_err(err("design"))?;
-    let predictor = lp.predictor.as_ref();
-    let s = &sim.samples;
-    let response = ResponseView {
-        t: s.iter().map(|x| x.t).collect(),
-        r: s.iter().map(|x| x.r).collect(),
-        y: s.iter().map(|x| x.y).collect(),
-        u: s.iter().map(|x| x.u).collect(),
-        d: s.iter().map(|x| x.d).collect(),
-        y_hat: predictor.map(|_| s.iter().map(|x| x.y_hat).collect()),
-        summary: delaystab::sim::closed_loop::ResponseSummary {
-            settling_time: sim.summary.settling_time.filter(|_| verdict.stable),
-            ..sim.summary
-        },
-        disturbance_at: d
-            .scenario
-            .input
-            .iter()
-            .find(|i| i.kind == InputKind::Disturbance)
-            .map(|i| i.at),
+    // An unstable loop may overflow before the horizon: the verdict stands, the response
+    // panel says why it is missing.
+    let (response, response_error) = match simulate_loop(&lp, &d.scenario) {
+        Ok(sim) => {
+            let s = &sim.samples;
+            let view = ResponseView {
+                t: s.iter().map(|x| x.t).collect(),
+                r: s.iter().map(|x| x.r).collect(),
+                y: s.iter().map(|x| x.y).collect(),
+                u: s.iter().map(|x| x.u).collect(),
+                d: s.iter().map(|x| x.d).collect(),
+                y_hat: lp
+                    .predictor
+                    .as_ref()
+                    .map(|_| s.iter().map(|x| x.y_hat).collect()),
+                summary: delaystab::sim::closed_loop::ResponseSummary {
+                    settling_time: sim.summary.settling_time.filter(|_| verdict.stable),
+                    ..sim.summary
+                },
+                disturbance_at: d
+                    .scenario
+                    .input
+                    .iter()
+                    .find(|i| i.kind == InputKind::Disturbance)
+                    .map(|i| i.at),
+            };
+            (Some(view), None)
+        }
+        Err(e) if !e.is_input_error() => (None, Some(e.to_string())),
+        Err(e) => return Err(Rejection::from_error("design", e)),
     };
+    let predictor = lp.predictor.as_ref();
     lap("response", &mut timings);
     Ok(Evaluation {
         seq,
@@ -680,6 +694,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         roots: spectrum.roots.iter().map(|r| Complex::from(r.s)).collect(),
         nyquist,
         response,
+        response_error,
         delay: d.tau,
         gain_set,
         gain_set_delay,

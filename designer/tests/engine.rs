@@ -101,7 +101,7 @@ fn step_response_matches_the_closed_form() {
     );
     i.horizon = Some(5.0);
     let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
-    let r = &e.response;
+    let r = e.response.as_ref().unwrap();
     assert_eq!(r.t.len(), engine::RESPONSE_SAMPLES + 1);
     let worst =
         r.t.iter()
@@ -274,4 +274,19 @@ fn pid_alone_is_unstable_as_the_readme_says() {
     assert!(!e.pid_region.available);
     let run = engine::reference_run(&d).unwrap();
     assert!((run.spectrum.spectral_abscissa - e.verdict.spectral_abscissa).abs() < 1e-9);
+}
+
+/// An unstable loop whose response overflows before the horizon keeps its verdict (compared
+/// with the library's spectral abscissa); only the response panel is missing, with the reason.
+#[test]
+fn overflowing_response_keeps_the_verdict() {
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 5000.0);
+    i.horizon = Some(10_000.0);
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let p = delaystab::lti::parse_plant(CSTR).unwrap();
+    let s = delaystab::stability::roots::spectral_abscissa(&p, 5000.0).unwrap();
+    assert!(s > 0.0 && !e.verdict.stable);
+    assert!((e.verdict.spectral_abscissa - s).abs() < 1e-9 * s.abs().max(1.0));
+    assert!(e.response.is_none());
+    assert!(e.response_error.unwrap().contains("numerical failure"));
 }
