@@ -15,13 +15,21 @@ fn bad_plant_exits_2_with_nothing_on_stdout() {
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("parse error at position") && err.ends_with('\n'), "{err}");
+    assert!(
+        err.contains("parse error at position") && err.ends_with('\n'),
+        "{err}"
+    );
 }
 
 /// Starts the designer, reads the URL line, fetches `/`, stops it; returns (URL, stderr).
 fn serve_once(extra: &[&str]) -> (String, String, String) {
     let mut child = Command::new(BIN)
-        .args(["designer", "--third-order", "0.0646,1.1772,0.97,5.4,0.25", "--no-open"])
+        .args([
+            "designer",
+            "--third-order",
+            "0.0646,1.1772,0.97,5.4,0.25",
+            "--no-open",
+        ])
         .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -36,10 +44,16 @@ fn serve_once(extra: &[&str]) -> (String, String, String) {
         .find(|w| w.starts_with("http://"))
         .unwrap_or_default()
         .to_string();
-    let host = url.trim_start_matches("http://").trim_end_matches('/').to_string();
+    let host = url
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .to_string();
     let mut page = String::new();
     if let Ok(mut s) = std::net::TcpStream::connect(&host) {
-        let _ = write!(s, "GET /api/config HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n");
+        let _ = write!(
+            s,
+            "GET /api/config HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n"
+        );
         let _ = s.read_to_string(&mut page);
     }
     let _ = child.kill();
@@ -55,7 +69,10 @@ fn serves_on_loopback_and_prints_the_url() {
     assert!(url.starts_with("http://127.0.0.1:"), "{url}");
     assert!(page.starts_with("HTTP/1.1 200"), "{page}");
     // The plant given on the command line is the page's first plant.
-    assert!(page.contains("third_order") && page.contains("0.0646,1.1772"), "{page}");
+    assert!(
+        page.contains("third_order") && page.contains("0.0646,1.1772"),
+        "{page}"
+    );
     assert!(!err.contains("warning"), "{err}");
 }
 

@@ -290,3 +290,34 @@ fn overflowing_response_keeps_the_verdict() {
     assert!(e.response.is_none());
     assert!(e.response_error.unwrap().contains("numerical failure"));
 }
+
+/// "download figures": the library's drawings of the same design, SVG with their CSV data.
+#[test]
+fn figures_are_the_library_drawings_with_data() {
+    let i = design(
+        PlantForm::FirstOrder,
+        "1,1,0.3",
+        ControllerKind::Static,
+        1.5,
+    );
+    let d = engine::design(&i).unwrap();
+    let view = engine::plant_view(&d.plant).unwrap();
+    let files = engine::figures(&d, &view).unwrap();
+    let names: Vec<&str> = files.iter().map(|f| f.0.as_str()).collect();
+    for n in ["nyquist", "roots", "chart", "response"] {
+        assert!(names.contains(&format!("{n}.svg").as_str()), "{names:?}");
+        assert!(names.contains(&format!("{n}.csv").as_str()), "{names:?}");
+    }
+    for (name, body) in &files {
+        if name.ends_with(".svg") {
+            assert!(svg_closed(body), "{name}");
+        } else {
+            assert!(body.starts_with("panel,series,x,y\n"), "{name}");
+        }
+    }
+}
+
+/// Well-formed enough: one root `<svg` element, closed.
+fn svg_closed(svg: &str) -> bool {
+    svg.contains("<svg") && svg.trim_end().ends_with("</svg>")
+}
