@@ -6,22 +6,22 @@
 //! validates through the library, calls it, and serialises (docs/json.md).
 
 use crate::input::{
-    ControllerInput, ControllerKind, DesignInput, MAX_HORIZON, MAX_MAGNITUDE, MAX_ORDER,
-    MAX_PLANT_TEXT, PlantForm, PlantInput, Pole,
+    ControllerKind, MAX_MAGNITUDE, MAX_ORDER, MAX_PLANT_TEXT, PlantForm, PlantInput, Pole,
 };
 use crate::json::{Complex, Interval, factor_interval, gain_interval, robust_interval};
 use delaystab::Error;
 use delaystab::lti::Plant;
 use delaystab::sim::closed_loop::{ClosedLoop, simulate_loop};
-use delaystab::sim::scenario::{
-    ControllerKind as ScKind, ControllerSpec, InputKind, InputStep, PidSpec, PlantSpec, PoleSpec,
-    ReferenceGain, Scenario, SimulationSpec,
-};
+use delaystab::sim::scenario::InputKind;
 use delaystab::stability::gains::{GainSet, stabilizing_gains};
 use delaystab::stability::robust::{RobustOptions, delay_robustness, gain_robustness};
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
 use serde::Serialize;
 use std::sync::Arc;
+
+use crate::build::default_horizon;
+pub use crate::build::{Design, design};
+pub use crate::view::*;
 
 /// Rightmost roots shown on the root map of the static loop (scalar quasi-polynomial: cheap).
 pub const ROOT_COUNT: usize = 8;
@@ -74,7 +74,7 @@ impl Rejection {
         }
     }
 
-    fn invalid(field: &str, reason: impl Into<String>) -> Rejection {
+    pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> Rejection {
         Rejection::from_error(field, Error::invalid(field, reason))
     }
 }
@@ -124,54 +124,6 @@ pub fn parse_plant(input: &PlantInput) -> Res<Plant> {
         return Err(Rejection::invalid("plant", "delay too large"));
     }
     Ok(plant)
-}
-
-/// What depends on the plant only: cached by the server, sent once per plant change.
-#[derive(Debug, Clone, Serialize)]
-pub struct PlantView {
-    /// The plant as a re-parseable expression.
-    pub expression: String,
-    /// Readable form (display only).
-    pub pretty: String,
-    /// Plant summary (poles, zeros, DC gain, order, delay).
-    pub summary: delaystab::stability::gains::PlantSummary,
-    /// Some static gain stabilises it (exact).
-    pub stabilizable: bool,
-    /// The exact stabilising gain set at the plant's delay.
-    pub stabilizing_gains: Vec<Interval>,
-    /// The D-subdivision verdict was confirmed by the spectral method.
-    pub confirmed: bool,
-    /// Slider range of the gain.
-    pub gain_window: Interval,
-    /// Slider range of the delays.
-    pub delay_window: Interval,
-    /// The (τ, k) stability chart of the plant with its delay varied.
-    pub chart: ChartView,
-    /// Poles proposed for F: −1, −3, −5, … (one per state).
-    pub default_poles: Vec<Pole>,
-    /// A gain inside the stabilising set (its midpoint), if any.
-    pub suggested_gain: Option<f64>,
-    /// The horizon simulated when none is given.
-    pub default_horizon: f64,
-}
-
-/// The (τ, k) chart as drawn by the page.
-#[derive(Debug, Clone, Serialize)]
-pub struct ChartView {
-    /// Delay range.
-    pub tau_range: Interval,
-    /// Gain range.
-    pub k_range: Interval,
-    /// Columns (along τ).
-    pub nx: usize,
-    /// Rows (along k).
-    pub ny: usize,
-    /// Row-major stable cells as a string of `0`/`1` (cell `(i, j)` at `j·nx + i`).
-    pub stable: String,
-    /// D-subdivision curves, each a polyline of `[τ, k]`.
-    pub boundaries: Vec<Vec<[f64; 2]>>,
-    /// The paper's delay bound (Lemma 1/2), if the plant is in its class.
-    pub paper_tau_bound: Option<f64>,
 }
 
 /// The plant's view: gain set, windows and the (τ, k) chart.
@@ -226,310 +178,6 @@ pub fn plant_view(plant: &Plant) -> Res<PlantView> {
             .collect(),
         suggested_gain,
         default_horizon: default_horizon(plant)?,
-    })
-}
-
-/// The verdict line.
-#[derive(Debug, Clone, Serialize)]
-pub struct Verdict {
-    /// Spectral abscissa < 0.
-    pub stable: bool,
-    /// Largest real part of the closed loop's characteristic roots.
-    pub spectral_abscissa: f64,
-    /// Roots with `Re s > 0` among those found.
-    pub rhp_roots: usize,
-    /// What the verdict is computed from.
-    pub basis: &'static str,
-}
-
-/// Gain, phase and delay margins of the loop.
-#[derive(Debug, Clone, Serialize)]
-pub struct MarginsView {
-    /// Factors on the loop gain keeping it stable (`null` when unstable).
-    pub gain_margin: Option<Interval>,
-    /// `20·log10` of the factor interval's ends.
-    pub gain_margin_db: Option<Interval>,
-    /// Smallest phase margin over the gain crossovers, degrees (static loops only).
-    pub phase_margin_deg: Option<f64>,
-    /// Its crossover frequency.
-    pub omega: Option<f64>,
-    /// Extra true delay keeping the loop stable (`"inf"` when any).
-    pub delay_margin: Option<serde_json::Value>,
-    /// Which loop the margins are of.
-    pub basis: &'static str,
-}
-
-/// The Nyquist curve of `k·G(jω)e^(−jωτ)`.
-#[derive(Debug, Clone, Serialize)]
-pub struct NyquistView {
-    /// Which loop: `static` (u = −k·y) or `injection` (the predictor's error loop, τ̂).
-    pub basis: &'static str,
-    /// The gain k.
-    pub k: f64,
-    /// The delay in the curve.
-    pub delay: f64,
-    /// Frequencies (log-spaced).
-    pub omega: Vec<f64>,
-    /// `k·G(jω)e^(−jωτ)`.
-    pub points: Vec<Complex>,
-}
-
-/// The sampled response: a unit reference step at t = 0 and the disturbance at half the horizon.
-#[derive(Debug, Clone, Serialize)]
-pub struct ResponseView {
-    /// Time.
-    pub t: Vec<f64>,
-    /// Reference.
-    pub r: Vec<f64>,
-    /// Output.
-    pub y: Vec<f64>,
-    /// Plant input.
-    pub u: Vec<f64>,
-    /// Disturbance.
-    pub d: Vec<f64>,
-    /// Predictor output ŷ (predictor loops only).
-    pub y_hat: Option<Vec<f64>>,
-    /// Peak, settling time, IAE, ...
-    pub summary: delaystab::sim::closed_loop::ResponseSummary,
-    /// Time of the disturbance step (`null` without one).
-    pub disturbance_at: Option<f64>,
-}
-
-/// The panel of the PID's (ki, kd) region or the "tune" button, until the PID module lands.
-#[derive(Debug, Clone, Serialize)]
-pub struct Unavailable {
-    /// Always false here.
-    pub available: bool,
-    /// What the page shows instead.
-    pub message: &'static str,
-}
-
-/// The text the page shows for the PID region and tuning until `design::pid_region` and
-/// `analysis::tune` are in the library.
-pub const NEEDS_PID_MODULE: &str = "needs the PID module (design::pid_region, analysis::tune)";
-
-/// One slider move's answer: every panel.
-#[derive(Debug, Clone, Serialize)]
-pub struct Evaluation {
-    /// The request's sequence number.
-    pub seq: Option<u64>,
-    /// The plant as evaluated (the page checks it against its cached view).
-    pub expression: String,
-    /// Stable or not, from the exact spectrum of exactly the loop simulated.
-    pub verdict: Verdict,
-    /// Margins of the static loop (computed here: cheap); `null` for the other loops, whose
-    /// margins come with [`robustness`].
-    pub margins: Option<MarginsView>,
-    /// Rightmost roots of the closed loop.
-    pub roots: Vec<Complex>,
-    /// Nyquist curve (loops with a static gain k only).
-    pub nyquist: Option<NyquistView>,
-    /// Step and disturbance response (`null` when the integrator failed, e.g. an unstable
-    /// loop overflowing before the horizon: see `response_error`).
-    pub response: Option<ResponseView>,
-    /// Why the response is missing.
-    pub response_error: Option<String>,
-    /// The true delay τ.
-    pub delay: f64,
-    /// The exact stabilising set of the gain slider's k (static loop at τ, or the predictor's
-    /// injection loop at τ̂); empty for the PID alone.
-    pub gain_set: Vec<Interval>,
-    /// The delay at which `gain_set` holds.
-    pub gain_set_delay: Option<f64>,
-    /// The point on the (τ, k) chart.
-    pub chart_point: Option<[f64; 2]>,
-    /// Predictor: F (`feedback_gain`) and N̄ (`reference_gain`).
-    pub feedback_gain: Option<Vec<f64>>,
-    /// Predictor: N̄.
-    pub reference_gain: Option<f64>,
-    /// The (ki, kd) region panel.
-    pub pid_region: Unavailable,
-    /// Server work by part, microseconds.
-    pub timings_us: Vec<(String, u64)>,
-}
-
-/// A validated design: the plant, the scenario, and the settings derived from it.
-#[derive(Debug, Clone)]
-pub struct Design {
-    /// The nominal plant (its delay as typed).
-    pub plant: Plant,
-    /// The loop as a scenario (true delay, horizon, steps).
-    pub scenario: Scenario,
-    /// The controller as requested.
-    pub controller: ControllerInput,
-    /// True delay.
-    pub tau: f64,
-    /// Model delay τ̂ (predictor) or τ.
-    pub tau_hat: f64,
-}
-
-fn finite(field: &str, x: f64) -> Res<f64> {
-    if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
-        Ok(x)
-    } else {
-        Err(Rejection::invalid(
-            field,
-            format!("must be a finite number of magnitude ≤ {MAX_MAGNITUDE:e}, got {x}"),
-        ))
-    }
-}
-
-fn nonneg(field: &str, x: f64) -> Res<f64> {
-    let x = finite(field, x)?;
-    if x < 0.0 {
-        return Err(Rejection::invalid(field, format!("must be ≥ 0, got {x}")));
-    }
-    Ok(x)
-}
-
-/// The default horizon: 20 time constants of the slowest pole, at least 20 delays.
-fn default_horizon(plant: &Plant) -> Res<f64> {
-    let poles = plant
-        .poles()
-        .map_err(|e| Rejection::from_error("plant", e))?;
-    let slow = poles
-        .iter()
-        .map(|p| p.norm())
-        .filter(|m| *m > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    let h = if slow.is_finite() { 20.0 / slow } else { 20.0 };
-    Ok(h.max(20.0 * plant.delay()).clamp(1e-3, MAX_HORIZON))
-}
-
-/// Validates the request and builds the scenario (in code, not from TOML text).
-///
-/// # Errors
-/// The first invalid parameter, with the library's message.
-pub fn design(input: &DesignInput) -> Res<Design> {
-    let plant = parse_plant(&input.plant)?;
-    let c = &input.controller;
-    let tau = match input.delay {
-        Some(t) => nonneg("delay", t)?,
-        None => plant.delay(),
-    };
-    let gain = finite("gain", c.gain)?;
-    let horizon = match input.horizon {
-        Some(h) => {
-            let h = finite("horizon", h)?;
-            if !(h > 0.0 && h <= MAX_HORIZON) {
-                return Err(Rejection::invalid(
-                    "horizon",
-                    format!("must lie in (0, {MAX_HORIZON}], got {h}"),
-                ));
-            }
-            h
-        }
-        None => default_horizon(&plant)?,
-    };
-    let disturbance = finite("disturbance", input.disturbance.unwrap_or(0.0))?;
-    let mut tau_hat = tau;
-    let (kind, poles, model_delay) = if c.kind.has_predictor() {
-        if c.poles.len() != plant.order() {
-            return Err(Rejection::invalid(
-                "poles",
-                format!(
-                    "give {} poles (the plant's order), got {}",
-                    plant.order(),
-                    c.poles.len()
-                ),
-            ));
-        }
-        let mut ps = Vec::with_capacity(c.poles.len());
-        for p in &c.poles {
-            let (re, im) = (finite("poles", p.re)?, finite("poles", p.im)?);
-            ps.push(if im == 0.0 {
-                PoleSpec::Real(re)
-            } else {
-                PoleSpec::Complex([re, im])
-            });
-        }
-        let zs: Vec<_> = ps.iter().map(|p| p.to_complex()).collect();
-        if !delaystab::sim::scenario::conjugate_closed(&zs) {
-            return Err(Rejection::invalid(
-                "poles",
-                "not conjugate-closed: every complex pole needs its conjugate",
-            ));
-        }
-        tau_hat = match c.model_delay {
-            Some(t) => nonneg("model_delay", t)?,
-            None => plant.delay(),
-        };
-        (ScKind::Predictor, ps, Some(tau_hat))
-    } else if c.kind == ControllerKind::Pid {
-        (ScKind::Pid, Vec::new(), None)
-    } else {
-        (ScKind::Static, Vec::new(), None)
-    };
-    let pid = if c.kind.has_pid() {
-        let g = c
-            .pid
-            .ok_or_else(|| Rejection::invalid("pid", "give kp, ki and kd"))?;
-        Some(PidSpec {
-            kp: finite("pid", g.kp)?,
-            ki: finite("pid", g.ki)?,
-            kd: finite("pid", g.kd)?,
-            filter: None,
-            u_min: None,
-            u_max: None,
-        })
-    } else {
-        None
-    };
-    let transfer = plant
-        .with_delay(0.0)
-        .map_err(|e| Rejection::from_error("plant", e))?
-        .to_string();
-    let mut steps = vec![InputStep {
-        kind: InputKind::Reference,
-        at: 0.0,
-        value: 1.0,
-        input: None,
-    }];
-    if disturbance != 0.0 {
-        steps.push(InputStep {
-            kind: InputKind::Disturbance,
-            at: 0.5 * horizon,
-            value: disturbance,
-            input: None,
-        });
-    }
-    let scenario = Scenario {
-        plant: PlantSpec {
-            transfer: Some(transfer),
-            model: None,
-            delay: tau,
-            initial_output: 0.0,
-            cstr: Default::default(),
-            steady_state: None,
-        },
-        controller: ControllerSpec {
-            kind,
-            gain: (kind != ScKind::Pid).then_some(gain),
-            poles,
-            model_delay,
-            model_transfer: None,
-            reference_gain: if kind == ScKind::Predictor {
-                ReferenceGain::UnityDc
-            } else {
-                ReferenceGain::None
-            },
-            realization: None,
-            pid,
-        },
-        input: steps,
-        simulation: SimulationSpec {
-            t_end: horizon,
-            output_step: horizon / RESPONSE_SAMPLES as f64,
-            rtol: LIVE_TOLERANCES.0,
-            atol: LIVE_TOLERANCES.1,
-        },
-    };
-    Ok(Design {
-        plant,
-        scenario,
-        controller: c.clone(),
-        tau,
-        tau_hat,
     })
 }
 
@@ -707,28 +355,6 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         },
         timings_us: timings,
     })
-}
-
-/// The second, slower half of a slider move: the exact range of true delays the design
-/// tolerates (a scan of the spectral abscissa with Newton-refined boundaries), and for loops
-/// other than the static gain the gain and delay margins from the same kind of scan. The page
-/// asks for it after each [`evaluate`] answer, so the panels never wait for it.
-#[derive(Debug, Clone, Serialize)]
-pub struct Robustness {
-    /// The request's sequence number.
-    pub seq: Option<u64>,
-    /// Stable intervals of the true delay (design fixed).
-    pub delay_intervals: Vec<Interval>,
-    /// The stable interval containing τ (`null` when unstable at τ).
-    pub delay_range: Option<Interval>,
-    /// The searched delay range.
-    pub delay_scan: Interval,
-    /// The loop is provably unstable for every true delay above this.
-    pub unstable_beyond: Option<f64>,
-    /// Margins from the scans (gain factor on the plant, extra true delay).
-    pub margins: MarginsView,
-    /// Server work by part, microseconds.
-    pub timings_us: Vec<(String, u64)>,
 }
 
 /// Delay range and scan-based margins of the design.

@@ -29,10 +29,12 @@
 //! assert!(e.verdict.stable); // 533.2 < 600 < 926.7 (README)
 //! ```
 
+mod build;
 pub mod engine;
 pub mod export;
 pub mod input;
 pub mod json;
 pub mod server;
+pub mod view;
 
 pub use server::{ServeOptions, serve, spawn};
