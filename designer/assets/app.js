@@ -165,7 +165,8 @@ async function loadPlantInner(mine) {
     $("plant-info").textContent = "";
     $("verdict").textContent = "—";
     $("verdict").dataset.stable = "";
-    document.body.dataset.applied = "plant-error";
+    $("verdict").className = "";
+    $("panels").classList.add("stale");
     return;
   }
   showPlantError(null);
@@ -214,6 +215,8 @@ function showParamError(e) {
   document.querySelectorAll(`.param[data-field="${e.field}"]`).forEach((x) => x.classList.add("bad"));
   $("verdict").textContent = "—";
   $("verdict").dataset.stable = "";
+  $("verdict").className = "";
+  $("panels").classList.add("stale");
 }
 
 // ---- parameters ---------------------------------------------------------------------------
@@ -511,6 +514,7 @@ function drawVerdict() {
 }
 
 function drawAll() {
+  $("panels").classList.remove("stale");
   drawVerdict();
   drawNyquist();
   drawRoots();
