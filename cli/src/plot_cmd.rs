@@ -6,11 +6,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use delaystab::report::figures::{
-    ChartFigureOptions, Figure, ResponseOptions, ResponseRun, nyquist_figure, response_figure,
-    root_map_figure, stability_chart_figure,
+    ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
+    nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use delaystab::sim::closed_loop::simulate;
-use delaystab::sim::scenario::Scenario;
+use delaystab::sim::model::Loop;
 use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
 
 /// Draw a figure: Nyquist diagram, root map, (τ, k) stability chart, or a scenario's response.
@@ -113,18 +112,24 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             let band = match (w_min, w_max) {
                 (None, None) => None,
                 (lo, hi) => {
-                    let auto = default_band(&p)?;
+                    let auto = delaystab::freq::nyquist::default_band(&p)?;
                     Some((lo.unwrap_or(auto.0), hi.unwrap_or(auto.1)))
                 }
             };
-            (nyquist_figure(&p, *gain, band)?, out)
+            (
+                nyquist_figure(&NyquistData::compute(&p, *gain, band)?)?,
+                out,
+            )
         }
         PlotKind::Roots {
             plant,
             gains,
             count,
             out,
-        } => (root_map_figure(&plant.plant()?, gains, *count)?, out),
+        } => (
+            root_map_figure(&RootMapData::compute(&plant.plant()?, gains, *count)?)?,
+            out,
+        ),
         PlotKind::Chart {
             plant,
             tau_max,
@@ -159,9 +164,10 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             (stability_chart_figure(&data, &fopts)?, out)
         }
         PlotKind::Response { scenario, out } => {
-            let sc = Scenario::from_file(scenario)?;
-            let (_, res) =
-                simulate(&sc).with_context(|| format!("simulating {}", scenario.display()))?;
+            let lp = Loop::from_file(scenario)?;
+            let res = lp
+                .simulate()
+                .with_context(|| format!("simulating {}", scenario.display()))?;
             let name = scenario
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -181,23 +187,6 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
     fig.write(out)
         .with_context(|| format!("writing {}", out.display()))?;
     Ok(format!("wrote {}\n{}\n", out.display(), fig.caption))
-}
-
-/// The Nyquist figure's automatic band, for filling in one missing end.
-fn default_band(p: &delaystab::lti::Plant) -> Result<(f64, f64)> {
-    let mods: Vec<f64> = p
-        .poles()?
-        .iter()
-        .map(|q| q.norm())
-        .filter(|m| *m > 0.0)
-        .collect();
-    let lo = mods.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = mods.iter().copied().fold(0.0, f64::max);
-    Ok(if lo.is_finite() && hi > 0.0 {
-        (1e-3 * lo, 1e2 * hi)
-    } else {
-        (1e-3, 1e2)
-    })
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use delaystab::lti::Plant;
-use delaystab::sim::closed_loop::ScenarioRun;
+use delaystab::sim::run::LoopRun;
 use delaystab::stability::gains::{Analysis, GainInterval};
 use delaystab::stability::roots::RightmostRoots;
 use std::fmt::Write;
@@ -32,10 +32,18 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
         "  order {}, delay τ = {}, open-loop RHP poles: {}",
         a.plant.order, a.plant.delay, a.plant.unstable_poles
     )?;
-    let poles: Vec<String> = a.plant.poles.iter().map(|z| complex(z[0], z[1])).collect();
+    let poles: Vec<String> = a
+        .plant
+        .distinct_poles
+        .iter()
+        .map(|z| match z.multiplicity {
+            1 => complex(z.re, z.im),
+            m => format!("{} (×{m})", complex(z.re, z.im)),
+        })
+        .collect();
     writeln!(out, "  poles: {}", poles.join(", "))?;
     if !a.plant.zeros.is_empty() {
-        let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z[0], z[1])).collect();
+        let zeros: Vec<String> = a.plant.zeros.iter().map(|z| complex(z.re, z.im)).collect();
         writeln!(out, "  zeros: {}", zeros.join(", "))?;
     }
     if let Some(g) = a.plant.dc_gain {
@@ -136,12 +144,26 @@ pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<
 }
 
 pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margins) -> Result<()> {
+    if !m.stable {
+        // An unstable loop has no margins: say so first, then show the crossovers as data.
+        writeln!(
+            out,
+            "UNSTABLE: the closed loop is unstable at k = {} (exact gain set), so it has no gain, \
+             phase, delay or disk margin",
+            m.k
+        )?;
+        writeln!(out, "  plant {p}")?;
+        for c in &m.gain_crossovers {
+            writeln!(
+                out,
+                "  gain crossover |L| = 1 at ω = {:.6}: arg L = {:.4}° (data, not a margin)",
+                c.omega, c.phase_deg
+            )?;
+        }
+        return Ok(());
+    }
     writeln!(out, "Margins of the static loop, k = {}, plant {p}", m.k)?;
-    writeln!(
-        out,
-        "  closed loop {}",
-        if m.stable { "stable" } else { "UNSTABLE" }
-    )?;
+    writeln!(out, "  closed loop stable")?;
     if let Some(g) = &m.gain_margin {
         let lo = g.lower_factor.map_or("−∞".into(), |x| format!("{x:.6}"));
         let hi = g.upper_factor.map_or("+∞".into(), |x| format!("{x:.6}"));
@@ -167,10 +189,42 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
             _ => writeln!(out, "  delay margin: unlimited")?,
         }
     }
+    let at = |w: f64| {
+        if w.is_finite() {
+            format!("ω = {w:.6}")
+        } else {
+            "ω → ∞".to_string()
+        }
+    };
+    if let (Some(ms), Some(mt)) = (&m.ms, &m.mt) {
+        writeln!(
+            out,
+            "  Ms = max|1/(1+L)| = {:.6} at {}; Mt = max|L/(1+L)| = {:.6} at {}",
+            ms.value,
+            at(ms.omega),
+            mt.value,
+            at(mt.omega)
+        )?;
+    }
+    if let Some(d) = &m.disk_margin {
+        let hi = if d.gain_factors.hi.is_finite() {
+            format!("{:.6}", d.gain_factors.hi)
+        } else {
+            "+∞".into()
+        };
+        writeln!(
+            out,
+            "  disk margin α = {:.6} at {}: gain × ({:.6}, {hi}) or phase ±{:.4}°, together",
+            d.alpha,
+            at(d.omega),
+            d.gain_factors.lo,
+            d.phase_deg
+        )?;
+    }
     Ok(())
 }
 
-pub fn simulation(out: &mut String, run: &ScenarioRun) -> Result<()> {
+pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
     let r = run.report();
     writeln!(
         out,
@@ -281,7 +335,7 @@ pub fn design(
     Ok(())
 }
 
-pub fn cstr(out: &mut String, r: &delaystab::sim::cstr::CstrReport) -> Result<()> {
+pub fn cstr(out: &mut String, r: &delaystab::report::cstr::CstrReport) -> Result<()> {
     writeln!(out, "CSTR steady states (by increasing T):")?;
     for (i, s) in r.steady_states.iter().enumerate() {
         let ev: Vec<String> = s.eigenvalues.iter().map(|e| complex(e.re, e.im)).collect();

@@ -1,23 +1,22 @@
-//! A design request validated and turned into the library's scenario (built in code, not from
-//! TOML text).
+//! A design request validated and turned into the library's typed loop
+//! ([`delaystab::sim::model::Loop`], built in code, not from TOML text).
 
 use crate::engine::{LIVE_TOLERANCES, RESPONSE_SAMPLES, Rejection, parse_plant};
-use crate::input::{ControllerInput, ControllerKind, DesignInput, MAX_HORIZON, MAX_MAGNITUDE};
+use crate::input::{ControllerInput, DesignInput, MAX_HORIZON, MAX_MAGNITUDE};
+use delaystab::design::pid::Pid;
 use delaystab::lti::Plant;
-use delaystab::sim::scenario::{
-    ControllerKind as ScKind, ControllerSpec, InputKind, InputStep, PidSpec, PlantSpec, PoleSpec,
-    ReferenceGain, Scenario, SimulationSpec,
-};
+use delaystab::sim::model::{Controller, Input, Loop, Predictor, ReferenceGain, SimOptions};
+use num_complex::Complex64;
 
 type Res<T> = std::result::Result<T, Rejection>;
 
-/// A validated design: the plant, the scenario, and the settings derived from it.
+/// A validated design: the plant, the typed loop, and the settings derived from it.
 #[derive(Debug, Clone)]
 pub struct Design {
     /// The nominal plant (its delay as typed).
     pub plant: Plant,
-    /// The loop as a scenario (true delay, horizon, steps).
-    pub scenario: Scenario,
+    /// The loop (true delay, controller, steps, horizon).
+    pub lp: Loop,
     /// The controller as requested.
     pub controller: ControllerInput,
     /// True delay.
@@ -59,7 +58,7 @@ pub(crate) fn default_horizon(plant: &Plant) -> Res<f64> {
     Ok(h.max(20.0 * plant.delay()).clamp(1e-3, MAX_HORIZON))
 }
 
-/// Validates the request and builds the scenario (in code, not from TOML text).
+/// Validates the request and builds the loop (in code, not from TOML text).
 ///
 /// # Errors
 /// The first invalid parameter, with the library's message.
@@ -86,7 +85,20 @@ pub fn design(input: &DesignInput) -> Res<Design> {
     };
     let disturbance = finite("disturbance", input.disturbance.unwrap_or(0.0))?;
     let mut tau_hat = tau;
-    let (kind, poles, model_delay) = if c.kind.has_predictor() {
+    let pid = if c.kind.has_pid() {
+        let g = c
+            .pid
+            .ok_or_else(|| Rejection::invalid("pid", "give kp, ki and kd"))?;
+        let (kp, ki, kd) = (
+            finite("pid", g.kp)?,
+            finite("pid", g.ki)?,
+            finite("pid", g.kd)?,
+        );
+        Some(Pid::new(kp, ki, kd).map_err(|e| Rejection::from_error("pid", e))?)
+    } else {
+        None
+    };
+    let controller = if c.kind.has_predictor() {
         if c.poles.len() != plant.order() {
             return Err(Rejection::invalid(
                 "poles",
@@ -97,16 +109,13 @@ pub fn design(input: &DesignInput) -> Res<Design> {
                 ),
             ));
         }
-        let mut ps = Vec::with_capacity(c.poles.len());
+        let mut zs = Vec::with_capacity(c.poles.len());
         for p in &c.poles {
-            let (re, im) = (finite("poles", p.re)?, finite("poles", p.im)?);
-            ps.push(if im == 0.0 {
-                PoleSpec::Real(re)
-            } else {
-                PoleSpec::Complex([re, im])
-            });
+            zs.push(Complex64::new(
+                finite("poles", p.re)?,
+                finite("poles", p.im)?,
+            ));
         }
-        let zs: Vec<_> = ps.iter().map(|p| p.to_complex()).collect();
         if !delaystab::sim::scenario::conjugate_closed(&zs) {
             return Err(Rejection::invalid(
                 "poles",
@@ -117,79 +126,35 @@ pub fn design(input: &DesignInput) -> Res<Design> {
             Some(t) => nonneg("model_delay", t)?,
             None => plant.delay(),
         };
-        (ScKind::Predictor, ps, Some(tau_hat))
-    } else if c.kind == ControllerKind::Pid {
-        (ScKind::Pid, Vec::new(), None)
+        let mut pr = Predictor::new(gain, &[], tau_hat)
+            .with_poles(zs)
+            .with_reference_gain(ReferenceGain::UnityDc);
+        if let Some(pid) = pid {
+            pr = pr.with_outer(pid);
+        }
+        Controller::Predictor(pr)
+    } else if let Some(pid) = pid {
+        Controller::Pid(pid)
     } else {
-        (ScKind::Static, Vec::new(), None)
+        Controller::Static { k: gain }
     };
-    let pid = if c.kind.has_pid() {
-        let g = c
-            .pid
-            .ok_or_else(|| Rejection::invalid("pid", "give kp, ki and kd"))?;
-        Some(PidSpec {
-            kp: finite("pid", g.kp)?,
-            ki: finite("pid", g.ki)?,
-            kd: finite("pid", g.kd)?,
-            filter: None,
-            u_min: None,
-            u_max: None,
-        })
-    } else {
-        None
-    };
-    let transfer = plant
-        .with_delay(0.0)
-        .map_err(|e| Rejection::from_error("plant", e))?
-        .to_string();
-    let mut steps = vec![InputStep {
-        kind: InputKind::Reference,
-        at: 0.0,
-        value: 1.0,
-        input: None,
-    }];
-    if disturbance != 0.0 {
-        steps.push(InputStep {
-            kind: InputKind::Disturbance,
-            at: 0.5 * horizon,
-            value: disturbance,
-            input: None,
-        });
-    }
-    let scenario = Scenario {
-        plant: PlantSpec {
-            transfer: Some(transfer),
-            model: None,
-            delay: tau,
-            initial_output: 0.0,
-            cstr: Default::default(),
-            steady_state: None,
-        },
-        controller: ControllerSpec {
-            kind,
-            gain: (kind != ScKind::Pid).then_some(gain),
-            poles,
-            model_delay,
-            model_transfer: None,
-            reference_gain: if kind == ScKind::Predictor {
-                ReferenceGain::UnityDc
-            } else {
-                ReferenceGain::None
-            },
-            realization: None,
-            pid,
-        },
-        input: steps,
-        simulation: SimulationSpec {
+    let true_plant = plant
+        .with_delay(tau)
+        .map_err(|e| Rejection::from_error("delay", e))?;
+    let mut lp = Loop::new(true_plant, controller)
+        .with_input(Input::reference(0.0, 1.0))
+        .with_options(SimOptions {
             t_end: horizon,
             output_step: horizon / RESPONSE_SAMPLES as f64,
             rtol: LIVE_TOLERANCES.0,
             atol: LIVE_TOLERANCES.1,
-        },
-    };
+        });
+    if disturbance != 0.0 {
+        lp = lp.with_input(Input::disturbance(0.5 * horizon, disturbance));
+    }
     Ok(Design {
         plant,
-        scenario,
+        lp,
         controller: c.clone(),
         tau,
         tau_hat,

@@ -1,5 +1,5 @@
 //! Every library call the designer makes, in one place: parsing and validating the design,
-//! the plant's cached view (gain set, (τ, k) chart), one slider move's evaluation, the scenario
+//! the plant's cached view (gain set, (τ, k) chart), one slider move's evaluation, the loop
 //! built from the design, its TOML and CLI command, and the downloadable figures.
 //!
 //! The page holds no numerics and neither does the server around this module: it parses,
@@ -10,11 +10,11 @@ use crate::input::{
 };
 use crate::json::{Complex, Interval, factor_interval, gain_interval, robust_interval};
 use delaystab::Error;
+use delaystab::analysis::robust::{RobustOptions, delay_robustness, gain_robustness};
 use delaystab::lti::Plant;
-use delaystab::sim::closed_loop::{ClosedLoop, simulate_loop};
-use delaystab::sim::scenario::InputKind;
+use delaystab::sim::model::Signal;
+use delaystab::sim::run::{LoopRun, ResponseSummary, simulate_loop};
 use delaystab::stability::gains::{GainSet, stabilizing_gains};
-use delaystab::stability::robust::{RobustOptions, delay_robustness, gain_robustness};
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
 use serde::Serialize;
 use std::sync::Arc;
@@ -226,7 +226,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     };
     // Spectrum: the scalar quasi-polynomial for the static loop, the probed delay equation of
     // exactly the simulated loop otherwise.
-    let lp = ClosedLoop::from_scenario(&d.scenario).map_err(err("design"))?;
+    let lp = d.lp.assemble().map_err(err("design"))?;
     let spectrum = if kind == ControllerKind::Static {
         let opts = RootsOptions {
             count: ROOT_COUNT,
@@ -303,7 +303,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     lap("nyquist", &mut timings);
     // An unstable loop may overflow before the horizon: the verdict stands, the response
     // panel says why it is missing.
-    let (response, response_error) = match simulate_loop(&lp, &d.scenario) {
+    let (response, response_error) = match simulate_loop(&lp, &d.lp) {
         Ok(sim) => {
             let s = &sim.samples;
             let view = ResponseView {
@@ -312,19 +312,16 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
                 y: s.iter().map(|x| x.y).collect(),
                 u: s.iter().map(|x| x.u).collect(),
                 d: s.iter().map(|x| x.d).collect(),
-                y_hat: lp
-                    .predictor
-                    .as_ref()
-                    .map(|_| s.iter().map(|x| x.y_hat).collect()),
-                summary: delaystab::sim::closed_loop::ResponseSummary {
+                y_hat: lp.predictor().map(|_| s.iter().map(|x| x.y_hat).collect()),
+                summary: ResponseSummary {
                     settling_time: sim.summary.settling_time.filter(|_| verdict.stable),
                     ..sim.summary
                 },
                 disturbance_at: d
-                    .scenario
-                    .input
+                    .lp
+                    .inputs
                     .iter()
-                    .find(|i| i.kind == InputKind::Disturbance)
+                    .find(|i| i.signal == Signal::Disturbance)
                     .map(|i| i.at),
             };
             (Some(view), None)
@@ -332,7 +329,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         Err(e) if !e.is_input_error() => (None, Some(e.to_string())),
         Err(e) => return Err(Rejection::from_error("design", e)),
     };
-    let predictor = lp.predictor.as_ref();
+    let predictor = lp.predictor();
     lap("response", &mut timings);
     Ok(Evaluation {
         seq,
@@ -368,14 +365,14 @@ pub fn robustness(d: &Design, seq: Option<u64>) -> Res<Robustness> {
         points: SCAN_POINTS,
         ..RobustOptions::default()
     };
-    let delay = delay_robustness(&d.scenario, &robust).map_err(err("delay"))?;
+    let delay = delay_robustness(&d.lp, &robust).map_err(err("delay"))?;
     let range = delay.intervals.iter().find(|i| i.contains(d.tau)).copied();
     let t1 = std::time::Instant::now();
     let delay_margin = range.map(|i| match i.hi {
         Some(h) => serde_json::json!(h - d.tau),
         None => serde_json::json!("inf"),
     });
-    let g = gain_robustness(&d.scenario, &robust).map_err(err("design"))?;
+    let g = gain_robustness(&d.lp, &robust).map_err(err("design"))?;
     let iv = range.and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
     let t2 = std::time::Instant::now();
     Ok(Robustness {
@@ -446,7 +443,7 @@ pub fn tune(_d: &Design) -> Unavailable {
 /// # Errors
 /// Serialisation failure (not expected).
 pub fn scenario_toml(d: &Design) -> Res<String> {
-    crate::export::scenario_toml(&d.scenario)
+    crate::export::scenario_toml(&d.lp)
         .map_err(|e| Rejection::from_error("design", Error::Numerical(e)))
 }
 
@@ -462,8 +459,8 @@ pub fn cli_command(d: &Design) -> String {
 /// Library errors.
 pub fn figures(d: &Design, view: &PlantView) -> Res<Vec<(String, String)>> {
     use delaystab::report::figures::{
-        ChartFigureOptions, ResponseOptions, ResponseRun, nyquist_figure, response_figure,
-        root_map_figure, stability_chart_figure,
+        ChartFigureOptions, NyquistData, ResponseOptions, ResponseRun, RootMapData, nyquist_figure,
+        response_figure, root_map_figure, stability_chart_figure,
     };
     let err = |e| Rejection::from_error("design", e);
     let k = d.controller.gain;
@@ -475,8 +472,15 @@ pub fn figures(d: &Design, view: &PlantView) -> Res<Vec<(String, String)>> {
         } else {
             true_plant.clone()
         };
-        figs.push(("nyquist", nyquist_figure(&p, k, None).map_err(err)?));
-        figs.push(("roots", root_map_figure(&p, &[k], ROOT_COUNT).map_err(err)?));
+        figs.push((
+            "nyquist",
+            nyquist_figure(&NyquistData::compute(&p, k, None).map_err(err)?).map_err(err)?,
+        ));
+        figs.push((
+            "roots",
+            root_map_figure(&RootMapData::compute(&p, &[k], ROOT_COUNT).map_err(err)?)
+                .map_err(err)?,
+        ));
         let (t0, t1) = (view.chart.tau_range.lo_f64(), view.chart.tau_range.hi_f64());
         let (k0, k1) = (view.chart.k_range.lo_f64(), view.chart.k_range.hi_f64());
         let opts = delaystab::stability::chart::ChartOptions::new((t0, t1), (k0, k1))
@@ -488,7 +492,7 @@ pub fn figures(d: &Design, view: &PlantView) -> Res<Vec<(String, String)>> {
         };
         figs.push(("chart", stability_chart_figure(&data, &fo).map_err(err)?));
     }
-    let (_, res) = delaystab::sim::closed_loop::simulate(&d.scenario).map_err(err)?;
+    let res = d.lp.simulate().map_err(err)?;
     let opts = ResponseOptions {
         title: "Closed-loop response (designer)".into(),
         error: d.controller.kind.has_predictor(),
@@ -512,8 +516,8 @@ pub fn figures(d: &Design, view: &PlantView) -> Res<Vec<(String, String)>> {
 ///
 /// # Errors
 /// Library errors.
-pub fn reference_run(d: &Design) -> Result<delaystab::sim::closed_loop::ScenarioRun, Error> {
-    delaystab::sim::closed_loop::run_scenario(&d.scenario)
+pub fn reference_run(d: &Design) -> Result<LoopRun, Error> {
+    d.lp.run()
 }
 
 /// `Interval` conversion helper for the delay-free window.

@@ -2,9 +2,8 @@
 
 use crate::engine::Design;
 use crate::input::ControllerKind;
-use delaystab::sim::scenario::{
-    ControllerKind as ScKind, InputKind, PoleSpec, ReferenceGain, Scenario,
-};
+use delaystab::design::pid::Pid;
+use delaystab::sim::model::{Controller, Loop, ReferenceGain, Signal};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -60,62 +59,88 @@ struct SimOut {
     atol: f64,
 }
 
-/// The scenario as TOML (the format of `src/sim/scenario.rs`), at the CLI's default
-/// tolerances (the live view integrates more loosely).
+/// The loop as a scenario file (the TOML format of `src/sim/scenario.rs`), at the CLI's
+/// default tolerances (the live view integrates more loosely).
+/// `Loop::from_toml_str` reads it back to the same loop (test `scenario_toml_round_trips`).
 ///
 /// # Errors
-/// A message if serialisation fails (not expected: every value is finite).
-pub fn scenario_toml(sc: &Scenario) -> Result<String, String> {
-    let c = &sc.controller;
-    let file = File {
-        plant: PlantOut {
-            transfer: sc.plant.transfer.as_deref().unwrap_or_default(),
-            delay: sc.plant.delay,
+/// A message for a loop the designer does not build (a nonlinear plant, a reactor input) or
+/// if serialisation fails (not expected: every value is finite).
+pub fn scenario_toml(lp: &Loop) -> Result<String, String> {
+    let transfer = lp
+        .linear_plant()
+        .and_then(|p| p.with_delay(0.0))
+        .map_err(|e| e.to_string())?
+        .to_string();
+    let pid_out = |p: &Pid| PidOut {
+        kp: p.kp,
+        ki: p.ki,
+        kd: p.kd,
+    };
+    let controller = match &lp.controller {
+        Controller::Static { k } => ControllerOut {
+            kind: "static",
+            gain: Some(*k),
+            poles: Vec::new(),
+            model_delay: None,
+            reference_gain: "none",
+            pid: None,
+            _p: std::marker::PhantomData,
         },
-        controller: ControllerOut {
-            kind: match c.kind {
-                ScKind::Static => "static",
-                ScKind::Predictor => "predictor",
-                ScKind::Pid => "pid",
-            },
-            gain: c.gain,
-            poles: c
+        Controller::Pid(p) => ControllerOut {
+            kind: "pid",
+            gain: None,
+            poles: Vec::new(),
+            model_delay: None,
+            reference_gain: "none",
+            pid: Some(pid_out(p)),
+            _p: std::marker::PhantomData,
+        },
+        Controller::Predictor(p) => ControllerOut {
+            kind: "predictor",
+            gain: Some(p.k),
+            poles: p
                 .poles
                 .iter()
-                .map(|p| match *p {
-                    PoleSpec::Real(r) => toml::Value::Float(r),
-                    PoleSpec::Complex([re, im]) => {
-                        toml::Value::Array(vec![toml::Value::Float(re), toml::Value::Float(im)])
+                .map(|z| {
+                    if z.im == 0.0 {
+                        toml::Value::Float(z.re)
+                    } else {
+                        toml::Value::Array(vec![toml::Value::Float(z.re), toml::Value::Float(z.im)])
                     }
                 })
                 .collect(),
-            model_delay: c.model_delay,
-            reference_gain: match c.reference_gain {
+            model_delay: Some(p.model_delay),
+            reference_gain: match p.reference_gain {
                 ReferenceGain::None => "none",
                 ReferenceGain::UnityDc => "unity-dc",
             },
-            pid: c.pid.map(|p| PidOut {
-                kp: p.kp,
-                ki: p.ki,
-                kd: p.kd,
-            }),
+            pid: p.outer.as_ref().map(pid_out),
             _p: std::marker::PhantomData,
         },
-        input: sc
-            .input
-            .iter()
-            .map(|i| InputOut {
-                kind: match i.kind {
-                    InputKind::Reference => "reference",
-                    InputKind::Disturbance => "disturbance",
-                },
-                at: i.at,
-                value: i.value,
-            })
-            .collect(),
+    };
+    let mut input = Vec::with_capacity(lp.inputs.len());
+    for i in &lp.inputs {
+        input.push(InputOut {
+            kind: match i.signal {
+                Signal::Reference => "reference",
+                Signal::Disturbance => "disturbance",
+                Signal::Reactor(_) => return Err("reactor inputs are not exported".into()),
+            },
+            at: i.at,
+            value: i.value,
+        });
+    }
+    let file = File {
+        plant: PlantOut {
+            transfer: &transfer,
+            delay: lp.delay(),
+        },
+        controller,
+        input,
         simulation: SimOut {
-            t_end: sc.simulation.t_end,
-            output_step: sc.simulation.output_step,
+            t_end: lp.options.t_end,
+            output_step: lp.options.output_step,
             rtol: 1e-9,
             atol: 1e-12,
         },

@@ -1,8 +1,8 @@
 //! The JSON shapes of docs/json.md: intervals `{lo, hi}` with `"-inf"`/`"inf"` for unbounded
 //! ends, complex numbers `{re, im}`.
 
+use delaystab::analysis::robust::RobustInterval;
 use delaystab::stability::gains::GainInterval;
-use delaystab::stability::robust::RobustInterval;
 use serde::Serialize;
 use serde_json::{Value, json};
 

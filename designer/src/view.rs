@@ -113,7 +113,7 @@ pub struct ResponseView {
     /// Predictor output ŷ (predictor loops only).
     pub y_hat: Option<Vec<f64>>,
     /// Peak, settling time, IAE, ...
-    pub summary: delaystab::sim::closed_loop::ResponseSummary,
+    pub summary: delaystab::sim::run::ResponseSummary,
     /// Time of the disturbance step (`null` without one).
     pub disturbance_at: Option<f64>,
 }

@@ -197,11 +197,11 @@ fn export_reads_back_to_the_same_loop() {
         }
         let d = engine::design(&i).unwrap();
         let text = engine::scenario_toml(&d).unwrap();
-        let back = delaystab::sim::scenario::Scenario::from_toml_str(&text).unwrap();
-        let mut sc = d.scenario.clone();
-        sc.simulation.rtol = 1e-9;
-        sc.simulation.atol = 1e-12;
-        assert_eq!(back, sc, "{kind:?}\n{text}");
+        let back = delaystab::sim::model::Loop::from_toml_str(&text).unwrap();
+        let mut lp = d.lp.clone();
+        lp.options.rtol = 1e-9;
+        lp.options.atol = 1e-12;
+        assert_eq!(back, lp, "{kind:?}\n{text}");
         let cli = engine::cli_command(&d);
         assert!(cli.starts_with("delaystab "), "{cli}");
     }

@@ -11,15 +11,16 @@ use crate::design::place::{PlacementMethod, place};
 use crate::error::{Error, Result};
 use crate::lti::ss::{Realization, StateSpace};
 use crate::lti::{Plant, parse_plant};
+use crate::poly::Poly;
+use crate::report::csv::Table;
 use crate::report::figures::{
-    BetaFamily, ChartFigureOptions, Figure, ResponseOptions, ResponseRun, beta_family_nyquist,
-    nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
+    BetaFamily, ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
+    beta_family_nyquist, nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use crate::sim::closed_loop::{Sample, ScenarioRun, run_scenario};
-use crate::sim::scenario::Scenario;
+use crate::sim::model::{Loop, PlantModel};
+use crate::sim::run::{LoopRun, Sample};
 use crate::stability::gains::{Analysis, analyze};
 use crate::stability::paper;
-use crate::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
 use num_complex::Complex64;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -63,7 +64,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    fn label(self) -> &'static str {
+    pub(crate) fn label(self) -> &'static str {
         match self {
             Verdict::Holds => "holds",
             Verdict::HoldsWithCorrection => "holds (with erratum)",
@@ -129,16 +130,10 @@ struct Builder {
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
-    Error::Io(format!("cannot write {}: {e}", path.display()))
+    Error::io(path, e)
 }
 
-/// Escapes text for HTML/XML.
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+pub use crate::report::html::esc;
 
 fn g(x: f64) -> String {
     if x == 0.0 || (x.abs() >= 1e-3 && x.abs() < 1e5) {
@@ -195,11 +190,11 @@ impl Builder {
             csv: csv_name.clone(),
             caption: fig.caption.clone(),
         });
-        Ok(format!(
-            "<figure id=\"{id}\"><img src=\"{svg_name}\" alt=\"{}\" width=\"800\"/><figcaption>{} \
-             <a href=\"{csv_name}\">data (CSV)</a></figcaption></figure>\n",
-            esc(&fig.caption),
-            esc(&fig.caption)
+        Ok(crate::report::html::figure(
+            id,
+            &svg_name,
+            &csv_name,
+            &fig.caption,
         ))
     }
 
@@ -212,44 +207,12 @@ impl Builder {
 }
 
 fn samples_csv(runs: &[(&str, &[Sample])]) -> String {
-    let mut s = String::from("run,t,r,y,u,d,y_hat,e_y\n");
-    for (label, samples) in runs {
-        for x in samples.iter() {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{}",
-                label.replace(',', ";"),
-                x.t,
-                x.r,
-                x.y,
-                x.u,
-                x.d,
-                x.y_hat,
-                x.e_y
-            );
-        }
-    }
-    s
+    crate::report::csv::runs(runs)
 }
 
-fn scenario(text: &str) -> Result<Scenario> {
-    Scenario::from_toml_str(text)
-}
-
-/// Replaces one `key = value` line of a scenario (first occurrence).
-fn with_line(text: &str, key: &str, line: &str) -> String {
-    let mut done = false;
-    text.lines()
-        .map(|l| {
-            if !done && l.trim_start().starts_with(&format!("{key} ")) {
-                done = true;
-                line.to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+/// One of the shipped scenarios as a loop.
+fn shipped(text: &str) -> Result<Loop> {
+    Loop::from_toml_str(text)
 }
 
 fn paper_plant() -> Result<Plant> {
@@ -287,7 +250,7 @@ pub fn reproduce(dir: &Path) -> Result<ReproduceSummary> {
     };
     b.write(
         "summary.json",
-        &serde_json::to_string_pretty(&summary).map_err(|e| Error::Io(e.to_string()))?,
+        &serde_json::to_string_pretty(&summary).map_err(|e| Error::io("summary.json", e.into()))?,
     )?;
     b.write("index.html", &html(&b))?;
     Ok(summary)
@@ -411,21 +374,21 @@ fn conditions(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 fn nyquist(b: &mut Builder, plant: &Plant) -> Result<()> {
     let f1 = beta_family_nyquist(&BetaFamily::fig1())?;
     let fam = BetaFamily::fig1();
-    let mut csv = String::from("curve,zeta,wn,omega,re,im\n");
+    let mut csv = Table::new(&["curve", "zeta", "wn", "omega", "re", "im"]);
     for (i, m) in fam.members.iter().enumerate() {
         let p = Plant::third_order(fam.alpha, fam.a, m.zeta, m.wn, fam.tau)?;
         let k = fam.level * fam.a * m.wn * m.wn / fam.alpha;
         for (w, z) in crate::freq::nyquist::nyquist_points(&p, k, 1e-3, 100.0, 400)? {
-            let _ = writeln!(csv, "{i},{},{},{w},{},{}", m.zeta, m.wn, z.re, z.im);
+            csv.numbers(&[i as f64, m.zeta, m.wn, w, z.re, z.im]);
         }
     }
-    let h1 = b.figure("fig1", &f1, csv)?;
-    let f4 = nyquist_figure(plant, PAPER_K, None)?;
-    let mut csv = String::from("omega,re,im\n");
+    let h1 = b.figure("fig1", &f1, csv.into_string())?;
+    let f4 = nyquist_figure(&NyquistData::compute(plant, PAPER_K, None)?)?;
+    let mut csv = Table::new(&["omega", "re", "im"]);
     for (w, z) in crate::freq::nyquist::nyquist_points(plant, PAPER_K, 1e-3, 100.0, 600)? {
-        let _ = writeln!(csv, "{w},{},{}", z.re, z.im);
+        csv.numbers(&[w, z.re, z.im]);
     }
-    let h4 = b.figure("fig4", &f4, csv)?;
+    let h4 = b.figure("fig4", &f4, csv.into_string())?;
     let set = crate::stability::gains::stabilizing_gains(plant)?;
     b.claim(
         "fig4",
@@ -510,14 +473,17 @@ fn design(b: &mut Builder, plant: &Plant) -> Result<()> {
     Ok(())
 }
 
-fn run(text: &str) -> Result<ScenarioRun> {
-    run_scenario(&scenario(text)?)
+fn run(text: &str) -> Result<LoopRun> {
+    shipped(text)?.run()
 }
 
 fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     // Fig. 5: a nonzero initial predictor error (plant history at y = 0.05, predictor at 0).
-    let f5 = with_line(FIG6_NOMINAL, "delay", "delay = 0.25\ninitial_output = 0.05");
-    let r5 = run(&f5)?;
+    let mut f5 = shipped(FIG6_NOMINAL)?;
+    if let PlantModel::Linear(p) = &mut f5.plant {
+        p.initial_output = 0.05;
+    }
+    let r5 = f5.run()?;
     let sigma = crate::stability::roots::spectral_abscissa(plant, PAPER_K)?;
     let env = |t0: f64| {
         r5.result
@@ -561,8 +527,10 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     // Fig. 6: nominal, 12 % delay (both directions), 16 % parameters (worst corner).
     let nominal = run(FIG6_NOMINAL)?;
     let plus = run(FIG6_DELAY12)?;
-    let minus = run(&with_line(FIG6_DELAY12, "delay", "delay = 0.22"))?;
-    let var = parameter_variations()?;
+    let mut minus = shipped(FIG6_DELAY12)?;
+    minus.set_delay(0.22)?;
+    let minus = minus.run()?;
+    let var = parameter_variations(plant)?;
     b.number("fig6_delay_plus12", plus.report());
     b.number("fig6_delay_minus12", minus.report());
     b.number("fig6_nominal", nominal.report());
@@ -648,7 +616,7 @@ fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     ] {
         b.number(key, r.report());
     }
-    let verdict = |r: &ScenarioRun| {
+    let verdict = |r: &LoopRun| {
         if r.stable() {
             format!(
                 "stable (σ = {:.4}, settling {}, IAE {:.2})",
@@ -720,36 +688,34 @@ struct Variations {
     worst_single: String,
     worst_corner: String,
     /// The worst corner that is still stable, simulated (if any).
-    worst_stable_corner: Option<(String, ScenarioRun)>,
+    worst_stable_corner: Option<(String, LoopRun)>,
 }
 
 const NAMES: [&str; 4] = ["α", "a", "2ζω_n", "ω_n²"];
 
-fn variation_text(factors: &[f64; 4]) -> String {
-    let nominal = [0.0646, 1.1772, 10.51, 29.26];
-    let v: Vec<f64> = (0..4).map(|i| nominal[i] * factors[i]).collect();
-    let transfer = format!("{}/((s-{})*(s^2+{}*s+{}))", v[0], v[1], v[2], v[3]);
-    with_line(
-        FIG6_NOMINAL,
-        "transfer",
-        &format!("transfer = \"{transfer}\""),
-    )
-    .replace(
-        "reference_gain = \"unity-dc\"",
-        &format!("reference_gain = \"unity-dc\"\nmodel_transfer = \"{PAPER_TRANSFER}\""),
-    )
+/// The Fig. 6 loop with the true plant's `α, a, 2ζω_n, ω_n²` scaled by `factors` (the
+/// predictor keeps the nominal model).
+fn variation(plant: &Plant, factors: &[f64; 4]) -> Result<Loop> {
+    let Some(crate::lti::PaperClass::ThirdOrder { alpha, a, zeta, wn }) = plant.paper_class()
+    else {
+        return Err(Error::Numerical(
+            "the paper's plant is not of the third-order class".into(),
+        ));
+    };
+    let nominal = [alpha, a, 2.0 * zeta * wn, wn * wn];
+    let v: [f64; 4] = std::array::from_fn(|i| nominal[i] * factors[i]);
+    let mut lp = shipped(FIG6_NOMINAL)?;
+    lp.pin_model()?;
+    lp.set_transfer(Plant::new(
+        Poly::constant(v[0]),
+        &Poly::new(vec![-v[1], 1.0]) * &Poly::new(vec![v[3], v[2], 1.0]),
+        0.0,
+    )?)?;
+    Ok(lp)
 }
 
-fn variation_sigma(text: &str) -> Result<f64> {
-    let lp = crate::sim::closed_loop::ClosedLoop::from_scenario(&scenario(text)?)?;
-    Ok(rightmost_roots(
-        &lp.delay_equation()?,
-        &RootsOptions {
-            count: 2,
-            nodes: None,
-        },
-    )?
-    .spectral_abscissa)
+fn variation_sigma(lp: &Loop) -> Result<f64> {
+    Ok(crate::sim::run::spectrum_of(&lp.assemble()?, 2)?.spectral_abscissa)
 }
 
 fn describe(factors: &[f64; 4], sigma: f64) -> String {
@@ -760,14 +726,14 @@ fn describe(factors: &[f64; 4], sigma: f64) -> String {
     format!("{} (σ = {sigma:.4})", parts.join(", "))
 }
 
-fn parameter_variations() -> Result<Variations> {
+fn parameter_variations(plant: &Plant) -> Result<Variations> {
     let mut singles_stable = 0;
     let mut worst_single = (f64::NEG_INFINITY, String::new());
     for i in 0..4 {
         for f in [0.84, 1.16] {
             let mut fac = [1.0; 4];
             fac[i] = f;
-            let sigma = variation_sigma(&variation_text(&fac))?;
+            let sigma = variation_sigma(&variation(plant, &fac)?)?;
             singles_stable += usize::from(sigma < 0.0);
             if sigma > worst_single.0 {
                 worst_single = (sigma, describe(&fac, sigma));
@@ -776,23 +742,23 @@ fn parameter_variations() -> Result<Variations> {
     }
     let mut corners_stable = 0;
     let mut worst_corner = (f64::NEG_INFINITY, String::new());
-    let mut worst_stable: Option<(f64, String, String)> = None;
+    let mut worst_stable: Option<(f64, String, Loop)> = None;
     for mask in 0..16u32 {
         let fac: [f64; 4] = std::array::from_fn(|i| if mask & (1 << i) != 0 { 1.16 } else { 0.84 });
-        let text = variation_text(&fac);
-        let sigma = variation_sigma(&text)?;
+        let lp = variation(plant, &fac)?;
+        let sigma = variation_sigma(&lp)?;
         if sigma > worst_corner.0 {
             worst_corner = (sigma, describe(&fac, sigma));
         }
         if sigma < 0.0 {
             corners_stable += 1;
             if worst_stable.as_ref().is_none_or(|w| sigma > w.0) {
-                worst_stable = Some((sigma, describe(&fac, sigma), text));
+                worst_stable = Some((sigma, describe(&fac, sigma), lp));
             }
         }
     }
     let worst_stable_corner = match worst_stable {
-        Some((_, d, text)) => Some((d, run(&text)?)),
+        Some((_, d, lp)) => Some((d, lp.run()?)),
         None => None,
     };
     Ok(Variations {
@@ -817,40 +783,30 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
             ..ChartFigureOptions::default()
         },
     )?;
-    let mut csv = String::from("tau,k,stable\n");
+    let mut csv = Table::new(&["tau", "k", "stable"]);
     for i in 0..data.nx {
         for j in 0..data.ny {
-            let _ = writeln!(
-                csv,
-                "{},{},{}",
-                data.tau_at(i),
-                data.k_at(j),
-                u8::from(data.is_stable(i, j))
-            );
+            csv.row([
+                data.tau_at(i).to_string(),
+                data.k_at(j).to_string(),
+                u8::from(data.is_stable(i, j)).to_string(),
+            ]);
         }
     }
-    let hc = b.figure("chart", &fig, csv)?;
+    let hc = b.figure("chart", &fig, csv.into_string())?;
     let mut gains = vec![PAPER_K];
     if let Some(best) = &a.best_gain {
         gains.push(best.k);
     }
-    let fr = root_map_figure(plant, &gains, 8)?;
-    let mut csv = String::from("k,re,im,residual\n");
-    for &k in &gains {
-        for r in closed_loop_roots(
-            plant,
-            k,
-            &RootsOptions {
-                count: 8,
-                nodes: None,
-            },
-        )?
-        .roots
-        {
-            let _ = writeln!(csv, "{k},{},{},{}", r.s.re, r.s.im, r.residual);
+    let roots = RootMapData::compute(plant, &gains, 8)?;
+    let fr = root_map_figure(&roots)?;
+    let mut csv = Table::new(&["k", "re", "im", "residual"]);
+    for (k, rr) in &roots.maps {
+        for r in &rr.roots {
+            csv.numbers(&[*k, r.s.re, r.s.im, r.residual]);
         }
     }
-    let hr = b.figure("roots", &fr, csv)?;
+    let hr = b.figure("roots", &fr, csv.into_string())?;
     let m = crate::freq::margins::margins(plant, PAPER_K)?;
     b.number("margins_k600", &m);
     if let Some(dm) = m.delay_margin.and_then(|d| d.delay) {
@@ -871,19 +827,18 @@ fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {
 }
 
 fn robustness(b: &mut Builder) -> Result<()> {
+    use crate::analysis::robust::{RobustOptions, robustness};
     use crate::report::figures::{FigureBody, robustness_chart, robustness_csv};
-    use crate::stability::robust::{RobustOptions, robustness};
-    let sc = scenario(FIG6_NOMINAL)?;
-    let rep = robustness(&sc, &RobustOptions::default())?;
+    let rep = robustness(&shipped(FIG6_NOMINAL)?, &RobustOptions::default())?;
     b.number("robustness", &rep);
-    let ivs = |p: &crate::stability::robust::ParameterRobustness| {
+    let ivs = |p: &crate::analysis::robust::ParameterRobustness| {
         p.intervals
             .iter()
             .map(|i| format!("[{}, {}]", g(i.lo), i.hi.map_or("∞".into(), g)))
             .collect::<Vec<_>>()
             .join(" ∪ ")
     };
-    let around = |p: &crate::stability::robust::ParameterRobustness| match &p.nominal_interval {
+    let around = |p: &crate::analysis::robust::ParameterRobustness| match &p.nominal_interval {
         Some(i) => format!(
             "{:+.2} % … {}",
             (i.lo / p.nominal - 1.0) * 100.0,
@@ -902,7 +857,7 @@ fn robustness(b: &mut Builder) -> Result<()> {
         Verdict::Beyond,
         "Two-delay spectrum of plant + predictor along τ; each end refined by Newton on det Δ(jω; τ) = 0, \
          checked by simulation on both sides (tests/robust.rs); beyond the search range the loop is proven \
-         unstable (Rouché bound, stability::robust docs)."
+         unstable (Rouché bound, analysis::robust docs)."
             .into(),
     );
     let pole = rep.pole.as_ref();
@@ -998,8 +953,8 @@ fn region(b: &mut Builder) -> Result<()> {
 }
 
 fn cstr(b: &mut Builder) -> Result<()> {
-    let p = crate::sim::cstr::CstrParams::default();
-    let cmp = crate::sim::cstr::compare_with_paper(&p, PAPER_DELAY)?;
+    let p = crate::models::cstr::CstrParams::default();
+    let cmp = crate::report::cstr::compare_with_paper(&p, PAPER_DELAY)?;
     b.number("cstr", &cmp);
     b.claim(
         "cstr_linearisation",
@@ -1075,7 +1030,7 @@ fn cstr(b: &mut Builder) -> Result<()> {
     Ok(())
 }
 
-fn table2_plant_pretty(f: &crate::sim::cstr::OperatingPointFit) -> String {
+fn table2_plant_pretty(f: &crate::report::cstr::OperatingPointFit) -> String {
     Plant::new(
         crate::poly::Poly::new(f.num.clone()),
         crate::poly::Poly::new(f.den.clone()),
@@ -1086,52 +1041,10 @@ fn table2_plant_pretty(f: &crate::sim::cstr::OperatingPointFit) -> String {
 }
 
 fn html(b: &Builder) -> String {
-    let mut h = String::new();
-    h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"/><title>delaystab: the paper, reproduced</title>\n<style>\
-        body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}\
-        table{border-collapse:collapse;margin:1em 0;font-size:0.92em}td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top;text-align:left}\
-        th{background:#eee}.holds{background:#e3f4e1}.holds-with-erratum{background:#eef6d8}.differs{background:#fdf0d5}\
-        .not-reproducible{background:#f9dcdc}.beyond{background:#e2ecf9}figure{margin:1.5em 0}figcaption{font-size:0.9em;color:#444;max-width:800px}\
-        img{border:1px solid #ddd;max-width:100%;height:auto}</style></head><body>\n");
-    h.push_str(
-        "<h1>Stabilization of third-order systems with time delay — reproduced and checked</h1>\n",
-    );
-    h.push_str("<p>Every number and figure of the paper, regenerated by <code>delaystab reproduce</code> from the built-in \
-        CSTR example, with the exact tools beside it. Verdicts: <i>holds</i>; <i>holds (with erratum)</i>: reproduced once a \
-        known error of the paper (ERRATA.md) is corrected; <i>differs (explained)</i>; <i>not reproducible</i> from what the \
-        paper states; <i>beyond the paper</i>: what the exact tools add.</p>\n");
-    h.push_str("<h2>Claims</h2>\n<table><tr><th>claim</th><th>paper</th><th>computed here</th><th>verdict</th><th>note</th></tr>\n");
-    for c in &b.claims {
-        let class = c.verdict.label().split_whitespace().next().unwrap_or("");
-        let class = match c.verdict {
-            Verdict::HoldsWithCorrection => "holds-with-erratum",
-            Verdict::NotReproducible => "not-reproducible",
-            _ => class,
-        };
-        let _ = writeln!(
-            h,
-            "<tr class=\"{class}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&c.claim),
-            esc(&c.paper),
-            esc(&c.computed),
-            c.verdict.label(),
-            esc(&c.note)
-        );
-    }
-    h.push_str("</table>\n");
-    for s in &b.sections {
-        let _ = writeln!(h, "<h2>{}</h2>\n{}", esc(&s.title), s.html);
-    }
-    h.push_str("<h2>Known errata of the paper and what this tool does</h2>\n<ol>\
-        <li>Eq. (4) prints s² − 2ζω_n s + ω_n²; the stable form with + is used (eq. 9).</li>\
-        <li>Corollary 1 omits α: gains are |D(jω)|/α (533.20 &lt; k &lt; 926.70).</li>\
-        <li>Note 2: the bound is 1/a − 2b/(b² + b_i²) and the ω² coefficient 2(b² − b_i²); both are implemented corrected.</li>\
-        <li>Lemma 2's proof is a small-frequency approximation: the exact gain set decides (see <code>delaystab region</code>).</li>\
-        <li>Energy balance: (−ΔH)/(ρc_p), Arrhenius in °R.</li>\
-        <li>Table 2 is not a steady state of the model; the printed transfer function cannot be obtained from it (table above).</li>\
-        <li>F is realisation-dependent (table above).</li>\
-        <li>Fig. 7's structure is not stated: read as the PID's output being the predictor–controller's reference.</li>\
-        <li>No initial conditions or uncertainty directions are given: the choices are stated beside each figure.</li></ol>\n");
-    h.push_str("</body></html>\n");
-    h
+    let sections: Vec<(&str, &str)> = b
+        .sections
+        .iter()
+        .map(|s| (s.title.as_str(), s.html.as_str()))
+        .collect();
+    crate::report::html::page(&b.claims, &sections)
 }
