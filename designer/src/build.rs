@@ -126,9 +126,16 @@ pub fn design(input: &DesignInput) -> Res<Design> {
             Some(t) => nonneg("model_delay", t)?,
             None => plant.delay(),
         };
+        // The predictor alone gets unit DC gain; inside the PID it is the paper's
+        // u = v − F x̂ (Fig. 7: the integral action sets the DC gain).
+        let scaling = if pid.is_some() {
+            ReferenceGain::None
+        } else {
+            ReferenceGain::UnityDc
+        };
         let mut pr = Predictor::new(gain, &[], tau_hat)
             .with_poles(zs)
-            .with_reference_gain(ReferenceGain::UnityDc);
+            .with_reference_gain(scaling);
         if let Some(pid) = pid {
             pr = pr.with_outer(pid);
         }

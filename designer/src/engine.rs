@@ -11,6 +11,7 @@ use crate::input::{
 use crate::json::{Complex, Interval, factor_interval, gain_interval, robust_interval};
 use delaystab::Error;
 use delaystab::analysis::robust::{RobustOptions, delay_robustness, gain_robustness};
+use delaystab::design::pid_region::PidRegion;
 use delaystab::lti::Plant;
 use delaystab::sim::model::Signal;
 use delaystab::sim::run::{LoopRun, ResponseSummary, simulate_loop};
@@ -188,6 +189,14 @@ pub trait GainSets {
     /// # Errors
     /// Errors of [`stabilizing_gains`].
     fn gains(&self, plant: &Plant) -> Result<Arc<GainSet>, Error>;
+
+    /// The exact (ki, kd) set of a PID design at its kp ([`crate::pid::compute_region`]).
+    ///
+    /// # Errors
+    /// Errors of `design::pid_region`.
+    fn pid_region(&self, d: &Design) -> Result<Arc<PidRegion>, Error> {
+        crate::pid::compute_region(d).map(Arc::new)
+    }
 }
 
 /// No cache: every call computes.
@@ -331,6 +340,8 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     };
     let predictor = lp.predictor();
     lap("response", &mut timings);
+    let pid_region = crate::pid::region_panel(d, &|d| cache.pid_region(d))?;
+    lap("pid_region", &mut timings);
     Ok(Evaluation {
         seq,
         expression: d.plant.to_string(),
@@ -346,10 +357,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         chart_point: gain_loop.as_ref().map(|(p, _)| [p.delay(), k]),
         feedback_gain: predictor.map(|p| p.f.clone()),
         reference_gain: predictor.map(|p| p.nbar),
-        pid_region: Unavailable {
-            available: false,
-            message: NEEDS_PID_MODULE,
-        },
+        pid_region,
         timings_us: timings,
     })
 }
@@ -429,12 +437,12 @@ fn nyquist_band(p: &Plant) -> Result<(f64, f64), Error> {
     })
 }
 
-/// The "tune" button: the objectives of the PID issue, until `analysis::tune` lands.
-pub fn tune(_d: &Design) -> Unavailable {
-    Unavailable {
-        available: false,
-        message: NEEDS_PID_MODULE,
-    }
+/// The "tune" button ([`crate::pid::tune`]).
+///
+/// # Errors
+/// The library's errors.
+pub fn tune(d: &Design, objective: &str, ms: Option<f64>) -> Res<crate::pid::TuneAnswer> {
+    crate::pid::tune(d, objective, ms)
 }
 
 /// The design as a scenario file (`delaystab simulate` reads it back to the same loop), at

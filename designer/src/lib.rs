@@ -34,6 +34,7 @@ pub mod engine;
 pub mod export;
 pub mod input;
 pub mod json;
+pub mod pid;
 pub mod server;
 pub mod view;
 

@@ -15,6 +15,7 @@ use axum::http::{HeaderMap, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use delaystab::design::pid_region::PidRegion;
 use delaystab::lti::Plant;
 use delaystab::stability::gains::GainSet;
 use std::collections::HashMap;
@@ -63,6 +64,7 @@ impl Default for ServeOptions {
 struct Caches {
     plants: Mutex<HashMap<String, Arc<PlantView>>>,
     gains: Mutex<HashMap<String, Arc<GainSet>>>,
+    pid_regions: Mutex<HashMap<String, Arc<PidRegion>>>,
 }
 
 /// Inserts with a bound: a full map is cleared first (memory stays flat under any load).
@@ -88,6 +90,21 @@ impl GainSets for Caches {
         let g = Arc::new(delaystab::stability::gains::stabilizing_gains(plant)?);
         bounded_insert(&self.gains, GAIN_CACHE, key, g.clone());
         Ok(g)
+    }
+
+    fn pid_region(&self, d: &engine::Design) -> Result<Arc<PidRegion>, delaystab::Error> {
+        let key = crate::pid::region_key(d);
+        if let Some(r) = self
+            .pid_regions
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .get(&key)
+        {
+            return Ok(r.clone());
+        }
+        let r = Arc::new(crate::pid::compute_region(d)?);
+        bounded_insert(&self.pid_regions, GAIN_CACHE, key, r.clone());
+        Ok(r)
     }
 }
 
@@ -391,7 +408,7 @@ where
 async fn config(State(st): State<Arc<AppState>>) -> Response {
     axum::Json(serde_json::json!({
         "plant": st.initial,
-        "pid_module": false,
+        "pid_module": true,
     }))
     .into_response()
 }
@@ -467,13 +484,14 @@ async fn figures(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
 }
 
 async fn tune(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
-    let input: DesignInput = match parse_body(&body) {
+    let input: crate::pid::TuneInput = match parse_body(&body) {
         Ok(i) => i,
         Err(r) => return r,
     };
-    compute(&st, move |_| {
-        let d = engine::design(&input)?;
-        Ok(engine::tune(&d))
+    // Tuning takes about a second: on the slow permit, never ahead of slider answers.
+    compute_on(&st, true, move |_| {
+        let d = engine::design(&input.design)?;
+        engine::tune(&d, &input.objective, input.ms)
     })
     .await
 }

@@ -118,19 +118,6 @@ pub struct ResponseView {
     pub disturbance_at: Option<f64>,
 }
 
-/// The panel of the PID's (ki, kd) region or the "tune" button, until the PID module lands.
-#[derive(Debug, Clone, Serialize)]
-pub struct Unavailable {
-    /// Always false here.
-    pub available: bool,
-    /// What the page shows instead.
-    pub message: &'static str,
-}
-
-/// The text the page shows for the PID region and tuning until `design::pid_region` and
-/// `analysis::tune` are in the library.
-pub const NEEDS_PID_MODULE: &str = "needs the PID module (design::pid_region, analysis::tune)";
-
 /// One slider move's answer: every panel.
 #[derive(Debug, Clone, Serialize)]
 pub struct Evaluation {
@@ -165,8 +152,8 @@ pub struct Evaluation {
     pub feedback_gain: Option<Vec<f64>>,
     /// Predictor: N̄.
     pub reference_gain: Option<f64>,
-    /// The (ki, kd) region panel.
-    pub pid_region: Unavailable,
+    /// The (ki, kd) region panel with the current point (PID loops only).
+    pub pid_region: Option<crate::pid::PidRegionPanel>,
     /// Server work by part, microseconds.
     pub timings_us: Vec<(String, u64)>,
 }

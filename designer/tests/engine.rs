@@ -271,7 +271,13 @@ fn pid_alone_is_unstable_as_the_readme_says() {
     let e = engine::evaluate(&d, None, &Uncached).unwrap();
     assert!(!e.verdict.stable);
     assert!(e.nyquist.is_none() && e.gain_set.is_empty());
-    assert!(!e.pid_region.available);
+    // The exact (ki, kd) set agrees with the spectrum: the point lies in an unstable region.
+    let panel = e.pid_region.as_ref().unwrap();
+    assert!(
+        panel.available && panel.point_stable == Some(false),
+        "{panel:?}"
+    );
+    assert!(panel.point_rhp_roots.unwrap() > 0);
     let run = engine::reference_run(&d).unwrap();
     assert!((run.spectrum.spectral_abscissa - e.verdict.spectral_abscissa).abs() < 1e-9);
 }
@@ -320,4 +326,65 @@ fn figures_are_the_library_drawings_with_data() {
 /// Well-formed enough: one root `<svg` element, closed.
 fn svg_closed(svg: &str) -> bool {
     svg.contains("<svg") && svg.trim_end().ends_with("</svg>")
+}
+
+/// The paper's Fig. 7 design (predictor k = 600, poles −1, −3, −5, τ̂ = τ = 0.25) with the outer PID.
+fn paper_pid_around_predictor(kp: f64, ki: f64, kd: f64) -> DesignInput {
+    let mut i = design(
+        PlantForm::Expression,
+        CSTR,
+        ControllerKind::PidPredictor,
+        600.0,
+    );
+    i.controller.poles = [-1.0, -3.0, -5.0].map(|re| Pole { re, im: 0.0 }).to_vec();
+    i.controller.model_delay = Some(0.25);
+    i.controller.pid = Some(PidGains { kp, ki, kd });
+    i
+}
+
+/// Source: issue 10's measurement — the paper's PID 108/0.3/0.8 around the predictor is
+/// stable; checked here twice: the region panel (D-subdivision counts) puts the point in a
+/// stable region, and the spectral method on the assembled loop (`Loop::spectrum`) agrees.
+#[test]
+fn region_panel_holds_the_papers_pid_around_the_predictor() {
+    let d = engine::design(&paper_pid_around_predictor(108.0, 0.3, 0.8)).unwrap();
+    let e = engine::evaluate(&d, None, &Uncached).unwrap();
+    let panel = e.pid_region.as_ref().unwrap();
+    assert!(panel.available, "{panel:?}");
+    assert_eq!(panel.point_stable, Some(true), "{panel:?}");
+    assert_eq!(panel.point_rhp_roots, Some(0));
+    let region = panel.region.as_ref().unwrap();
+    assert!(region.region_at(0.3, 0.8).unwrap().stable);
+    let spectrum = d.lp.spectrum().unwrap();
+    assert!(spectrum.spectral_abscissa < 0.0);
+    assert!(e.verdict.stable);
+    // A point of an unstable region of the same panel is unstable by the spectrum too.
+    let bad = region.regions.iter().find(|r| !r.stable).unwrap();
+    let (_, ki, kd) = region.plane.gains(bad.sample[0], bad.sample[1]);
+    let d2 = engine::design(&paper_pid_around_predictor(108.0, ki, kd)).unwrap();
+    assert!(
+        d2.lp.spectrum().unwrap().spectral_abscissa > 0.0,
+        "ki {ki} kd {kd}"
+    );
+}
+
+/// The tune button's answer, applied to the design, is stable by the spectral method of the
+/// assembled loop (`Loop::spectrum`, a second algorithm from tune's own counting), and its
+/// reported abscissa is that loop's.
+#[test]
+fn tune_answer_is_stable_by_the_loop_spectrum() {
+    let input = paper_pid_around_predictor(108.0, 0.3, 0.8);
+    let d = engine::design(&input).unwrap();
+    let t = engine::tune(&d, "abscissa", None).unwrap();
+    let tuned = engine::design(&delaystab_designer::pid::apply(&input, &t.tuning)).unwrap();
+    let s = tuned.lp.spectrum().unwrap().spectral_abscissa;
+    assert!(s < 0.0, "{:?}", t.tuning.controller);
+    assert!(
+        (s - t.tuning.spectral_abscissa).abs() < 1e-6 * s.abs().max(1.0),
+        "{s} vs {}",
+        t.tuning.spectral_abscissa
+    );
+    // An objective name the library does not know is an input error naming the field.
+    let r = engine::tune(&d, "fastest", None).unwrap_err();
+    assert_eq!(r.field, "objective");
 }
