@@ -444,9 +444,9 @@ function drawChart() {
   const svg = $("chart");
   if (state.ctl === "pid") {
     svg.textContent = "";
-    $("chart-title").textContent = "(ki, kd) region";
-    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note", id: "pid-region-note" }, svg).textContent =
-      "(ki, kd) region: needs the PID module";
+    $("chart-title").textContent = "(τ, k) stability chart";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent =
+      "no static gain in this loop: see the (ki, kd) region";
     chartFrame = null;
     return;
   }
@@ -487,6 +487,29 @@ function drawChartPoint() {
   el("circle", { cx: chartFrame.X(p[0]), cy: chartFrame.Y(p[1]), r: 5, class: evaluation.verdict.stable ? "point" : "point bad" }, g);
 }
 
+// The exact (ki, kd) set at the design's kp (server: design::pid_region) and the current point.
+function drawPidRegion() {
+  const fig = $("pid-figure"), svg = $("pidregion");
+  const p = evaluation.pid_region;
+  fig.hidden = !p;
+  if (!p) return;
+  $("pid-title").textContent = `(ki, kd) region at kp = ${fmt(state.kp)}`;
+  if (!p.available) {
+    svg.textContent = "";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent = p.message;
+    return;
+  }
+  const r = p.region;
+  const f = frame(svg, r.window.x, r.window.y, "ki", "kd");
+  for (const reg of r.regions) {
+    const pts = reg.boundary.map((q) => `${f.X(q[0])},${f.Y(q[1])}`).join(" ");
+    el("polygon", { points: pts, class: reg.stable ? "stable-cell region" : "region" }, f.g);
+  }
+  const ok = p.point_stable === true;
+  el("circle", { cx: f.X(p.point[0]), cy: f.Y(p.point[1]), r: 5, class: ok ? "point" : "point bad", id: "pid-point" }, f.g);
+  svg.dataset.pointStable = String(p.point_stable);
+}
+
 function drawVerdict() {
   const v = evaluation.verdict;
   const m = evaluation.margins || (robust && robust.margins) ||
@@ -520,6 +543,7 @@ function drawAll() {
   drawRoots();
   drawResponse();
   drawChartPoint();
+  drawPidRegion();
   colourTrack($("k-range"), evaluation.gain_set);
 }
 
@@ -574,9 +598,19 @@ async function onDownload() {
 }
 
 async function onTune() {
-  const r = await post("/api/tune", designBody());
+  const objective = $("objective").value;
+  say(`tuning (${objective}) over the exact stabilising set…`);
+  const r = await post("/api/tune", { design: designBody(), objective });
   if (!r.ok) return showParamError(r.data);
-  say(r.data.available ? "tuned" : `tune: ${r.data.message}`);
+  const t = r.data.tuning, c = t.controller;
+  if ("kp" in c) { state.kp = c.kp; state.ki = c.ki; state.kd = c.kd; }
+  else if ("poles" in c) { state.k = c.k; state.poles = c.poles.map((re) => ({ re, im: 0 })); }
+  else state.k = c.k;
+  buildParams();
+  schedule(0);
+  const what = "kp" in c ? `kp = ${fmt(c.kp)}, ki = ${fmt(c.ki)}, kd = ${fmt(c.kd)}` :
+    "poles" in c ? `k = ${fmt(c.k)}, poles ${c.poles.map((x) => fmt(x)).join(", ")}` : `k = ${fmt(c.k)}`;
+  say(`tuned (${t.objective} = ${fmt(t.value, 5)}): ${what}; spectral abscissa ${fmt(t.spectral_abscissa, 5)}, Ms ${fmt(t.ms, 4)}`);
 }
 
 // ---- start --------------------------------------------------------------------------------

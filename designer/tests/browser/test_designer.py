@@ -165,12 +165,21 @@ def test_designer_in_chromium(server, browser_context):
     shot(other, "5-shared-url")
     other.close()
 
-    # The PID panels say what they need; the buttons answer.
+    # The PID around the predictor: the paper's 108/0.3/0.8 lies in a stable region of the
+    # (ki, kd) panel (issue 10); tune applies a design the verdict calls stable.
+    page.check('input[value="pid_predictor"]')
+    idle(page)
+    page.wait_for_selector("#pid-point")
+    assert page.locator("#pidregion").get_attribute("data-point-stable") == "true"
+    assert page.locator("#pidregion polygon.stable-cell").count() >= 1
+    shot(page, "6-pid-region")
+    page.click("#tune")
+    page.wait_for_function("document.getElementById('output').textContent.startsWith('tuned')", timeout=60000)
+    idle(page)
+    assert page.locator("#verdict").get_attribute("data-stable") == "true"
     page.check('input[value="pid"]')
     idle(page)
-    assert "needs the PID module" in page.locator("#chart").inner_html()
-    page.click("#tune")
-    page.wait_for_function("document.getElementById('output').textContent.includes('PID module')")
+    page.wait_for_selector("#pid-point")
     page.check('input[value="static"]')
     idle(page)
     page.click("#copy")
