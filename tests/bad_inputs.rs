@@ -58,31 +58,67 @@ const PLANTS: &[(&str, &str, Where)] = &[
     ("nan/(s+1)", "non-finite literal 'nan'", Where::At(0)),
     ("1/(s+inf)", "non-finite literal 'inf'", Where::At(5)),
     ("1e400/(s+1)", "out of range", Where::At(0)),
-    ("1/(s+1) 2", "expected an operator before the number '2'", Where::At(8)),
-    ("1/(s 2)", "expected an operator before the number '2'", Where::At(5)),
+    (
+        "1/(s+1) 2",
+        "expected an operator before the number '2'",
+        Where::At(8),
+    ),
+    (
+        "1/(s 2)",
+        "expected an operator before the number '2'",
+        Where::At(5),
+    ),
     ("1/s^2^3", "chained powers", Where::At(5)),
     ("1/s^0.5", "non-integer power 0.5", Where::At(4)),
-    ("1/s^s", "expected an integer exponent after '^', found 's'", Where::At(4)),
-    ("1/(s+1)^(s)", "the exponent must be a constant integer", Where::At(8)),
-    ("1/(s+1)^", "expected an integer exponent after '^', found end of input", Where::At(8)),
+    (
+        "1/s^s",
+        "expected an integer exponent after '^', found 's'",
+        Where::At(4),
+    ),
+    (
+        "1/(s+1)^(s)",
+        "the exponent must be a constant integer",
+        Where::At(8),
+    ),
+    (
+        "1/(s+1)^",
+        "expected an integer exponent after '^', found end of input",
+        Where::At(8),
+    ),
     ("1/(s+1)+exp(-s)", "cannot be part of a sum", Where::At(8)),
     ("1/((s+1)*exp(-s))", "in a denominator", Where::At(9)),
     ("1/(s+1)*exp(0.5*s)", "time advance", Where::At(12)),
-    ("1/(s+1)*exp(-0.1*s)*exp(+0.2*s)", "time advance", Where::At(24)),
+    (
+        "1/(s+1)*exp(-0.1*s)*exp(+0.2*s)",
+        "time advance",
+        Where::At(24),
+    ),
     ("1/(s+1)*exp(-s^2)", "polynomial of degree 2", Where::At(12)),
     ("1/(s+1)*exp(-1-s)", "constant term", Where::At(12)),
-    ("1/(s+1)*exp(-s/(s+1))", "rational function of s", Where::At(12)),
+    (
+        "1/(s+1)*exp(-s/(s+1))",
+        "rational function of s",
+        Where::At(12),
+    ),
     ("1/(s+1)*exp(exp(-s))", "nested exp", Where::At(12)),
     ("1/(s+1)*exp-s", "expected '(' after 'exp'", Where::At(11)),
     ("1/(s+1)*e-s", "expected '^' after 'e'", Where::At(9)),
     ("1/(s+1)*e^-s", "expected '(' after 'e^'", Where::At(10)),
-    ("1/(s+1)*exp(-s)^-1", "time advance, not a delay", Where::At(8)),
+    (
+        "1/(s+1)*exp(-s)^-1",
+        "time advance, not a delay",
+        Where::At(8),
+    ),
     ("1/0", "division by zero", Where::At(2)),
     ("1/(s-s)", "division by zero", Where::At(2)),
     ("0/(s+1)", "identically zero", Where::At(0)),
     ("1e300^2/(s+1)", "coefficients overflow", Where::At(0)),
     ("1/(s+1)^201", "exceed the limit of 200", Where::At(8)),
-    ("1/(s+1)^100000", "exponent 100000 is too large", Where::At(8)),
+    (
+        "1/(s+1)^100000",
+        "exponent 100000 is too large",
+        Where::At(8),
+    ),
     ("1/(s+1)*", "found end of input", Where::At(8)),
     ("*1/(s+1)", "found '*'", Where::At(0)),
     ("1/(s+1),2", "unexpected character ','", Where::At(7)),
@@ -103,23 +139,51 @@ fn bad_plant_expressions() {
     let deep = format!("1/{}s{}", "(".repeat(100), ")".repeat(100));
     match parse_plant(&deep) {
         Err(Error::Parse { position, message }) => {
-            assert!(position > 2 && message.contains("nested too deeply"), "{message}")
+            assert!(
+                position > 2 && message.contains("nested too deeply"),
+                "{message}"
+            )
         }
         other => panic!("{other:?}"),
     }
 }
 
 const FORMS: &[(&str, bool, &str, Where)] = &[
-    ("1,2", false, "expected 3 comma-separated numbers", Where::At(3)),
+    (
+        "1,2",
+        false,
+        "expected 3 comma-separated numbers",
+        Where::At(3),
+    ),
     ("1,2,3,4", false, "found 4", Where::At(5)),
     ("1,,3", false, "missing value for A", Where::At(2)),
     ("x,1,1", false, "ALPHA: expected a number", Where::At(0)),
     ("0,1,1", false, "gain must be nonzero", Where::Name("ALPHA")),
     ("1,1,-0.5", false, "must be ≥ 0", Where::Name("TAU")),
-    ("1,inf,1", false, "must be a finite number", Where::Name("A")),
-    ("1,1,0.5,0,0.1", true, "natural frequency must be > 0", Where::Name("WN")),
-    ("1,1,NaN,2,0.1", true, "must be a finite number", Where::Name("ZETA")),
-    ("1,1,0.5,2", true, "expected 5 comma-separated numbers", Where::At(9)),
+    (
+        "1,inf,1",
+        false,
+        "must be a finite number",
+        Where::Name("A"),
+    ),
+    (
+        "1,1,0.5,0,0.1",
+        true,
+        "natural frequency must be > 0",
+        Where::Name("WN"),
+    ),
+    (
+        "1,1,NaN,2,0.1",
+        true,
+        "must be a finite number",
+        Where::Name("ZETA"),
+    ),
+    (
+        "1,1,0.5,2",
+        true,
+        "expected 5 comma-separated numbers",
+        Where::At(9),
+    ),
 ];
 
 /// The command line's parametric forms: the field is named or its position given.
@@ -218,17 +282,58 @@ const BASE: &str = "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n[controller]\n
 #[test]
 fn bad_scenarios() {
     let cases: Vec<(String, &str, &str)> = vec![
-        (BASE.replace("delay = 0.1", "delay = -0.1"), "plant.delay", "≥ 0"),
-        (BASE.replace("delay = 0.1", "delay = nan"), "plant.delay", "finite"),
-        (BASE.replace("t_end = 5.0", "t_end = 0.0"), "simulation.t_end", "> 0"),
-        (BASE.replace("gain = 2.0", "gain = 2.0\ngian = 3.0"), "controller.gian", "unknown field"),
-        (BASE.replace("\"static\"", "\"bang-bang\""), "controller.type", "unknown variant"),
-        (BASE.replace("gain = 2.0", "gain = \"two\""), "controller.gain", "invalid type"),
-        (BASE.replace("delay = 0.1\n", ""), "plant", "missing field `delay`"),
-        (BASE.replace("t_end = 5.0", "t_end = 5.0\n[bogus]\nx = 1"), "bogus", "unknown field"),
-        (BASE.replace("t_end = 5.0", "t_end = \"5"), "simulation.t_end", "invalid"),
+        (
+            BASE.replace("delay = 0.1", "delay = -0.1"),
+            "plant.delay",
+            "≥ 0",
+        ),
+        (
+            BASE.replace("delay = 0.1", "delay = nan"),
+            "plant.delay",
+            "finite",
+        ),
+        (
+            BASE.replace("t_end = 5.0", "t_end = 0.0"),
+            "simulation.t_end",
+            "> 0",
+        ),
+        (
+            BASE.replace("gain = 2.0", "gain = 2.0\ngian = 3.0"),
+            "controller.gian",
+            "unknown field",
+        ),
+        (
+            BASE.replace("\"static\"", "\"bang-bang\""),
+            "controller.type",
+            "unknown variant",
+        ),
+        (
+            BASE.replace("gain = 2.0", "gain = \"two\""),
+            "controller.gain",
+            "invalid type",
+        ),
+        (
+            BASE.replace("delay = 0.1\n", ""),
+            "plant",
+            "missing field `delay`",
+        ),
+        (
+            BASE.replace("t_end = 5.0", "t_end = 5.0\n[bogus]\nx = 1"),
+            "bogus",
+            "unknown field",
+        ),
+        (
+            BASE.replace("t_end = 5.0", "t_end = \"5"),
+            "simulation.t_end",
+            "invalid",
+        ),
     ];
     for (doc, key, want) in &cases {
-        check(key, Scenario::from_toml_str(doc).map(|_| ()), want, Where::Key(key));
+        check(
+            key,
+            Scenario::from_toml_str(doc).map(|_| ()),
+            want,
+            Where::Key(key),
+        );
     }
 }

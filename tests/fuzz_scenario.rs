@@ -11,8 +11,22 @@ fn arb_value() -> impl Strategy<Value = String> {
     prop_oneof![
         (-1e3..1e3f64).prop_map(|x| format!("{x:?}")),
         prop::sample::select(vec![
-            "0.0", "-0.0", "1e308", "-1e308", "1e-320", "nan", "inf", "-inf", "+inf", "0", "-1",
-            "3", "100000000000", "1_000", "0x10", "1e400",
+            "0.0",
+            "-0.0",
+            "1e308",
+            "-1e308",
+            "1e-320",
+            "nan",
+            "inf",
+            "-inf",
+            "+inf",
+            "0",
+            "-1",
+            "3",
+            "100000000000",
+            "1_000",
+            "0x10",
+            "1e400",
         ])
         .prop_map(String::from),
         any::<bool>().prop_map(|b| b.to_string()),
@@ -45,8 +59,16 @@ fn arb_value() -> impl Strategy<Value = String> {
         Just("{ kp = 1.0 }".to_string()),
         Just("{}".to_string()),
         Just("1979-05-27T07:32:00Z".to_string()),
-        prop::sample::select(vec!["\"unterminated", "[1, 2", "{ a = ", "=", "1.2.3", "'''", ""])
-            .prop_map(String::from),
+        prop::sample::select(vec![
+            "\"unterminated",
+            "[1, 2",
+            "{ a = ",
+            "=",
+            "1.2.3",
+            "'''",
+            ""
+        ])
+        .prop_map(String::from),
     ]
 }
 
@@ -98,10 +120,7 @@ fn arb_section() -> impl Strategy<Value = String> {
     (0..TABLES.len())
         .prop_flat_map(|i| {
             let (head, keys) = TABLES[i];
-            (
-                Just(head),
-                prop::collection::vec(arb_line(keys), 0..7),
-            )
+            (Just(head), prop::collection::vec(arb_line(keys), 0..7))
         })
         .prop_map(|(head, lines)| format!("{head}\n{}\n", lines.join("\n")))
 }

@@ -402,7 +402,8 @@ proptest! {
 /// Strategy: a plant written in factors — a gain over a product of `(s − a)^m`,
 /// `(s² + bs + c)^m` and constants, optionally with a factored numerator and a delay.
 fn arb_factored_expr() -> impl Strategy<Value = (String, Vec<(f64, usize)>)> {
-    let real = (-5.0..5.0f64, 1usize..4).prop_map(|(a, m)| (format!("(s-({a}))^{m}"), vec![(a, m)]));
+    let real =
+        (-5.0..5.0f64, 1usize..4).prop_map(|(a, m)| (format!("(s-({a}))^{m}"), vec![(a, m)]));
     let pair = (0.1..4.0f64, 0.1..9.0f64, 1usize..3)
         .prop_map(|(b, c, m)| (format!("(s^2+{b}*s+{c})^{m}"), vec![]));
     let factor = prop_oneof![3 => real, 1 => pair];
@@ -423,7 +424,10 @@ fn arb_factored_expr() -> impl Strategy<Value = (String, Vec<(f64, usize)>)> {
             if zero.is_some() {
                 poles.push((-1.0, 2));
             }
-            (format!("{num}/({}{extra})*exp(-{tau}*s)", den.join("*")), poles)
+            (
+                format!("{num}/({}{extra})*exp(-{tau}*s)", den.join("*")),
+                poles,
+            )
         })
 }
 

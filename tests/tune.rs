@@ -302,7 +302,11 @@ fn step_certificate_tracks_the_reference() {
 fn paper_section_numbers_and_figures() {
     let s = delaystab::report::pid_section::paper_section().unwrap();
     assert!(s.paper_pid_stable);
-    assert!((s.paper_pid_abscissa + 0.0009).abs() < 0.0001, "{}", s.paper_pid_abscissa);
+    assert!(
+        (s.paper_pid_abscissa + 0.0009).abs() < 0.0001,
+        "{}",
+        s.paper_pid_abscissa
+    );
     assert!(s.tuned_pid.spectral_abscissa < s.paper_pid_abscissa);
     assert!(s.tuned_predictor.0.spectral_abscissa < s.paper_predictor.0);
     assert!(s.tuned_predictor.1.delay_tolerated.unwrap() >= s.paper_predictor.1);

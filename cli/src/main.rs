@@ -3,6 +3,7 @@
 
 mod bode_cmd;
 mod cli;
+mod designer_cmd;
 mod locus_cmd;
 mod pid_cmd;
 mod plot_cmd;

@@ -58,59 +58,139 @@ impl Drop for Files {
 fn every_subcommand_rejects_each_kind_of_bad_input() {
     let f = Files::new();
     let svg = f.path("out.svg");
-    let (syntax, plant, range) = (f.path("syntax.toml"), f.path("plant.toml"), f.path("range.toml"));
+    let (syntax, plant, range) = (
+        f.path("syntax.toml"),
+        f.path("plant.toml"),
+        f.path("range.toml"),
+    );
     let missing = f.path("missing.toml");
     let svg = svg.as_str();
     let cases: Vec<(Vec<&str>, &str)> = vec![
         // analyze
         (vec!["analyze", "1/(s-1"], "position 6"),
-        (vec!["analyze", "--first-order", "1,x,1"], "A: expected a number"),
+        (
+            vec!["analyze", "--first-order", "1,x,1"],
+            "A: expected a number",
+        ),
         (vec!["analyze", "--first-order", "1,1,-0.5"], "must be ≥ 0"),
         (vec!["analyze", "1/(s+1)^201"], "limit of 200"),
-        (vec!["analyze", "--third-order", "1,1,0.5,0,0.1"], "natural frequency"),
+        (
+            vec!["analyze", "--third-order", "1,1,0.5,0,0.1"],
+            "natural frequency",
+        ),
         (vec!["analyze"], "give the plant"),
         // roots
         (vec!["roots", "1/(s-1", "--gain", "2"], "position 6"),
         (vec!["roots", P, "--gain", "abc"], "invalid value 'abc'"),
         (vec!["roots", P, "--gain", "1e300"], "loop-gain limit"),
         (vec!["roots", P, "--gain", "-1e300"], "MAX_LOOP_GAIN"),
-        (vec!["roots", P, "--gain", "2", "--count", "1000000"], "MAX_ROOTS = 64"),
-        (vec!["roots", P, "--gain", "2", "--count", "0"], "at least 1"),
-        (vec!["roots", P, "--gain", "2", "--nodes", "1"], "between 2 and 512"),
+        (
+            vec!["roots", P, "--gain", "2", "--count", "1000000"],
+            "MAX_ROOTS = 64",
+        ),
+        (
+            vec!["roots", P, "--gain", "2", "--count", "0"],
+            "at least 1",
+        ),
+        (
+            vec!["roots", P, "--gain", "2", "--nodes", "1"],
+            "between 2 and 512",
+        ),
         (vec!["roots", P, "--gain", "nan"], "finite"),
         // margins
-        (vec!["margins", "x/(s-1)", "--gain", "2"], "unknown identifier 'x'"),
+        (
+            vec!["margins", "x/(s-1)", "--gain", "2"],
+            "unknown identifier 'x'",
+        ),
         (vec!["margins", P, "--gain", "2..5"], "invalid value '2..5'"),
         (vec!["margins", P, "--gain", "1e300"], "loop-gain limit"),
         // design
-        (vec!["design", "1/(s-1", "--gain", "2", "--poles", "-1"], "position 6"),
-        (vec!["design", P, "--gain", "x", "--poles", "-1"], "invalid value 'x'"),
-        (vec!["design", P, "--gain", "2", "--poles", "a,b"], "--poles"),
-        (vec!["design", P, "--gain", "1e300", "--poles", "-1"], "loop-gain limit"),
-        (vec!["design", P, "--gain", "2", "--poles", "-1", "--realization", "bogus"], "bogus"),
+        (
+            vec!["design", "1/(s-1", "--gain", "2", "--poles", "-1"],
+            "position 6",
+        ),
+        (
+            vec!["design", P, "--gain", "x", "--poles", "-1"],
+            "invalid value 'x'",
+        ),
+        (
+            vec!["design", P, "--gain", "2", "--poles", "a,b"],
+            "--poles",
+        ),
+        (
+            vec!["design", P, "--gain", "1e300", "--poles", "-1"],
+            "loop-gain limit",
+        ),
+        (
+            vec![
+                "design",
+                P,
+                "--gain",
+                "2",
+                "--poles",
+                "-1",
+                "--realization",
+                "bogus",
+            ],
+            "bogus",
+        ),
         // cstr
         (vec!["cstr", "--set", "Tjf=abc"], "not a number"),
         (vec!["cstr", "--set", "Bogus=1"], "unknown CSTR parameter"),
         (vec!["cstr", "--state", "99"], "steady states"),
         (vec!["cstr", "--state=-1"], "invalid value '-1'"),
         // plot
-        (vec!["plot", "nyquist", "1/(s-1", "--gain", "2", "--out", svg], "position 6"),
-        (vec!["plot", "nyquist", P, "--gain", "two", "--out", svg], "invalid value 'two'"),
-        (vec!["plot", "nyquist", P, "--gain", "2", "--w-min", "-1", "--out", svg], "w_min"),
-        (vec!["plot", "roots", P, "--gain", "1e300", "--out", svg], "loop-gain limit"),
-        (vec!["plot", "roots", P, "--gain", "2", "--count", "1000000", "--out", svg], "MAX_ROOTS"),
+        (
+            vec!["plot", "nyquist", "1/(s-1", "--gain", "2", "--out", svg],
+            "position 6",
+        ),
+        (
+            vec!["plot", "nyquist", P, "--gain", "two", "--out", svg],
+            "invalid value 'two'",
+        ),
+        (
+            vec![
+                "plot", "nyquist", P, "--gain", "2", "--w-min", "-1", "--out", svg,
+            ],
+            "w_min",
+        ),
+        (
+            vec!["plot", "roots", P, "--gain", "1e300", "--out", svg],
+            "loop-gain limit",
+        ),
+        (
+            vec![
+                "plot", "roots", P, "--gain", "2", "--count", "1000000", "--out", svg,
+            ],
+            "MAX_ROOTS",
+        ),
         (vec!["plot", "chart", "1/(s-1", "--out", svg], "position 6"),
-        (vec!["plot", "chart", P, "--nx", "0", "--out", svg], "raster size"),
-        (vec!["plot", "response", &missing, "--out", svg], "cannot read"),
-        (vec!["plot", "response", &syntax, "--out", svg], "scenario: `plant`"),
-        (vec!["plot", "response", &plant, "--out", svg], "plant.transfer"),
+        (
+            vec!["plot", "chart", P, "--nx", "0", "--out", svg],
+            "raster size",
+        ),
+        (
+            vec!["plot", "response", &missing, "--out", svg],
+            "cannot read",
+        ),
+        (
+            vec!["plot", "response", &syntax, "--out", svg],
+            "scenario: `plant`",
+        ),
+        (
+            vec!["plot", "response", &plant, "--out", svg],
+            "plant.transfer",
+        ),
         // robust
         (vec!["robust", &missing], "cannot read"),
         (vec!["robust", &syntax], "unclosed table"),
         (vec!["robust", &plant], "plant.transfer"),
         (vec!["robust", &range], "plant.delay"),
         (vec!["robust", &plant, "--points", "0"], "--points"),
-        (vec!["robust", &plant, "--points", "many"], "invalid value 'many'"),
+        (
+            vec!["robust", &plant, "--points", "many"],
+            "invalid value 'many'",
+        ),
         // sweep
         (vec!["sweep", &missing], "cannot read"),
         (vec!["sweep", &syntax], "unclosed table"),
@@ -118,13 +198,19 @@ fn every_subcommand_rejects_each_kind_of_bad_input() {
         (vec!["sweep", &range], "plant.delay"),
         (vec!["sweep", &plant, "--samples", "0"], "--samples"),
         (vec!["sweep", &plant, "--spread", "2"], "--spread"),
-        (vec!["sweep", &plant, "--spread", "lots"], "invalid value 'lots'"),
+        (
+            vec!["sweep", &plant, "--spread", "lots"],
+            "invalid value 'lots'",
+        ),
         // region
         (vec!["region", "--zeta", "x"], "not a number"),
         (vec!["region", "--zeta", "1:0:5"], "--zeta"),
         (vec!["region", "--wn-over-a", "1:10:0"], "N must be"),
         // reproduce
-        (vec!["reproduce", "--bogus"], "unexpected argument '--bogus'"),
+        (
+            vec!["reproduce", "--bogus"],
+            "unexpected argument '--bogus'",
+        ),
         // simulate
         (vec!["simulate", &missing], "cannot read"),
         (vec!["simulate", &syntax], "unclosed table"),
@@ -163,7 +249,12 @@ fn conditioning_warning_on_stderr_json_on_stdout() {
     assert!(err.starts_with("warning: ") && err.ends_with('\n'), "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["plant"]["conditioning"]["warning"].is_string());
-    assert!(v["plant"]["conditioning"]["condition_estimate"].as_f64().unwrap() > 1e8);
+    assert!(
+        v["plant"]["conditioning"]["condition_estimate"]
+            .as_f64()
+            .unwrap()
+            > 1e8
+    );
     // The same plant in factors: no warning, one pole of multiplicity 12.
     let (code, out, err) = run(&["analyze", "1/(s-1)^12*exp(-0.1*s)", "--json"]);
     assert_eq!(code, 0, "{err}");

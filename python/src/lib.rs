@@ -473,7 +473,6 @@ fn cstr(
     to_dict(py, &r)
 }
 
-
 // ---------------------------------------------------------------- closed loops
 
 use delaystab::sim::model::{Controller, Input, Loop, Predictor, ReferenceGain, SimOptions};
@@ -487,8 +486,14 @@ pub struct PyLoop {
     inner: Loop,
 }
 
-fn pid(kp: f64, ki: f64, kd: f64, filter: Option<f64>, u_min: Option<f64>, u_max: Option<f64>)
-    -> delaystab::Result<delaystab::design::pid::Pid> {
+fn pid(
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    filter: Option<f64>,
+    u_min: Option<f64>,
+    u_max: Option<f64>,
+) -> delaystab::Result<delaystab::design::pid::Pid> {
     let mut p = delaystab::design::pid::Pid::new(kp, ki, kd)?;
     if let Some(n) = filter {
         p = p.with_filter(n)?;
@@ -505,20 +510,26 @@ impl PyLoop {
     #[staticmethod]
     fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
         let t = text.to_owned();
-        Ok(PyLoop { inner: run(py, move || Loop::from_toml_str(&t))? })
+        Ok(PyLoop {
+            inner: run(py, move || Loop::from_toml_str(&t))?,
+        })
     }
 
     /// A scenario file.
     #[staticmethod]
     fn from_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(PyLoop { inner: run(py, move || Loop::from_file(&path))? })
+        Ok(PyLoop {
+            inner: run(py, move || Loop::from_file(&path))?,
+        })
     }
 
     /// The static loop u = r − k·y.
     #[staticmethod]
     #[pyo3(name = "static")]
     fn static_(plant: &PyPlant, k: f64) -> Self {
-        PyLoop { inner: Loop::new(plant.inner.clone(), Controller::Static { k }) }
+        PyLoop {
+            inner: Loop::new(plant.inner.clone(), Controller::Static { k }),
+        }
     }
 
     /// The predictor–controller of the paper's Fig. 2 (gain k, F placing `poles`, model delay
@@ -556,7 +567,9 @@ impl PyLoop {
         if let Some((kp, ki, kd)) = outer {
             pr = pr.with_outer(pid(kp, ki, kd, None, None, None).map_err(to_py)?);
         }
-        Ok(PyLoop { inner: Loop::new(plant.inner.clone(), pr) })
+        Ok(PyLoop {
+            inner: Loop::new(plant.inner.clone(), pr),
+        })
     }
 
     /// The PID loop u = PID(r − y) (derivative on the measurement, optional filter N and
@@ -573,17 +586,23 @@ impl PyLoop {
         u_max: Option<f64>,
     ) -> PyResult<Self> {
         let c = pid(kp, ki, kd, filter, u_min, u_max).map_err(to_py)?;
-        Ok(PyLoop { inner: Loop::new(plant.inner.clone(), Controller::Pid(c)) })
+        Ok(PyLoop {
+            inner: Loop::new(plant.inner.clone(), Controller::Pid(c)),
+        })
     }
 
     /// A reference step of `value` at time `at` (a new Loop; loops are values).
     fn with_step(&self, at: f64, value: f64) -> Self {
-        PyLoop { inner: self.inner.clone().with_input(Input::reference(at, value)) }
+        PyLoop {
+            inner: self.inner.clone().with_input(Input::reference(at, value)),
+        }
     }
 
     /// A step disturbance added to the plant input.
     fn with_disturbance(&self, at: f64, value: f64) -> Self {
-        PyLoop { inner: self.inner.clone().with_input(Input::disturbance(at, value)) }
+        PyLoop {
+            inner: self.inner.clone().with_input(Input::disturbance(at, value)),
+        }
     }
 
     /// The simulation horizon, output grid and tolerances.
@@ -592,7 +611,9 @@ impl PyLoop {
         let mut o = SimOptions::until(t_end).with_output_step(output_step);
         o.rtol = rtol;
         o.atol = atol;
-        PyLoop { inner: self.inner.clone().with_options(o) }
+        PyLoop {
+            inner: self.inner.clone().with_options(o),
+        }
     }
 
     /// The same loop with another true delay τ (the predictor keeps its τ̂).
@@ -617,7 +638,11 @@ impl PyLoop {
                 "predictor k={} τ̂={}{}",
                 p.k,
                 p.model_delay,
-                if p.outer.is_some() { " + outer PID" } else { "" }
+                if p.outer.is_some() {
+                    " + outer PID"
+                } else {
+                    ""
+                }
             ),
             Controller::Pid(p) => format!("PID kp={} ki={} kd={}", p.kp, p.ki, p.kd),
         };
@@ -640,7 +665,8 @@ fn simulate<'py>(py: Python<'py>, lp: &PyLoop) -> PyResult<(Py<PyAny>, Py<PyDict
     let rep = to_dict(py, &r.report())?;
     let s = &r.result.samples;
     let cols = PyDict::new(py);
-    let col = |f: fn(&delaystab::sim::run::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
+    let col =
+        |f: fn(&delaystab::sim::run::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
     cols.set_item("t", col(|x| x.t).into_pyarray(py))?;
     cols.set_item("r", col(|x| x.r).into_pyarray(py))?;
     cols.set_item("y", col(|x| x.y).into_pyarray(py))?;
@@ -669,7 +695,9 @@ fn robust(
         factor_range,
         ..Default::default()
     };
-    let r = run(py, move || delaystab::analysis::robust::robustness(&l, &opts))?;
+    let r = run(py, move || {
+        delaystab::analysis::robust::robustness(&l, &opts)
+    })?;
     to_dict(py, &r)
 }
 
@@ -693,7 +721,9 @@ fn sweep(
         simulate,
         threads,
     };
-    let r = run(py, move || delaystab::analysis::sweep::sweep(&l, &opts, None))?;
+    let r = run(py, move || {
+        delaystab::analysis::sweep::sweep(&l, &opts, None)
+    })?;
     to_dict(py, &r)
 }
 
@@ -723,7 +753,9 @@ fn region(
 /// summary.
 #[pyfunction]
 fn reproduce(py: Python<'_>, out_dir: std::path::PathBuf) -> PyResult<Py<PyAny>> {
-    let s = run(py, move || delaystab::report::reproduce::reproduce(&out_dir))?;
+    let s = run(py, move || {
+        delaystab::report::reproduce::reproduce(&out_dir)
+    })?;
     to_dict(py, &s)
 }
 

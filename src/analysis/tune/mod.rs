@@ -635,9 +635,8 @@ pub fn step_response(
         pc: &crate::design::predictor::PredictorController,
         outer: crate::design::pid::Pid,
     ) -> Result<Controller> {
-        let eig = crate::lti::ss::eigenvalues(&crate::design::place::closed_loop_matrix(
-            &pc.ss, &pc.f,
-        ))?;
+        let eig =
+            crate::lti::ss::eigenvalues(&crate::design::place::closed_loop_matrix(&pc.ss, &pc.f))?;
         Ok(Predictor::new(pc.k, &[], pc.model_delay)
             .with_poles(eig)
             .with_reference_gain(if pc.reference_gain == 1.0 {

@@ -1,8 +1,8 @@
 //! Characteristic functions and their Newton refinement (step 2 of the method in
 //! [`super`]).
 
-use crate::lti::Plant;
 use super::*;
+use crate::lti::Plant;
 
 /// A characteristic function: value (for the argument principle), Newton step, residual.
 pub(super) trait CharFn {
