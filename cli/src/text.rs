@@ -3,6 +3,8 @@
 use anyhow::Result;
 use delaystab::lti::Plant;
 use delaystab::sim::run::LoopRun;
+use delaystab::sim::stepinfo::FinalValueBasis;
+use delaystab::sim::verdict::SpectrumBasis;
 use delaystab::stability::gains::{Analysis, GainInterval};
 use delaystab::stability::roots::RightmostRoots;
 use std::fmt::Write;
@@ -115,9 +117,14 @@ pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<
     )?;
     writeln!(out, "  {:>22} {:>22} {:>10}", "Re s", "Im s", "residual")?;
     for c in &r.roots {
+        let mult = if c.multiplicity > 1 {
+            format!(" (×{})", c.multiplicity)
+        } else {
+            String::new()
+        };
         writeln!(
             out,
-            "  {:>22.15} {:>22.15} {:>10.1e}",
+            "  {:>22.15} {:>22.15} {:>10.1e}{mult}",
             c.s.re, c.s.im, c.residual
         )?;
     }
@@ -218,12 +225,48 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
 
 pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
     let r = run.report();
-    writeln!(
-        out,
-        "closed loop: {} (spectral abscissa {:.6}, from the exact spectrum)",
-        if r.stable { "stable" } else { "UNSTABLE" },
-        r.spectral_abscissa
-    )?;
+    let v = &r.verdict;
+    let sp = &v.spectrum;
+    let word = |stable: bool| if stable { "stable" } else { "UNSTABLE" };
+    let tr = &v.trajectory;
+    let what = if tr.diverging {
+        format!("diverges (max |y| = {:.3e})", tr.max_abs_y)
+    } else if tr.converged {
+        "converges".to_string()
+    } else {
+        "does not converge within t_end".to_string()
+    };
+    let sat = match tr.saturated_fraction {
+        Some(f) => format!(", u at a limit {:.0} % of the run", 100.0 * f),
+        None => String::new(),
+    };
+    if !v.agree {
+        writeln!(
+            out,
+            "closed loop: DISAGREEMENT: {} is {} (spectral abscissa {:.6}) but the trajectory {what}{sat}",
+            sp.basis.describe(),
+            word(sp.stable),
+            sp.spectral_abscissa
+        )?;
+    } else if sp.basis == SpectrumBasis::Exact {
+        writeln!(
+            out,
+            "closed loop: {} (spectral abscissa {:.6}, from the exact spectrum)",
+            word(sp.stable),
+            sp.spectral_abscissa
+        )?;
+    } else {
+        writeln!(
+            out,
+            "closed loop: {} (spectral abscissa {:.6}, from {}); the trajectory {what}{sat}",
+            word(sp.stable),
+            sp.spectral_abscissa,
+            sp.basis.describe()
+        )?;
+    }
+    if sp.basis != SpectrumBasis::Exact {
+        writeln!(out, "trajectory test: {}", tr.test)?;
+    }
     if let (Some(f), Some(nbar)) = (&r.f, r.nbar) {
         writeln!(out, "predictor: F = {f:?}, N̄ = {nbar}")?;
     }
@@ -231,13 +274,34 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
     writeln!(out, "peak y = {:.6} at t = {:.4}", s.peak, s.peak_time)?;
     match s.settling_time {
         Some(t) => writeln!(out, "settling time (2 %) = {t:.4}")?,
-        None => writeln!(out, "settling time (2 %): not settled within the run")?,
+        None => writeln!(out, "settling time (2 %): not settled within t_end")?,
     }
-    writeln!(
-        out,
-        "steady-state error r − y = {:.6e}",
-        s.steady_state_error
-    )?;
+    match s.steady_state_error {
+        Some(e) => writeln!(out, "steady-state error r − y = {e:.6e}")?,
+        None => writeln!(out, "steady-state error: not settled within t_end")?,
+    }
+    for e in &s.events {
+        let opt = |x: Option<f64>, unit: &str| x.map_or("—".to_string(), |v| format!("{v:.4}{unit}"));
+        writeln!(
+            out,
+            "  {} at t = {}: final value {:.6e} ({}); {}; rise {}; overshoot {}, undershoot {}; peak {:.6e} at +{:.4}",
+            e.event,
+            e.at,
+            e.final_value,
+            match e.final_value_basis {
+                FinalValueBasis::Equilibrium => "equilibrium",
+                FinalValueBasis::Trajectory => "trajectory estimate",
+            },
+            e.settling_time.map_or("not settled within t_end".to_string(), |t| format!(
+                "settling time {t:.4}"
+            )),
+            opt(e.rise_time, ""),
+            opt(e.overshoot_pct, " %"),
+            opt(e.undershoot_pct, " %"),
+            e.peak,
+            e.peak_time
+        )?;
+    }
     writeln!(out, "IAE = {:.6}, ISE = {:.6}", s.iae, s.ise)?;
     writeln!(
         out,

@@ -2,6 +2,8 @@
 //! with it. Numbers are written with Rust's shortest round-trip `Display` form.
 
 use crate::error::{Error, Result};
+use crate::models::cstr::CstrInput;
+use crate::sim::model::Signal;
 use crate::sim::run::{LoopRun, Sample};
 
 /// A CSV table being written to memory.
@@ -54,7 +56,9 @@ impl Table {
     }
 }
 
-/// The `simulate --csv` table: `t,r,y,u,d` plus `y_hat,e_y` for the predictor.
+/// The `simulate --csv` table: `t,r,y,u,d` plus `y_hat,e_y` for the predictor, plus one
+/// column `d_<input>` per reactor input that a disturbance acts on (`d_Tf`, `d_F`, `d_Fjf`,
+/// `d_CAf`; a step on `Tjf` is `d` itself): the offset of that input from its steady value.
 ///
 /// # Example
 /// ```
@@ -68,17 +72,33 @@ impl Table {
 /// ```
 pub fn simulation(run: &LoopRun) -> String {
     let pred = run.closed_loop.predictor().is_some();
-    let mut t = Table::new(if pred {
-        &["t", "r", "y", "u", "d", "y_hat", "e_y"]
-    } else {
-        &["t", "r", "y", "u", "d"]
-    });
-    for x in &run.result.samples {
-        if pred {
-            t.numbers(&[x.t, x.r, x.y, x.u, x.d, x.y_hat, x.e_y]);
-        } else {
-            t.numbers(&[x.t, x.r, x.y, x.u, x.d]);
+    let mut reactor: Vec<CstrInput> = Vec::new();
+    for i in &run.definition.inputs {
+        if let Signal::Reactor(u) = i.signal
+            && u != CstrInput::Tjf
+            && !reactor.contains(&u)
+        {
+            reactor.push(u);
         }
+    }
+    let mut header: Vec<String> = ["t", "r", "y", "u", "d"].map(String::from).to_vec();
+    if pred {
+        header.extend(["y_hat".to_string(), "e_y".to_string()]);
+    }
+    header.extend(reactor.iter().map(|u| format!("d_{}", u.name())));
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut t = Table::new(&h);
+    for x in &run.result.samples {
+        let mut row = vec![x.t, x.r, x.y, x.u, x.d];
+        if pred {
+            row.extend([x.y_hat, x.e_y]);
+        }
+        row.extend(
+            reactor
+                .iter()
+                .map(|&u| run.definition.signal_value(Signal::Reactor(u), x.t)),
+        );
+        t.numbers(&row);
     }
     t.into_string()
 }

@@ -6,3 +6,5 @@ pub mod dde;
 pub mod model;
 pub mod run;
 pub mod scenario;
+pub mod stepinfo;
+pub mod verdict;

@@ -304,6 +304,16 @@ impl Loop {
         self
     }
 
+    /// The value of one input signal at time `t`: the sum of its steps at or before `t`
+    /// (right-continuous), i.e. the offset of that input from its initial value.
+    pub fn signal_value(&self, signal: Signal, t: f64) -> f64 {
+        self.inputs
+            .iter()
+            .filter(|i| i.signal == signal && i.at <= t)
+            .map(|i| i.value)
+            .sum()
+    }
+
     /// Parses a scenario (TOML) into a loop ([`crate::sim::scenario::Scenario`]).
     ///
     /// # Errors

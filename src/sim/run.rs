@@ -7,6 +7,8 @@ use crate::sim::dde::{
     DdeSolver, DdeSystem, History, Observer, SolverOptions, SolverStats, solve_observed,
 };
 use crate::sim::model::Loop;
+use crate::sim::stepinfo::{Event, StepInfo, events, step_info};
+use crate::sim::verdict::{SpectrumBasis, Verdict};
 use crate::stability::roots::{CharRoot, RightmostRoots, RootsOptions, rightmost_roots};
 
 /// One row of the output table.
@@ -28,21 +30,29 @@ pub struct Sample {
     pub e_y: f64,
 }
 
-/// Step-response figures of merit.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+/// Figures of merit of a run: those of its first event (the step) at the top, every event
+/// in `events` ([`crate::sim::stepinfo`] for the definitions).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ResponseSummary {
-    /// Largest value of y.
+    /// The value of y farthest from its start within the first event's window (not the later
+    /// disturbances').
     pub peak: f64,
     /// Time of the peak.
     pub peak_time: f64,
-    /// Last time y is outside ±2 % of its final change (None if it never settles inside the run).
+    /// Every event settled (inside ±2 % of its final value over the last quarter of its
+    /// window, small end trend).
+    pub settled: bool,
+    /// The first event's settling time (2 %) since its time (`None` unless every event
+    /// settled: not earned).
     pub settling_time: Option<f64>,
-    /// r − y at the end of the run.
-    pub steady_state_error: f64,
+    /// r − y_f after the last event (`None` unless settled).
+    pub steady_state_error: Option<f64>,
     /// ∫|r − y| dt.
     pub iae: f64,
     /// ∫(r − y)² dt.
     pub ise: f64,
+    /// Per input event (step, then each disturbance).
+    pub events: Vec<StepInfo>,
 }
 
 /// Result of [`Loop::simulate`].
@@ -100,6 +110,7 @@ impl Loop {
         let spectrum = spectrum_of(&lp, 6)?;
         let result = simulate_loop(&lp, self)?;
         Ok(LoopRun {
+            definition: self.clone(),
             closed_loop: lp,
             spectrum,
             result,
@@ -140,7 +151,7 @@ pub fn simulate_loop(lp: &ClosedLoop, lp_def: &Loop) -> Result<SimulationResult>
     // t = 0 itself, from the history.
     let solver = solve_observed(lp, &history, 0.0, sim.t_end, &opts, &mut sampler)?;
     let stats = solver.stats();
-    let summary = summarize(&sampler.samples);
+    let summary = summarize(&sampler.samples, &events(lp_def));
     Ok(SimulationResult {
         samples: sampler.samples,
         summary,
@@ -197,54 +208,41 @@ impl Observer for SignalSampler<'_> {
     }
 }
 
-/// Figures of merit of a sampled response.
-pub fn summarize(s: &[Sample]) -> ResponseSummary {
-    let mut peak = f64::NEG_INFINITY;
-    let mut peak_time = 0.0;
+/// Figures of merit of a sampled response against its input events (see
+/// [`crate::sim::stepinfo::events`] for the events of a loop).
+pub fn summarize(s: &[Sample], events: &[Event]) -> ResponseSummary {
     let (mut iae, mut ise) = (0.0, 0.0);
-    for (i, x) in s.iter().enumerate() {
-        if x.y > peak {
-            peak = x.y;
-            peak_time = x.t;
-        }
-        if i > 0 {
-            let p = &s[i - 1];
-            let h = x.t - p.t;
-            let (e0, e1) = (p.r - p.y, x.r - x.y);
-            iae += 0.5 * h * (e0.abs() + e1.abs());
-            ise += 0.5 * h * (e0 * e0 + e1 * e1);
-        }
+    for p in s.windows(2) {
+        let h = p[1].t - p[0].t;
+        let (e0, e1) = (p[0].r - p[0].y, p[1].r - p[1].y);
+        iae += 0.5 * h * (e0.abs() + e1.abs());
+        ise += 0.5 * h * (e0 * e0 + e1 * e1);
     }
-    let last = s.last().copied();
-    let first = s.first().copied();
-    let settling_time = match (first, last) {
-        (Some(f), Some(l)) => {
-            let band = 0.02 * (l.y - f.y).abs().max(1e-300);
-            let outside = s.iter().rposition(|x| (x.y - l.y).abs() > band);
-            match outside {
-                None => Some(f.t),
-                Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
-                Some(_) => None,
-            }
-        }
-        _ => None,
-    };
+    let info = step_info(s, events);
+    let settled = !info.is_empty() && info.iter().all(|e| e.settled);
+    let first = info.first();
     ResponseSummary {
-        peak,
-        peak_time,
-        settling_time,
-        steady_state_error: last.map_or(f64::NAN, |l| l.r - l.y),
+        peak: first.map_or(f64::NAN, |e| e.peak),
+        peak_time: first.map_or(f64::NAN, |e| e.at + e.peak_time),
+        settled,
+        settling_time: first.and_then(|e| e.settling_time).filter(|_| settled),
+        steady_state_error: info.last().and_then(|e| e.steady_state_error),
         iae,
         ise,
+        events: info,
     }
 }
 
-/// A loop that has been run: the assembled loop, its exact spectrum, and the sampled signals.
+/// A loop that has been run: the loop, its assembled form, its spectrum, and the sampled
+/// signals.
 #[derive(Debug, Clone)]
 pub struct LoopRun {
+    /// The loop that was run.
+    pub definition: Loop,
     /// The assembled loop.
     pub closed_loop: ClosedLoop,
-    /// Rightmost roots of the loop's characteristic equation.
+    /// Rightmost roots of the loop's characteristic equation (of its linearization without
+    /// output limits, see [`Verdict`]).
     pub spectrum: RightmostRoots,
     /// Signals and figures of merit.
     pub result: SimulationResult,
@@ -253,9 +251,11 @@ pub struct LoopRun {
 /// The `simulate --json` summary.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct RunReport {
-    /// Stable by the exact spectrum (spectral abscissa < 0), not by the trajectory.
+    /// Stable by the spectrum and not contradicted by the trajectory (`verdict.agree`).
     pub stable: bool,
-    /// Spectral abscissa of the closed loop.
+    /// Spectrum and trajectory side by side.
+    pub verdict: Verdict,
+    /// Spectral abscissa of the closed loop (of `verdict.spectrum.basis`).
     pub spectral_abscissa: f64,
     /// The rightmost closed-loop roots.
     pub rightmost_roots: Vec<CharRoot>,
@@ -277,23 +277,49 @@ pub struct RunReport {
 }
 
 impl LoopRun {
-    /// Stable by the exact spectrum.
+    /// Stable by the spectrum (of the linearization without limits: [`LoopRun::verdict`]
+    /// joins the trajectory).
     pub fn stable(&self) -> bool {
         self.spectrum.spectral_abscissa < 0.0
+    }
+
+    /// The spectrum beside the trajectory.
+    pub fn verdict(&self) -> Verdict {
+        Verdict::new(
+            &self.definition,
+            self.spectrum.spectral_abscissa,
+            &self.result.samples,
+            &self.result.summary.events,
+        )
+    }
+
+    /// The figures of merit, with nothing earned by a loop whose exact spectrum is unstable
+    /// (its equilibrium is not reached, whatever the trajectory did within the run).
+    pub fn summary(&self) -> ResponseSummary {
+        let mut s = self.result.summary.clone();
+        if !self.stable() && SpectrumBasis::of(&self.definition) == SpectrumBasis::Exact {
+            s.settled = false;
+            s.settling_time = None;
+            s.steady_state_error = None;
+            for e in &mut s.events {
+                e.settled = false;
+                e.settling_time = None;
+                e.steady_state_error = None;
+            }
+        }
+        s
     }
 
     /// The summary printed by `simulate`.
     pub fn report(&self) -> RunReport {
         let p = self.closed_loop.predictor();
+        let verdict = self.verdict();
         RunReport {
-            stable: self.stable(),
+            stable: verdict.spectrum.stable && verdict.agree,
+            verdict,
             spectral_abscissa: self.spectrum.spectral_abscissa,
             rightmost_roots: self.spectrum.roots.clone(),
-            summary: ResponseSummary {
-                // An unstable loop does not settle, whatever the trajectory did within the run.
-                settling_time: self.result.summary.settling_time.filter(|_| self.stable()),
-                ..self.result.summary
-            },
+            summary: self.summary(),
             steps: self.result.steps,
             rejected_steps: self.result.rejected_steps,
             rows: self.result.samples.len(),

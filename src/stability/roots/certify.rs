@@ -45,25 +45,9 @@ pub(super) fn certify<F: CharFn>(
     }
     if w > expected as i64 {
         // Multiple roots count more than once: measure local multiplicities.
-        let sel = &found[..expected];
-        let mut total = 0i64;
-        for (i, e) in sel.iter().enumerate() {
-            let mut rad = 1e-4 * (1.0 + e.0.s.norm());
-            for (j, o) in found.iter().enumerate() {
-                if j != i {
-                    rad = rad.min(0.25 * (o.0.s - e.0.s).norm());
-                }
-            }
-            rad = rad.min(0.5 * (e.0.s.re - sigma));
-            let c = e.0.s;
-            let sq = [
-                c + Complex64::new(-rad, -rad),
-                c + Complex64::new(rad, -rad),
-                c + Complex64::new(rad, rad),
-                c + Complex64::new(-rad, rad),
-            ];
-            total += winding(f, &sq, tau).unwrap_or(1).max(1);
-        }
+        let total: i64 = (0..expected)
+            .map(|i| local_multiplicity(f, found, i, sigma, tau) as i64)
+            .sum();
         if total == w {
             return Ok(());
         }
@@ -71,6 +55,35 @@ pub(super) fn certify<F: CharFn>(
     Err(format!(
         "{w} roots right of Re s = {sigma:.6} by the argument principle, {expected} found"
     ))
+}
+
+/// The multiplicity of `found[i]` as a root: the winding number of `f` around a small square
+/// about it (side below a quarter of the distance to every other root found and half the
+/// distance to Re s = σ); 1 when the contour cannot be resolved.
+pub(super) fn local_multiplicity<F: CharFn>(
+    f: &F,
+    found: &[(CharRoot, usize)],
+    i: usize,
+    sigma: f64,
+    tau: f64,
+) -> usize {
+    let c = found[i].0.s;
+    let mut rad = 1e-4 * (1.0 + c.norm());
+    for (j, o) in found.iter().enumerate() {
+        if j != i {
+            rad = rad.min(0.25 * (o.0.s - c).norm());
+        }
+    }
+    if c.re > sigma {
+        rad = rad.min(0.5 * (c.re - sigma));
+    }
+    let sq = [
+        c + Complex64::new(-rad, -rad),
+        c + Complex64::new(rad, -rad),
+        c + Complex64::new(rad, rad),
+        c + Complex64::new(-rad, rad),
+    ];
+    winding(f, &sq, tau).unwrap_or(1).max(1) as usize
 }
 
 /// Winding number of `f` along the closed polygon `pts` (counter-clockwise), `None` if the

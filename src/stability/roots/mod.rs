@@ -107,7 +107,8 @@ use newton::*;
 
 /// A characteristic root with its residual.
 ///
-/// Serialises as `{"re": x, "im": y, "residual": r}` (the `roots --json` contract).
+/// Serialises as `{"re": x, "im": y, "residual": r, "multiplicity": m}` (the `roots --json`
+/// contract).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CharRoot {
     /// The root.
@@ -115,15 +116,19 @@ pub struct CharRoot {
     /// Dimensionless residual: relative `|det Δ(s)|` from [`rightmost_roots`], relative
     /// `|Q(s)|` from [`closed_loop_roots`] (definitions in the module docs).
     pub residual: f64,
+    /// Multiplicity (the winding number of the characteristic function around a small square
+    /// about the root; 1 for a simple root).
+    pub multiplicity: usize,
 }
 
 impl serde::Serialize for CharRoot {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let mut st = ser.serialize_struct("CharRoot", 3)?;
+        let mut st = ser.serialize_struct("CharRoot", 4)?;
         st.serialize_field("re", &self.s.re)?;
         st.serialize_field("im", &self.s.im)?;
         st.serialize_field("residual", &self.residual)?;
+        st.serialize_field("multiplicity", &self.multiplicity)?;
         st.end()
     }
 }
@@ -284,8 +289,14 @@ fn solve<F: CharFn>(
                 ),
             });
         }
-        let sel = select(&found, count).0;
-        return Ok(finish(sel, 0));
+        let (sel, sigma) = select(&found, count);
+        if sel.len() < count.min(ev.len()) {
+            return Err(Error::NoConvergence {
+                method: "Newton",
+                detail: format!("only {} of the {count} roots asked converged", sel.len()),
+            });
+        }
+        return Ok(finish(with_multiplicity(f, &found, sel, sigma, 0.0), 0));
     }
     let r_dim = history_basis(eq).ncols();
     let mut n = match opts.nodes {
@@ -307,10 +318,37 @@ fn solve<F: CharFn>(
             Err("no eigenvalue approximation converged under Newton".to_string())
         } else {
             let (sel, sigma) = select(&found, count);
-            certify(f, &found, sel.len(), sigma, bound(sigma), tau).map(|_| sel)
+            certify(f, &found, sel.len(), sigma, bound(sigma), tau).map(|_| (sel, sigma))
         };
         match check {
-            Ok(sel) => return Ok(finish(sel, n)),
+            // Certified, and as many roots as asked: done.
+            Ok((sel, sigma)) if sel.len() >= count => {
+                return Ok(finish(with_multiplicity(f, &found, sel, sigma, tau), n));
+            }
+            // Certified but fewer roots than asked: N resolves too few. Refine, or say so.
+            Ok((sel, _)) => {
+                if opts.nodes.is_some() {
+                    return Err(Error::invalid(
+                        "nodes",
+                        format!(
+                            "N = {n} Chebyshev nodes resolve only {} of the {count} roots asked; \
+                             give a larger N or leave it automatic",
+                            sel.len()
+                        ),
+                    ));
+                }
+                if n >= n_cap {
+                    return Err(Error::NotCertified {
+                        what: "rightmost roots",
+                        detail: format!(
+                            "only {} of the {count} roots asked resolved with N = {n} Chebyshev \
+                             nodes (the largest tried)",
+                            sel.len()
+                        ),
+                    });
+                }
+                n = (2 * n).min(n_cap);
+            }
             Err(why) => {
                 if opts.nodes.is_some() || n >= n_cap {
                     return Err(Error::NotCertified {
@@ -322,6 +360,20 @@ fn solve<F: CharFn>(
             }
         }
     }
+}
+
+/// The selected roots with their multiplicities ([`certify::local_multiplicity`]).
+fn with_multiplicity<F: CharFn>(
+    f: &F,
+    found: &[(CharRoot, usize)],
+    mut sel: Vec<CharRoot>,
+    sigma: f64,
+    tau: f64,
+) -> Vec<CharRoot> {
+    for (i, r) in sel.iter_mut().enumerate() {
+        r.multiplicity = local_multiplicity(f, found, i, sigma, tau);
+    }
+    sel
 }
 
 fn finish(sel: Vec<CharRoot>, nodes: usize) -> RightmostRoots {

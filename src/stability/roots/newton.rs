@@ -118,7 +118,11 @@ pub(super) fn newton<F: CharFn>(f: &F, s0: Complex64) -> Option<CharRoot> {
         s.im = 0.0;
     }
     let residual = f.residual(s);
-    (residual <= RESIDUAL_OK).then_some(CharRoot { s, residual })
+    (residual <= RESIDUAL_OK).then_some(CharRoot {
+        s,
+        residual,
+        multiplicity: 1,
+    })
 }
 
 /// Refines approximations in order of decreasing real part (those with `Im ≥ 0`; conjugates are
@@ -145,6 +149,7 @@ pub(super) fn refine<F: CharFn>(f: &F, ev: &[Complex64], want: usize) -> Vec<(Ch
                     e.0 = CharRoot {
                         s,
                         residual: r.residual,
+                        multiplicity: 1,
                     };
                 }
             } else {
@@ -152,6 +157,7 @@ pub(super) fn refine<F: CharFn>(f: &F, ev: &[Complex64], want: usize) -> Vec<(Ch
                     CharRoot {
                         s,
                         residual: r.residual,
+                        multiplicity: 1,
                     },
                     1,
                 ));
