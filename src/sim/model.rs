@@ -310,8 +310,7 @@ impl Loop {
         self.inputs
             .iter()
             .filter(|i| i.signal == signal && i.at <= t)
-            .map(|i| i.value)
-            .sum()
+            .fold(0.0, |acc, i| acc + i.value)
     }
 
     /// Parses a scenario (TOML) into a loop ([`crate::sim::scenario::Scenario`]).
