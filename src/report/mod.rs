@@ -1,5 +1,6 @@
 //! The `reproduce` report and the figure builders it uses.
 
+pub mod basin;
 pub mod cstr;
 pub mod csv;
 pub mod errata;

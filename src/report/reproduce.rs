@@ -988,14 +988,17 @@ fn cstr(b: &mut Builder) -> Result<()> {
     let _ = write!(html, "</table><p>{}</p>", esc(&cmp.verdict));
     let nl = run(CSTR_PREDICTOR)?;
     b.number("cstr_predictor", nl.report());
+    let basin = crate::report::basin::cstr_basin(&shipped(CSTR_PREDICTOR)?)?;
+    b.number("cstr_basin", &basin);
     b.claim(
         "cstr_closed_loop",
         "(not in the paper) the nonlinear reactor under a predictor designed on its own linearisation",
         "—",
         format!(
-            "at Table 2's C_A, T (T_jf = 0.0373 °F, open-loop unstable): {} (σ = {:.4}); tracks a +0.0005 set-point step",
+            "at Table 2's C_A, T (T_jf = 0.0373 °F, open-loop unstable): linearization {} (σ = {:.4}); the nonlinear loop {}",
             if nl.stable() { "stable" } else { "UNSTABLE" },
-            nl.spectrum.spectral_abscissa
+            nl.spectrum.spectral_abscissa,
+            basin.describe()
         ),
         Verdict::Beyond,
         "examples/cstr_predictor.toml: deviation variables around the middle steady state, k = −1560 (best gain of \
@@ -1023,6 +1026,10 @@ fn cstr(b: &mut Builder) -> Result<()> {
         &fig,
         samples_csv(&[("cstr", &nl.result.samples)]),
     )?);
+    for (id, fig, data) in basin.figures()? {
+        let runs: Vec<(&str, &[Sample])> = data.iter().map(|(l, s)| (l.as_str(), &s[..])).collect();
+        html.push_str(&b.figure(&id, &fig, samples_csv(&runs))?);
+    }
     b.section(
         "The CSTR model and its linearisation (Section 4, Tables 1–2)",
         html,
