@@ -144,7 +144,8 @@ fn too_few_nodes_is_an_error_not_a_short_list() {
         nodes: Some(4),
     };
     let e = closed_loop_roots(&p, 1.0, &opts).unwrap_err();
-    assert!(e.is_input_error() && e.to_string().contains("nodes"), "{e}");
+    // Not certified (as every too-small fixed N, tests/roots.rs), naming the cause.
+    assert!(!e.is_input_error() && e.to_string().contains("of the 6 roots asked"), "{e}");
     // Automatic N finds all six.
     let r = closed_loop_roots(&p, 1.0, &RootsOptions { count: 6, nodes: None }).unwrap();
     assert!(r.roots.len() >= 6);

@@ -328,14 +328,14 @@ fn solve<F: CharFn>(
             // Certified but fewer roots than asked: N resolves too few. Refine, or say so.
             Ok((sel, _)) => {
                 if opts.nodes.is_some() {
-                    return Err(Error::invalid(
-                        "nodes",
-                        format!(
+                    return Err(Error::NotCertified {
+                        what: "rightmost roots",
+                        detail: format!(
                             "N = {n} Chebyshev nodes resolve only {} of the {count} roots asked; \
-                             give a larger N or leave it automatic",
+                             give a larger N (nodes) or leave it automatic",
                             sel.len()
                         ),
-                    ));
+                    });
                 }
                 if n >= n_cap {
                     return Err(Error::NotCertified {
