@@ -16,11 +16,19 @@ fn cstr() -> Loop {
 fn set_point_limit_lies_between_the_issues_runs() {
     let lp = cstr();
     // The issue's two runs, independently of the bisection.
-    assert!(converged(&with_step(&lp, Signal::Reference, 5e-5, 80.0).run().unwrap()));
-    assert!(!converged(&with_step(&lp, Signal::Reference, 5e-4, 80.0).run().unwrap()));
+    assert!(converged(
+        &with_step(&lp, Signal::Reference, 5e-5, 80.0).run().unwrap()
+    ));
+    assert!(!converged(
+        &with_step(&lp, Signal::Reference, 5e-4, 80.0).run().unwrap()
+    ));
     let b = basin_limit(&lp, Signal::Reference, &BasinOptions::default()).unwrap();
     let fails = b.fails.unwrap();
-    assert!(b.converges >= 5e-5 && fails <= 5e-4, "{} {fails}", b.converges);
+    assert!(
+        b.converges >= 5e-5 && fails <= 5e-4,
+        "{} {fails}",
+        b.converges
+    );
     assert!(fails - b.converges <= 0.02 * fails * 1.0001);
     assert!(converged(&b.below) && !converged(b.above.as_ref().unwrap()));
 }
@@ -33,6 +41,8 @@ fn feed_temperature_limit_is_bracketed() {
     let fails = b.fails.unwrap();
     assert!(b.converges < fails);
     // Re-run both ends independently of the bisection's bookkeeping.
-    assert!(converged(&with_step(&lp, sig, b.converges, 80.0).run().unwrap()));
+    assert!(converged(
+        &with_step(&lp, sig, b.converges, 80.0).run().unwrap()
+    ));
     assert!(!converged(&with_step(&lp, sig, fails, 80.0).run().unwrap()));
 }

@@ -9,7 +9,9 @@ use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
 /// Issue 13 §1: `2/((s−1)(s+4))`, τ = 0.3, PID (3, 0.5, 0.2).
 fn pid_loop(limits: Option<(f64, f64)>) -> Loop {
-    let lim = limits.map_or(String::new(), |(lo, hi)| format!("u_min = {lo}\nu_max = {hi}\n"));
+    let lim = limits.map_or(String::new(), |(lo, hi)| {
+        format!("u_min = {lo}\nu_max = {hi}\n")
+    });
     Loop::from_toml_str(&format!(
         "[plant]\ntransfer = \"2/((s-1)*(s+4))\"\ndelay = 0.3\n[controller]\ntype = \"pid\"\n\
          [controller.pid]\nkp = 3.0\nki = 0.5\nkd = 0.2\n{lim}[[input]]\nkind = \"reference\"\n\
@@ -40,7 +42,10 @@ fn saturating_loop_disagrees_with_its_linear_spectrum() {
 fn without_or_with_wide_limits_the_verdicts_agree() {
     for (lp, basis) in [
         (pid_loop(None), SpectrumBasis::Exact),
-        (pid_loop(Some((-200.0, 200.0))), SpectrumBasis::WithoutSaturation),
+        (
+            pid_loop(Some((-200.0, 200.0))),
+            SpectrumBasis::WithoutSaturation,
+        ),
     ] {
         let r = lp.run().unwrap().report();
         assert_eq!(r.verdict.spectrum.basis, basis);
@@ -130,10 +135,19 @@ fn csv_has_a_column_per_reactor_input() {
 fn double_root_at_the_origin_has_multiplicity_two() {
     let p = delaystab::lti::parse_plant("1/(s-1)*exp(-1*s)").unwrap();
     let r = closed_loop_roots(&p, 1.0, &RootsOptions::default()).unwrap();
-    let zero = r.roots.iter().filter(|c| c.s.norm() < 1e-6).collect::<Vec<_>>();
+    let zero = r
+        .roots
+        .iter()
+        .filter(|c| c.s.norm() < 1e-6)
+        .collect::<Vec<_>>();
     assert_eq!(zero.len(), 1);
     assert_eq!(zero[0].multiplicity, 2);
-    assert!(r.roots.iter().filter(|c| c.s.norm() > 1e-3).all(|c| c.multiplicity == 1));
+    assert!(
+        r.roots
+            .iter()
+            .filter(|c| c.s.norm() > 1e-3)
+            .all(|c| c.multiplicity == 1)
+    );
 }
 
 #[test]
@@ -145,8 +159,19 @@ fn too_few_nodes_is_an_error_not_a_short_list() {
     };
     let e = closed_loop_roots(&p, 1.0, &opts).unwrap_err();
     // Not certified (as every too-small fixed N, tests/roots.rs), naming the cause.
-    assert!(!e.is_input_error() && e.to_string().contains("of the 6 roots asked"), "{e}");
+    assert!(
+        !e.is_input_error() && e.to_string().contains("of the 6 roots asked"),
+        "{e}"
+    );
     // Automatic N finds all six.
-    let r = closed_loop_roots(&p, 1.0, &RootsOptions { count: 6, nodes: None }).unwrap();
+    let r = closed_loop_roots(
+        &p,
+        1.0,
+        &RootsOptions {
+            count: 6,
+            nodes: None,
+        },
+    )
+    .unwrap();
     assert!(r.roots.len() >= 6);
 }

@@ -281,7 +281,8 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
         None => writeln!(out, "steady-state error: not settled within t_end")?,
     }
     for e in &s.events {
-        let opt = |x: Option<f64>, unit: &str| x.map_or("—".to_string(), |v| format!("{v:.4}{unit}"));
+        let opt =
+            |x: Option<f64>, unit: &str| x.map_or("—".to_string(), |v| format!("{v:.4}{unit}"));
         writeln!(
             out,
             "  {} at t = {}: final value {:.6e} ({}); {}; rise {}; overshoot {}, undershoot {}; peak {:.6e} at +{:.4}",
@@ -292,9 +293,10 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
                 FinalValueBasis::Equilibrium => "equilibrium",
                 FinalValueBasis::Trajectory => "trajectory estimate",
             },
-            e.settling_time.map_or("not settled within t_end".to_string(), |t| format!(
-                "settling time {t:.4}"
-            )),
+            e.settling_time
+                .map_or("not settled within t_end".to_string(), |t| format!(
+                    "settling time {t:.4}"
+                )),
             opt(e.rise_time, ""),
             opt(e.overshoot_pct, " %"),
             opt(e.undershoot_pct, " %"),

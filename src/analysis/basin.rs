@@ -122,7 +122,10 @@ pub fn basin_limit(base: &Loop, signal: Signal, opts: &BasinOptions) -> Result<B
     if !ok {
         return Err(Error::invalid(
             "start",
-            format!("the loop does not converge even for a step of {}", opts.start),
+            format!(
+                "the loop does not converge even for a step of {}",
+                opts.start
+            ),
         ));
     }
     let (mut lo, mut below) = (opts.start, run);

@@ -60,7 +60,11 @@ impl CstrBasin {
         let mut out = Vec::new();
         for (id, b, what) in [
             ("cstr_basin_reference", &self.reference, "set-point step"),
-            ("cstr_basin_tf", &self.feed_temperature, "feed-temperature step"),
+            (
+                "cstr_basin_tf",
+                &self.feed_temperature,
+                "feed-temperature step",
+            ),
         ] {
             let below = format!("{what} {:.3e} (converges)", b.converges);
             let above = b.fails.map(|f| format!("{what} {f:.3e} (does not)"));

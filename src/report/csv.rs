@@ -46,8 +46,12 @@ impl Table {
             .w
             .into_inner()
             .map_err(|e| Error::io("(CSV buffer)", e.into_error()))?;
-        String::from_utf8(bytes)
-            .map_err(|e| Error::io("(CSV buffer)", std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+        String::from_utf8(bytes).map_err(|e| {
+            Error::io(
+                "(CSV buffer)",
+                std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+            )
+        })
     }
 
     /// The text (memory writers do not fail; an empty string if one did).

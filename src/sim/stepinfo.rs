@@ -155,7 +155,11 @@ fn measure(samples: &[Sample], e: &Event, until: f64) -> Option<StepInfo> {
                 // Interpolate the entry into the band between samples j and j + 1.
                 let (p, q) = (&w[j], &w[j + 1]);
                 let (ep, eq) = ((p.y - yf).abs(), (q.y - yf).abs());
-                let f = if ep > eq { (ep - band) / (ep - eq) } else { 1.0 };
+                let f = if ep > eq {
+                    (ep - band) / (ep - eq)
+                } else {
+                    1.0
+                };
                 p.t + f.clamp(0.0, 1.0) * (q.t - p.t) - a
             }
         }
@@ -180,14 +184,8 @@ fn measure(samples: &[Sample], e: &Event, until: f64) -> Option<StepInfo> {
             (Some(t1), Some(t9)) => Some(t9 - t1),
             _ => None,
         };
-        let over = w
-            .iter()
-            .map(|s| sign * (s.y - yf))
-            .fold(0.0, f64::max);
-        let under = w
-            .iter()
-            .map(|s| sign * (y0 - s.y))
-            .fold(0.0, f64::max);
+        let over = w.iter().map(|s| sign * (s.y - yf)).fold(0.0, f64::max);
+        let under = w.iter().map(|s| sign * (y0 - s.y)).fold(0.0, f64::max);
         (
             rise,
             Some(100.0 * over / delta.abs()),

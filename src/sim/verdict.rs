@@ -116,7 +116,12 @@ pub const TRAJECTORY_TEST: &str = "converged: the last event's y within ±2 % of
 
 impl Verdict {
     /// Joins the spectral abscissa of the loop (of `basis`) with its run.
-    pub fn new(lp: &Loop, spectral_abscissa: f64, samples: &[Sample], events: &[StepInfo]) -> Verdict {
+    pub fn new(
+        lp: &Loop,
+        spectral_abscissa: f64,
+        samples: &[Sample],
+        events: &[StepInfo],
+    ) -> Verdict {
         let basis = SpectrumBasis::of(lp);
         let stable = spectral_abscissa < 0.0;
         let converged = events.last().is_some_and(|e| e.settled);
