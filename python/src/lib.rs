@@ -83,9 +83,7 @@ fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> delaystab::Result<T> + Send)
                 .cloned()
                 .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(InternalError::new_err(format!(
-                "internal error (panic): {what}"
-            )))
+            Err(InternalError::new_err(format!("internal error (panic): {what}")))
         }
     }
 }
@@ -109,10 +107,7 @@ fn finite_vec(name: &str, v: &[f64]) -> PyResult<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(to_py(Error::invalid(
-            name,
-            "coefficients must be finite numbers",
-        )))
+        Err(to_py(Error::invalid(name, "coefficients must be finite numbers")))
     }
 }
 
@@ -120,10 +115,7 @@ fn complex_list(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Complex64>> 
     let mut out = Vec::new();
     for item in obj.try_iter()? {
         let c: Complex64 = item?.extract().map_err(|_| {
-            to_py(Error::invalid(
-                name,
-                "expected a sequence of real or complex numbers",
-            ))
+            to_py(Error::invalid(name, "expected a sequence of real or complex numbers"))
         })?;
         out.push(c);
     }
@@ -144,7 +136,12 @@ impl PyPlant {
     /// From coefficient vectors, highest power first (as numpy and python-control).
     #[staticmethod]
     #[pyo3(signature = (num, den, delay = 0.0))]
-    fn from_coeffs(py: Python<'_>, num: Vec<f64>, den: Vec<f64>, delay: f64) -> PyResult<Self> {
+    fn from_coeffs(
+        py: Python<'_>,
+        num: Vec<f64>,
+        den: Vec<f64>,
+        delay: f64,
+    ) -> PyResult<Self> {
         let (n, d) = (num, den);
         finite_vec("num", &n)?;
         finite_vec("den", &d)?;
@@ -175,26 +172,16 @@ impl PyPlant {
                     return Err(Error::invalid(name, "must be finite numbers"));
                 }
                 let unpaired = v.iter().filter(|c| c.im != 0.0).any(|c| {
-                    !v.iter().any(|d| {
-                        (d.re - c.re).abs() <= 1e-12 * (1.0 + c.norm())
-                            && (d.im + c.im).abs() <= 1e-12 * (1.0 + c.norm())
-                    })
+                    !v.iter().any(|d| (d.re - c.re).abs() <= 1e-12 * (1.0 + c.norm()) && (d.im + c.im).abs() <= 1e-12 * (1.0 + c.norm()))
                 });
                 if unpaired {
-                    return Err(Error::invalid(
-                        name,
-                        "complex values must come in conjugate pairs",
-                    ));
+                    return Err(Error::invalid(name, "complex values must come in conjugate pairs"));
                 }
             }
             if !gain.is_finite() || gain == 0.0 {
                 return Err(Error::invalid("gain", "must be a finite nonzero number"));
             }
-            Plant::new(
-                Poly::from_roots(&z).scale(gain),
-                Poly::from_roots(&p),
-                delay,
-            )
+            Plant::new(Poly::from_roots(&z).scale(gain), Poly::from_roots(&p), delay)
         })?;
         Ok(PyPlant { inner })
     }
@@ -343,9 +330,7 @@ fn analyze_many(py: Python<'_>, plants: Vec<PyRef<'_, PyPlant>>) -> PyResult<Py<
 #[pyfunction]
 fn stabilizing_gains(py: Python<'_>, plant: &PyPlant) -> PyResult<Py<PyAny>> {
     let p = plant.inner.clone();
-    let g = run(py, move || {
-        delaystab::stability::gains::stabilizing_gains(&p)
-    })?;
+    let g = run(py, move || delaystab::stability::gains::stabilizing_gains(&p))?;
     to_dict(py, &g)
 }
 
@@ -409,11 +394,7 @@ fn rightmost_roots_many(
             Ok(r) => {
                 let s: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
                 let res: Vec<f64> = r.roots.iter().map(|c| c.residual).collect();
-                out.append((
-                    s.into_pyarray(py),
-                    res.into_pyarray(py),
-                    r.spectral_abscissa,
-                ))?;
+                out.append((s.into_pyarray(py), res.into_pyarray(py), r.spectral_abscissa))?;
             }
             Err(e) => out.append(to_py(e).into_value(py))?,
         }
@@ -452,11 +433,7 @@ fn design(
 /// `cstr --json`). `overrides` maps parameter names to values.
 #[pyfunction]
 #[pyo3(signature = (overrides = None, state = 0))]
-fn cstr(
-    py: Python<'_>,
-    overrides: Option<&Bound<'_, PyDict>>,
-    state: usize,
-) -> PyResult<Py<PyAny>> {
+fn cstr(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>, state: usize) -> PyResult<Py<PyAny>> {
     let mut params = delaystab::models::cstr::CstrParams::default();
     if let Some(o) = overrides {
         for (k, v) in o.iter() {
@@ -467,9 +444,7 @@ fn cstr(
             params.set(&k, v).map_err(to_py)?;
         }
     }
-    let r = run(py, move || {
-        delaystab::report::cstr::cstr_report(&params, state)
-    })?;
+    let r = run(py, move || delaystab::report::cstr::cstr_report(&params, state))?;
     to_dict(py, &r)
 }
 
