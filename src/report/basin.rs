@@ -9,6 +9,9 @@ use crate::report::figures::{Figure, ResponseOptions, ResponseRun, response_figu
 use crate::sim::model::{Loop, Signal};
 use crate::sim::run::Sample;
 
+/// One figure: its id, the figure, and its labelled runs (the CSV beside it).
+pub type BasinFigure = (String, Figure, Vec<(String, Vec<Sample>)>);
+
 /// Both limits of the CSTR loop.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct CstrBasin {
@@ -56,7 +59,7 @@ impl CstrBasin {
     ///
     /// # Errors
     /// Figure rendering.
-    pub fn figures(&self) -> Result<Vec<(String, Figure, Vec<(String, Vec<Sample>)>)>> {
+    pub fn figures(&self) -> Result<Vec<BasinFigure>> {
         let mut out = Vec::new();
         for (id, b, what) in [
             ("cstr_basin_reference", &self.reference, "set-point step"),
