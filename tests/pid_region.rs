@@ -6,10 +6,10 @@ use delaystab::design::pid_region::{
     PidLoop, PidRegion, Plane, RegionOptions, Window, kp_range, pid_region,
 };
 use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+use delaystab::lti::DelayEquation;
 use delaystab::lti::{Plant, parse_plant, ss::Realization};
 use delaystab::sim::dde::{DdeSystem, History, SolverOptions, solve};
 use delaystab::stability::gains::stabilizing_gains;
-use delaystab::lti::DelayEquation;
 use num_complex::Complex64;
 
 fn paper_plant() -> Plant {

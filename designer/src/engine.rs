@@ -451,8 +451,15 @@ pub fn tune(d: &Design, objective: &str, ms: Option<f64>) -> Res<crate::pid::Tun
 /// # Errors
 /// Serialisation failure (not expected).
 pub fn scenario_toml(d: &Design) -> Res<String> {
-    crate::export::scenario_toml(&d.lp)
-        .map_err(|e| Rejection::from_error("design", Error::NotCertified { what: "scenario TOML export", detail: e }))
+    crate::export::scenario_toml(&d.lp).map_err(|e| {
+        Rejection::from_error(
+            "design",
+            Error::NotCertified {
+                what: "scenario TOML export",
+                detail: e,
+            },
+        )
+    })
 }
 
 /// The CLI command that answers the same question (`margins` / `design` / `simulate`).

@@ -82,7 +82,10 @@ impl Figure {
             FigureBody::Chart(s) => chart(s, out),
             FigureBody::Response(r) => time_response(r, out),
             FigureBody::Svg(s) => {
-                if out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+                if out
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+                {
                     return Err(Error::invalid(
                         "--out",
                         "this figure is drawn as SVG only; use a .svg file name",

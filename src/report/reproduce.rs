@@ -1286,10 +1286,7 @@ fn pid(b: &mut Builder) -> Result<()> {
              delay-margin tuning {} (paper's {})",
             g(sec.tuned_predictor.0.spectral_abscissa),
             g(sec.paper_predictor.0),
-            sec.tuned_predictor
-                .1
-                .delay_tolerated
-                .map_or("—".into(), g),
+            sec.tuned_predictor.1.delay_tolerated.map_or("—".into(), g),
             g(sec.paper_predictor.1)
         ),
         Verdict::Beyond,
@@ -1298,6 +1295,9 @@ fn pid(b: &mut Builder) -> Result<()> {
     b.numbers.pid_paper_abscissa = Some(sec.paper_pid_abscissa);
     b.numbers.pid_tuned_abscissa = Some(sec.tuned_pid.spectral_abscissa);
     b.numbers.predictor_tuned_abscissa = Some(sec.tuned_predictor.0.spectral_abscissa);
-    b.section("PID stabilising sets and certified tuning (Fig. 7, beyond the paper)", html);
+    b.section(
+        "PID stabilising sets and certified tuning (Fig. 7, beyond the paper)",
+        html,
+    );
     Ok(())
 }

@@ -13,9 +13,9 @@
 use crate::design::pid::Pid;
 use crate::design::predictor::{PredictorController, pid_closed_loop};
 use crate::error::{Error, Result, finite};
+use crate::lti::DelayEquation;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
-use crate::lti::DelayEquation;
 use crate::num::ComplexLu;
 use crate::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;
