@@ -12,6 +12,7 @@ use delaystab::analysis::tune::{ControllerKind, Objective, TuneOptions, Tuning, 
 use delaystab::design::pid_region::{PidLoop, PidRegion, Plane, RegionOptions, Window, pid_region};
 use delaystab::design::predictor::{PredictorController, ReferenceScaling};
 use delaystab::lti::{Plant, ss::Realization};
+use delaystab::num::grid::Interval;
 use delaystab::report::pid_section::{pid_region_chart, pid_region_csv};
 
 use crate::cli::PlantArg;
@@ -150,18 +151,14 @@ pub struct TuneArgs {
     pub json: bool,
 }
 
-/// Parses `XLO:XHI,YLO:YHI`.
+/// Parses `XLO:XHI,YLO:YHI` (each half by [`Interval::parse`]).
 fn parse_range(s: &str) -> Result<Window, Error> {
-    let bad = || Error::invalid("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI"));
-    let (x, y) = s.split_once(',').ok_or_else(bad)?;
-    let pair = |t: &str| -> Result<(f64, f64), Error> {
-        let (a, b) = t.split_once(':').ok_or_else(bad)?;
-        Ok((
-            a.trim().parse().map_err(|_| bad())?,
-            b.trim().parse().map_err(|_| bad())?,
-        ))
-    };
-    Window::new(pair(x)?, pair(y)?)
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| Error::invalid("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI")))?;
+    let x = Interval::parse("--range (x)", x)?;
+    let y = Interval::parse("--range (y)", y)?;
+    Window::new((x.lo, x.hi), (y.lo, y.hi))
 }
 
 /// Runs `pid-region`.

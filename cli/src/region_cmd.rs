@@ -1,4 +1,4 @@
-//! `delaystab region [--zeta LO:HI:N] [--wn-over-a LO:HI:N] [--out DIR]`: the exact
+//! `delaystab region [--zeta LO:HI:N|X|X1,X2,…] [--wn-over-a …] [--out DIR]`: the exact
 //! stabilisability region of eq. (9) over a (ζ, ω_n/a) grid against Lemma 2's
 //! `a·τ < 1 − 2ζa/ω_n` (issue 5, item 1). Numerics live in `delaystab::stability::region`;
 //! this file parses, draws and prints. Only `delaystab::` paths are used, so the module can
@@ -11,76 +11,36 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use delaystab::Error;
+use delaystab::num::grid::Grid;
 use delaystab::plot::region_chart;
 use delaystab::report::region_figures::{
     region_csv, region_map_chart, region_set_text, region_theta_chart,
 };
-use delaystab::stability::region::{RegionGrid, region_sweep};
+use delaystab::stability::region::{MAX_REGION_POINTS, RegionGrid, region_sweep_grid};
 
 /// Exact stabilisability region of α/((s−a)(s²+2ζω_n s+ω_n²))e^(−τs) against Lemma 2.
 #[derive(Args, Debug, Clone)]
 pub struct RegionArgs {
-    /// Damping ratios ζ ≥ 0 as LO:HI:N (N evenly spaced nodes, ends included) or one value.
-    #[arg(long, value_name = "LO:HI:N", default_value = "0:1.5:61")]
+    /// Damping ratios ζ ≥ 0 as LO:HI:N (N evenly spaced nodes, ends included; N = 1 with
+    /// LO = HI), one value, or a comma list (e.g. 0.05,0.1,0.3).
+    #[arg(
+        long,
+        value_name = "LO:HI:N",
+        default_value = "0:1.5:61",
+        allow_hyphen_values = true
+    )]
     pub zeta: String,
-    /// Normalised natural frequencies ω_n/a > 0 as LO:HI:N or one value.
-    #[arg(long = "wn-over-a", value_name = "LO:HI:N", default_value = "1:10:4")]
+    /// Normalised natural frequencies ω_n/a > 0, in the same forms as --zeta.
+    #[arg(
+        long = "wn-over-a",
+        value_name = "LO:HI:N",
+        default_value = "1:10:4",
+        allow_hyphen_values = true
+    )]
     pub wn_over_a: String,
     /// Write DIR/region.csv and DIR/region.svg (and DIR/region_map.svg for a 2-D grid).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-}
-
-/// A parsed `LO:HI:N` range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GridSpec {
-    /// Lower end.
-    pub lo: f64,
-    /// Upper end.
-    pub hi: f64,
-    /// Number of nodes.
-    pub n: usize,
-}
-
-/// Parses `LO:HI:N` (LO < HI, N ≥ 1) or a single value `X` (= `X:X:1`).
-///
-/// # Errors
-/// [`Error::InvalidParameter`] naming `flag` for anything else.
-pub fn parse_grid(flag: &str, s: &str) -> Result<GridSpec, Error> {
-    let bad = |why: String| Error::invalid(flag, why);
-    let num = |t: &str| -> Result<f64, Error> {
-        let x: f64 = t
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("`{t}` is not a number (expected LO:HI:N)")))?;
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(bad(format!("`{t}` is not finite")))
-        }
-    };
-    let parts: Vec<&str> = s.split(':').collect();
-    match parts.as_slice() {
-        [x] => {
-            let x = num(x)?;
-            Ok(GridSpec { lo: x, hi: x, n: 1 })
-        }
-        [lo, hi, n] => {
-            let (lo, hi) = (num(lo)?, num(hi)?);
-            let n: usize = n
-                .trim()
-                .parse()
-                .map_err(|_| bad(format!("N = `{n}` must be an integer ≥ 1")))?;
-            if n == 0 {
-                return Err(bad("N must be ≥ 1".into()));
-            }
-            if lo >= hi {
-                return Err(bad(format!("needs LO < HI, got {lo}:{hi}")));
-            }
-            Ok(GridSpec { lo, hi, n })
-        }
-        _ => Err(bad(format!("`{s}`: expected LO:HI:N or a single value"))),
-    }
 }
 
 /// Runs the sweep, writes the files, and returns the text to print.
@@ -88,25 +48,35 @@ pub fn parse_grid(flag: &str, s: &str) -> Result<GridSpec, Error> {
 /// # Errors
 /// Bad ranges ([`Error::InvalidParameter`], exit status 2), a numerical failure, or I/O.
 pub fn run(args: &RegionArgs) -> Result<String> {
-    let z = parse_grid("--zeta", &args.zeta)?;
-    let w = parse_grid("--wn-over-a", &args.wn_over_a)?;
-    if z.lo < 0.0 {
-        return Err(Error::invalid("--zeta", format!("ζ must be ≥ 0, got {}", z.lo)).into());
+    let z = Grid::parse("--zeta", &args.zeta)?;
+    let w = Grid::parse("--wn-over-a", &args.wn_over_a)?;
+    if z.lo() < 0.0 {
+        return Err(Error::invalid("--zeta", format!("ζ must be ≥ 0, got {}", z.lo())).into());
     }
-    if w.lo <= 0.0 {
+    if w.lo() <= 0.0 {
         return Err(
-            Error::invalid("--wn-over-a", format!("ω_n/a must be > 0, got {}", w.lo)).into(),
+            Error::invalid("--wn-over-a", format!("ω_n/a must be > 0, got {}", w.lo())).into(),
         );
     }
-    let total = z.n * w.n;
+    let total = z.len().saturating_mul(w.len());
+    if total > MAX_REGION_POINTS {
+        return Err(Error::invalid(
+            "--zeta × --wn-over-a",
+            format!(
+                "{} × {} = {total} points is above the limit MAX_REGION_POINTS = \
+                 {MAX_REGION_POINTS}",
+                z.len(),
+                w.len()
+            ),
+        )
+        .into());
+    }
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(total as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let grid = region_sweep(z.lo..=z.hi, w.lo..=w.hi, z.n, w.n, &|d, _| {
-        bar.set_position(d as u64)
-    })?;
+    let grid = region_sweep_grid(&z, &w, &|d, _| bar.set_position(d as u64))?;
     bar.finish_and_clear();
     let mut out = report(&grid)?;
     if let Some(dir) = &args.out {

@@ -29,7 +29,12 @@ pub struct RobustArgs {
     #[arg(long, default_value_t = 401)]
     pub points: usize,
     /// Range of the pole and gain factors, LO:HI with 0 < LO < HI.
-    #[arg(long, value_name = "LO:HI", default_value = "0.05:3")]
+    #[arg(
+        long,
+        value_name = "LO:HI",
+        default_value = "0.05:3",
+        allow_hyphen_values = true
+    )]
     pub factor_range: String,
     /// Output folder for the SVG charts and the CSV.
     #[arg(long, default_value = "robust-out")]
@@ -64,15 +69,15 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     if !(3..=100_000).contains(&args.points) {
         return Err(delaystab::Error::invalid("--points", "must be between 3 and 100000").into());
     }
-    let bad = || delaystab::Error::invalid("--factor-range", "expected LO:HI with 0 < LO < HI");
-    let (lo, hi) = args.factor_range.split_once(':').ok_or_else(bad)?;
-    let (lo, hi): (f64, f64) = (
-        lo.trim().parse().map_err(|_| bad())?,
-        hi.trim().parse().map_err(|_| bad())?,
-    );
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
-        return Err(bad().into());
+    let r = delaystab::num::grid::Interval::parse("--factor-range", &args.factor_range)?;
+    if r.lo <= 0.0 {
+        return Err(delaystab::Error::invalid(
+            "--factor-range",
+            format!("the factors must be > 0, got LO = {}", r.lo),
+        )
+        .into());
     }
+    let (lo, hi) = (r.lo, r.hi);
     Ok(RobustOptions {
         tau_max: args.tau_max,
         points: args.points,

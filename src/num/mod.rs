@@ -9,6 +9,7 @@ pub mod cheb;
 pub mod complex_json;
 pub mod eig;
 pub mod geom;
+pub mod grid;
 pub mod lu;
 pub mod minimize;
 pub mod root;

@@ -75,14 +75,21 @@ impl Figure for BodeFigure {
         self.size
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<draw::place::ChartLayout>> {
         let specs = self.panels();
         let yw = draw::chart_y_label_width(&specs[0])?.max(draw::chart_y_label_width(&specs[1])?);
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically(h as i32 / 2);
-        draw::draw_chart(&top, &specs[0], false, Some(yw))?;
-        draw::draw_chart(&bottom, &specs[1], true, Some(yw))?;
-        Ok(())
+        let right = draw::draw_chart(&top, &specs[0], false, Some(yw), None, true)?
+            .1
+            .max(draw::draw_chart(&bottom, &specs[1], true, Some(yw), None, true)?.1);
+        Ok(vec![
+            draw::draw_chart(&top, &specs[0], false, Some(yw), Some(right), false)?.0,
+            draw::draw_chart(&bottom, &specs[1], true, Some(yw), Some(right), false)?.0,
+        ])
     }
 }
 
@@ -109,4 +116,12 @@ pub fn bode_plot(fig: &BodeFigure, out: &Path) -> Result<()> {
 /// As [`bode_plot`], without the I/O.
 pub fn bode_svg(fig: &BodeFigure) -> Result<String> {
     draw::render_svg(fig)
+}
+
+/// The layout of each panel of a BodeFigure (top to bottom), as [`super::chart_layout`].
+///
+/// # Errors
+/// As [`bode_svg`].
+pub fn bode_layout(fig: &BodeFigure) -> Result<Vec<super::ChartLayout>> {
+    Ok(draw::render_svg_layout(fig)?.1)
 }

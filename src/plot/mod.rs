@@ -17,6 +17,10 @@
 //! | exact region vs the paper's line | [`RegionChart`] | [`region_chart`] |
 //! | line chart (optionally log axes) | [`ChartSpec`] | [`chart`] |
 //!
+//! Legends and text labels never cover data: [`chart_layout`] (and [`time_response_layout`],
+//! [`bode_layout`]) tell where they went, chosen by [`place_box`]'s rule — a corner free of
+//! plotted points, else any free spot, else a column right of the plotting area.
+//!
 //! Robustness: non-finite points (NaN, ±∞) break a polyline and are skipped; lines are clipped
 //! to the axes; points that cannot be shown on a log axis (≤ 0) are skipped; an empty figure is
 //! drawn with the note "no finite data to plot" rather than failing. Text is laid out with the
@@ -47,14 +51,15 @@ use std::path::Path;
 
 use crate::Result;
 
-pub use bode::{BodeFigure, bode_plot, bode_svg};
+pub use bode::{BodeFigure, bode_layout, bode_plot, bode_svg};
 pub use charts::{
     RegionChart, StabilityChart, region_chart, region_chart_svg, stability_chart,
     stability_chart_svg,
 };
+pub use draw::place::{AxisLayout, ChartLayout, PxRect, place_box};
 pub use locus::{locus_plot, locus_spec, locus_svg};
 pub use nyquist::{NyquistCurve, NyquistOptions, nyquist, nyquist_spec, nyquist_svg};
-pub use response::{Panel, ResponseFigure, time_response, time_response_svg};
+pub use response::{Panel, ResponseFigure, time_response, time_response_layout, time_response_svg};
 pub use roots::{RootMapOptions, RootSet, root_map, root_map_spec, root_map_svg};
 
 /// Default figure size in pixels (width, height): readable at 800 × 500.
@@ -550,6 +555,28 @@ pub fn chart(spec: &ChartSpec, out: &Path) -> Result<()> {
 /// As [`chart`], without the I/O.
 pub fn chart_svg(spec: &ChartSpec) -> Result<String> {
     draw::render_svg(spec)
+}
+
+/// Where [`chart`] puts the plotting area, the legend and the text labels of `spec`, in
+/// pixels: legends and labels go where they cover no plotted point (inside the axes when
+/// there is room, in a column right of them otherwise).
+///
+/// # Errors
+/// As [`chart_svg`].
+///
+/// # Example
+/// ```
+/// use delaystab::plot::{chart_layout, ChartSpec, Series, Style};
+/// let mut spec = ChartSpec::new("", "x", "y");
+/// let pts: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 / 8.0).sin())).collect();
+/// spec.series.push(Series::new("sin", pts.clone(), Style::line()));
+/// let l = chart_layout(&spec).unwrap();
+/// let legend = l.legend.unwrap();
+/// assert!(pts.iter().all(|&p| !legend.contains(l.to_px(p).unwrap(), 0.0)));
+/// ```
+pub fn chart_layout(spec: &ChartSpec) -> Result<ChartLayout> {
+    let mut l = draw::render_svg_layout(spec)?.1;
+    Ok(l.remove(0))
 }
 
 /// A line chart: the same as [`chart`] (named for the caller's convenience).

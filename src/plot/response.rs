@@ -120,12 +120,15 @@ impl Figure for ResponseFigure {
         })
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<draw::place::ChartLayout>> {
         let specs = self.panel_specs()?;
         if specs.is_empty() {
             let mut s = ChartSpec::new(self.title.clone(), self.x_label.clone(), "");
             s.x_range = self.shared_x()?;
-            return draw::draw_chart(area, &s, true, None);
+            return Ok(vec![draw::draw_chart(area, &s, true, None, None, false)?.0]);
         }
         let (_, h) = area.dim_in_pixel();
         // The first panel also holds the title, the last the t label.
@@ -138,7 +141,8 @@ impl Figure for ResponseFigure {
             yw = yw.max(draw::chart_y_label_width(s)?);
         }
         let mut rest = area.clone();
-        for (i, s) in specs.iter().enumerate() {
+        let mut areas = Vec::new();
+        for i in 0..n {
             let ph = if i == 0 {
                 body / n as i32 + title_h
             } else {
@@ -149,10 +153,19 @@ impl Figure for ResponseFigure {
             } else {
                 rest.split_vertically(ph)
             };
-            draw::draw_chart(&top, s, i + 1 == n, Some(yw))?;
+            areas.push(top);
             rest = bottom;
         }
-        Ok(())
+        // One room on the right for all panels (for legends that fit nowhere inside).
+        let mut right = 0;
+        for (i, (s, a)) in specs.iter().zip(&areas).enumerate() {
+            right = right.max(draw::draw_chart(a, s, i + 1 == n, Some(yw), None, true)?.1);
+        }
+        let mut out = Vec::new();
+        for (i, (s, a)) in specs.iter().zip(&areas).enumerate() {
+            out.push(draw::draw_chart(a, s, i + 1 == n, Some(yw), Some(right), false)?.0);
+        }
+        Ok(out)
     }
 }
 
@@ -181,4 +194,12 @@ pub fn time_response(fig: &ResponseFigure, out: &Path) -> Result<()> {
 /// As [`time_response`], without the I/O.
 pub fn time_response_svg(fig: &ResponseFigure) -> Result<String> {
     draw::render_svg(fig)
+}
+
+/// The layout of each panel of a ResponseFigure (top to bottom), as [`super::chart_layout`].
+///
+/// # Errors
+/// As [`time_response_svg`].
+pub fn time_response_layout(fig: &ResponseFigure) -> Result<Vec<super::ChartLayout>> {
+    Ok(draw::render_svg_layout(fig)?.1)
 }

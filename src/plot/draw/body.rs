@@ -157,6 +157,54 @@ pub(super) fn arrow_sites(
     out
 }
 
+/// The plotting area of a chart built like [`draw_body`] on an area of `size` with
+/// `reserve` extra pixels on the right, measured on a scratch SVG canvas.
+fn plot_rect<X, Y>(
+    size: (u32, u32),
+    spec: &ChartSpec,
+    xs: X,
+    ys: Y,
+    (show_x_desc, y_label_w): (bool, u32),
+    reserve: u32,
+) -> Result<PxRect>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+{
+    let mut buf = String::new();
+    let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+    let chart = builder(&root, spec, show_x_desc, y_label_w, reserve)
+        .build_cartesian_2d(xs, ys)
+        .map_err(io)?;
+    let (x, y) = chart.plotting_area().get_pixel_range();
+    Ok(PxRect {
+        x0: x.start as f64,
+        y0: y.start as f64,
+        x1: x.end as f64,
+        y1: y.end as f64,
+    })
+}
+
+fn builder<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    spec: &'b ChartSpec,
+    show_x_desc: bool,
+    y_label_w: u32,
+    reserve: u32,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(10).margin_right(24 + reserve);
+    if !spec.title.is_empty() {
+        b.caption(&spec.title, (FAMILY, 24));
+    }
+    b.x_label_area_size(if show_x_desc { 46 } else { 26 })
+        .y_label_area_size(y_label_w);
+    b
+}
+
+/// Draws the chart body; with `dry` only plans it. `right` fixes the pixels reserved right
+/// of the plotting area for boxes that find no free spot inside (stacked panels share one);
+/// `None` reserves what this chart needs. Returns the layout and the reserve used.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn draw_body<DB, X, Y>(
     area: &DrawingArea<DB, Shift>,
@@ -167,22 +215,103 @@ pub(super) fn draw_body<DB, X, Y>(
     ys: Y,
     (show_x_desc, y_label_w): (bool, u32),
     has_data: bool,
-) -> Result<()>
+    right: Option<u32>,
+    dry: bool,
+) -> Result<(ChartLayout, u32)>
 where
     DB: DrawingBackend,
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
+    X: AsRangedCoord<Value = f64> + Clone,
+    Y: AsRangedCoord<Value = f64> + Clone,
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let mut b = ChartBuilder::on(area);
-    b.margin(10).margin_right(24);
-    if !spec.title.is_empty() {
-        b.caption(&spec.title, (FAMILY, 24));
+    let size = area.dim_in_pixel();
+    let entries = legend_entries(spec);
+    let legend_dims = (!entries.is_empty() && spec.legend != LegendPos::Hidden)
+        .then(|| legend_size(area, &entries));
+    // Text labels whose anchor is inside the axes: (index, anchor, text, colour, box size).
+    let texts: Vec<(usize, (f64, f64), &str, Rgb, (f64, f64))> = spec
+        .annotations
+        .iter()
+        .enumerate()
+        .filter_map(|(i, a)| match &a.shape {
+            Shape::Text(p, t) if xa.contains(p.0) && ya.contains(p.1) => {
+                let (w, h) = text_size(area, t, label_font());
+                Some((
+                    i,
+                    *p,
+                    t.as_str(),
+                    a.style.color.unwrap_or(Rgb::BLACK),
+                    (w + 2.0, h + 2.0),
+                ))
+            }
+            _ => None,
+        })
+        .collect();
+    let corner = match spec.legend {
+        LegendPos::UpperLeft => 1,
+        LegendPos::LowerRight => 2,
+        LegendPos::LowerLeft => 3,
+        LegendPos::UpperMiddle => 4,
+        LegendPos::LowerMiddle => 5,
+        _ => 0,
+    };
+    let mut reserve = right.unwrap_or(0);
+    let (layout, plan) = loop {
+        let plot = plot_rect(
+            size,
+            spec,
+            xs.clone(),
+            ys.clone(),
+            (show_x_desc, y_label_w),
+            reserve,
+        )?;
+        let layout = ChartLayout {
+            plot,
+            x: AxisLayout {
+                lo: xa.lo,
+                hi: xa.hi,
+                log: xa.log,
+            },
+            y: AxisLayout {
+                lo: ya.lo,
+                hi: ya.hi,
+                log: ya.log,
+            },
+            legend: None,
+            labels: Vec::new(),
+        };
+        let occ = occupancy(spec, xa, ya, &layout, size);
+        let anchors: Vec<(usize, (f64, f64), (f64, f64))> = texts
+            .iter()
+            .filter_map(|t| layout.to_px(t.1).map(|a| (t.0, a, t.4)))
+            .collect();
+        let plan = place(
+            &occ,
+            &layout,
+            legend_dims.map(|d| d.0),
+            &anchors,
+            plot.x1 + 14.0,
+            corner,
+        );
+        let need = (plan.outside_w + 20.0).ceil() as u32;
+        let cap = size.0 * 45 / 100;
+        if right.is_some() || plan.outside_w == 0.0 || need <= reserve || reserve >= cap {
+            break (layout, plan);
+        }
+        reserve = need.min(cap);
+    };
+    let layout = ChartLayout {
+        legend: plan.legend,
+        labels: plan.labels.iter().map(|l| l.1).collect(),
+        ..layout
+    };
+    if dry {
+        return Ok((layout, reserve));
     }
-    b.x_label_area_size(if show_x_desc { 46 } else { 26 })
-        .y_label_area_size(y_label_w);
-    let mut chart = b.build_cartesian_2d(xs, ys).map_err(io)?;
+    let mut chart = builder(area, spec, show_x_desc, y_label_w, reserve)
+        .build_cartesian_2d(xs, ys)
+        .map_err(io)?;
     let mut labelled = false;
 
     // Shaded rasters and bands under everything.
@@ -309,14 +438,7 @@ where
                 };
                 labelled |= draw_series_like(&mut chart, &[*p], &st, c, label, xa, ya)?;
             }
-            Shape::Text(p, text) => {
-                if xa.contains(p.0) && ya.contains(p.1) {
-                    let font = (FAMILY, 14).into_font().color(&c);
-                    chart
-                        .draw_series(std::iter::once(Text::new(text.clone(), *p, font)))
-                        .map_err(io)?;
-                }
-            }
+            Shape::Text(..) => {}
         }
     }
 
@@ -340,24 +462,16 @@ where
             .map_err(io)?;
     }
 
-    let (xa_c, ya_c) = (*xa, *ya);
-    let plot_px = chart.plotting_area().dim_in_pixel();
-    if labelled && spec.legend != LegendPos::Hidden {
-        chart
-            .configure_series_labels()
-            .position(match spec.legend {
-                LegendPos::Best => best_legend(spec, &xa_c, &ya_c, plot_px),
-                p => legend_position(p),
-            })
-            .background_style(WHITE.mix(0.88))
-            .border_style(RGBColor(150, 150, 150))
-            .label_font((FAMILY, 16))
-            .margin(12)
-            .legend_area_size(30)
-            .draw()
-            .map_err(io)?;
+    let _ = labelled;
+    if let (Some(r), Some((_, row))) = (layout.legend, legend_dims) {
+        draw_legend(area, &entries, r, row)?;
     }
-    Ok(())
+    for &(i, r) in &plan.labels {
+        if let Some(t) = texts.iter().find(|t| t.0 == i) {
+            draw_label(area, t.2, t.3, r)?;
+        }
+    }
+    Ok((layout, reserve))
 }
 
 /// Draws one polyline/marker set (clipped) with its legend entry and arrows; returns whether

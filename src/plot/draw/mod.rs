@@ -14,12 +14,14 @@ use crate::{Error, Result};
 mod axis;
 mod body;
 mod clip;
-mod legend;
+mod overlay;
+pub(crate) mod place;
 
 pub(crate) use axis::*;
 use body::*;
 pub(crate) use clip::*;
-use legend::*;
+use overlay::*;
+use place::{AxisLayout, ChartLayout, PxRect};
 
 /// The bundled font (DejaVu Sans, see `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT: &[u8] = include_bytes!(concat!(
@@ -58,16 +60,16 @@ pub(crate) fn io<E: std::fmt::Display>(e: E) -> Error {
 pub(crate) trait Figure {
     /// Size in pixels.
     fn size(&self) -> (u32, u32);
-    /// Draws on the whole `area`.
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
+    /// Draws on the whole `area`; returns the layout of each chart panel, top to bottom.
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<ChartLayout>>;
 }
 
 impl Figure for ChartSpec {
     fn size(&self) -> (u32, u32) {
         self.size
     }
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
-        draw_chart(area, self, true, None)
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<Vec<ChartLayout>> {
+        Ok(vec![draw_chart(area, self, true, None, None, false)?.0])
     }
 }
 
@@ -92,16 +94,22 @@ pub(crate) fn is_png(path: &Path) -> bool {
 
 /// Renders a figure to an SVG string.
 pub(crate) fn render_svg<F: Figure>(fig: &F) -> Result<String> {
+    Ok(render_svg_layout(fig)?.0)
+}
+
+/// Renders a figure to an SVG string with the layout of its panels.
+pub(crate) fn render_svg_layout<F: Figure>(fig: &F) -> Result<(String, Vec<ChartLayout>)> {
     ensure_font()?;
     let size = checked_size(fig.size())?;
     let mut buf = String::new();
+    let layout;
     {
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(io)?;
-        fig.draw(&root)?;
+        layout = fig.draw(&root)?;
         root.present().map_err(io)?;
     }
-    Ok(buf)
+    Ok((buf, layout))
 }
 
 /// Renders a figure into `out`: PNG when it ends in `.png`, SVG otherwise. Creates missing
@@ -126,14 +134,17 @@ pub(crate) fn render_file<F: Figure>(out: &Path, fig: &F) -> Result<()> {
 }
 
 /// Draws a [`ChartSpec`] on `area`; `show_x_desc` false hides the x-axis label (stacked
-/// panels share the bottom one); `y_label_w` fixes the y label area's width (to align
-/// stacked panels).
+/// panels share the bottom one); `y_label_w` fixes the y label area's width and `right` the
+/// room right of the plotting area (to align stacked panels); `dry` only plans. Returns the
+/// layout and the room on the right it used.
 pub(crate) fn draw_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     spec: &ChartSpec,
     show_x_desc: bool,
     y_label_w: Option<u32>,
-) -> Result<()> {
+    right: Option<u32>,
+    dry: bool,
+) -> Result<(ChartLayout, u32)> {
     for r in &spec.rasters {
         r.validate()?;
     }
@@ -150,6 +161,8 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             ya.lo..ya.hi,
             show,
             has_data,
+            right,
+            dry,
         ),
         (true, false) => draw_body(
             area,
@@ -160,6 +173,8 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             ya.lo..ya.hi,
             show,
             has_data,
+            right,
+            dry,
         ),
         (false, true) => draw_body(
             area,
@@ -170,6 +185,8 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             (ya.lo..ya.hi).log_scale(),
             show,
             has_data,
+            right,
+            dry,
         ),
         (true, true) => draw_body(
             area,
@@ -180,6 +197,8 @@ pub(crate) fn draw_chart<DB: DrawingBackend>(
             (ya.lo..ya.hi).log_scale(),
             show,
             has_data,
+            right,
+            dry,
         ),
     }
 }

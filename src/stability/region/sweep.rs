@@ -1,39 +1,21 @@
 //! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
 
 use super::*;
+use crate::num::grid::Grid;
 
-/// Nodes of an inclusive range: `n` evenly spaced points from `lo` to `hi` (`lo` for n = 1).
-pub(super) fn nodes(r: &std::ops::RangeInclusive<f64>, n: usize) -> Vec<f64> {
-    let (lo, hi) = (*r.start(), *r.end());
-    if n == 1 {
-        return vec![lo];
-    }
-    (0..n)
-        .map(|i| {
-            if i + 1 == n {
-                hi
-            } else {
-                lo + (hi - lo) * i as f64 / (n - 1) as f64
-            }
-        })
-        .collect()
-}
+/// Most (ζ, w) points one sweep may compute (each point is one exact stabilisability limit,
+/// a few milliseconds on one core, BENCHMARKS.md): a larger grid is refused as an input error
+/// naming this limit rather than running for hours.
+pub const MAX_REGION_POINTS: usize = 250_000;
 
-pub(super) fn check_range(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<()> {
+/// The grid of an inclusive range (`n` nodes, ends included; one node `lo` for n = 1, the
+/// library's long-standing reading of `lo..=hi` with one node).
+fn range_grid(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
     let (lo, hi) = (*r.start(), *r.end());
-    if !(lo.is_finite() && hi.is_finite()) {
-        return Err(Error::invalid(name, "range ends must be finite"));
+    if n == 1 && lo.is_finite() && lo <= hi {
+        return Grid::range(name, lo, lo, 1);
     }
-    if n == 0 {
-        return Err(Error::invalid(name, "needs at least one point (N ≥ 1)"));
-    }
-    if n > 1 && lo >= hi {
-        return Err(Error::invalid(
-            name,
-            format!("needs LO < HI, got {lo}:{hi}"),
-        ));
-    }
-    Ok(())
+    Grid::range(name, lo, hi, n)
 }
 
 /// The most optimistic or conservative point of a sweep.
@@ -173,10 +155,12 @@ impl RegionGrid {
 /// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon).
 /// `progress(done, total)` is called as points finish (from worker threads); pass `&|_, _| {}`
 /// for none. Deterministic: each point is computed independently of the scheduling.
+/// [`region_sweep_grid`] takes any node lists.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
-/// N = 0, ζ < 0 or w ≤ 0; [`Error::NoConvergence`] from a point.
+/// N = 0, ζ < 0, w ≤ 0 or more than [`MAX_REGION_POINTS`] points; [`Error::NoConvergence`]
+/// from a point.
 ///
 /// # Example
 /// ```
@@ -192,17 +176,56 @@ pub fn region_sweep(
     nw: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
-    check_range("zeta", &zeta, nz)?;
-    check_range("wn_over_a", &w, nw)?;
-    if *zeta.start() < 0.0 {
-        return Err(Error::invalid("zeta", "damping must be ≥ 0"));
+    let zs = range_grid("zeta", &zeta, nz)?;
+    let ws = range_grid("wn_over_a", &w, nw)?;
+    region_sweep_grid(&zs, &ws, progress)
+}
+
+/// [`region_sweep`] over any grids of ζ and `w = ω_n/a` ([`Grid`]: ranges or lists).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for ζ < 0, w ≤ 0 or more than [`MAX_REGION_POINTS`] points
+/// (named in the message); [`Error::NoConvergence`] from a point.
+///
+/// # Example
+/// ```
+/// use delaystab::num::grid::Grid;
+/// use delaystab::stability::region::region_sweep_grid;
+/// let z = Grid::parse("zeta", "0.05,0.1,0.3").unwrap();
+/// let w = Grid::parse("wn_over_a", "4").unwrap();
+/// let g = region_sweep_grid(&z, &w, &|_, _| {}).unwrap();
+/// assert_eq!(g.zeta, vec![0.05, 0.1, 0.3]);
+/// ```
+pub fn region_sweep_grid(
+    zeta: &Grid,
+    w: &Grid,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RegionGrid> {
+    if zeta.lo() < 0.0 {
+        return Err(Error::invalid(
+            "zeta",
+            format!("damping must be ≥ 0, got ζ = {}", zeta.lo()),
+        ));
     }
-    if *w.start() <= 0.0 {
-        return Err(Error::invalid("wn_over_a", "ω_n/a must be > 0"));
+    if w.lo() <= 0.0 {
+        return Err(Error::invalid(
+            "wn_over_a",
+            format!("ω_n/a must be > 0, got {}", w.lo()),
+        ));
     }
-    let zs = nodes(&zeta, nz);
-    let ws = nodes(&w, nw);
-    let total = nz * nw;
+    let (nz, nw) = (zeta.len(), w.len());
+    let total = nz.saturating_mul(nw);
+    if total > MAX_REGION_POINTS {
+        return Err(Error::invalid(
+            "zeta × wn_over_a",
+            format!(
+                "{nz} × {nw} = {total} points is above the limit \
+                 MAX_REGION_POINTS = {MAX_REGION_POINTS}"
+            ),
+        ));
+    }
+    let zs = zeta.nodes().to_vec();
+    let ws = w.nodes().to_vec();
     let done = AtomicUsize::new(0);
     let t0 = Instant::now();
     let points: Result<Vec<RegionPoint>> = (0..total)
