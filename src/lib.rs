@@ -129,6 +129,26 @@
 //!   integrator, scenario files.
 //! - [`analysis`]: analyses of closed loops (robustness intervals, Monte Carlo sweeps).
 //! - [`plot`], [`report`]: figures, CSV, and the `reproduce` report.
+//!
+//! ## Limits
+//! Inputs whose size or magnitude would take the computation out of double precision, or out
+//! of bounded time and memory, are input errors ([`Error::InvalidParameter`], exit status 2 on
+//! the command line) whose message names the limit:
+//!
+//! | limit | value | what it bounds |
+//! |---|---|---|
+//! | [`lti::MAX_COEFFICIENT`] | 1e100 | coefficients of the monic-normalised plant; 1/it bounds its gain from below |
+//! | [`lti::MAX_LOOP_GAIN`] | 1e8 | the dimensionless static loop gain `\|k\|·\|c_m\|·ρ^(m−n)` |
+//! | [`stability::gains::MAX_DELAY_SCALE`] | 1e6 | `τ·(1 + ρ)` of the exact gain-set analysis |
+//! | [`stability::roots::MAX_ROOTS`] | 64 | certified rightmost roots per request |
+//! | [`lti::parse::MAX_DEGREE`], [`lti::parse::MAX_DEPTH`] | 200, 64 | degree and nesting of a plant expression |
+//! | [`num::grid::MAX_GRID_NODES`] | 10⁶ | nodes of one `LO:HI:N` grid or list |
+//! | [`stability::region::MAX_REGION_POINTS`] | 250 000 | (ζ, ω_n/a) points of one region sweep |
+//! | [`stability::locus::MAX_LOCUS_GAINS`] | 100 000 | gains of one root locus |
+//! | [`freq::bode::MAX_BODE_POINTS`] | 10⁶ | frequencies of one Bode computation |
+//! | [`stability::chart::MAX_RASTER_SIDE`] | 10 000 | cells per side of a stability chart |
+//! | [`analysis::robust::MAX_ROBUST_POINTS`] | 100 000 | grid points per robustness parameter |
+//! | [`models::cstr::MAX_CSTR_FACTOR`], [`models::cstr::MAX_CSTR_TEMPERATURE`] | 1e6, 1e4 °F | CSTR parameters against Tables 1–2, temperatures |
 
 pub mod analysis;
 pub mod design;

@@ -375,7 +375,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             json,
         } => {
             let p = plant.plant()?;
-            check_gain(*gain)?;
+            check_gain(&p, *gain)?;
             let opts = delaystab::stability::roots::RootsOptions {
                 count: *count,
                 nodes: *nodes,
@@ -390,7 +390,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         }
         Command::Margins { plant, gain, json } => {
             let p = plant.plant()?;
-            check_gain(*gain)?;
+            check_gain(&p, *gain)?;
             let m = delaystab::freq::margins::margins(&p, *gain)?;
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&m)?)?;
@@ -406,7 +406,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             json,
         } => {
             let p = plant.plant()?;
-            check_gain(*gain)?;
+            check_gain(&p, *gain)?;
             let poles = parse_poles(poles)?;
             let r: delaystab::lti::ss::Realization = realization.parse()?;
             let d = delaystab::design::summary::design_report(&p, r, *gain, &poles)?;
@@ -495,7 +495,7 @@ fn warn(w: Option<&str>) {
     }
 }
 
-pub(crate) fn check_gain(k: f64) -> Result<()> {
+pub(crate) fn check_gain(p: &Plant, k: f64) -> Result<()> {
     if !k.is_finite() {
         return Err(delaystab::Error::invalid(
             "--gain",
@@ -503,5 +503,6 @@ pub(crate) fn check_gain(k: f64) -> Result<()> {
         )
         .into());
     }
+    p.check_gain_range(k)?;
     Ok(())
 }

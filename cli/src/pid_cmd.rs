@@ -60,7 +60,7 @@ impl LoopArgs {
                         "around-predictor needs the predictor gain --gain K",
                     )
                 })?;
-                crate::cli::check_gain(k)?;
+                crate::cli::check_gain(plant, k)?;
                 let poles = self.poles.as_deref().ok_or_else(|| {
                     Error::invalid(
                         "--poles",

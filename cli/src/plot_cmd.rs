@@ -109,6 +109,7 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             out,
         } => {
             let p = plant.plant()?;
+            crate::cli::check_gain(&p, *gain)?;
             let band = match (w_min, w_max) {
                 (None, None) => None,
                 (lo, hi) => {
@@ -126,10 +127,16 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             gains,
             count,
             out,
-        } => (
-            root_map_figure(&RootMapData::compute(&plant.plant()?, gains, *count)?)?,
-            out,
-        ),
+        } => {
+            let p = plant.plant()?;
+            for k in gains {
+                crate::cli::check_gain(&p, *k)?;
+            }
+            (
+                root_map_figure(&RootMapData::compute(&p, gains, *count)?)?,
+                out,
+            )
+        }
         PlotKind::Chart {
             plant,
             tau_max,

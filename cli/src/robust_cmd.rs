@@ -66,8 +66,16 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     {
         return Err(delaystab::Error::invalid("--tau-max", format!("must be > 0, got {t}")).into());
     }
-    if !(3..=100_000).contains(&args.points) {
-        return Err(delaystab::Error::invalid("--points", "must be between 3 and 100000").into());
+    let max = delaystab::analysis::robust::MAX_ROBUST_POINTS;
+    if !(3..=max).contains(&args.points) {
+        return Err(delaystab::Error::invalid(
+            "--points",
+            format!(
+                "must be between 3 and MAX_ROBUST_POINTS = {max}, got {}",
+                args.points
+            ),
+        )
+        .into());
     }
     let r = delaystab::num::grid::Interval::parse("--factor-range", &args.factor_range)?;
     if r.lo <= 0.0 {

@@ -23,6 +23,11 @@ use num_complex::Complex64;
 use std::f64::consts::PI;
 
 /// One frequency of a Bode diagram.
+
+/// Most frequencies of one Bode computation (the samples are kept, about 48 bytes each);
+/// more is refused as an input error naming this limit.
+pub const MAX_BODE_POINTS: usize = 1_000_000;
+
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct BodePoint {
     /// Frequency ω (rad per time unit).
@@ -120,8 +125,9 @@ pub fn default_band(plant: &Plant) -> Result<(f64, f64)> {
 /// (both included): magnitude, dB and the continuous phase (module docs).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] unless `k` is finite and nonzero, `0 < w_min < w_max` are finite
-/// and `n ≥ 2`; numerical failure of the root finder.
+/// [`Error::InvalidParameter`] unless `k` is finite, nonzero and inside the loop-gain limits
+/// ([`Plant::check_gain_range`]), `0 < w_min < w_max` are finite and
+/// `2 ≤ n ≤ `[`MAX_BODE_POINTS`]; numerical failure of the root finder.
 ///
 /// # Example
 /// ```
@@ -146,12 +152,13 @@ pub fn bode(plant: &Plant, k: f64, w_min: f64, w_max: f64, n: usize) -> Result<B
             format!("need 0 < w-min < w-max, got {w_min}, {w_max}"),
         ));
     }
-    if n < 2 {
+    if !(2..=MAX_BODE_POINTS).contains(&n) {
         return Err(Error::invalid(
             "--points",
-            format!("need at least 2 points, got {n}"),
+            format!("need 2 to MAX_BODE_POINTS = {MAX_BODE_POINTS} points, got {n}"),
         ));
     }
+    plant.check_gain_range(k)?;
     let phase = RootPhase::new(plant, k)?;
     let (l0, l1) = (w_min.ln(), w_max.ln());
     let omegas: Vec<f64> = (0..n)

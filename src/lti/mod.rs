@@ -10,4 +10,4 @@ pub mod ss;
 
 pub use delay_equation::DelayEquation;
 pub use parse::parse_plant;
-pub use plant::{PaperClass, Plant};
+pub use plant::{MAX_COEFFICIENT, MAX_LOOP_GAIN, MAX_ROOT_ERROR, PaperClass, Plant};

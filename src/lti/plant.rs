@@ -11,12 +11,19 @@ use num_complex::Complex64;
 pub const MAX_ROOT_ERROR: f64 = 1e-8;
 
 /// Largest dimensionless loop gain `|k|·|c_m|·ρ^(m−n)` accepted by the static-loop analyses
-/// ([`Plant::check_loop_gain`]): 160 dB above the plant's own high-frequency gain at its root
-/// scale ρ. Beyond it the closed-loop roots leave the plant's scale by a factor
+/// ([`Plant::check_loop_gain`]), and the reciprocal the smallest nonzero one: 160 dB above
+/// (below) the plant's own high-frequency gain at its root scale ρ. Beyond it the closed-loop roots leave the plant's scale by a factor
 /// `L^(1/(n−m))` (and, with delay, move right by `ln(L)/τ`), where the Chebyshev
 /// discretisation (N ≤ 512) and double precision no longer resolve `D + kN e^(−τs)`: the
 /// answer would be a numerical failure, not a control result.
 pub const MAX_LOOP_GAIN: f64 = 1e8;
+
+/// Largest magnitude of a coefficient of the monic-normalised plant (and the reciprocal the
+/// smallest magnitude of its gain, the leading numerator coefficient), checked by
+/// [`Plant::new`]. Beyond it the plant's gains and roots leave the range where the analyses
+/// (stabilising gains ~ 1/gain, closed-loop roots ~ coefficients^(1/n)) stay in double
+/// precision: such a plant is an input error, not a numerical failure.
+pub const MAX_COEFFICIENT: f64 = 1e100;
 
 /// A SISO plant `G(s)·e^(−τs)` with `G = N/D` real-rational and strictly proper.
 ///
@@ -137,9 +144,32 @@ impl Plant {
             });
         }
         let l = den.leading();
+        let (num, den) = (num.scale(1.0 / l), den.scale(1.0 / l));
+        for (name, p) in [("numerator", &num), ("denominator", &den)] {
+            if let Some(c) = p.coeffs().iter().find(|c| c.abs() > MAX_COEFFICIENT) {
+                return Err(Error::invalid(
+                    name,
+                    format!(
+                        "coefficient {c:e} (denominator made monic) is above the limit \
+                         MAX_COEFFICIENT = {MAX_COEFFICIENT:e}"
+                    ),
+                ));
+            }
+        }
+        let gain = num.leading().abs();
+        if !num.is_zero() && gain < 1.0 / MAX_COEFFICIENT {
+            return Err(Error::invalid(
+                "numerator",
+                format!(
+                    "gain {gain:e} (denominator made monic) is below the limit \
+                     1/MAX_COEFFICIENT = {:e}",
+                    1.0 / MAX_COEFFICIENT
+                ),
+            ));
+        }
         Ok(Plant {
-            num: num.scale(1.0 / l),
-            den: den.scale(1.0 / l),
+            num,
+            den,
             delay,
             factored: None,
         })
@@ -414,7 +444,7 @@ impl Plant {
     }
 
     /// Checks a static loop gain `k` of `u = r − k·y`: finite and
-    /// `|k|·`[`Plant::gain_scale`]` ≤ `[`MAX_LOOP_GAIN`].
+    /// `|k|·`[`Plant::gain_scale`]` ≤ `[`MAX_LOOP_GAIN`] (see also [`Plant::check_gain_range`]).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] named `gain`, stating the limit.
@@ -436,8 +466,42 @@ impl Plant {
                 "gain",
                 format!(
                     "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
-                     (MAX_LOOP_GAIN; for this plant |k| ≤ {limit:.3e})",
+                     (MAX_LOOP_GAIN = 1e8; for this plant |k| ≤ {limit:.3e})",
                     k.abs()
+                ),
+            ));
+        }
+        Ok(k)
+    }
+
+    /// [`Plant::check_loop_gain`] plus the lower limit for a gain the user asks about: `k = 0`
+    /// or `|k|·`[`Plant::gain_scale`]` ≥ 1/`[`MAX_LOOP_GAIN`] (below it the closed-loop roots
+    /// other than the open-loop poles leave for `Re s → −∞` as `ln|k|/τ` and cannot be
+    /// resolved). Internal searches that pass through small gains use
+    /// [`Plant::check_loop_gain`] only.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] named `gain`, stating the limit.
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::lti::Plant;
+    /// let p = Plant::first_order(1.0, 1.0, 0.1).unwrap();
+    /// assert!(p.check_gain_range(0.0).is_ok() && p.check_gain_range(1e-6).is_ok());
+    /// assert!(p.check_gain_range(1e-300).unwrap_err().to_string().contains("MAX_LOOP_GAIN"));
+    /// ```
+    pub fn check_gain_range(&self, k: f64) -> Result<f64> {
+        let k = self.check_loop_gain(k)?;
+        let scale = self.gain_scale()?;
+        if k != 0.0 && k.abs() * scale < 1.0 / MAX_LOOP_GAIN {
+            return Err(Error::invalid(
+                "gain",
+                format!(
+                    "|k| = {:.3e} is below the loop-gain limit |k|·|c_m|·ρ^(m−n) ≥ 1e-8 \
+                     (1/MAX_LOOP_GAIN; for this plant |k| ≥ {:.3e}, or k = 0): the closed-loop \
+                     roots would leave for Re s → −∞ as ln|k|/τ",
+                    k.abs(),
+                    1.0 / (MAX_LOOP_GAIN * scale)
                 ),
             ));
         }

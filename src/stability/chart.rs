@@ -53,6 +53,11 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// The window and resolution of a stability chart.
+
+/// Most cells along each side of a stability chart's raster (the chart evaluates the
+/// spectral abscissa per cell row); more is refused as an input error naming this limit.
+pub const MAX_RASTER_SIDE: usize = 10_000;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChartOptions {
     /// Delay range `(τ_min, τ_max)`, `0 ≤ τ_min < τ_max`.
@@ -98,6 +103,37 @@ impl ChartOptions {
         self
     }
 
+    /// The ranges against the plant's scale: `τ_max·(1 + ρ)` at most
+    /// [`crate::stability::gains::MAX_DELAY_SCALE`], both gain ends inside the loop-gain
+    /// limits ([`Plant::check_loop_gain`]).
+    fn check_scale(&self, plant: &Plant) -> Result<()> {
+        let rho = plant
+            .poles()?
+            .iter()
+            .chain(plant.zeros()?.iter())
+            .map(|p| p.norm())
+            .fold(0.0, f64::max);
+        let t1 = self.tau_range.1;
+        let max = crate::stability::gains::MAX_DELAY_SCALE;
+        if t1 * (1.0 + rho) > max {
+            return Err(Error::invalid(
+                "tau_range",
+                format!(
+                    "τ_max = {t1:e} is beyond the limit τ·(1 + |p|max) ≤ MAX_DELAY_SCALE = 1e6 \
+                     (for this plant τ_max ≤ {:.3e})",
+                    max / (1.0 + rho)
+                ),
+            ));
+        }
+        for k in [self.k_range.0, self.k_range.1] {
+            plant.check_loop_gain(k).map_err(|e| match e {
+                Error::InvalidParameter { reason, .. } => Error::invalid("k_range", reason),
+                e => e,
+            })?;
+        }
+        Ok(())
+    }
+
     fn validate(&self) -> Result<()> {
         let (t0, t1) = self.tau_range;
         if !(t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t1 > t0) {
@@ -113,11 +149,11 @@ impl ChartOptions {
                 format!("need k_min < k_max (finite), got ({k0}, {k1})"),
             ));
         }
-        if self.nx == 0 || self.ny == 0 || self.nx > 10_000 || self.ny > 10_000 {
+        if self.nx == 0 || self.ny == 0 || self.nx > MAX_RASTER_SIDE || self.ny > MAX_RASTER_SIDE {
             return Err(Error::invalid(
                 "nx/ny",
                 format!(
-                    "raster size must be 1..=10000 each, got {} × {}",
+                    "raster size must be 1..=MAX_RASTER_SIDE = {MAX_RASTER_SIDE} each, got {} × {}",
                     self.nx, self.ny
                 ),
             ));
@@ -341,6 +377,7 @@ fn point(plant: &Plant, ph: &Phase, n: i64, w: f64) -> BranchPoint {
 /// ```
 pub fn d_subdivision_curves(plant: &Plant, opts: &ChartOptions) -> Result<Vec<Vec<(f64, f64)>>> {
     opts.validate()?;
+    opts.check_scale(plant)?;
     if plant.order() == 0 || plant.num().is_zero() {
         return Err(Error::invalid(
             "plant",

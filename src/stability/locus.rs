@@ -33,6 +33,11 @@ use crate::stability::roots::{RootsOptions, closed_loop_roots};
 use num_complex::Complex64;
 
 /// An interval of gains `{lo, hi}`, unbounded ends as `"-inf"`/`"inf"` (docs/json.md).
+
+/// Most equally spaced gains one root locus traces (each is one certified root computation);
+/// more is refused as an input error naming this limit.
+pub const MAX_LOCUS_GAINS: usize = 100_000;
+
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Range {
     /// Lower end (`f64::NEG_INFINITY` for none).
@@ -180,10 +185,10 @@ pub fn root_locus(plant: &Plant, opts: &LocusOptions) -> Result<RootLocus> {
             format!("need finite k-min < k-max, got {k_min}, {k_max}"),
         ));
     }
-    if !(2..=100_000).contains(&points) {
+    if !(2..=MAX_LOCUS_GAINS).contains(&points) {
         return Err(Error::invalid(
             "--points",
-            format!("need 2 to 100000 gains, got {points}"),
+            format!("need 2 to MAX_LOCUS_GAINS = {MAX_LOCUS_GAINS} gains, got {points}"),
         ));
     }
     if count == 0 {

@@ -308,11 +308,15 @@ pub(super) fn analyze(
     })
 }
 
+/// Most grid points per mismatch parameter of a robustness analysis (each point is one exact
+/// stability check); more is refused as an input error naming this limit.
+pub const MAX_ROBUST_POINTS: usize = 100_000;
+
 pub(super) fn check_points(points: usize) -> Result<()> {
-    if !(3..=100_000).contains(&points) {
+    if !(3..=MAX_ROBUST_POINTS).contains(&points) {
         return Err(Error::invalid(
             "points",
-            format!("must be between 3 and 100000, got {points}"),
+            format!("must be between 3 and MAX_ROBUST_POINTS = {MAX_ROBUST_POINTS}, got {points}"),
         ));
     }
     Ok(())

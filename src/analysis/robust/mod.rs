@@ -67,6 +67,7 @@ mod family;
 
 use crate::error::{Error, Result};
 use crate::sim::model::Loop;
+pub use crossing::MAX_ROBUST_POINTS;
 use crossing::{analyze, check_points};
 use family::{Family, delay_family, true_plant, unstable_real_pole, unstable_tail};
 

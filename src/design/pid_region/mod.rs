@@ -51,7 +51,7 @@ mod geometry;
 mod pid_loop;
 mod scan;
 
-pub use pid_loop::{PidLoop, Structure};
+pub use pid_loop::{MAX_FILTER_N, PidLoop, Structure};
 
 use crate::error::{Error, Result};
 use geometry::{clip_to_rect, polygon_area};
@@ -275,6 +275,14 @@ impl Default for RegionOptions {
 pub fn pid_region(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<PidRegion> {
     let (name, v) = plane.fixed();
     crate::error::finite(name, v)?;
+    check_pid_gain(lp, name, v)?;
+    if let Some(w) = opts.window {
+        let [x, y] = plane.axes();
+        for (axis, r) in [(x, w.x), (y, w.y)] {
+            check_pid_gain(lp, axis, r.0)?;
+            check_pid_gain(lp, axis, r.1)?;
+        }
+    }
     if lp.neutral_with_derivative() && !matches!(plane, Plane::KpKi { kd } if kd == 0.0) {
         return Err(PidLoop::neutral_error());
     }
@@ -287,6 +295,38 @@ pub fn pid_region(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<Pi
         set.kp_range = kp_range(lp, plane)?;
     }
     Ok(set)
+}
+
+/// Checks one PID gain against the loop-gain limit [`crate::lti::MAX_LOOP_GAIN`], in the
+/// plant's units: `|kp|·g`, `|ki|·g/ρ` and `|kd|·g·ρ` at most `MAX_LOOP_GAIN`, with `g` the
+/// plant's gain scale ([`crate::lti::Plant::gain_scale`]) and ρ = max(1, its root modulus) —
+/// the terms' gains at the plant's root scale. Beyond it the boundary search leaves double
+/// precision: an input error naming the limit, not a numerical failure.
+fn check_pid_gain(lp: &PidLoop, name: &str, v: f64) -> Result<()> {
+    let p = lp.plant();
+    let g = p.gain_scale()?;
+    let rho = p
+        .poles()?
+        .iter()
+        .chain(p.zeros()?.iter())
+        .map(|z| z.norm())
+        .fold(1.0, f64::max);
+    let unit = match name {
+        "ki" => g / rho,
+        "kd" => g * rho,
+        _ => g,
+    };
+    let limit = crate::lti::MAX_LOOP_GAIN / unit;
+    if v.abs() > limit {
+        return Err(Error::invalid(
+            name,
+            format!(
+                "{v:e} is beyond the loop-gain limit MAX_LOOP_GAIN = 1e8 in the plant's units \
+                 (for this plant |{name}| ≤ {limit:.3e})"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The exact range of kp for which some (ki, kd) stabilises (some ki with kd = 0 for a loop

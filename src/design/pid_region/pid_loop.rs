@@ -21,6 +21,12 @@ use crate::stability::roots::{RootsOptions, rightmost_roots};
 use num_complex::Complex64;
 
 /// Where the PID sits.
+
+/// Largest derivative-filter ratio N of `kd·s/(1 + s·kd/(N·kp))` (and 1/it the smallest):
+/// beyond it the filter pole `N·kp/kd` leaves the plant's scale by more than the loop-gain
+/// limit and the loop is numerically neutral; an input error naming this limit.
+pub const MAX_FILTER_N: f64 = 1e8;
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum Structure {
     /// `u = PID(r − y)` on the plant (structure (a) of Fig. 7).
@@ -106,6 +112,12 @@ impl PidLoop {
         let n = finite("N", n)?;
         if n <= 0.0 {
             return Err(Error::invalid("N", format!("must be > 0, got {n}")));
+        }
+        if !(1.0 / MAX_FILTER_N..=MAX_FILTER_N).contains(&n) {
+            return Err(Error::invalid(
+                "N",
+                format!("{n:e} is outside [1/MAX_FILTER_N, MAX_FILTER_N] = [1e-8, 1e8]"),
+            ));
         }
         self.filter_n = Some(n);
         Ok(self)

@@ -15,9 +15,40 @@ enum Constraint {
     Temperature,
 }
 
+/// Largest factor by which a CSTR parameter or input may differ from its Table 1/2 value
+/// (either way; zero stays allowed where the parameter may be zero). Beyond it the steady
+/// states and the Jacobian leave double precision (e.g. `exp(−E/RT)` under- or overflows)
+/// and the answer would be a numerical failure, not a reactor.
+pub const MAX_CSTR_FACTOR: f64 = 1e6;
+
+/// Highest temperature (°F) accepted for `Tf` and `Tjf` (and the lowest is absolute zero).
+pub const MAX_CSTR_TEMPERATURE: f64 = 1e4;
+
 impl Constraint {
-    fn check(self, name: &str, x: f64) -> Result<f64> {
+    fn check(self, name: &str, x: f64, default: f64) -> Result<f64> {
         let x = finite(name, x)?;
+        if self == Constraint::Temperature && x > MAX_CSTR_TEMPERATURE {
+            return Err(Error::invalid(
+                name,
+                format!(
+                    "{x:e} °F is above the limit MAX_CSTR_TEMPERATURE = {MAX_CSTR_TEMPERATURE:e} °F"
+                ),
+            ));
+        }
+        if self != Constraint::Temperature
+            && x != 0.0
+            && default != 0.0
+            && !(x.abs() <= default.abs() * MAX_CSTR_FACTOR
+                && x.abs() >= default.abs() / MAX_CSTR_FACTOR)
+        {
+            return Err(Error::invalid(
+                name,
+                format!(
+                    "{x:e} is more than MAX_CSTR_FACTOR = {MAX_CSTR_FACTOR:e} away from its \
+                     table value {default}"
+                ),
+            ));
+        }
         let ok = match self {
             Constraint::Positive => x > 0.0,
             Constraint::NonNegative => x >= 0.0,
@@ -88,20 +119,22 @@ macro_rules! cstr_params {
             /// The parameter names, in the contract's order.
             pub const NAMES: &'static [&'static str] = &[$( stringify!($name), )*];
 
-            fn slot(&mut self, name: &str) -> Option<(&mut f64, Constraint)> {
+            fn slot(&mut self, name: &str) -> Option<(&mut f64, Constraint, f64)> {
                 match name {
-                    $( stringify!($name) => Some((&mut self.$name, Constraint::$c)), )*
+                    $( stringify!($name) => Some((&mut self.$name, Constraint::$c, $default)), )*
                     _ => None,
                 }
             }
 
             /// Checks every value: finite, volumes/flows/ρc_p/k₀/R positive, E, U, A, C_Af
-            /// non-negative, temperatures above absolute zero.
+            /// non-negative, temperatures above absolute zero and at most
+            /// [`MAX_CSTR_TEMPERATURE`], every other value within [`MAX_CSTR_FACTOR`] of its
+            /// table value.
             ///
             /// # Errors
             /// [`Error::InvalidParameter`] naming the first offending parameter.
             pub fn validate(&self) -> Result<()> {
-                $( Constraint::$c.check(stringify!($name), self.$name)?; )*
+                $( Constraint::$c.check(stringify!($name), self.$name, $default)?; )*
                 Ok(())
             }
         }
@@ -159,10 +192,10 @@ impl CstrParams {
     /// ```
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
         let known = Self::NAMES.join(", ");
-        let (slot, c) = self.slot(name).ok_or_else(|| {
+        let (slot, c, default) = self.slot(name).ok_or_else(|| {
             Error::invalid(name, format!("unknown CSTR parameter (known: {known})"))
         })?;
-        *slot = c.check(name, value)?;
+        *slot = c.check(name, value, default)?;
         Ok(())
     }
 
@@ -189,7 +222,7 @@ impl CstrParams {
     pub fn get(&self, name: &str) -> Result<f64> {
         let mut copy = *self;
         copy.slot(name)
-            .map(|(v, _)| *v)
+            .map(|(v, _, _)| *v)
             .ok_or_else(|| Error::invalid(name, "unknown CSTR parameter"))
     }
 

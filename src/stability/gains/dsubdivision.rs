@@ -164,12 +164,12 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     // The crossings accumulate at spacing ≈ 2π/τ: the search visits ~τ·Ω/π of them, with Ω
     // above the plant's largest pole/zero modulus. Beyond this the request is not a control
     // problem any more (the delay dwarfs every time constant) and would take unbounded time.
-    if tau * (1.0 + rmax) > 1e6 {
+    if tau * (1.0 + rmax) > super::MAX_DELAY_SCALE {
         return Err(Error::invalid(
             "delay",
             format!(
-                "τ = {tau} is {:.1e} times the plant's fastest time constant; the exact analysis \
-                 supports τ·max(1, |p|) ≤ 10⁶",
+                "τ = {tau:e} is {:.1e} times the plant's fastest time constant; the exact \
+                 analysis supports τ·(1 + |p|max) ≤ MAX_DELAY_SCALE = 1e6",
                 tau * (1.0 + rmax)
             ),
         ));

@@ -97,6 +97,12 @@ mod confirm;
 mod dsubdivision;
 
 pub use best::{BestGain, best_gain};
+
+/// Largest `τ·(1 + ρ)` (ρ the largest pole/zero modulus) the exact gain-set analysis accepts:
+/// the imaginary-axis crossings accumulate at spacing ≈ 2π/τ, so the search visits about
+/// `τ·ρ/π` of them; beyond 10⁶ the delay dwarfs every time constant and the search would be
+/// unbounded, so the request is refused as an input error naming this limit.
+pub const MAX_DELAY_SCALE: f64 = 1e6;
 use confirm::*;
 use dsubdivision::*;
 
