@@ -83,12 +83,9 @@ impl Figure for BodeFigure {
         let yw = draw::chart_y_label_width(&specs[0])?.max(draw::chart_y_label_width(&specs[1])?);
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically(h as i32 / 2);
-        let right = draw::draw_chart(&top, &specs[0], false, Some(yw), None, true)?
-            .1
-            .max(draw::draw_chart(&bottom, &specs[1], true, Some(yw), None, true)?.1);
         Ok(vec![
-            draw::draw_chart(&top, &specs[0], false, Some(yw), Some(right), false)?.0,
-            draw::draw_chart(&bottom, &specs[1], true, Some(yw), Some(right), false)?.0,
+            draw::draw_chart(&top, &specs[0], false, Some(yw), None, false)?.0,
+            draw::draw_chart(&bottom, &specs[1], true, Some(yw), None, false)?.0,
         ])
     }
 }

@@ -156,14 +156,9 @@ impl Figure for ResponseFigure {
             areas.push(top);
             rest = bottom;
         }
-        // One room on the right for all panels (for legends that fit nowhere inside).
-        let mut right = 0;
-        for (i, (s, a)) in specs.iter().zip(&areas).enumerate() {
-            right = right.max(draw::draw_chart(a, s, i + 1 == n, Some(yw), None, true)?.1);
-        }
         let mut out = Vec::new();
         for (i, (s, a)) in specs.iter().zip(&areas).enumerate() {
-            out.push(draw::draw_chart(a, s, i + 1 == n, Some(yw), Some(right), false)?.0);
+            out.push(draw::draw_chart(a, s, i + 1 == n, Some(yw), None, false)?.0);
         }
         Ok(out)
     }

@@ -92,14 +92,18 @@ pub fn region_theta_chart(g: &RegionGrid) -> Result<RegionChart> {
                 .map(|p| (p.zeta, p.theta_paper.max(0.0)))
                 .collect::<Vec<_>>(),
         );
+        // The label goes by the last point of its exact curve (where the curves have spread
+        // apart); the plot module moves it to the nearest spot that hides no data.
         let w = g.w[iw];
-        let z0 = g.zeta[0];
+        let end = pts
+            .iter()
+            .rev()
+            .find_map(|p| p.theta_exact.map(|t| (p.zeta, t)))
+            .unwrap_or((g.zeta[nz - 1], 0.0));
+        let _ = c;
         notes.push(
-            Annotation::text(
-                (z0, (1.0 - 2.0 * z0 / w).clamp(0.03, 0.97) - 0.03 * c as f64),
-                format!("w = {w:.3}"),
-            )
-            .styled(Style::line().color(Rgb::palette(c + 2))),
+            Annotation::text(end, format!("ω_n/a = {w:.3}"))
+                .styled(Style::line().color(Rgb::BLACK)),
         );
     }
     let (ny, xr) = (120usize, cell_range(&g.zeta));

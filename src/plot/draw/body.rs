@@ -158,7 +158,7 @@ pub(super) fn arrow_sites(
 }
 
 /// The plotting area of a chart built like [`draw_body`] on an area of `size` with
-/// `reserve` extra pixels on the right, measured on a scratch SVG canvas.
+/// `reserve` extra pixels at the bottom, measured on a scratch SVG canvas.
 fn plot_rect<X, Y>(
     size: (u32, u32),
     spec: &ChartSpec,
@@ -193,7 +193,7 @@ fn builder<'a, 'b, DB: DrawingBackend>(
     reserve: u32,
 ) -> ChartBuilder<'a, 'b, DB> {
     let mut b = ChartBuilder::on(area);
-    b.margin(10).margin_right(24 + reserve);
+    b.margin(10).margin_right(24).margin_bottom(10 + reserve);
     if !spec.title.is_empty() {
         b.caption(&spec.title, (FAMILY, 24));
     }
@@ -202,9 +202,9 @@ fn builder<'a, 'b, DB: DrawingBackend>(
     b
 }
 
-/// Draws the chart body; with `dry` only plans it. `right` fixes the pixels reserved right
-/// of the plotting area for boxes that find no free spot inside (stacked panels share one);
-/// `None` reserves what this chart needs. Returns the layout and the reserve used.
+/// Draws the chart body; with `dry` only plans it. Boxes (legend, labels) that find no free
+/// spot inside the plotting area go to a band under the chart, `right` pixels high if given,
+/// else as high as they need. Returns the layout and the band height used.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn draw_body<DB, X, Y>(
     area: &DrawingArea<DB, Shift>,
@@ -257,6 +257,7 @@ where
         _ => 0,
     };
     let mut reserve = right.unwrap_or(0);
+    let mut passes = 0;
     let (layout, plan) = loop {
         let plot = plot_rect(
             size,
@@ -286,17 +287,26 @@ where
             .iter()
             .filter_map(|t| layout.to_px(t.1).map(|a| (t.0, a, t.4)))
             .collect();
+        let band = (
+            (plot.x0, size.0 as f64 - 10.0),
+            size.1 as f64 - 4.0 - reserve as f64,
+        );
         let plan = place(
             &occ,
             &layout,
             legend_dims.map(|d| d.0),
             &anchors,
-            plot.x1 + 14.0,
+            band,
             corner,
         );
-        let need = (plan.outside_w + 20.0).ceil() as u32;
-        let cap = size.0 * 45 / 100;
-        if right.is_some() || plan.outside_w == 0.0 || need <= reserve || reserve >= cap {
+        let need = if plan.band_h > 0.0 {
+            (plan.band_h + 6.0).ceil() as u32
+        } else {
+            0
+        };
+        let cap = size.1 / 2;
+        passes += 1;
+        if right.is_some() || need <= reserve || reserve >= cap || passes >= 4 {
             break (layout, plan);
         }
         reserve = need.min(cap);

@@ -222,20 +222,21 @@ pub(super) struct Placement {
     pub legend: Option<PxRect>,
     /// Per text annotation drawn: its index in `spec.annotations` and its box.
     pub labels: Vec<(usize, PxRect)>,
-    /// Boxes that found no free spot inside (their widths), for the caller to make room.
-    pub outside_w: f64,
+    /// Height of the band under the chart taken by the boxes that found no free spot inside
+    /// (0 when everything fits inside).
+    pub band_h: f64,
 }
 
 /// Places the legend (size `legend`) and the labels (`labels`: index, anchor pixel, size)
 /// inside `layout.plot` where they cover nothing, the legend trying corner `corner` first (see
-/// [`Prefer::Corners`]); what does not fit goes to a column right of the plotting area
-/// (starting at `column_x`).
+/// [`Prefer::Corners`]); what does not fit flows in rows through a band under the chart that
+/// starts at `band.1` and spans `band.0` (x from, x to).
 pub(super) fn place(
     occ: &Occupancy,
     layout: &ChartLayout,
     legend: Option<(f64, f64)>,
     labels: &[(usize, (f64, f64), (f64, f64))],
-    column_x: f64,
+    band: ((f64, f64), f64),
     corner: u8,
 ) -> Placement {
     let mut taken: Vec<PxRect> = Vec::new();
@@ -243,7 +244,7 @@ pub(super) fn place(
     let mut out = Placement {
         legend: None,
         labels: Vec::new(),
-        outside_w: 0.0,
+        band_h: 0.0,
     };
     if let Some(size) = legend {
         match free_spot(
@@ -279,11 +280,19 @@ pub(super) fn place(
             None => outside.push((Some(i), size)),
         }
     }
-    let mut y = layout.plot.y0;
+    // Rows, left to right, wrapping at the band's right end.
+    let ((bx0, bx1), by0) = band;
+    let (mut x, mut y, mut row_h) = (bx0, by0, 0.0f64);
     for (which, size) in outside {
-        let r = PxRect::at(column_x, y, size.0, size.1);
-        y += size.1 + 6.0;
-        out.outside_w = out.outside_w.max(size.0);
+        if x > bx0 && x + size.0 > bx1 {
+            x = bx0;
+            y += row_h + 6.0;
+            row_h = 0.0;
+        }
+        let r = PxRect::at(x, y, size.0, size.1);
+        x += size.0 + 12.0;
+        row_h = row_h.max(size.1);
+        out.band_h = out.band_h.max(y + size.1 - by0);
         match which {
             None => out.legend = Some(r),
             Some(i) => out.labels.push((i, r)),

@@ -5,7 +5,7 @@
 //! number of occupied pixels under any candidate box is an O(1) query. A box goes to the first
 //! candidate that covers nothing: the four corners first, then positions near the preferred
 //! anchor, then a scan of the whole plotting area; when nothing inside is free the caller puts
-//! the box outside the plotting area.
+//! the box outside the plotting area (in a band under the chart).
 
 /// A rectangle in pixels, `[x0, x1] × [y0, y1]`, y growing downwards, relative to the
 /// top-left corner of the chart's drawing area (a panel of a stacked figure has its own).
@@ -248,23 +248,21 @@ pub(crate) fn free_spot(
             candidates.extend(all);
         }
         Prefer::Near(p) => {
-            // Rings of growing radius around the anchor, 8 directions each.
+            // The anchor's own spot (text to the lower right of it), then boxes touching the
+            // point from each side at growing distances.
             candidates.push(p);
-            for ring in 1..=12 {
-                let d = 6.0 * ring as f64;
-                for (dx, dy) in [
-                    (1.0, 0.0),
-                    (0.0, -1.0),
-                    (0.0, 1.0),
-                    (-1.0, 0.0),
-                    (1.0, -1.0),
-                    (1.0, 1.0),
-                    (-1.0, -1.0),
-                    (-1.0, 1.0),
-                ] {
-                    candidates.push((p.0 + dx * d, p.1 + dy * d));
-                }
-                candidates.push((p.0 - w - d / 2.0, p.1));
+            for ring in 0..=12 {
+                let d = 3.0 + 6.0 * ring as f64;
+                candidates.extend([
+                    (p.0 + d, p.1 - h - d),
+                    (p.0 + d, p.1 + d),
+                    (p.0 - w - d, p.1 - h - d),
+                    (p.0 - w - d, p.1 + d),
+                    (p.0 + d, p.1 - h / 2.0),
+                    (p.0 - w - d, p.1 - h / 2.0),
+                    (p.0 - w / 2.0, p.1 - h - d),
+                    (p.0 - w / 2.0, p.1 + d),
+                ]);
             }
         }
     }
