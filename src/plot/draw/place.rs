@@ -345,10 +345,27 @@ mod tests {
             occ.mark(p, 0.0);
         }
         occ.finish();
-        let r = PxRect::at(0.0, 0.0, 12.0, 25.0);
-        let brute = pts.iter().filter(|p| r.contains(**p, 0.0)).count() as u32;
-        assert_eq!(occ.count(&r), brute);
-        assert_eq!(occ.count(&PxRect::at(0.0, 0.0, 50.0, 40.0)), 4);
+        // Pixels under the box [0, 12] × [0, 25], counted one by one.
+        let brute = |x0: usize, x1: usize, y0: usize, y1: usize| {
+            (y0..=y1)
+                .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| occ.bits[y * 50 + x])
+                .count() as u32
+        };
+        assert_eq!(
+            occ.count(&PxRect::at(0.0, 0.0, 12.0, 25.0)),
+            brute(0, 12, 0, 25)
+        );
+        assert_eq!(
+            occ.count(&PxRect::at(20.0, 0.0, 10.0, 10.0)),
+            brute(20, 30, 0, 10)
+        );
+        assert_eq!(
+            occ.count(&PxRect::at(0.0, 0.0, 50.0, 40.0)),
+            brute(0, 49, 0, 39)
+        );
+        // (10.5, 20.2) with radius 0 marks the 2 × 2 pixels around it; the others one each.
+        assert_eq!(brute(0, 49, 0, 39), 7);
     }
 
     #[test]
