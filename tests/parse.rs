@@ -154,13 +154,22 @@ fn round_trips_of_display() {
             1e-9,
         )
         .unwrap(),
+        // Extreme exponents inside the coefficient limit (MAX_COEFFICIENT = 1e100).
         Plant::new(
             Poly::new(vec![1e-300, 1.0]),
-            Poly::new(vec![1e300, 1.0, 1.0]),
+            Poly::new(vec![1e99, 1.0, 1.0]),
             1e6,
         )
         .unwrap(),
     ];
+    // Beyond it the plant is an input error naming the limit.
+    let e = Plant::new(
+        Poly::new(vec![1e-300, 1.0]),
+        Poly::new(vec![1e300, 1.0, 1.0]),
+        1e6,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("MAX_COEFFICIENT"), "{e}");
     for p in plants {
         let text = p.to_string();
         let q = parse_plant(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
