@@ -467,7 +467,7 @@ proptest! {
     }
 
     /// Mangled factored expressions (a character dropped, duplicated or replaced) never panic:
-    /// Ok, a parse error inside the input, or the properness error.
+    /// Ok, a parse error inside the input, the properness error, or the coefficient limit.
     #[test]
     fn mangled_factored_expressions_give_typed_errors(
         (text, _) in arb_factored_expr(),
@@ -490,6 +490,8 @@ proptest! {
                 prop_assert!(!message.is_empty());
             }
             Err(Error::NotStrictlyProper { .. }) => {}
+            // A mangled exponent (`…e59`) can take a coefficient past the named limit.
+            Err(Error::InvalidParameter { reason, .. }) if reason.contains("MAX_COEFFICIENT") => {}
             Err(e) => return Err(TestCaseError::fail(format!("{s}: untyped {e:?}"))),
         }
     }
