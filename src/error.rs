@@ -44,9 +44,10 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
-    /// A design problem has no solution (uncontrollable pair, poles not conjugate-closed, ...).
+    /// A design problem has no solution (uncontrollable pair, poles not conjugate-closed, ...);
+    /// the [`DesignError`] says which.
     #[error("design: {0}")]
-    Design(String),
+    Design(#[from] DesignError),
     /// An iterative method did not converge.
     #[error("numerical failure: {method} did not converge: {detail}")]
     NoConvergence {
@@ -171,6 +172,137 @@ impl Error {
                 | Error::Singular { .. }
                 | Error::Io { .. }
         )
+    }
+}
+
+/// Why a design problem (pole placement, reference gain, PID) has no solution.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DesignError {
+    /// A requested closed-loop pole is NaN or infinite.
+    #[error("closed-loop poles must be finite")]
+    NonFinitePole,
+    /// The requested poles are not closed under conjugation (a real `F` cannot place them).
+    #[error("closed-loop poles are not conjugate-closed: {pole} has no partner {}", pole.conj())]
+    UnpairedPole {
+        /// The pole without a conjugate partner.
+        pole: num_complex::Complex64,
+    },
+    /// The number of requested poles differs from the order of the system.
+    #[error("{given} poles given for a system of order {order}")]
+    PoleCount {
+        /// Poles given.
+        given: usize,
+        /// Order of the realisation.
+        order: usize,
+    },
+    /// `(A, B)` is not controllable; the evidence says which test found it.
+    #[error("(A, B) is not controllable: {evidence}")]
+    Uncontrollable {
+        /// The test that failed.
+        evidence: Uncontrollability,
+    },
+    /// `A − BF` is singular (a closed-loop pole at s = 0): no reference gain exists.
+    #[error("A − BF is singular (closed-loop pole at s = 0): no reference gain")]
+    ClosedLoopPoleAtOrigin,
+    /// The closed loop has a zero at s = 0: no reference gain gives unit DC gain.
+    #[error(
+        "the closed loop has a zero at s = 0 (DC gain 0): no reference gain gives unit DC gain"
+    )]
+    ZeroDcGain,
+    /// A derivative action without filter on a plant of relative degree 1 makes the loop neutral.
+    #[error(
+        "kd ≠ 0 on a plant of relative degree 1 without a derivative filter gives a neutral delay \
+         equation (roots may accumulate at the imaginary axis); give a filter N or keep kd = 0"
+    )]
+    NeutralPidLoop,
+    /// The static loop's stabilising interval ends where a real root crosses s = 0, so there is
+    /// no oscillation and no ultimate period (Ziegler–Nichols needs one).
+    #[error("the stabilising interval ends at a real root crossing s = 0, not an oscillation")]
+    NonOscillatoryBoundary,
+    /// The modal realisation needs distinct poles.
+    #[error(
+        "modal realisation needs distinct poles; {pole} is repeated (use controllable or observable)"
+    )]
+    RepeatedPoleModal {
+        /// The repeated pole.
+        pole: num_complex::Complex64,
+    },
+    /// No stabilising PID reaches the sensitivity bound of a constrained tuning objective.
+    #[error("no stabilising controller has Ms ≤ {ms_max} (smallest found {smallest:.4})")]
+    SensitivityBoundUnreachable {
+        /// The bound asked for.
+        ms_max: f64,
+        /// The smallest Ms found among the stabilising starting points.
+        smallest: f64,
+    },
+    /// No stabilising controller satisfies the tuning objective's constraint.
+    #[error("no stabilising controller satisfies the objective's constraint")]
+    ConstraintInfeasible,
+    /// The exact stabilising set of the PID loop is empty.
+    #[error("the exact stabilising set is empty: nothing to tune{}", if *no_kp { " (no kp admits a stabilising (ki, kd))" } else { "" })]
+    EmptyStabilizingSet {
+        /// True when no proportional gain admits any stabilising (ki, kd).
+        no_kp: bool,
+    },
+    /// No static gain stabilises the predictor's error dynamics (eq. 15).
+    #[error("no static gain stabilises the error dynamics (15)")]
+    ErrorDynamicsUnstabilizable,
+    /// No stabilising gain interval is bounded, so no margin-centred gain exists.
+    #[error("no bounded stabilising gain interval")]
+    NoBoundedGainInterval,
+    /// No positive gain stabilises the static loop below the last crossing: no ultimate gain.
+    #[error(
+        "no positive gain stabilises the static loop below the last crossing: no ultimate gain"
+    )]
+    NoUltimateGain,
+}
+
+/// The controllability test that failed, in [`DesignError::Uncontrollable`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Uncontrollability {
+    /// The controllability matrix has numerical rank below the order.
+    Rank {
+        /// Numerical rank found.
+        rank: usize,
+        /// Order of the system.
+        order: usize,
+        /// σ_min / σ_max of the controllability matrix.
+        relative_sigma_min: f64,
+    },
+    /// The controllability matrix could not be inverted.
+    SingularControllabilityMatrix,
+    /// A subdiagonal entry `h[row, col]` (1-based) of the controller-Hessenberg form vanished.
+    HessenbergSubdiagonal {
+        /// Row (1-based).
+        row: usize,
+        /// Column (1-based).
+        col: usize,
+    },
+    /// The input matrix is zero.
+    ZeroInput,
+}
+
+impl std::fmt::Display for Uncontrollability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Uncontrollability::Rank {
+                rank,
+                order,
+                relative_sigma_min,
+            } => write!(
+                f,
+                "numerical rank {rank} < order {order} (σ_min/σ_max = {relative_sigma_min:.3e})"
+            ),
+            Uncontrollability::SingularControllabilityMatrix => {
+                write!(f, "singular controllability matrix")
+            }
+            Uncontrollability::HessenbergSubdiagonal { row, col } => {
+                write!(f, "controller-Hessenberg subdiagonal h[{row},{col}] ≈ 0")
+            }
+            Uncontrollability::ZeroInput => write!(f, "B = 0"),
+        }
     }
 }
 

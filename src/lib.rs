@@ -143,4 +143,4 @@ pub mod report;
 pub mod sim;
 pub mod stability;
 
-pub use error::{Error, Result};
+pub use error::{DesignError, Error, Result};

@@ -10,6 +10,7 @@ use delaystab::design::place::{
 use delaystab::design::predictor::{
     PredictorController, ReferenceScaling, pid_closed_loop, pid_spectrum,
 };
+use delaystab::error::DesignError;
 use delaystab::lti::Plant;
 use delaystab::lti::ss::{Realization, StateSpace, eigenvalues};
 use delaystab::poly::Poly;
@@ -237,7 +238,7 @@ fn placement_rejections() {
     let un = StateSpace::new(a, vec![1.0, 0.0], vec![1.0, 1.0], 0.0).unwrap();
     let e = place(&un, &real_poles(&[-1.0, -2.0]), PlacementMethod::Auto).unwrap_err();
     assert!(
-        matches!(&e, Error::Design(m) if m.contains("not controllable")),
+        matches!(&e, Error::Design(DesignError::Uncontrollable { .. })),
         "{e}"
     );
     let ss = StateSpace::from_plant(&cstr(), Realization::Controllable).unwrap();
@@ -248,7 +249,7 @@ fn placement_rejections() {
     )
     .unwrap_err();
     assert!(
-        matches!(&e, Error::Design(m) if m.contains("conjugate")),
+        matches!(&e, Error::Design(DesignError::UnpairedPole { .. })),
         "{e}"
     );
     assert!(place(&ss, &real_poles(&[-1.0, -2.0]), PlacementMethod::Auto).is_err());

@@ -29,7 +29,7 @@
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §3.5 (derivative filter,
 //!   derivative on the measurement), §3.5 / §6 (anti-windup, conditional integration).
 
-use crate::error::{Error, Result, finite};
+use crate::error::{DesignError, Error, Result, finite};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
 use crate::num::bracketed_root;
@@ -397,14 +397,9 @@ pub fn ultimate_gain(plant: &Plant) -> Result<UltimateGain> {
         if sa < 0.0 {
             return match w[1].1 {
                 Some(c) => Ok(c),
-                None => Err(Error::Design(
-                    "the stabilising interval ends at a real root crossing s = 0, not an oscillation".into(),
-                )),
+                None => Err(DesignError::NonOscillatoryBoundary.into()),
             };
         }
     }
-    Err(Error::Design(
-        "no positive gain stabilises the static loop below the last crossing: no ultimate gain"
-            .into(),
-    ))
+    Err(DesignError::NoUltimateGain.into())
 }

@@ -21,7 +21,7 @@
 //! - P. Van Dooren, M. Verhaegen, "On the use of unitary state-space transformations",
 //!   *Contemporary Mathematics* 47 (1985) (controller-Hessenberg form).
 
-use crate::error::{Error, Result};
+use crate::error::{DesignError, Error, Result, Uncontrollability};
 use crate::lti::ss::{StateSpace, solve};
 use crate::num::Complex64Json;
 use faer::Mat;
@@ -62,7 +62,7 @@ pub struct Placement {
 /// [`Error::Design`] naming the pole without a conjugate partner, or a non-finite pole.
 pub fn check_poles(poles: &[Complex64]) -> Result<Vec<Complex64>> {
     if poles.iter().any(|p| !p.re.is_finite() || !p.im.is_finite()) {
-        return Err(Error::Design("closed-loop poles must be finite".into()));
+        return Err(DesignError::NonFinitePole.into());
     }
     let scale = 1.0 + poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
     let tol = 1e-10 * scale;
@@ -88,10 +88,7 @@ pub fn check_poles(poles: &[Complex64]) -> Result<Vec<Complex64>> {
                 out.push(Complex64::new(re, -im));
             }
             None => {
-                return Err(Error::Design(format!(
-                    "closed-loop poles are not conjugate-closed: {p} has no partner {}",
-                    p.conj()
-                )));
+                return Err(DesignError::UnpairedPole { pole: p }.into());
             }
         }
     }
@@ -118,17 +115,22 @@ pub fn place(ss: &StateSpace, poles: &[Complex64], method: PlacementMethod) -> R
     let n = ss.order();
     let poles = check_poles(poles)?;
     if poles.len() != n {
-        return Err(Error::Design(format!(
-            "{} poles given for a system of order {n}",
-            poles.len()
-        )));
+        return Err(DesignError::PoleCount {
+            given: poles.len(),
+            order: n,
+        }
+        .into());
     }
     let ctrb = ss.controllability()?;
     if !ctrb.full_rank {
-        return Err(Error::Design(format!(
-            "(A, B) is not controllable: numerical rank {} < order {n} (σ_min/σ_max = {:.3e})",
-            ctrb.rank, ctrb.relative_sigma_min
-        )));
+        return Err(DesignError::Uncontrollable {
+            evidence: Uncontrollability::Rank {
+                rank: ctrb.rank,
+                order: n,
+                relative_sigma_min: ctrb.relative_sigma_min,
+            },
+        }
+        .into());
     }
     let method = match method {
         PlacementMethod::Auto if n > 4 => PlacementMethod::Hessenberg,
@@ -188,16 +190,11 @@ pub fn reference_gain(ss: &StateSpace, f: &[f64]) -> Result<f64> {
         ));
     }
     let m = Mat::<f64>::from_fn(n, n, |i, j| ss.b[i] * f[j] - ss.a[(i, j)]);
-    let x = solve(&m, &ss.b).ok_or_else(|| {
-        Error::Design("A − BF is singular (closed-loop pole at s = 0): no reference gain".into())
-    })?;
+    let x = solve(&m, &ss.b).ok_or_else(|| Error::from(DesignError::ClosedLoopPoleAtOrigin))?;
     let g0: f64 = x.iter().zip(&ss.c).map(|(a, b)| a * b).sum::<f64>() + ss.d;
     let scale: f64 = x.iter().zip(&ss.c).map(|(a, b)| (a * b).abs()).sum::<f64>() + ss.d.abs();
     if g0 == 0.0 || g0.abs() <= 1e-12 * scale {
-        return Err(Error::Design(
-            "the closed loop has a zero at s = 0 (DC gain 0): no reference gain gives unit DC gain"
-                .into(),
-        ));
+        return Err(DesignError::ZeroDcGain.into());
     }
     Ok(1.0 / g0)
 }
@@ -209,7 +206,9 @@ fn ackermann_gain(ss: &StateSpace, poles: &[Complex64]) -> Result<Vec<f64>> {
     let mut en = vec![0.0; n];
     en[n - 1] = 1.0;
     let w = solve(&ct, &en).ok_or_else(|| {
-        Error::Design("(A, B) is not controllable (singular controllability matrix)".into())
+        Error::from(DesignError::Uncontrollable {
+            evidence: Uncontrollability::SingularControllabilityMatrix,
+        })
     })?;
     Ok(row_times_delta(&w, &ss.a, poles))
 }
@@ -298,16 +297,21 @@ fn hessenberg_gain(ss: &StateSpace, poles: &[Complex64]) -> Result<Vec<f64>> {
     for i in 0..n - 1 {
         let hi = h[(i + 1, i)];
         if hi.abs() <= 1e3 * (n as f64) * f64::EPSILON * scale.max(f64::MIN_POSITIVE) {
-            return Err(Error::Design(format!(
-                "(A, B) is not controllable: controller-Hessenberg subdiagonal h[{},{}] ≈ 0",
-                i + 2,
-                i + 1
-            )));
+            return Err(DesignError::Uncontrollable {
+                evidence: Uncontrollability::HessenbergSubdiagonal {
+                    row: i + 2,
+                    col: i + 1,
+                },
+            }
+            .into());
         }
         prod *= hi;
     }
     if beta == 0.0 {
-        return Err(Error::Design("B = 0: (A, B) is not controllable".into()));
+        return Err(DesignError::Uncontrollable {
+            evidence: Uncontrollability::ZeroInput,
+        }
+        .into());
     }
     let mut en = vec![0.0; n];
     en[n - 1] = 1.0;

@@ -488,9 +488,7 @@ impl Blocks {
                 let scale = p.c.iter().map(|x| x.abs()).sum::<f64>()
                     * p.b.iter().map(|x| x.abs()).sum::<f64>();
                 if cb.abs() > 1e-12 * scale {
-                    return Err(Error::Design(
-                        "unfiltered derivative on a plant of relative degree 1 gives a neutral delay equation; use a derivative filter (N)".into(),
-                    ));
+                    return Err(crate::error::DesignError::NeutralPidLoop.into());
                 }
                 // y' = C_p A_p x_p(t − τ)
                 for (j, hj) in h.iter_mut().enumerate() {

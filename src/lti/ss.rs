@@ -354,10 +354,7 @@ fn modal(plant: &Plant) -> Result<StateSpace> {
     for i in 0..n {
         for j in i + 1..n {
             if (poles[i] - poles[j]).norm() < tol {
-                return Err(Error::Design(format!(
-                    "modal realisation needs distinct poles; {} is repeated (use controllable or observable)",
-                    poles[i]
-                )));
+                return Err(crate::error::DesignError::RepeatedPoleModal { pole: poles[i] }.into());
             }
         }
     }

@@ -33,7 +33,7 @@ pub use freq::LoopMargins;
 
 use crate::design::pid_region::{PidLoop, Plane, RegionOptions, Structure, kp_range, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
-use crate::error::{Error, Result};
+use crate::error::{DesignError, Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
 use num_complex::Complex64;
@@ -231,9 +231,7 @@ pub fn tune(
         lp = lp.with_filter(n)?;
     }
     if controller == ControllerKind::Pid && lp.neutral_with_derivative() {
-        return Err(Error::Design(
-            "a PID on a plant of relative degree 1 is neutral without a derivative filter: give --filter N (or use pi)".into(),
-        ));
+        return Err(DesignError::NeutralPidLoop.into());
     }
     let cost = |g: &[f64]| -> f64 { cost_of(&lp, controller, objective, g) };
     let mut starts = starting_points(&lp, controller)?;
@@ -258,9 +256,11 @@ pub fn tune(
             );
             let m = ms_of(&lp, controller, &x);
             if m > ms_max {
-                return Err(Error::Design(format!(
-                    "no stabilising controller has Ms ≤ {ms_max} (smallest found {m:.4})"
-                )));
+                return Err(DesignError::SensitivityBoundUnreachable {
+                    ms_max,
+                    smallest: m,
+                }
+                .into());
             }
             feasible.push(x);
         }
@@ -279,9 +279,7 @@ pub fn tune(
         }
     }
     let Some((fx, g)) = best.filter(|b| b.0.is_finite()) else {
-        return Err(Error::Design(
-            "no stabilising controller satisfies the objective's constraint".into(),
-        ));
+        return Err(DesignError::ConstraintInfeasible.into());
     };
     let (kp, ki, kd) = gains_of(controller, &g);
     certify_pid(&lp, controller, objective, (kp, ki, kd), fx, opts)
@@ -367,7 +365,7 @@ fn starting_points(lp: &PidLoop, c: ControllerKind) -> Result<Vec<Vec<f64>>> {
         }
         _ => {
             let Some((lo, hi)) = kp_range(lp, Plane::KiKd { kp: 0.0 })? else {
-                return Err(Error::Design("no kp admits a stabilising (ki, kd)".into()));
+                return Err(DesignError::EmptyStabilizingSet { no_kp: true }.into());
             };
             for i in 0..6 {
                 let kp = lo + (hi - lo) * (i as f64 + 0.5) / 6.0;
@@ -386,9 +384,7 @@ fn starting_points(lp: &PidLoop, c: ControllerKind) -> Result<Vec<Vec<f64>>> {
         }
     }
     if out.is_empty() {
-        return Err(Error::Design(
-            "the exact stabilising set is empty: nothing to tune".into(),
-        ));
+        return Err(DesignError::EmptyStabilizingSet { no_kp: false }.into());
     }
     Ok(out)
 }
@@ -511,9 +507,7 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
         }
         Objective::Abscissa => {
             let Some(b) = crate::stability::gains::best_gain(plant, &gs)? else {
-                return Err(Error::Design(
-                    "no static gain stabilises the error dynamics (15)".into(),
-                ));
+                return Err(DesignError::ErrorDynamicsUnstabilizable.into());
             };
             (
                 b.k,
@@ -539,7 +533,7 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
                 }
             }
             let Some((d, k, c)) = best else {
-                return Err(Error::Design("no bounded stabilising gain interval".into()));
+                return Err(DesignError::NoBoundedGainInterval.into());
             };
             (k, scaled_poles(n, -c), d)
         }

@@ -139,12 +139,7 @@ impl PidLoop {
 
     /// A typed refusal of a neutral loop.
     pub(crate) fn neutral_error() -> Error {
-        Error::Design(
-            "kd ≠ 0 on a plant of relative degree 1 without a derivative filter gives a neutral \
-             delay equation (roots may accumulate at the imaginary axis); give a filter N or \
-             keep kd = 0"
-                .into(),
-        )
+        crate::error::DesignError::NeutralPidLoop.into()
     }
 
     /// Derivative filter time constant `T_f = kd/(N·kp)` (0 without a filter or with `kd = 0`).
