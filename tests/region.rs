@@ -7,8 +7,8 @@ use delaystab::Error;
 use delaystab::lti::Plant;
 use delaystab::stability::gains::{best_gain, stabilizing_gains};
 use delaystab::stability::region::{
-    LimitMechanism, class_limit, first_order_limit, real_poles_limit, region_sweep,
-    scaled_gain_set, stabilizability_limit,
+    LimitMechanism, RegionGrid, class_limit, first_order_limit, real_poles_limit, region_rows,
+    region_sweep, scaled_gain_set, stabilizability_limit,
 };
 use delaystab::stability::roots::spectral_abscissa;
 
@@ -222,6 +222,29 @@ fn lemma2_counterexample_both_ways() {
     let g7 = stabilizing_gains(&pl7).unwrap();
     let b7 = best_gain(&pl7, &g7).unwrap().unwrap();
     assert!(spectral_abscissa(&pl7, b7.k).unwrap() < 0.0);
+}
+
+/// Row shards of a grid joined in order equal the whole grid, point for point (the whole grid
+/// is itself checked against single-point evaluations in the next test).
+#[test]
+fn row_shards_concatenate_to_the_whole_grid() {
+    let whole = region_sweep(0.0..=1.5, 0.5..=12.0, 5, 6, &|_, _| {}).unwrap();
+    let parts: Vec<RegionGrid> = [0..2, 2..3, 3..6]
+        .into_iter()
+        .map(|r| {
+            let g = region_rows(0.0..=1.5, 0.5..=12.0, 5, 6, r, &|_, _| {}).unwrap();
+            serde_json::from_str(&serde_json::to_string(&g).unwrap()).unwrap()
+        })
+        .collect();
+    let joined = RegionGrid::concat(parts).unwrap();
+    assert_eq!(joined.zeta, whole.zeta);
+    assert_eq!(joined.w, whole.w);
+    assert_eq!(joined.points, whole.points);
+    assert!(matches!(
+        region_rows(0.0..=1.5, 0.5..=12.0, 5, 6, 4..7, &|_, _| {}),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(RegionGrid::concat(vec![]).is_err());
 }
 
 /// Sweeps are deterministic (scheduling-independent) and reject bad ranges.

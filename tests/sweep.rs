@@ -1,5 +1,6 @@
 //! Monte Carlo sweeps (issue 5, item 3): determinism for a fixed seed (twice, and with 1 and 2
-//! threads), the zero-spread sweep against the nominal spectrum computed independently, the
+//! threads), shards merged in any order equal the single run bit for bit (issue 11 item 3),
+//! the zero-spread sweep against the nominal spectrum computed independently, the
 //! parametrisation of a general plant, and the CLI.
 
 use delaystab::analysis::sweep::*;
@@ -29,7 +30,12 @@ fn deterministic_for_a_seed_whatever_the_threads() {
     let c = sweep(&sc, &opts(24, 0.16, Some(2), true), None).unwrap();
     assert_eq!(a, b);
     assert_eq!(b, c);
-    assert_eq!(a.records, b.records);
+    let all = |o: &SweepOptions| sweep_samples(&sc, o, 0..24).unwrap();
+    let (ra, rb) = (
+        all(&opts(24, 0.16, Some(1), true)),
+        all(&opts(24, 0.16, Some(2), true)),
+    );
+    assert_eq!(ra, rb);
     // Another seed draws other samples.
     let d = sweep(
         &sc,
@@ -40,9 +46,19 @@ fn deterministic_for_a_seed_whatever_the_threads() {
         None,
     )
     .unwrap();
-    assert_ne!(a.records[0].values, d.records[0].values);
+    assert_ne!(a, d);
+    let rd = sweep_samples(
+        &sc,
+        &SweepOptions {
+            seed: 43,
+            ..opts(24, 0.16, Some(2), false)
+        },
+        0..1,
+    )
+    .unwrap();
+    assert_ne!(ra[0].values, rd[0].values);
     // Every factor lies in [1 − s, 1 + s].
-    for r in &a.records {
+    for r in &ra {
         for (v, p) in r.values.iter().zip(&a.parameters) {
             let f = v / p.nominal;
             assert!((0.84..=1.16).contains(&f), "{} factor {f}", p.name);
@@ -59,6 +75,7 @@ fn deterministic_for_a_seed_whatever_the_threads() {
 fn zero_spread_is_the_nominal_design() {
     let sc = paper();
     let r = sweep(&sc, &opts(6, 0.0, None, true), None).unwrap();
+    let records = sweep_samples(&sc, &opts(6, 0.0, None, true), 0..6).unwrap();
     let plant = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))")
         .unwrap()
         .with_delay(0.25)
@@ -66,7 +83,7 @@ fn zero_spread_is_the_nominal_design() {
     let stat = closed_loop_roots(&plant, 600.0, &RootsOptions::default()).unwrap();
     let expect = stat.spectral_abscissa.max(-1.0);
     assert_eq!(r.fraction_stable, 1.0);
-    for s in &r.records {
+    for s in &records {
         assert!(
             (s.spectral_abscissa - expect).abs() < 1e-10,
             "{} vs {expect}",
@@ -75,6 +92,111 @@ fn zero_spread_is_the_nominal_design() {
         assert!(s.settling_time.is_some());
     }
     assert_eq!(r.settling_time.unwrap().min, r.settling_time.unwrap().max);
+}
+
+/// Shards `[0, a) + [a, b) + [b, N)` merged in every order (and through JSON, as a remote
+/// worker returns them) equal the single-process sweep bit for bit; the statistics equal an
+/// independent computation from the per-sample records (exact type-7 quantiles, counts, the
+/// worst sample by a linear scan).
+#[test]
+fn shards_merged_in_any_order_equal_the_single_run() {
+    let sc = paper();
+    let o = opts(30, 0.16, Some(2), true);
+    let whole = sweep(&sc, &o, None).unwrap();
+    let cuts = [(0, 7), (7, 19), (19, 30)];
+    let parts: Vec<SweepPartial> = cuts
+        .iter()
+        .map(|&(lo, hi)| {
+            let p = sweep_shard(&sc, &o, lo..hi).unwrap();
+            let json = serde_json::to_string(&p).unwrap();
+            serde_json::from_str::<SweepPartial>(&json).unwrap()
+        })
+        .collect();
+    for order in [
+        [0, 1, 2],
+        [2, 1, 0],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [0, 2, 1],
+    ] {
+        let mut it = order.iter().map(|&i| parts[i].clone());
+        let mut m = it.next().unwrap();
+        for p in it {
+            m = m.merge(p).unwrap();
+        }
+        let r = m.finish().unwrap();
+        assert_eq!(r, whole, "order {order:?}");
+        assert_eq!(
+            serde_json::to_string(&r).unwrap(),
+            serde_json::to_string(&whole).unwrap()
+        );
+    }
+    // ((a + b) + c) = (a + (b + c)).
+    let left = parts[0]
+        .clone()
+        .merge(parts[1].clone())
+        .unwrap()
+        .merge(parts[2].clone())
+        .unwrap();
+    let right = parts[0]
+        .clone()
+        .merge(parts[1].clone().merge(parts[2].clone()).unwrap())
+        .unwrap();
+    assert_eq!(left.finish().unwrap(), right.finish().unwrap());
+    // Against the records.
+    let rec = sweep_samples(&sc, &o, 0..30).unwrap();
+    let sig: Vec<f64> = rec.iter().map(|s| s.spectral_abscissa).collect();
+    let q = Quantiles::of(&sig).unwrap();
+    assert_eq!(whole.spectral_abscissa.p50, q.p50);
+    assert_eq!(whole.stable, rec.iter().filter(|s| s.stable).count());
+    let worst = rec
+        .iter()
+        .max_by(|a, b| {
+            a.spectral_abscissa
+                .total_cmp(&b.spectral_abscissa)
+                .then(b.index.cmp(&a.index))
+        })
+        .unwrap();
+    assert_eq!(whole.worst_case.index, worst.index);
+    assert_eq!(whole.worst_cases.len(), WORST_KEPT);
+    assert!(
+        whole
+            .worst_cases
+            .windows(2)
+            .all(|w| w[0].spectral_abscissa >= w[1].spectral_abscissa)
+    );
+}
+
+/// Incomplete, overlapping or foreign shards are refused with a typed error.
+#[test]
+fn shard_misuse_is_refused() {
+    let sc = paper();
+    let o = opts(10, 0.1, None, false);
+    let a = sweep_shard(&sc, &o, 0..6).unwrap();
+    let b = sweep_shard(&sc, &o, 4..10).unwrap();
+    let inv = |r: delaystab::Result<SweepReport>| {
+        assert!(
+            matches!(r, Err(delaystab::Error::InvalidParameter { .. })),
+            "{r:?}"
+        )
+    };
+    inv(a.clone().finish());
+    assert!(a.clone().merge(b).is_err());
+    let other = sweep_shard(&sc, &SweepOptions { seed: 9, ..o }, 6..10).unwrap();
+    assert!(a.clone().merge(other).is_err());
+    assert!(sweep_shard(&sc, &o, 5..11).is_err());
+    assert!(
+        sweep(
+            &sc,
+            &SweepOptions {
+                samples: usize::MAX,
+                ..o
+            },
+            None
+        )
+        .is_err()
+    );
 }
 
 #[test]

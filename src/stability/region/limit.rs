@@ -4,7 +4,7 @@
 use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum LimitMechanism {
     /// The first crossing frequency tends to 0: `φ′(0) = 0`, Lemma 2's bound.
     InterlacingAtZero,
@@ -32,7 +32,7 @@ impl LimitMechanism {
 }
 
 /// One end of an interval of stabilisable θ.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Boundary {
     /// The boundary θ = a·τ.
     pub theta: f64,
@@ -50,7 +50,7 @@ pub struct Boundary {
 }
 
 /// An interval `[lo, hi)` (closed at 0, else open) of stabilisable θ.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThetaInterval {
     /// Lower end.
     pub lo: f64,
@@ -345,7 +345,7 @@ pub fn scaled_gain_set(zeta: f64, w: f64, theta: f64) -> Result<ScaledGainSet> {
 }
 
 /// The exact stabilisability limit of eq. (9) at one `(ζ, w = ω_n/a)`, beside Lemma 2's bound.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RegionPoint {
     /// Damping ratio ζ.
     pub zeta: f64,

@@ -75,7 +75,7 @@ pub struct RegionSummary {
 }
 
 /// A (ζ, w) grid of [`RegionPoint`]s, `points[iw * zeta.len() + iz]`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RegionGrid {
     /// ζ nodes.
     pub zeta: Vec<f64>,
@@ -170,9 +170,10 @@ impl RegionGrid {
     }
 }
 
-/// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon).
-/// `progress(done, total)` is called as points finish (from worker threads); pass `&|_, _| {}`
-/// for none. Deterministic: each point is computed independently of the scheduling.
+/// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon):
+/// [`region_rows`] over every row. `progress(done, total)` is called as points finish (from
+/// worker threads); pass `&|_, _| {}` for none. Deterministic: each point is computed
+/// independently of the scheduling.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
@@ -192,6 +193,34 @@ pub fn region_sweep(
     nw: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
+    region_rows(zeta, w, nz, nw, 0..nw, progress)
+}
+
+/// Rows `rows` (w nodes `rows.start..rows.end` of the `nw`) of the grid of [`region_sweep`]:
+/// the same nodes and points as those rows of the whole grid, so row shards computed anywhere
+/// and joined in row order by [`RegionGrid::concat`] equal the whole grid (apart from
+/// `seconds` and `threads`).
+///
+/// # Errors
+/// As [`region_sweep`], and [`Error::InvalidParameter`] (`rows`) for rows outside `0..nw`.
+///
+/// # Example
+/// ```
+/// use delaystab::stability::region::{region_rows, region_sweep, RegionGrid};
+/// let a = region_rows(0.5..=1.5, 3.0..=6.0, 3, 3, 0..1, &|_, _| {})?;
+/// let b = region_rows(0.5..=1.5, 3.0..=6.0, 3, 3, 1..3, &|_, _| {})?;
+/// let whole = region_sweep(0.5..=1.5, 3.0..=6.0, 3, 3, &|_, _| {})?;
+/// assert_eq!(RegionGrid::concat(vec![a, b])?.points, whole.points);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn region_rows(
+    zeta: std::ops::RangeInclusive<f64>,
+    w: std::ops::RangeInclusive<f64>,
+    nz: usize,
+    nw: usize,
+    rows: std::ops::Range<usize>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RegionGrid> {
     check_range("zeta", &zeta, nz)?;
     check_range("wn_over_a", &w, nw)?;
     if *zeta.start() < 0.0 {
@@ -200,9 +229,15 @@ pub fn region_sweep(
     if *w.start() <= 0.0 {
         return Err(Error::invalid("wn_over_a", "ω_n/a must be > 0"));
     }
+    if rows.start > rows.end || rows.end > nw {
+        return Err(Error::invalid(
+            "rows",
+            format!("rows {}..{} are not inside 0..{nw}", rows.start, rows.end),
+        ));
+    }
     let zs = nodes(&zeta, nz);
-    let ws = nodes(&w, nw);
-    let total = nz * nw;
+    let ws = nodes(&w, nw)[rows].to_vec();
+    let total = nz * ws.len();
     let done = AtomicUsize::new(0);
     let t0 = Instant::now();
     let points: Result<Vec<RegionPoint>> = (0..total)
@@ -221,4 +256,34 @@ pub fn region_sweep(
         seconds: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     })
+}
+
+impl RegionGrid {
+    /// Row shards joined in row order (the w nodes and points concatenated; `seconds` summed,
+    /// `threads` the largest).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (`rows`) for no part, or parts with different ζ nodes.
+    ///
+    /// # Example
+    /// See [`region_rows`].
+    pub fn concat(parts: Vec<RegionGrid>) -> Result<RegionGrid> {
+        let mut it = parts.into_iter();
+        let mut g = it
+            .next()
+            .ok_or_else(|| Error::invalid("rows", "no row shard to join"))?;
+        for p in it {
+            if p.zeta != g.zeta {
+                return Err(Error::invalid(
+                    "rows",
+                    "row shards of different ζ grids cannot be joined",
+                ));
+            }
+            g.w.extend(p.w);
+            g.points.extend(p.points);
+            g.seconds += p.seconds;
+            g.threads = g.threads.max(p.threads);
+        }
+        Ok(g)
+    }
 }

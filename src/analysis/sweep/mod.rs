@@ -41,7 +41,18 @@ use crate::sim::model::Loop;
 use crate::sim::run::simulate_loop;
 use crate::stability::roots::{RootsOptions, rightmost_roots};
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+mod partial;
+mod stats;
+
+pub use partial::*;
+pub use stats::*;
+
+/// Largest number of samples of one sweep (`10⁹`: the statistics stream in bounded memory,
+/// but beyond this the run time is unreasonable on any machine; shard it instead).
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
 
 /// Options of [`sweep`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +83,7 @@ impl Default for SweepOptions {
 }
 
 /// An uncertain parameter.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepParameter {
     /// Name (`alpha`, `a`, `2zeta_wn`, `wn2`, `tau`, or `n<i>`/`d<i>`).
     pub name: String,
@@ -84,7 +95,7 @@ pub struct SweepParameter {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SweepSample {
     /// Sample index (its RNG stream).
-    pub index: usize,
+    pub index: u64,
     /// Parameter values (in the order of [`SweepReport::parameters`]).
     pub values: Vec<f64>,
     /// Spectral abscissa of the loop (NaN if the sample failed).
@@ -97,50 +108,11 @@ pub struct SweepSample {
     pub error: Option<String>,
 }
 
-/// Five-number summary.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Quantiles {
-    /// Minimum.
-    pub min: f64,
-    /// 5 % quantile.
-    pub p5: f64,
-    /// Median.
-    pub p50: f64,
-    /// 95 % quantile.
-    pub p95: f64,
-    /// Maximum.
-    pub max: f64,
-}
-
-impl Quantiles {
-    /// Type-7 quantiles of `v` (None if empty or any value is NaN).
-    pub fn of(v: &[f64]) -> Option<Quantiles> {
-        if v.is_empty() || v.iter().any(|x| x.is_nan()) {
-            return None;
-        }
-        let mut s = v.to_vec();
-        s.sort_by(|a, b| a.total_cmp(b));
-        let q = |p: f64| {
-            let h = (s.len() - 1) as f64 * p;
-            let i = h.floor() as usize;
-            let j = (i + 1).min(s.len() - 1);
-            s[i] + (h - i as f64) * (s[j] - s[i])
-        };
-        Some(Quantiles {
-            min: s[0],
-            p5: q(0.05),
-            p50: q(0.5),
-            p95: q(0.95),
-            max: s[s.len() - 1],
-        })
-    }
-}
-
 /// The least stable sample.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct WorstCase {
     /// Its index.
-    pub index: usize,
+    pub index: u64,
     /// `(name, value, factor)` of every parameter.
     pub parameters: Vec<WorstParameter>,
     /// Its spectral abscissa.
@@ -158,7 +130,7 @@ pub struct WorstParameter {
     pub factor: f64,
 }
 
-/// Result of [`sweep`].
+/// Result of [`sweep`] (or of [`SweepPartial::finish`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SweepReport {
     /// Number of samples drawn.
@@ -175,9 +147,9 @@ pub struct SweepReport {
     pub stable: usize,
     /// stable / (samples − failed).
     pub fraction_stable: f64,
-    /// Quantiles of σ over the samples that did not fail.
+    /// Statistics of σ over the samples that did not fail.
     pub spectral_abscissa: Quantiles,
-    /// Quantiles of the settling time over stable samples that settled (None without any).
+    /// Statistics of the settling time over stable samples that settled (None without any).
     pub settling_time: Option<Quantiles>,
     /// Stable samples whose output had not settled by `t_end`.
     pub unsettled: usize,
@@ -185,9 +157,8 @@ pub struct SweepReport {
     pub failed: usize,
     /// The sample with the largest σ.
     pub worst_case: WorstCase,
-    /// Every sample, in index order (not serialised).
-    #[serde(skip)]
-    pub records: Vec<SweepSample>,
+    /// The [`WORST_KEPT`] samples with the largest σ, worst first (ties: lowest index).
+    pub worst_cases: Vec<WorstCase>,
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014).
@@ -344,9 +315,9 @@ fn run_sample(
     param: &Param,
     nominal: &[f64],
     opts: &SweepOptions,
-    index: usize,
+    index: u64,
 ) -> SweepSample {
-    let mut rng = SplitMix64::for_sample(opts.seed, index as u64);
+    let mut rng = SplitMix64::for_sample(opts.seed, index);
     let values: Vec<f64> = nominal
         .iter()
         .map(|v| v * (1.0 - opts.spread + 2.0 * opts.spread * rng.next_f64()))
@@ -355,6 +326,12 @@ fn run_sample(
         let sample = sample_loop(base, param, &values)?;
         let lp = sample.assemble()?;
         let sigma = spectral_abscissa(&lp)?;
+        if !sigma.is_finite() {
+            return Err(Error::NotCertified {
+                what: "spectral abscissa",
+                detail: format!("not finite ({sigma})"),
+            });
+        }
         let settling = if sigma < 0.0 && opts.simulate {
             simulate_loop(&lp, &sample)?.summary.settling_time
         } else {
@@ -382,14 +359,81 @@ fn run_sample(
     }
 }
 
-/// Runs a Monte Carlo sweep over the plant's parameters (module docs). `progress`, if given,
-/// is called with the number of samples finished so far after each sample (from worker
-/// threads, in no particular order).
+/// Checks the options (shared by [`sweep`], [`sweep_shard`], [`sweep_samples`]).
+fn check_options(opts: &SweepOptions, range: &Range<u64>) -> Result<()> {
+    if opts.samples == 0 {
+        return Err(Error::invalid("samples", "must be at least 1"));
+    }
+    if opts.samples as u64 > MAX_SAMPLES {
+        return Err(Error::invalid(
+            "samples",
+            format!("at most {MAX_SAMPLES} samples, got {}", opts.samples),
+        ));
+    }
+    if !(opts.spread.is_finite() && (0.0..1.0).contains(&opts.spread)) {
+        return Err(Error::invalid(
+            "spread",
+            format!("must be in [0, 1), got {}", opts.spread),
+        ));
+    }
+    if opts.threads == Some(0) {
+        return Err(Error::invalid("threads", "must be at least 1"));
+    }
+    if range.start > range.end || range.end > opts.samples as u64 {
+        return Err(Error::invalid(
+            "samples",
+            format!(
+                "shard {}..{} is not inside 0..{}",
+                range.start, range.end, opts.samples
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// What every sample of a sweep shares: the pinned loop, its parametrisation, the nominal σ.
+struct Setup {
+    base: Loop,
+    param: Param,
+    parameters: Vec<SweepParameter>,
+    nominal: Vec<f64>,
+    nominal_spectral_abscissa: f64,
+}
+
+fn setup(lp: &Loop) -> Result<Setup> {
+    let (param, parameters) = parametrize(lp)?;
+    let mut base = lp.clone();
+    base.pin_model()?;
+    let nominal_spectral_abscissa = spectral_abscissa(&base.assemble()?)?;
+    let nominal = parameters.iter().map(|p| p.nominal).collect();
+    Ok(Setup {
+        base,
+        param,
+        parameters,
+        nominal,
+        nominal_spectral_abscissa,
+    })
+}
+
+fn in_pool<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        None => Ok(work()),
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?
+            .install(work)),
+    }
+}
+
+/// Runs a Monte Carlo sweep over the plant's parameters (module docs): one shard over every
+/// sample, then [`SweepPartial::finish`]. `progress`, if given, is called with the number of
+/// samples finished so far after each sample (from worker threads, in no particular order).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for `samples = 0`, a spread outside `[0, 1)`, or 0 threads;
-/// scenario errors (a nonlinear model, a design that cannot be built) of the nominal loop;
-/// [`Error::NotCertified`] if every sample fails.
+/// [`Error::InvalidParameter`] for `samples = 0` or above [`MAX_SAMPLES`], a spread outside
+/// `[0, 1)`, or 0 threads; scenario errors (a nonlinear model, a design that cannot be built)
+/// of the nominal loop; [`Error::NotCertified`] if every sample fails.
 ///
 /// # Example
 /// ```
@@ -408,119 +452,94 @@ pub fn sweep(
     opts: &SweepOptions,
     progress: Option<&(dyn Fn(usize) + Sync)>,
 ) -> Result<SweepReport> {
-    if opts.samples == 0 {
-        return Err(Error::invalid("samples", "must be at least 1"));
-    }
-    if !(opts.spread.is_finite() && (0.0..1.0).contains(&opts.spread)) {
-        return Err(Error::invalid(
-            "spread",
-            format!("must be in [0, 1), got {}", opts.spread),
-        ));
-    }
-    if opts.threads == Some(0) {
-        return Err(Error::invalid("threads", "must be at least 1"));
-    }
-    let (param, parameters) = parametrize(lp)?;
-    let mut base = lp.clone();
-    base.pin_model()?;
-    let nominal_loop = base.assemble()?;
-    let nominal_spectral_abscissa = spectral_abscissa(&nominal_loop)?;
-    let nominal: Vec<f64> = parameters.iter().map(|p| p.nominal).collect();
-    let done = AtomicUsize::new(0);
-    let work = || -> Vec<SweepSample> {
-        (0..opts.samples)
-            .into_par_iter()
-            .map(|i| {
-                let s = run_sample(&base, &param, &nominal, opts, i);
-                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(cb) = progress {
-                    cb(k);
-                }
-                s
-            })
-            .collect()
-    };
-    let records = match opts.threads {
-        None => work(),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::invalid("threads", format!("cannot start {n} threads: {e}")))?
-            .install(work),
-    };
-    summarize(opts, parameters, nominal_spectral_abscissa, records)
+    shard(lp, opts, 0..opts.samples as u64, progress)?.finish()
 }
 
-fn summarize(
+/// The statistics of samples `samples` (indices in `0..opts.samples`) of the sweep `opts`:
+/// each sample is seeded by its index ([`SplitMix64::for_sample`]), so shards computed
+/// anywhere and merged with [`SweepPartial::merge`] in any order give, after
+/// [`SweepPartial::finish`], exactly the report of [`sweep`] over all samples.
+///
+/// # Errors
+/// As [`sweep`], and [`Error::InvalidParameter`] if the range is not inside `0..samples`.
+///
+/// # Example
+/// ```
+/// use delaystab::analysis::sweep::{sweep, sweep_shard, SweepOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
+/// let opts = SweepOptions { samples: 10, spread: 0.1, simulate: false, ..Default::default() };
+/// let a = sweep_shard(&lp, &opts, 0..4)?;
+/// let b = sweep_shard(&lp, &opts, 4..10)?;
+/// assert_eq!(b.merge(a)?.finish()?, sweep(&lp, &opts, None)?);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn sweep_shard(lp: &Loop, opts: &SweepOptions, samples: Range<u64>) -> Result<SweepPartial> {
+    shard(lp, opts, samples, None)
+}
+
+fn shard(
+    lp: &Loop,
     opts: &SweepOptions,
-    parameters: Vec<SweepParameter>,
-    nominal_spectral_abscissa: f64,
-    records: Vec<SweepSample>,
-) -> Result<SweepReport> {
-    let ok: Vec<&SweepSample> = records.iter().filter(|r| r.error.is_none()).collect();
-    let failed = records.len() - ok.len();
-    let sigmas: Vec<f64> = ok.iter().map(|r| r.spectral_abscissa).collect();
-    let spectral_abscissa = Quantiles::of(&sigmas).ok_or_else(|| Error::NotCertified {
-        what: "sweep statistics",
-        detail: format!(
-            "every sample failed; first: {}",
-            records
-                .first()
-                .and_then(|r| r.error.clone())
-                .unwrap_or_default()
-        ),
-    })?;
-    let stable = ok.iter().filter(|r| r.stable).count();
-    let settle: Vec<f64> = ok.iter().filter_map(|r| r.settling_time).collect();
-    let unsettled = if opts.simulate {
-        ok.iter()
-            .filter(|r| r.stable && r.settling_time.is_none())
-            .count()
-    } else {
-        0
+    range: Range<u64>,
+    progress: Option<&(dyn Fn(usize) + Sync)>,
+) -> Result<SweepPartial> {
+    check_options(opts, &range)?;
+    let su = setup(lp)?;
+    let empty = || SweepPartial::empty(opts, su.parameters.clone(), su.nominal_spectral_abscissa);
+    let done = AtomicUsize::new(0);
+    let work = || -> Result<SweepPartial> {
+        range
+            .clone()
+            .into_par_iter()
+            .fold(
+                || Ok(empty()),
+                |acc: Result<SweepPartial>, i| {
+                    let mut acc = acc?;
+                    let s = run_sample(&su.base, &su.param, &su.nominal, opts, i);
+                    acc.push(s)?;
+                    let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(cb) = progress {
+                        cb(k);
+                    }
+                    Ok(acc)
+                },
+            )
+            .reduce(|| Ok(empty()), |a, b| a?.merge(b?))
     };
-    // Largest σ; ties go to the lowest index (deterministic).
-    let worst = ok
-        .iter()
-        .copied()
-        .reduce(|w, r| {
-            if r.spectral_abscissa > w.spectral_abscissa {
-                r
-            } else {
-                w
-            }
-        })
-        .ok_or_else(|| Error::NotCertified {
-            what: "sweep statistics",
-            detail: "no sample".into(),
-        })?;
-    let worst_case = WorstCase {
-        index: worst.index,
-        parameters: parameters
-            .iter()
-            .zip(&worst.values)
-            .map(|(p, v)| WorstParameter {
-                name: p.name.clone(),
-                value: *v,
-                factor: if p.nominal != 0.0 { v / p.nominal } else { 1.0 },
-            })
-            .collect(),
-        spectral_abscissa: worst.spectral_abscissa,
-    };
-    Ok(SweepReport {
-        samples: records.len(),
-        spread: opts.spread,
-        seed: opts.seed,
-        parameters,
-        nominal_spectral_abscissa,
-        stable,
-        fraction_stable: stable as f64 / ok.len() as f64,
-        spectral_abscissa,
-        settling_time: Quantiles::of(&settle),
-        unsettled,
-        failed,
-        worst_case,
-        records,
+    in_pool(opts.threads, work)?
+}
+
+/// Every sample of `samples` in index order, with its parameter values, σ and settling time
+/// (for inspection; memory grows with the range — use [`sweep_shard`] for statistics).
+///
+/// # Errors
+/// As [`sweep_shard`].
+///
+/// # Example
+/// ```
+/// use delaystab::analysis::sweep::{sweep_samples, SweepOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
+/// let opts = SweepOptions { samples: 10, spread: 0.1, simulate: false, ..Default::default() };
+/// let s = sweep_samples(&lp, &opts, 3..5)?;
+/// assert_eq!((s[0].index, s[1].index), (3, 4));
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn sweep_samples(
+    lp: &Loop,
+    opts: &SweepOptions,
+    samples: Range<u64>,
+) -> Result<Vec<SweepSample>> {
+    check_options(opts, &samples)?;
+    let su = setup(lp)?;
+    in_pool(opts.threads, || {
+        samples
+            .into_par_iter()
+            .map(|i| run_sample(&su.base, &su.param, &su.nominal, opts, i))
+            .collect()
     })
 }
 
@@ -534,13 +553,5 @@ mod tests {
     fn splitmix_reference_value() {
         let mut r = SplitMix64::new(0);
         assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
-    }
-
-    /// Source: closed form of type-7 quantiles of 1..=5 (p5 = 1.2, p95 = 4.8).
-    #[test]
-    fn quantiles_type7() {
-        let q = Quantiles::of(&[5.0, 1.0, 3.0, 2.0, 4.0]).unwrap();
-        assert_eq!((q.min, q.p50, q.max), (1.0, 3.0, 5.0));
-        assert!((q.p5 - 1.2).abs() < 1e-15 && (q.p95 - 4.8).abs() < 1e-15);
     }
 }
