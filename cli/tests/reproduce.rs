@@ -77,9 +77,9 @@ fn reproduce_writes_a_well_formed_report() {
 fn check_verdicts(claims: &[serde_json::Value]) {
     const VERDICTS: [&str; 5] = [
         "holds",
-        "holds-with-correction",
+        "holds_with_correction",
         "differs",
-        "not-reproducible",
+        "not_reproducible",
         "beyond",
     ];
     assert!(!claims.is_empty());

@@ -83,6 +83,7 @@ pub struct PidOutput {
 
 /// Which Ziegler–Nichols controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ZnKind {
     /// Proportional only.
     P,

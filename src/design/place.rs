@@ -29,6 +29,7 @@ use num_complex::Complex64;
 
 /// Which placement algorithm to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum PlacementMethod {
     /// Ackermann's formula with the controllability matrix.
     Ackermann,

@@ -61,6 +61,7 @@ use std::str::FromStr;
 
 /// Reference scaling of the inner loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ReferenceScaling {
     /// `u = v − F x̂` (the paper's `u = r − F x̂`).
     None,

@@ -35,7 +35,10 @@ use crate::stability::gains::{GainInterval, stabilizing_gains};
 use std::f64::consts::PI;
 
 /// Gain factors `f` with `k·f` stabilising: `lower < f < upper` (`None` = unbounded).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+///
+/// JSON (docs/json.md): `{"factors": {lo, hi}, "db": {lo, hi}, "interval": {lo, hi}}`, an
+/// unbounded end as `"-inf"`/`"inf"` (a factor range reaching 0 or below is `"-inf"` dB).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainMargin {
     /// Lower factor (`None`: −∞).
     pub lower_factor: Option<f64>,
@@ -49,12 +52,48 @@ pub struct GainMargin {
     pub interval: GainInterval,
 }
 
+impl serde::Serialize for GainMargin {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("GainMargin", 3)?;
+        st.serialize_field("factors", &factor_interval(self.lower_factor, self.upper_factor))?;
+        st.serialize_field("db", &db_interval(self.lower_factor, self.upper_factor))?;
+        st.serialize_field("interval", &self.interval)?;
+        st.end()
+    }
+}
+
+/// Factors `(lower, upper)` as an interval, `None` as the infinite end.
+pub(crate) fn factor_interval(lo: Option<f64>, hi: Option<f64>) -> crate::num::IntervalJson {
+    crate::num::IntervalJson {
+        lo: lo.unwrap_or(f64::NEG_INFINITY),
+        hi: hi.unwrap_or(f64::INFINITY),
+    }
+}
+
+/// Factors `(lower, upper)` in dB: `20·log10 f`, a non-positive or unbounded lower end
+/// `−∞` dB, an unbounded upper end `+∞` dB.
+pub(crate) fn db_interval(lo: Option<f64>, hi: Option<f64>) -> crate::num::IntervalJson {
+    let db = |f: f64| {
+        if f > 0.0 {
+            20.0 * f.log10()
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    crate::num::IntervalJson {
+        lo: lo.map_or(f64::NEG_INFINITY, db),
+        hi: hi.map_or(f64::INFINITY, db),
+    }
+}
+
 /// Phase margin at one gain crossover.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PhaseMargin {
     /// Crossover frequency (`|kG(jω)| = 1`).
     pub omega: f64,
-    /// Phase margin in degrees, in `(−180, 180]`.
+    /// Phase margin in degrees, in `(−180, 180]` (JSON `phase_margin_deg`).
+    #[serde(rename = "phase_margin_deg")]
     pub degrees: f64,
     /// Extra delay that brings this crossover onto −1: `φ/ω`, `φ ∈ [0, 2π)`.
     pub delay_to_instability: f64,

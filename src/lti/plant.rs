@@ -81,7 +81,9 @@ fn ser_inf<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S:
 }
 
 /// The paper's plant classes, recognised from any transfer function by [`Plant::paper_class`].
+/// JSON: `{"form": "first_order" | "third_order", "alpha", "a", …}`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "form", rename_all = "snake_case")]
 pub enum PaperClass {
     /// `α/(s − a)·e^(−τs)` with `a > 0`, eq. (5).
     FirstOrder {

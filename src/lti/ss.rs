@@ -49,6 +49,7 @@ pub struct StateSpace {
 
 /// Which realisation of `G = N/D` to build; see the module docs for each state order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Realization {
     /// Controllable canonical (phase-variable) form, `B = e_n`.
     Controllable,

@@ -1,7 +1,7 @@
 //! Numerical kernels, each implemented once and tested once against closed forms: bracketed
 //! scalar roots, golden-section minimisation, the small dense complex LU, the small real
-//! eigensolver, Chebyshev nodes, named tolerances, 2-D clipping, and the `{re, im}` JSON shape
-//! of complex numbers.
+//! eigensolver, Chebyshev nodes, named tolerances, 2-D clipping, and the JSON shapes of complex numbers
+//! (`{re, im}`) and intervals (`{lo, hi}`).
 //!
 //! This is the bottom layer: it imports nothing else from the crate but [`crate::error`].
 
@@ -9,6 +9,7 @@ pub mod cheb;
 pub mod complex_json;
 pub mod eig;
 pub mod geom;
+pub mod interval;
 pub mod lu;
 pub mod minimize;
 pub mod root;
@@ -16,6 +17,7 @@ pub mod tol;
 
 pub use complex_json::Complex64Json;
 pub use geom::clip_segment;
+pub use interval::IntervalJson;
 pub use lu::ComplexLu;
 pub use minimize::golden_section;
 pub use root::bracketed_root;

@@ -30,8 +30,8 @@ pub struct Factor {
     pub multiplicity: u32,
 }
 
-/// A root with its multiplicity.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+/// A root with its multiplicity. JSON: `{"value": {"re", "im"}, "multiplicity"}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootGroup {
     /// Real part.
     pub re: f64,
@@ -39,6 +39,16 @@ pub struct RootGroup {
     pub im: f64,
     /// How many times the root is repeated.
     pub multiplicity: usize,
+}
+
+impl serde::Serialize for RootGroup {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = ser.serialize_struct("RootGroup", 2)?;
+        st.serialize_field("value", &crate::num::Complex64Json::from(self.root()))?;
+        st.serialize_field("multiplicity", &self.multiplicity)?;
+        st.end()
+    }
 }
 
 impl RootGroup {

@@ -55,7 +55,7 @@ pub const FIG7_SEE_ALONE: &str = include_str!("../../examples/fig7_see_pid_alone
 
 /// How a claim of the paper fares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// Reproduced within the paper's printed precision.
     Holds,

@@ -285,8 +285,10 @@ pub struct PaperCondition {
     /// `τ < tau_bound`, i.e. the paper claims a stabilising gain exists.
     pub satisfied: Option<bool>,
     /// `[k₁, k₂]` from Corollary 1 (or Lemma 1's interval), ascending, α scaling included.
-    /// An infinite end (first order, τ = 0) serialises as `null`. May be inverted-empty
-    /// (`k₁ ≥ k₂` before ordering is reported by [`PaperCondition::interval_empty`]).
+    /// Serialises as `{lo, hi}`; an infinite end (first order, τ = 0) as `"inf"`. May be
+    /// inverted-empty (`k₁ ≥ k₂` before ordering is reported by
+    /// [`PaperCondition::interval_empty`]).
+    #[serde(serialize_with = "crate::num::interval::serialize_opt_array")]
     pub gain_interval: Option<[f64; 2]>,
     /// Corollary 1's crossing frequency `ω_c2` (finite only).
     pub omega_c2: Option<f64>,

@@ -14,15 +14,31 @@ use num_complex::Complex64;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LoopMargins {
     /// Factors `(lower, upper)` on the whole loop gain keeping it stable: the nearest
-    /// negative-real-axis crossings of `L(jω)` below and above 1 (`None` = none).
+    /// negative-real-axis crossings of `L(jω)` below and above 1 (`None` = none). JSON as
+    /// `margins`' `gain_margin`: `{"factors": {lo, hi}, "db": {lo, hi}}`, `None` as the
+    /// infinite end.
+    #[serde(serialize_with = "ser_gain_margin")]
     pub gain_margin: (Option<f64>, Option<f64>),
     /// Smallest phase margin over the gain crossovers, degrees (`None`: no crossover).
     pub phase_margin_deg: Option<f64>,
-    /// Gain-crossover frequency of the smallest phase margin.
+    /// Gain-crossover frequency of the smallest phase margin (JSON `omega`, as in `margins`).
+    #[serde(rename = "omega")]
     pub crossover: Option<f64>,
     /// Delay margin: the smallest extra delay making the loop unstable, `min φᵢ/ωᵢ` over the
     /// crossovers (`φᵢ ∈ [0, 2π)`; `None`: no crossover, infinite).
     pub delay_margin: Option<f64>,
+}
+
+fn ser_gain_margin<S: serde::Serializer>(
+    g: &(Option<f64>, Option<f64>),
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use crate::freq::margins::{db_interval, factor_interval};
+    use serde::ser::SerializeStruct;
+    let mut st = s.serialize_struct("GainMargin", 2)?;
+    st.serialize_field("factors", &factor_interval(g.0, g.1))?;
+    st.serialize_field("db", &db_interval(g.0, g.1))?;
+    st.end()
 }
 
 /// `C(jω)` of the loop's controller.

@@ -59,6 +59,7 @@ use scan::Scanner;
 
 /// The plane of a PID set and the gain held fixed.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "plane", rename_all = "snake_case")]
 pub enum Plane {
     /// The (ki, kd) plane at fixed kp (x = ki, y = kd).
     KiKd {

@@ -100,8 +100,8 @@ pub use best::{BestGain, best_gain};
 use confirm::*;
 use dsubdivision::*;
 
-/// An open interval `(lo, hi)` of gains; `None` is an unbounded end. Serialises as the pair
-/// `[lo, hi]` with `null` for an unbounded end (the `analyze --json` contract).
+/// An open interval `(lo, hi)` of gains; `None` is an unbounded end. Serialises as
+/// `{"lo", "hi"}` with `"-inf"` / `"inf"` for an unbounded end (docs/json.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainInterval {
     /// Lower end (`None` = −∞).
@@ -130,7 +130,11 @@ impl GainInterval {
 
 impl serde::Serialize for GainInterval {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        (self.lo, self.hi).serialize(s)
+        crate::num::IntervalJson {
+            lo: self.lo.unwrap_or(f64::NEG_INFINITY),
+            hi: self.hi.unwrap_or(f64::INFINITY),
+        }
+        .serialize(s)
     }
 }
 
@@ -332,7 +336,7 @@ pub struct Analysis {
     pub plant: PlantSummary,
     /// Some gain stabilises the loop (exact).
     pub stabilizable: bool,
-    /// The exact stabilising intervals as `[lo, hi]` pairs (`null` = unbounded).
+    /// The exact stabilising intervals as `{lo, hi}` (`"-inf"`/`"inf"` = unbounded).
     pub stabilizing_gains: Vec<GainInterval>,
     /// The paper's conditions (Lemma 1/2, Corollary 1).
     pub paper_condition: PaperCondition,

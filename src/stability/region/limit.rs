@@ -5,6 +5,7 @@ use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LimitMechanism {
     /// The first crossing frequency tends to 0: `φ′(0) = 0`, Lemma 2's bound.
     InterlacingAtZero,

@@ -98,6 +98,7 @@ const TWO_PI: f64 = 2.0 * PI;
 
 /// A stable factor of the normalised denominator `(σ − 1)·ΠF_i(σ)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum StableFactor {
     /// `σ + p`, `p > 0` (a stable real pole at `−p`, in units of a).
     Real {

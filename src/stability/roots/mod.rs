@@ -107,8 +107,8 @@ use newton::*;
 
 /// A characteristic root with its residual.
 ///
-/// Serialises as `{"re": x, "im": y, "residual": r, "multiplicity": m}` (the `roots --json`
-/// contract).
+/// Serialises as `{"value": {"re": x, "im": y}, "residual": r, "multiplicity": m}` (the
+/// `roots --json` contract; a complex value is exactly `{re, im}`, docs/json.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CharRoot {
     /// The root.
@@ -124,9 +124,8 @@ pub struct CharRoot {
 impl serde::Serialize for CharRoot {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let mut st = ser.serialize_struct("CharRoot", 4)?;
-        st.serialize_field("re", &self.s.re)?;
-        st.serialize_field("im", &self.s.im)?;
+        let mut st = ser.serialize_struct("CharRoot", 3)?;
+        st.serialize_field("value", &crate::num::Complex64Json::from(self.s))?;
         st.serialize_field("residual", &self.residual)?;
         st.serialize_field("multiplicity", &self.multiplicity)?;
         st.end()
