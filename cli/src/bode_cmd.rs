@@ -5,7 +5,9 @@ use anyhow::Result;
 use clap::Args;
 use delaystab::freq::bode::{bode, default_band};
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+use crate::paths::{FIGURE_EXTS, check_output, write_file};
 
 #[derive(Args, Debug)]
 pub struct BodeArgs {
@@ -34,57 +36,13 @@ pub struct BodeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Refuses an output file whose folder does not exist or whose extension is not one of `exts`.
-pub fn check_output(flag: &str, path: &Path, exts: &[&str]) -> Result<()> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !ext.as_deref().is_some_and(|e| exts.contains(&e)) {
-        return Err(delaystab::Error::invalid(
-            flag,
-            format!(
-                "{}: the file name must end in {}",
-                path.display(),
-                exts.iter()
-                    .map(|e| format!(".{e}"))
-                    .collect::<Vec<_>>()
-                    .join(" or ")
-            ),
-        )
-        .into());
-    }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        return Err(delaystab::Error::invalid(
-            flag,
-            format!(
-                "{}: the folder {} does not exist",
-                path.display(),
-                dir.display()
-            ),
-        )
-        .into());
-    }
-    Ok(())
-}
-
-/// Writes `text` to `path`, naming `flag` in the error.
-pub fn write_file(flag: &str, path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| {
-        delaystab::Error::invalid(flag, format!("cannot write {}: {e}", path.display()))
-    })?;
-    Ok(())
-}
-
 pub fn run(a: &BodeArgs) -> Result<String> {
     let p = a.plant.plant()?;
     if let Some(c) = &a.csv {
         check_output("--csv", c, &["csv"])?;
     }
     if let Some(o) = &a.out {
-        check_output("--out", o, &["svg", "png"])?;
+        check_output("--out", o, &FIGURE_EXTS)?;
     }
     let (lo, hi) = default_band(&p)?;
     let (w_min, w_max) = (a.w_min.unwrap_or(lo), a.w_max.unwrap_or(hi));

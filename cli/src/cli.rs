@@ -352,9 +352,87 @@ pub fn run() -> ExitCode {
     }
 }
 
+/// The library's parameter names and the flags that set them (issue 13: errors name the
+/// user's flags, never internal names). Applied to the commands whose options are flags, not
+/// to scenario commands (`simulate`, `robust`, `sweep`), whose errors name scenario keys.
+const FLAG_NAMES: &[(&str, &str)] = &[
+    ("w_min/w_max", "--w-min/--w-max"),
+    ("w_min", "--w-min"),
+    ("w_max", "--w-max"),
+    ("k_range", "--k-min/--k-max"),
+    ("k_min", "--k-min"),
+    ("k_max", "--k-max"),
+    ("tau_range", "--tau-max"),
+    ("tau_max", "--tau-max"),
+    ("τ_min < τ_max", "τ < --tau-max"),
+    ("range x", "--range"),
+    ("range y", "--range"),
+    ("gain", "--gain"),
+    ("k", "--gain"),
+    ("count", "--count"),
+    ("nodes", "--nodes"),
+    ("points", "--points"),
+    ("realization", "--realization"),
+    ("ms", "--ms"),
+    ("controller", "--controller"),
+    ("objective", "--objective"),
+    ("structure", "--structure"),
+    ("reference_gain", "--reference-gain"),
+    ("model_delay", "--model-delay"),
+    ("filter", "--filter"),
+    ("poles", "--poles"),
+];
+
+/// Renames a library parameter name (and any multi-letter internal name quoted in the reason)
+/// to the flag the user typed.
+pub(crate) fn to_flags(mut e: anyhow::Error) -> anyhow::Error {
+    if let Some(delaystab::Error::InvalidParameter { name, reason }) =
+        e.downcast_mut::<delaystab::Error>()
+    {
+        if let Some((_, flag)) = FLAG_NAMES.iter().find(|(from, _)| from == name) {
+            *name = (*flag).to_string();
+        }
+        for (from, to) in FLAG_NAMES {
+            if from.contains('_') && !from.contains('/') {
+                *reason = replace_word(reason, from, to);
+            }
+        }
+    }
+    e
+}
+
+/// `text` with every whole-word occurrence of `from` replaced by `to`.
+fn replace_word(text: &str, from: &str, to: &str) -> String {
+    let ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find(from) {
+        let before = rest[..i].chars().next_back();
+        let after = rest[i + from.len()..].chars().next();
+        out.push_str(&rest[..i]);
+        if before.is_some_and(ident) || after.is_some_and(ident) {
+            out.push_str(from);
+        } else {
+            out.push_str(to);
+        }
+        rest = &rest[i + from.len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// Runs one command, appending everything it prints to `out` (printed only on success:
 /// no partial output on error).
 fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
+    let scenario = matches!(
+        cmd,
+        Command::Simulate { .. } | Command::Robust(_) | Command::Sweep(_)
+    );
+    let r = dispatch_inner(cmd, out);
+    if scenario { r } else { r.map_err(to_flags) }
+}
+
+fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
     use std::fmt::Write;
     match cmd {
         Command::Analyze { plant, json } => {
@@ -446,13 +524,12 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
             csv,
             json,
         } => {
+            if let Some(path) = csv {
+                crate::paths::check_output("--csv", path, &["csv"])?;
+            }
             let run = delaystab::sim::model::Loop::from_file(scenario)?.run()?;
             if let Some(path) = csv {
-                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                    std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
-                }
-                std::fs::write(path, delaystab::report::csv::simulation(&run))
-                    .map_err(|e| delaystab::Error::io(path, e))?;
+                crate::paths::write_file("--csv", path, &delaystab::report::csv::simulation(&run))?;
             }
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&run.report())?)?;

@@ -34,7 +34,7 @@ pub struct LocusArgs {
 pub fn run(a: &LocusArgs) -> Result<String> {
     let p = a.plant.plant()?;
     if let Some(o) = &a.out {
-        crate::bode_cmd::check_output("--out", o, &["svg", "png"])?;
+        crate::paths::check_output("--out", o, &crate::paths::FIGURE_EXTS)?;
     }
     let (k_min, k_max) = match (a.k_min, a.k_max) {
         (Some(lo), Some(hi)) => (lo, hi),

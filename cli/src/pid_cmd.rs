@@ -183,6 +183,9 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
         kp_range: true,
         ..RegionOptions::default()
     };
+    if let Some(dir) = &a.out {
+        crate::paths::output_dir("--out", dir)?;
+    }
     let set = pid_region(&lp, plane, &opts)?;
     let mut out = if a.json {
         format!("{}\n", serde_json::to_string_pretty(&set)?)
@@ -190,7 +193,6 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
         region_text(&set)?
     };
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let csv = dir.join("pid_region.csv");
         std::fs::write(&csv, pid_region_csv(&set)).map_err(|e| Error::io(&csv, e))?;
         let svg = dir.join("pid_region.svg");

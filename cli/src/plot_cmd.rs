@@ -100,6 +100,13 @@ pub enum PlotKind {
 /// # Errors
 /// Invalid plants, gains, windows or scenarios (input errors: exit status 2), and I/O errors.
 pub fn run(cmd: &PlotCommand) -> Result<String> {
+    let target = match &cmd.kind {
+        PlotKind::Nyquist { out, .. }
+        | PlotKind::Roots { out, .. }
+        | PlotKind::Chart { out, .. }
+        | PlotKind::Response { out, .. } => out,
+    };
+    crate::paths::check_output("--out", target, &crate::paths::FIGURE_EXTS)?;
     let (fig, out): (Figure, &PathBuf) = match &cmd.kind {
         PlotKind::Nyquist {
             plant,

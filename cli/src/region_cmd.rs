@@ -29,6 +29,9 @@ pub struct RegionArgs {
     /// Write DIR/region.csv and DIR/region.svg (and DIR/region_map.svg for a 2-D grid).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Print one JSON object (the grid, its points and the summary) instead of the report.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// A parsed `LO:HI:N` range.
@@ -98,6 +101,9 @@ pub fn run(args: &RegionArgs) -> Result<String> {
             Error::invalid("--wn-over-a", format!("ω_n/a must be > 0, got {}", w.lo)).into(),
         );
     }
+    if let Some(dir) = &args.out {
+        crate::paths::output_dir("--out", dir)?;
+    }
     let total = z.n * w.n;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(total as u64)
@@ -108,23 +114,30 @@ pub fn run(args: &RegionArgs) -> Result<String> {
         bar.set_position(d as u64)
     })?;
     bar.finish_and_clear();
-    let mut out = report(&grid)?;
+    let mut out = if args.json {
+        format!("{}\n", serde_json::to_string_pretty(&grid)?)
+    } else {
+        report(&grid)?
+    };
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Error::io(dir, e))
-            .with_context(|| format!("creating {}", dir.display()))?;
         let csv = dir.join("region.csv");
         std::fs::write(&csv, region_csv(&grid))
             .map_err(|e| Error::io(&csv, e))
             .with_context(|| format!("writing {}", csv.display()))?;
         let svg = dir.join("region.svg");
         region_chart(&region_theta_chart(&grid)?, &svg)?;
-        writeln!(out, "wrote {}", csv.display())?;
-        writeln!(out, "wrote {}", svg.display())?;
+        let mut wrote = vec![csv, svg];
         if grid.zeta.len() >= 2 && grid.w.len() >= 2 {
             let map = dir.join("region_map.svg");
             region_chart(&region_map_chart(&grid)?, &map)?;
-            writeln!(out, "wrote {}", map.display())?;
+            wrote.push(map);
+        }
+        for f in &wrote {
+            if args.json {
+                eprintln!("wrote {}", f.display());
+            } else {
+                writeln!(out, "wrote {}", f.display())?;
+            }
         }
     }
     Ok(out)

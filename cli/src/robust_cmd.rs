@@ -31,9 +31,10 @@ pub struct RobustArgs {
     /// Range of the pole and gain factors, LO:HI with 0 < LO < HI.
     #[arg(long, value_name = "LO:HI", default_value = "0.05:3")]
     pub factor_range: String,
-    /// Output folder for the SVG charts and the CSV.
-    #[arg(long, default_value = "robust-out")]
-    pub out: PathBuf,
+    /// Write the SVG charts robust_{delay,pole,gain}.svg and robust.csv into this folder
+    /// (nothing is written without it).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Print JSON instead of the text report.
     #[arg(long)]
     pub json: bool,
@@ -46,13 +47,24 @@ pub struct RobustArgs {
 /// numerical failures and I/O errors.
 pub fn run(args: &RobustArgs) -> Result<String> {
     let opts = options(args)?;
+    if let Some(dir) = &args.out {
+        crate::paths::output_dir("--out", dir)?;
+    }
     let lp = Loop::from_file(&args.scenario)?;
     let rep = robustness(&lp, &opts)?;
-    write_outputs(&rep, &args.out)?;
+    if let Some(dir) = &args.out {
+        write_outputs(&rep, dir)?;
+    }
     if args.json {
+        if let Some(dir) = &args.out {
+            eprintln!(
+                "wrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
+                dir.display()
+            );
+        }
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");
     }
-    text(&rep, &args.out)
+    text(&rep, args.out.as_deref())
 }
 
 fn options(args: &RobustArgs) -> Result<RobustOptions> {
@@ -96,7 +108,6 @@ fn symbol(m: Mismatch) -> &'static str {
 }
 
 fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
     for p in sections(rep) {
         let file = dir.join(format!("robust_{}.svg", p.parameter.name()));
         chart(&robustness_chart(p, rep.tau_hat), &file)?;
@@ -107,7 +118,7 @@ fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
+fn text(rep: &RobustnessReport, dir: Option<&Path>) -> Result<String> {
     let mut o = String::new();
     writeln!(
         o,
@@ -159,10 +170,12 @@ fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
     if rep.pole.is_none() {
         writeln!(o, "\npole mismatch: the plant has no real unstable pole")?;
     }
-    writeln!(
-        o,
-        "\nwrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
-        dir.display()
-    )?;
+    if let Some(dir) = dir {
+        writeln!(
+            o,
+            "\nwrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
+            dir.display()
+        )?;
+    }
     Ok(o)
 }

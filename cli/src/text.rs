@@ -9,20 +9,43 @@ use delaystab::stability::gains::{Analysis, GainInterval};
 use delaystab::stability::roots::RightmostRoots;
 use std::fmt::Write;
 
+/// A number for reading: fixed point with `decimals` decimals when `10⁻⁴ ≤ |x| < 10⁶` (or
+/// 0), scientific notation with `decimals` mantissa decimals otherwise (never 48-digit fixed
+/// point), `+∞`/`−∞`/`NaN` for the rest.
+///
+/// # Example
+/// `num(1.5e48, 6)` is `"1.500000e48"`, `num(926.697178996, 4)` is `"926.6972"`.
+pub fn num(x: f64, decimals: usize) -> String {
+    if x.is_nan() {
+        "NaN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 {
+            "+∞".into()
+        } else {
+            "−∞".into()
+        }
+    } else if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.decimals$e}")
+    }
+}
+
 fn interval(i: &GainInterval) -> String {
-    let lo = i.lo.map_or("−∞".to_string(), |x| format!("{x:.6}"));
-    let hi = i.hi.map_or("+∞".to_string(), |x| format!("{x:.6}"));
+    let lo = i.lo.map_or("−∞".to_string(), |x| num(x, 6));
+    let hi = i.hi.map_or("+∞".to_string(), |x| num(x, 6));
     format!("{lo} < k < {hi}")
 }
 
 fn complex(re: f64, im: f64) -> String {
     if im == 0.0 {
-        format!("{re:.6}")
+        num(re, 6)
     } else {
         format!(
-            "{re:.6} {} {:.6}j",
+            "{} {} {}j",
+            num(re, 6),
             if im < 0.0 { "−" } else { "+" },
-            im.abs()
+            num(im.abs(), 6)
         )
     }
 }
@@ -70,7 +93,9 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
         if let Some([k1, k2]) = pc.gain_interval {
             writeln!(
                 out,
-                "  Corollary 1 interval (with the α scaling, ERRATA 2): {k1:.4} < k < {k2:.4}"
+                "  Corollary 1 interval (with the α scaling, ERRATA 2): {} < k < {}",
+                num(k1, 4),
+                num(k2, 4)
             )?;
         }
     } else {
@@ -94,8 +119,10 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
     if let Some(b) = &a.best_gain {
         writeln!(
             out,
-            "  best gain k = {:.6}: spectral abscissa {:.6} (decay e^({:.4}·t))",
-            b.k, b.spectral_abscissa, b.spectral_abscissa
+            "  best gain k = {}: spectral abscissa {} (decay e^({}·t))",
+            num(b.k, 6),
+            num(b.spectral_abscissa, 6),
+            num(b.spectral_abscissa, 4)
         )?;
         if a.stabilizing_gains.iter().any(|i| {
             (i.lo.is_none() || i.hi.is_none())
@@ -138,8 +165,8 @@ pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<
     }
     writeln!(
         out,
-        "spectral abscissa {:.12} ({}), discretisation N = {}",
-        r.spectral_abscissa,
+        "spectral abscissa {} ({}), discretisation N = {}",
+        num(r.spectral_abscissa, 12),
         if r.spectral_abscissa < 0.0 {
             "stable"
         } else {
@@ -163,8 +190,9 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
         for c in &m.gain_crossovers {
             writeln!(
                 out,
-                "  gain crossover |L| = 1 at ω = {:.6}: arg L = {:.4}° (data, not a margin)",
-                c.omega, c.phase_deg
+                "  gain crossover |L| = 1 at ω = {}: arg L = {}° (data, not a margin)",
+                num(c.omega, 6),
+                num(c.phase_deg, 4)
             )?;
         }
         return Ok(());
@@ -172,8 +200,8 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
     writeln!(out, "Margins of the static loop, k = {}, plant {p}", m.k)?;
     writeln!(out, "  closed loop stable")?;
     if let Some(g) = &m.gain_margin {
-        let lo = g.lower_factor.map_or("−∞".into(), |x| format!("{x:.6}"));
-        let hi = g.upper_factor.map_or("+∞".into(), |x| format!("{x:.6}"));
+        let lo = g.lower_factor.map_or("−∞".into(), |x| num(x, 6));
+        let hi = g.upper_factor.map_or("+∞".into(), |x| num(x, 6));
         writeln!(
             out,
             "  gain margin: factors {lo} < f < {hi} keep it stable (interval {})",
@@ -183,22 +211,26 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
     for pm in &m.phase_margins {
         writeln!(
             out,
-            "  phase margin {:.4}° at ω = {:.6} rad/unit time (extra delay to reach −1: {:.6})",
-            pm.degrees, pm.omega, pm.delay_to_instability
+            "  phase margin {}° at ω = {} rad/unit time (extra delay to reach −1: {})",
+            num(pm.degrees, 4),
+            num(pm.omega, 6),
+            num(pm.delay_to_instability, 6)
         )?;
     }
     if let Some(d) = &m.delay_margin {
         match (d.delay, d.omega) {
             (Some(dm), Some(w)) => writeln!(
                 out,
-                "  delay margin {dm:.6} (roots reach the axis at ω = {w:.6})"
+                "  delay margin {} (roots reach the axis at ω = {})",
+                num(dm, 6),
+                num(w, 6)
             )?,
             _ => writeln!(out, "  delay margin: unlimited")?,
         }
     }
     let at = |w: f64| {
         if w.is_finite() {
-            format!("ω = {w:.6}")
+            format!("ω = {}", num(w, 6))
         } else {
             "ω → ∞".to_string()
         }
@@ -206,26 +238,22 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
     if let (Some(ms), Some(mt)) = (&m.ms, &m.mt) {
         writeln!(
             out,
-            "  Ms = max|1/(1+L)| = {:.6} at {}; Mt = max|L/(1+L)| = {:.6} at {}",
-            ms.value,
+            "  Ms = max|1/(1+L)| = {} at {}; Mt = max|L/(1+L)| = {} at {}",
+            num(ms.value, 6),
             at(ms.omega),
-            mt.value,
+            num(mt.value, 6),
             at(mt.omega)
         )?;
     }
     if let Some(d) = &m.disk_margin {
-        let hi = if d.gain_factors.hi.is_finite() {
-            format!("{:.6}", d.gain_factors.hi)
-        } else {
-            "+∞".into()
-        };
         writeln!(
             out,
-            "  disk margin α = {:.6} at {}: gain × ({:.6}, {hi}) or phase ±{:.4}°, together",
-            d.alpha,
+            "  disk margin α = {} at {}: gain × ({}, {}) or phase ±{}°, together",
+            num(d.alpha, 6),
             at(d.omega),
-            d.gain_factors.lo,
-            d.phase_deg
+            num(d.gain_factors.lo, 6),
+            num(d.gain_factors.hi, 6),
+            num(d.phase_deg, 4)
         )?;
     }
     Ok(())
@@ -251,24 +279,24 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
     if !v.agree {
         writeln!(
             out,
-            "closed loop: DISAGREEMENT: {} is {} (spectral abscissa {:.6}) but the trajectory {what}{sat}",
+            "closed loop: DISAGREEMENT: {} is {} (spectral abscissa {}) but the trajectory {what}{sat}",
             sp.basis.describe(),
             word(sp.stable),
-            sp.spectral_abscissa
+            num(sp.spectral_abscissa, 6)
         )?;
     } else if sp.basis == SpectrumBasis::Exact {
         writeln!(
             out,
-            "closed loop: {} (spectral abscissa {:.6}, from the exact spectrum)",
+            "closed loop: {} (spectral abscissa {}, from the exact spectrum)",
             word(sp.stable),
-            sp.spectral_abscissa
+            num(sp.spectral_abscissa, 6)
         )?;
     } else {
         writeln!(
             out,
-            "closed loop: {} (spectral abscissa {:.6}, from {}); the trajectory {what}{sat}",
+            "closed loop: {} (spectral abscissa {}, from {}); the trajectory {what}{sat}",
             word(sp.stable),
-            sp.spectral_abscissa,
+            num(sp.spectral_abscissa, 6),
             sp.basis.describe()
         )?;
     }
@@ -279,9 +307,14 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
         writeln!(out, "predictor: F = {f:?}, N̄ = {nbar}")?;
     }
     let s = &r.summary;
-    writeln!(out, "peak y = {:.6} at t = {:.4}", s.peak, s.peak_time)?;
+    writeln!(
+        out,
+        "peak y = {} at t = {}",
+        num(s.peak, 6),
+        num(s.peak_time, 4)
+    )?;
     match s.settling_time {
-        Some(t) => writeln!(out, "settling time (2 %) = {t:.4}")?,
+        Some(t) => writeln!(out, "settling time (2 %) = {}", num(t, 4))?,
         None => writeln!(out, "settling time (2 %): not settled within t_end")?,
     }
     match s.steady_state_error {
@@ -289,8 +322,9 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
         None => writeln!(out, "steady-state error: not settled within t_end")?,
     }
     for e in &s.events {
-        let opt =
-            |x: Option<f64>, unit: &str| x.map_or("—".to_string(), |v| format!("{v:.4}{unit}"));
+        let opt = |x: Option<f64>, unit: &str| {
+            x.map_or("—".to_string(), |v| format!("{}{unit}", num(v, 4)))
+        };
         writeln!(
             out,
             "  {} at t = {}: final value {:.6e} ({}); {}; rise {}; overshoot {}, undershoot {}; peak {:.6e} at +{:.4}",
@@ -303,7 +337,8 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
             },
             e.settling_time
                 .map_or("not settled within t_end".to_string(), |t| format!(
-                    "settling time {t:.4}"
+                    "settling time {}",
+                    num(t, 4)
                 )),
             opt(e.rise_time, ""),
             opt(e.overshoot_pct, " %"),
@@ -312,7 +347,7 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
             e.peak_time
         )?;
     }
-    writeln!(out, "IAE = {:.6}, ISE = {:.6}", s.iae, s.ise)?;
+    writeln!(out, "IAE = {}, ISE = {}", num(s.iae, 6), num(s.ise, 6))?;
     writeln!(
         out,
         "integrator: {} steps, {} rejected; {} output rows",
@@ -334,8 +369,11 @@ pub fn reproduce(
     for c in &s.claims {
         writeln!(
             out,
-            "  [{:?}] {}\n      paper: {}\n      here:  {}",
-            c.verdict, c.claim, c.paper, c.computed
+            "  [{}] {}\n      paper: {}\n      here:  {}",
+            serde_json::to_string(&c.verdict)?.trim_matches('"'),
+            c.claim,
+            c.paper,
+            c.computed
         )?;
     }
     writeln!(
@@ -362,8 +400,9 @@ pub fn design(
     writeln!(out, "  A = {:?}\n  B = {:?}\n  C = {:?}", d.a, d.b, d.c)?;
     writeln!(
         out,
-        "  F = {:?}  (u = N̄·v − F·x̂, N̄ = {:.6})",
-        d.f, d.reference_gain
+        "  F = {:?}  (u = N̄·v − F·x̂, N̄ = {})",
+        d.f,
+        num(d.reference_gain, 6)
     )?;
     let poles: Vec<String> = d
         .closed_loop_poles
@@ -374,8 +413,9 @@ pub fn design(
     let e = &d.existence;
     writeln!(
         out,
-        "  error dynamics (15): spectral abscissa {:.6}; k in the exact stabilising set: {}",
-        e.error_spectral_abscissa, e.k_in_stabilizing_set
+        "  error dynamics (15): spectral abscissa {}; k in the exact stabilising set: {}",
+        num(e.error_spectral_abscissa, 6),
+        e.k_in_stabilizing_set
     )?;
     if let (true, Some(tb)) = (e.paper.applies, e.paper.tau_bound) {
         writeln!(
@@ -390,13 +430,13 @@ pub fn design(
     }
     writeln!(
         out,
-        "  whole scheme (τ̂ = τ): {} (spectral abscissa {:.6})",
+        "  whole scheme (τ̂ = τ): {} (spectral abscissa {})",
         if d.predictor_stable {
             "stable"
         } else {
             "UNSTABLE"
         },
-        d.spectrum.spectral_abscissa
+        num(d.spectrum.spectral_abscissa, 6)
     )?;
     Ok(())
 }

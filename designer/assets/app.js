@@ -500,7 +500,7 @@ function drawPidRegion() {
     return;
   }
   const r = p.region;
-  const f = frame(svg, r.window.x, r.window.y, "ki", "kd");
+  const f = frame(svg, [r.window.x.lo, r.window.x.hi], [r.window.y.lo, r.window.y.hi], "ki", "kd");
   for (const reg of r.regions) {
     const pts = reg.boundary.map((q) => `${f.X(q[0])},${f.Y(q[1])}`).join(" ");
     el("polygon", { points: pts, class: reg.stable ? "stable-cell region" : "region" }, f.g);

@@ -68,7 +68,7 @@ def test_delay_margin_of_a_static_loop_is_the_closed_form():
     τ = arccos(1/k)/√(k² − 1), ω = √(k² − 1)."""
     k = 2.0
     r = ds.robust(ds.Loop.static(ds.Plant("1/(s-1)"), k).with_horizon(1.0), points=101)
-    hi = r.delay["intervals"][0]["hi"]
+    hi = r.stable_sets["delay"]["intervals"][0]["hi"]
     assert abs(hi - math.acos(1 / k) / math.sqrt(k * k - 1)) < 1e-10
 
 

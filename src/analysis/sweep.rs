@@ -104,7 +104,8 @@ pub struct Quantiles {
     pub min: f64,
     /// 5 % quantile.
     pub p5: f64,
-    /// Median.
+    /// Median (JSON `median`, docs/json.md).
+    #[serde(rename = "median")]
     pub p50: f64,
     /// 95 % quantile.
     pub p95: f64,

@@ -9,22 +9,20 @@ use crate::num::Complex64Json;
 use num_complex::Complex64;
 
 /// A predictor–controller design as printed by `delaystab design` (JSON keys are a contract:
-/// `A`, `B`, `C`, `F`, `closed_loop_poles`, `predictor_stable`).
+/// `a`, `b`, `c`, `feedback_gain`, `reference_gain`, `closed_loop_poles`, `predictor_stable`;
+/// docs/json.md).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct DesignReport {
     /// Realisation used (state order documented in [`crate::lti::ss`]).
     pub realization: Realization,
     /// State matrix, row by row.
-    #[serde(rename = "A")]
     pub a: Vec<Vec<f64>>,
     /// Input vector.
-    #[serde(rename = "B")]
     pub b: Vec<f64>,
     /// Output row.
-    #[serde(rename = "C")]
     pub c: Vec<f64>,
     /// State feedback `u = v − F x̂`.
-    #[serde(rename = "F")]
+    #[serde(rename = "feedback_gain")]
     pub f: Vec<f64>,
     /// `eig(A − BF)` computed back from F.
     pub closed_loop_poles: Vec<Complex64Json>,

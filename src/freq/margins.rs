@@ -56,7 +56,10 @@ impl serde::Serialize for GainMargin {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let mut st = s.serialize_struct("GainMargin", 3)?;
-        st.serialize_field("factors", &factor_interval(self.lower_factor, self.upper_factor))?;
+        st.serialize_field(
+            "factors",
+            &factor_interval(self.lower_factor, self.upper_factor),
+        )?;
         st.serialize_field("db", &db_interval(self.lower_factor, self.upper_factor))?;
         st.serialize_field("interval", &self.interval)?;
         st.end()

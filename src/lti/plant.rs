@@ -438,7 +438,7 @@ impl Plant {
                 "gain",
                 format!(
                     "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
-                     (MAX_LOOP_GAIN; for this plant |k| ≤ {limit:.3e})",
+                     (for this plant |k| ≤ {limit:.3e})",
                     k.abs()
                 ),
             ));

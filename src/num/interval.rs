@@ -79,6 +79,14 @@ pub fn serialize_pairs<S: serde::Serializer>(v: &[(f64, f64)], s: S) -> Result<S
     s.collect_seq(v.iter().map(|&p| IntervalJson::from(p)))
 }
 
+/// Serializes an upper end that may be unbounded: `None` as `"inf"`.
+///
+/// # Errors
+/// Those of the serializer.
+pub fn serialize_upper_end<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    serialize_extended(&v.unwrap_or(f64::INFINITY), s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,6 +110,10 @@ mod tests {
             c: None,
             d: vec![(1.0, 2.0)],
         };
+        #[derive(serde::Serialize)]
+        struct U(#[serde(serialize_with = "serialize_upper_end")] Option<f64>);
+        assert_eq!(serde_json::to_string(&U(None)).unwrap(), r#""inf""#);
+        assert_eq!(serde_json::to_string(&U(Some(2.5))).unwrap(), "2.5");
         assert_eq!(
             serde_json::to_string(&t).unwrap(),
             r#"{"a":{"lo":"-inf","hi":2.0},"b":{"lo":0.5,"hi":"inf"},"c":null,"d":[{"lo":1.0,"hi":2.0}]}"#

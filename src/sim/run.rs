@@ -268,11 +268,11 @@ pub struct RunReport {
     pub rejected_steps: usize,
     /// Rows in the output table.
     pub rows: usize,
-    /// Predictor gain F (predictor only).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Predictor gain F (predictor only; JSON `feedback_gain`, `null` without a predictor).
+    #[serde(rename = "feedback_gain")]
     pub f: Option<Vec<f64>>,
-    /// Reference gain N̄ (predictor only).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Reference gain N̄ (predictor only; JSON `reference_gain`, `null` without a predictor).
+    #[serde(rename = "reference_gain")]
     pub nbar: Option<f64>,
 }
 

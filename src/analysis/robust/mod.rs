@@ -169,7 +169,8 @@ pub struct ParameterRobustness {
     pub parameter: Mismatch,
     /// Its nominal value (τ̂ for the delay, 1 for a factor).
     pub nominal: f64,
-    /// The searched range.
+    /// The searched range (JSON `{lo, hi}`).
+    #[serde(serialize_with = "crate::num::interval::serialize_pair")]
     pub range: (f64, f64),
     /// Stable intervals, increasing.
     pub intervals: Vec<RobustInterval>,
@@ -184,7 +185,10 @@ pub struct ParameterRobustness {
 }
 
 /// The robustness of a design against delay, pole and gain mismatch.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+///
+/// JSON (docs/json.md): `{"delay": τ, "model_delay": τ̂, "unstable_pole", "stable_sets":
+/// {"delay", "pole", "gain"}}`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobustnessReport {
     /// The loop's true delay.
     pub tau: f64,
@@ -198,6 +202,31 @@ pub struct RobustnessReport {
     pub pole: Option<ParameterRobustness>,
     /// Against a factor on the gain.
     pub gain: ParameterRobustness,
+}
+
+impl serde::Serialize for RobustnessReport {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        #[derive(serde::Serialize)]
+        struct Sets<'a> {
+            delay: &'a ParameterRobustness,
+            pole: &'a Option<ParameterRobustness>,
+            gain: &'a ParameterRobustness,
+        }
+        let mut st = s.serialize_struct("RobustnessReport", 4)?;
+        st.serialize_field("delay", &self.tau)?;
+        st.serialize_field("model_delay", &self.tau_hat)?;
+        st.serialize_field("unstable_pole", &self.unstable_pole)?;
+        st.serialize_field(
+            "stable_sets",
+            &Sets {
+                delay: &self.delay,
+                pole: &self.pole,
+                gain: &self.gain,
+            },
+        )?;
+        st.end()
+    }
 }
 
 /// Robustness against the true delay τ (τ̂ and the model fixed): the exact stable set of τ in

@@ -129,12 +129,15 @@ impl Plane {
     }
 }
 
-/// A rectangle of the plane, `x = (lo, hi)`, `y = (lo, hi)`.
+/// A rectangle of the plane, `x = (lo, hi)`, `y = (lo, hi)` (JSON `{"x": {lo, hi}, "y": {lo,
+/// hi}}`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Window {
     /// Range along the plane's x axis.
+    #[serde(serialize_with = "crate::num::interval::serialize_pair")]
     pub x: (f64, f64),
     /// Range along the plane's y axis.
+    #[serde(serialize_with = "crate::num::interval::serialize_pair")]
     pub y: (f64, f64),
 }
 
@@ -179,8 +182,8 @@ pub struct Region {
     pub boundary: Vec<[f64; 2]>,
     /// An interior point (where the spectral check ran).
     pub sample: [f64; 2],
-    /// Spectral abscissa at `sample` (checked for every region with count 0).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Spectral abscissa at `sample` (checked for every region with count 0; `null` when not
+    /// computed).
     pub spectral_abscissa: Option<f64>,
 }
 
@@ -217,8 +220,9 @@ impl PidRegion {
 }
 
 impl serde::Serialize for PidRegion {
-    /// `{"plane": [x, y], "fixed": {name: value}, "kp_range": [lo, hi] | null, "window":
-    /// {"x": [..], "y": [..]}, "regions": [...]}` (the `pid-region --json` contract).
+    /// `{"plane": [x, y], "fixed": {name: value}, "kp_range": {lo, hi} | null, "window":
+    /// {"x": {lo, hi}, "y": {lo, hi}}, "regions": [...]}` (the `pid-region --json` contract;
+    /// a region's `boundary` and `sample` are points `[x, y]`).
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let (name, v) = self.plane.fixed();
@@ -227,7 +231,10 @@ impl serde::Serialize for PidRegion {
         let mut st = s.serialize_struct("PidRegion", 5)?;
         st.serialize_field("plane", &self.plane.axes())?;
         st.serialize_field("fixed", &fixed)?;
-        st.serialize_field("kp_range", &self.kp_range.map(|(a, b)| [a, b]))?;
+        st.serialize_field(
+            "kp_range",
+            &self.kp_range.map(crate::num::IntervalJson::from),
+        )?;
         st.serialize_field("window", &self.window)?;
         st.serialize_field("regions", &self.regions)?;
         st.end()

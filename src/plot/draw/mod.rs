@@ -108,6 +108,19 @@ pub(crate) fn render_svg<F: Figure>(fig: &F) -> Result<String> {
 /// parent directories.
 pub(crate) fn render_file<F: Figure>(out: &Path, fig: &F) -> Result<()> {
     let file_err = |e: &dyn std::fmt::Display| Error::io(out, std::io::Error::other(e.to_string()));
+    let svg = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if !svg && !is_png(out) {
+        return Err(Error::invalid(
+            "out",
+            format!(
+                "{}: unsupported extension; a figure is written as .svg or .png",
+                out.display()
+            ),
+        ));
+    }
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     }

@@ -37,7 +37,8 @@ pub struct ScaledCrossing {
 pub struct ScaledGainInterval {
     /// Lower end (`κ₁ = |D(0)|` or a crossing gain).
     pub lo: f64,
-    /// Upper end (`None`: unbounded, only without delay).
+    /// Upper end (`None`: unbounded, only without delay; JSON `"inf"`).
+    #[serde(serialize_with = "crate::num::interval::serialize_upper_end")]
     pub hi: Option<f64>,
     /// The crossing at the lower end (`None`: the ω = 0 crossing `κ₁`).
     pub lo_crossing: Option<ScaledCrossing>,

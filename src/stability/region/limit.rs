@@ -54,8 +54,10 @@ pub struct Boundary {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ThetaInterval {
     /// Lower end.
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub lo: f64,
     /// Upper end.
+    #[serde(serialize_with = "crate::num::complex_json::serialize_extended")]
     pub hi: f64,
 }
 

@@ -70,12 +70,24 @@ pub struct RegionSummary {
     pub max_conservative: Option<Extreme>,
     /// Largest length of the θ set where they disagree.
     pub max_disagreement: Option<Extreme>,
-    /// Points by mechanism at the limit, in [`LimitMechanism`] order.
+    /// Points by mechanism at the limit, in [`LimitMechanism`] order (JSON: an object
+    /// `{mechanism: count}`).
+    #[serde(serialize_with = "ser_by_mechanism")]
     pub by_mechanism: Vec<(LimitMechanism, usize)>,
 }
 
+fn ser_by_mechanism<S: serde::Serializer>(
+    v: &[(LimitMechanism, usize)],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_map(v.iter().map(|(m, n)| (m.name(), n)))
+}
+
 /// A (ζ, w) grid of [`RegionPoint`]s, `points[iw * zeta.len() + iz]`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+///
+/// JSON (`region --json`): `{"zeta", "w", "points", "summary", "seconds", "threads"}` with
+/// the [`RegionSummary`] of the grid.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RegionGrid {
     /// ζ nodes.
     pub zeta: Vec<f64>,
@@ -87,6 +99,20 @@ pub struct RegionGrid {
     pub seconds: f64,
     /// Worker threads used.
     pub threads: usize,
+}
+
+impl serde::Serialize for RegionGrid {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("RegionGrid", 6)?;
+        st.serialize_field("zeta", &self.zeta)?;
+        st.serialize_field("w", &self.w)?;
+        st.serialize_field("points", &self.points)?;
+        st.serialize_field("summary", &self.summary())?;
+        st.serialize_field("seconds", &self.seconds)?;
+        st.serialize_field("threads", &self.threads)?;
+        st.end()
+    }
 }
 
 impl RegionGrid {
