@@ -176,9 +176,13 @@ pub struct SweepReport {
     pub stable: usize,
     /// stable / (samples − failed).
     pub fraction_stable: f64,
-    /// Quantiles of σ over the samples that did not fail.
+    /// Quantiles of σ over the samples that did not fail (JSON
+    /// `spectral_abscissa_quantiles`: `spectral_abscissa` is a number everywhere).
+    #[serde(rename = "spectral_abscissa_quantiles")]
     pub spectral_abscissa: Quantiles,
-    /// Quantiles of the settling time over stable samples that settled (None without any).
+    /// Quantiles of the settling time over stable samples that settled (None without any;
+    /// JSON `settling_time_quantiles`).
+    #[serde(rename = "settling_time_quantiles")]
     pub settling_time: Option<Quantiles>,
     /// Stable samples whose output had not settled by `t_end`.
     pub unsettled: usize,

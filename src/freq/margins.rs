@@ -105,7 +105,8 @@ pub struct PhaseMargin {
 /// The delay margin and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct DelayMargin {
-    /// Largest extra delay keeping the loop stable (`None`: any extra delay).
+    /// Largest extra delay keeping the loop stable (`None`: any extra delay; JSON `"inf"`).
+    #[serde(serialize_with = "crate::num::interval::serialize_upper_end")]
     pub delay: Option<f64>,
     /// Frequency of the roots reaching the axis (`None` with `delay`).
     pub omega: Option<f64>,

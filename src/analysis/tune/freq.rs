@@ -25,7 +25,8 @@ pub struct LoopMargins {
     #[serde(rename = "omega")]
     pub crossover: Option<f64>,
     /// Delay margin: the smallest extra delay making the loop unstable, `min φᵢ/ωᵢ` over the
-    /// crossovers (`φᵢ ∈ [0, 2π)`; `None`: no crossover, infinite).
+    /// crossovers (`φᵢ ∈ [0, 2π)`; `None`: no crossover, infinite; JSON `"inf"`).
+    #[serde(serialize_with = "crate::num::interval::serialize_upper_end")]
     pub delay_margin: Option<f64>,
 }
 

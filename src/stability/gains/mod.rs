@@ -187,7 +187,9 @@ pub struct GainSet {
     pub segments: Vec<GainSegment>,
     /// The frequency up to which crossings were searched (Ω in the module docs).
     pub search_limit: f64,
-    /// Every crossing with `|k|` below this is known (`None` for τ = 0: all are known).
+    /// Every crossing with `|k|` below this is known (`None` for τ = 0: all are known; JSON
+    /// `"inf"`).
+    #[serde(serialize_with = "crate::num::interval::serialize_upper_end")]
     pub gain_limit: Option<f64>,
     /// Open-loop poles with `Re p > 0`.
     pub open_loop_rhp_poles: usize,
