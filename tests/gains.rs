@@ -203,14 +203,15 @@ fn lemma2_counterexample() {
     }
 }
 
-/// The JSON contract of `analyze --json` (issue 2): keys and the `[lo, hi]` pair encoding.
+/// The JSON contract of `analyze --json` (issue 2, docs/json.md): keys and the `{lo, hi}`
+/// interval encoding, an unbounded end as the string `"inf"`/`"-inf"`.
 #[test]
 fn analysis_json_contract() {
     let a = analyze(&Plant::first_order(2.0, 1.0, 0.0).unwrap()).unwrap();
     let v = serde_json::to_value(&a).unwrap();
     assert_eq!(v["stabilizable"], true);
-    assert_eq!(v["stabilizing_gains"][0][0], 0.5);
-    assert!(v["stabilizing_gains"][0][1].is_null());
+    assert_eq!(v["stabilizing_gains"][0]["lo"], 0.5);
+    assert_eq!(v["stabilizing_gains"][0]["hi"], "inf");
     for key in ["applies", "tau_bound", "satisfied", "gain_interval"] {
         assert!(v["paper_condition"].get(key).is_some(), "{key}");
     }
@@ -220,7 +221,7 @@ fn analysis_json_contract() {
         hi: Some(1.0),
     })
     .unwrap();
-    assert_eq!(s, "[null,1.0]");
+    assert_eq!(s, r#"{"lo":"-inf","hi":1.0}"#);
 }
 
 /// Source: second algorithm — the best gain's abscissa is not beaten by a fine scan.

@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use delaystab::lti::Plant;
+use delaystab::poly::fmt_real;
 use delaystab::sim::run::LoopRun;
 use delaystab::sim::stepinfo::FinalValueBasis;
 use delaystab::sim::verdict::SpectrumBasis;
@@ -55,7 +56,9 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
     writeln!(
         out,
         "  order {}, delay τ = {}, open-loop RHP poles: {}",
-        a.plant.order, a.plant.delay, a.plant.unstable_poles
+        a.plant.order,
+        fmt_real(a.plant.delay),
+        a.plant.unstable_poles
     )?;
     let poles: Vec<String> = a
         .plant
@@ -148,7 +151,8 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
 pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<()> {
     writeln!(
         out,
-        "Rightmost roots of D(s) + k·N(s)·e^(−τs), k = {k}, plant {p}"
+        "Rightmost roots of D(s) + k·N(s)·e^(−τs), k = {}, plant {p}",
+        fmt_real(k)
     )?;
     writeln!(out, "  {:>22} {:>22} {:>10}", "Re s", "Im s", "residual")?;
     for c in &r.roots {
@@ -184,7 +188,7 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
             out,
             "UNSTABLE: the closed loop is unstable at k = {} (exact gain set), so it has no gain, \
              phase, delay or disk margin",
-            m.k
+            fmt_real(m.k)
         )?;
         writeln!(out, "  plant {p}")?;
         for c in &m.gain_crossovers {
@@ -197,7 +201,11 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
         }
         return Ok(());
     }
-    writeln!(out, "Margins of the static loop, k = {}, plant {p}", m.k)?;
+    writeln!(
+        out,
+        "Margins of the static loop, k = {}, plant {p}",
+        fmt_real(m.k)
+    )?;
     writeln!(out, "  closed loop stable")?;
     if let Some(g) = &m.gain_margin {
         let lo = g.lower_factor.map_or("−∞".into(), |x| num(x, 6));
@@ -395,7 +403,7 @@ pub fn design(
         "Predictor–controller design for {} ({} realisation), k = {}",
         p.pretty(6),
         d.realization,
-        d.k
+        fmt_real(d.k)
     )?;
     writeln!(out, "  A = {:?}\n  B = {:?}\n  C = {:?}", d.a, d.b, d.c)?;
     writeln!(

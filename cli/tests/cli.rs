@@ -29,14 +29,14 @@ fn analyze_json_contract_on_the_paper_plant() {
     assert_eq!(v["stabilizable"], true);
     let g = v["stabilizing_gains"].as_array().unwrap();
     assert_eq!(g.len(), 1);
-    assert!((g[0][0].as_f64().unwrap() - 533.20).abs() < 0.01);
-    assert!((g[0][1].as_f64().unwrap() - 926.70).abs() < 0.01);
+    assert!((g[0]["lo"].as_f64().unwrap() - 533.20).abs() < 0.01);
+    assert!((g[0]["hi"].as_f64().unwrap() - 926.70).abs() < 0.01);
     let pc = &v["paper_condition"];
     assert_eq!(pc["applies"], true);
     assert_eq!(pc["satisfied"], true);
     assert!((pc["tau_bound"].as_f64().unwrap() - 0.4903).abs() < 1e-4);
-    let gi = pc["gain_interval"].as_array().unwrap();
-    assert!((gi[0].as_f64().unwrap() - 533.20).abs() < 0.01);
+    let gi = &pc["gain_interval"];
+    assert!((gi["lo"].as_f64().unwrap() - 533.20).abs() < 0.01);
     let best = &v["best_gain"];
     let k = best["k"].as_f64().unwrap();
     assert!(k > 533.2 && k < 926.7);
@@ -53,14 +53,14 @@ fn analyze_json_contract_on_the_paper_plant() {
 }
 
 /// Source: closed form — at τ = 0, 1/(s − 1) with u = −k y is stable iff k > 1: one interval
-/// unbounded above (null end).
+/// unbounded above (the end is the string "inf", docs/json.md).
 #[test]
-fn analyze_unbounded_interval_is_null() {
+fn analyze_unbounded_interval_is_inf() {
     let v = json(&["analyze", "--first-order", "1,1,0", "--json"]);
     let g = v["stabilizing_gains"].as_array().unwrap();
     assert_eq!(g.len(), 1);
-    assert!((g[0][0].as_f64().unwrap() - 1.0).abs() < 1e-9);
-    assert!(g[0][1].is_null());
+    assert!((g[0]["lo"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert_eq!(g[0]["hi"], "inf");
     // τ ≥ 1/a: Lemma 1 says not stabilisable.
     let v = json(&["analyze", "--first-order", "1,1,1.5", "--json"]);
     assert_eq!(v["stabilizable"], false);
@@ -81,10 +81,15 @@ fn roots_json_contract() {
     ]);
     let r = v["roots"].as_array().unwrap();
     assert_eq!(r.len(), 4);
-    assert!(r[0]["re"].as_f64().unwrap().abs() < 1e-10);
-    assert!((r[0]["im"].as_f64().unwrap().abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-10);
+    assert!(r[0]["value"]["re"].as_f64().unwrap().abs() < 1e-10);
+    assert!(
+        (r[0]["value"]["im"].as_f64().unwrap().abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-10
+    );
     assert!(r[0]["residual"].as_f64().unwrap() < 1e-10);
-    let re: Vec<f64> = r.iter().map(|x| x["re"].as_f64().unwrap()).collect();
+    let re: Vec<f64> = r
+        .iter()
+        .map(|x| x["value"]["re"].as_f64().unwrap())
+        .collect();
     assert!(
         re.windows(2).all(|w| w[0] >= w[1]),
         "decreasing real parts: {re:?}"

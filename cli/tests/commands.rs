@@ -114,7 +114,9 @@ fn robust_writes_charts_and_rejects_bad_arguments() {
     let (code, json, err) = run(&json_args);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert!(v["delay"]["intervals"][0]["hi"].is_number());
+    assert!(v["stable_sets"]["delay"]["intervals"][0]["hi"].is_number());
+    assert_eq!(v["delay"], 0.25);
+    assert_eq!(v["model_delay"], 0.25);
     let mut bad = base.to_vec();
     bad.extend(["--factor-range", "2:1"]);
     assert_input_error(&bad);

@@ -119,14 +119,27 @@ fn invocations() -> Vec<(&'static str, Vec<String>)> {
     let fig7 = example("fig7_pid_predictor.toml");
     vec![
         ("analyze", s(&["analyze", PAPER, "--json"])),
-        ("analyze", s(&["analyze", "--first-order", "1,1,0", "--json"])),
+        (
+            "analyze",
+            s(&["analyze", "--first-order", "1,1,0", "--json"]),
+        ),
         ("roots", s(&["roots", PAPER, "--gain", "600", "--json"])),
         ("margins", s(&["margins", PAPER, "--gain", "600", "--json"])),
-        ("margins", s(&["margins", "1/(s+1)", "--gain", "2", "--json"])),
+        (
+            "margins",
+            s(&["margins", "1/(s+1)", "--gain", "2", "--json"]),
+        ),
         ("margins", s(&["margins", PAPER, "--gain", "100", "--json"])),
         (
             "design",
-            s(&["design", PAPER, "--gain", "600", "--poles=-1,-3,-5", "--json"]),
+            s(&[
+                "design",
+                PAPER,
+                "--gain",
+                "600",
+                "--poles=-1,-3,-5",
+                "--json",
+            ]),
         ),
         (
             "design",
@@ -159,7 +172,10 @@ fn invocations() -> Vec<(&'static str, Vec<String>)> {
             "region",
             s(&["region", "--zeta", "0:1:3", "--wn-over-a", "2", "--json"]),
         ),
-        ("pid-region", s(&["pid-region", PAPER, "--kp", "700", "--json"])),
+        (
+            "pid-region",
+            s(&["pid-region", PAPER, "--kp", "700", "--json"]),
+        ),
         (
             "pid-region",
             s(&["pid-region", PAPER, "--kd", "100", "--json"]),
@@ -178,7 +194,15 @@ fn invocations() -> Vec<(&'static str, Vec<String>)> {
         ),
         (
             "tune",
-            s(&["tune", PAPER, "--controller", "p", "--objective", "abscissa", "--json"]),
+            s(&[
+                "tune",
+                PAPER,
+                "--controller",
+                "p",
+                "--objective",
+                "abscissa",
+                "--json",
+            ]),
         ),
         ("simulate", s(&["simulate", &fig6, "--json"])),
         ("simulate", s(&["simulate", &fig7, "--json"])),
@@ -214,9 +238,18 @@ fn rust_enum_name(s: &str) -> bool {
 fn interval_key(k: &str) -> bool {
     k == "x"
         || k == "y"
-        || ["range", "interval", "intervals", "gains", "window", "margin", "factors", "_db"]
-            .iter()
-            .any(|e| k.ends_with(e))
+        || [
+            "range",
+            "interval",
+            "intervals",
+            "gains",
+            "window",
+            "margin",
+            "factors",
+            "_db",
+        ]
+        .iter()
+        .any(|e| k.ends_with(e))
         || k == "db"
 }
 
@@ -251,7 +284,12 @@ impl Walk<'_> {
             Value::Array(a) => {
                 let nums = a.iter().filter(|x| x.is_number() || x.is_null()).count();
                 if a.len() == 2 && nums == 2 && interval_key(key) {
-                    fail(&mut self.bad, self.cmd, path, "an interval as a pair (use {lo, hi})");
+                    fail(
+                        &mut self.bad,
+                        self.cmd,
+                        path,
+                        "an interval as a pair (use {lo, hi})",
+                    );
                 }
                 for (i, x) in a.iter().enumerate() {
                     self.value(&format!("{path}[{i}]"), key, x, false);
@@ -259,12 +297,31 @@ impl Walk<'_> {
             }
             Value::String(s) => {
                 if rust_enum_name(s) {
-                    fail(&mut self.bad, self.cmd, path, format!("Rust enum name {s:?}"));
+                    fail(
+                        &mut self.bad,
+                        self.cmd,
+                        path,
+                        format!("Rust enum name {s:?}"),
+                    );
                 }
-                if ["Infinity", "-Infinity", "+inf", "NaN", "nan", "∞", "+∞", "−∞"]
-                    .contains(&s.as_str())
+                if [
+                    "Infinity",
+                    "-Infinity",
+                    "+inf",
+                    "NaN",
+                    "nan",
+                    "∞",
+                    "+∞",
+                    "−∞",
+                ]
+                .contains(&s.as_str())
                 {
-                    fail(&mut self.bad, self.cmd, path, format!("infinity spelled {s:?}"));
+                    fail(
+                        &mut self.bad,
+                        self.cmd,
+                        path,
+                        format!("infinity spelled {s:?}"),
+                    );
                 }
             }
             _ => {}
@@ -276,18 +333,36 @@ impl Walk<'_> {
         if keys.contains("re") || keys.contains("im") {
             let exact = keys == BTreeSet::from(["re", "im"]);
             if !exact || !m["re"].is_number() || !m["im"].is_number() {
-                fail(&mut self.bad, self.cmd, path, format!("complex not exactly {{re, im}}: {keys:?}"));
+                fail(
+                    &mut self.bad,
+                    self.cmd,
+                    path,
+                    format!("complex not exactly {{re, im}}: {keys:?}"),
+                );
             }
         }
         if keys.contains("lo") || keys.contains("hi") {
             for e in ["lo", "hi"] {
                 match m.get(e) {
-                    None => fail(&mut self.bad, self.cmd, path, format!("interval without {e}")),
-                    Some(x) if !end_ok(x) => {
-                        fail(&mut self.bad, self.cmd, path, format!("interval end {e} = {x}"))
-                    }
+                    None => fail(
+                        &mut self.bad,
+                        self.cmd,
+                        path,
+                        format!("interval without {e}"),
+                    ),
+                    Some(x) if !end_ok(x) => fail(
+                        &mut self.bad,
+                        self.cmd,
+                        path,
+                        format!("interval end {e} = {x}"),
+                    ),
                     Some(Value::Null) if GAIN_INTERVALS.contains(&key) && self.cmd != "robust" => {
-                        fail(&mut self.bad, self.cmd, path, format!("unbounded {e} as null (use \"inf\"/\"-inf\")"))
+                        fail(
+                            &mut self.bad,
+                            self.cmd,
+                            path,
+                            format!("unbounded {e} as null (use \"inf\"/\"-inf\")"),
+                        )
                     }
                     _ => {}
                 }
@@ -302,7 +377,12 @@ impl Walk<'_> {
             }
             if !map && !symbol {
                 if let Some((_, new)) = RETIRED.iter().find(|(old, _)| old == k) {
-                    fail(&mut self.bad, self.cmd, &p, format!("retired name (use `{new}`)"));
+                    fail(
+                        &mut self.bad,
+                        self.cmd,
+                        &p,
+                        format!("retired name (use `{new}`)"),
+                    );
                 }
                 if !in_map {
                     self.kinds
@@ -390,7 +470,10 @@ fn every_subcommand_follows_the_json_convention() {
         );
     }
     for (c, _) in NO_JSON {
-        assert!(listed.iter().any(|l| l == c), "NO_JSON lists `{c}`, which --help does not");
+        assert!(
+            listed.iter().any(|l| l == c),
+            "NO_JSON lists `{c}`, which --help does not"
+        );
     }
     let mut kinds: BTreeMap<String, BTreeSet<(String, String)>> = BTreeMap::new();
     let mut bad = Vec::new();
@@ -423,7 +506,12 @@ fn every_subcommand_follows_the_json_convention() {
             }
         }
     }
-    assert!(bad.is_empty(), "{} violations:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} violations:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
     // The same names really are shared: spectral_abscissa and reference_gain across commands.
     let users = |name: &str| -> BTreeSet<String> {
         kinds
@@ -433,12 +521,23 @@ fn every_subcommand_follows_the_json_convention() {
             .map(|(_, at)| at.split(':').next().unwrap_or_default().to_string())
             .collect()
     };
-    for c in ["analyze", "roots", "design", "simulate", "sweep", "locus", "tune"] {
-        assert!(users("spectral_abscissa").contains(c), "{c} lacks spectral_abscissa");
+    for c in [
+        "analyze", "roots", "design", "simulate", "sweep", "locus", "tune",
+    ] {
+        assert!(
+            users("spectral_abscissa").contains(c),
+            "{c} lacks spectral_abscissa"
+        );
     }
     for c in ["design", "simulate"] {
-        assert!(users("reference_gain").contains(c), "{c} lacks reference_gain");
-        assert!(users("feedback_gain").contains(c), "{c} lacks feedback_gain");
+        assert!(
+            users("reference_gain").contains(c),
+            "{c} lacks reference_gain"
+        );
+        assert!(
+            users("feedback_gain").contains(c),
+            "{c} lacks feedback_gain"
+        );
     }
     assert!(users("model_delay").contains("robust") && users("median").contains("sweep"));
 }
@@ -460,7 +559,10 @@ fn an_unbounded_interval_end_is_the_string_inf() {
     let (_, out, _) = run(&["margins", "--first-order", "1,1,0", "--gain", "2", "--json"]);
     let m: Value = serde_json::from_str(&out).unwrap();
     let f = &m["gain_margin"]["factors"];
-    assert!((f["lo"].as_f64().unwrap() - 0.5).abs() < 1e-12 && f["hi"] == "inf", "{f}");
+    assert!(
+        (f["lo"].as_f64().unwrap() - 0.5).abs() < 1e-12 && f["hi"] == "inf",
+        "{f}"
+    );
     let db = m["gain_margin"]["db"]["lo"].as_f64().unwrap();
     assert!((db - 20.0 * 0.5f64.log10()).abs() < 1e-9);
 }
@@ -487,7 +589,11 @@ fn robust_writes_files_only_with_out() {
         .arg(&target)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice::<Value>(&out.stdout).expect("stdout stays JSON with --out");
     for f in ["robust_delay.svg", "robust_gain.svg", "robust.csv"] {
         assert!(target.join(f).is_file(), "{f} missing");

@@ -45,8 +45,8 @@ fn pid_region_json_contract() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["plane"], serde_json::json!(["ki", "kd"]));
     assert_eq!(v["fixed"]["kp"], 700.0);
-    let kr = v["kp_range"].as_array().unwrap();
-    assert!((kr[0].as_f64().unwrap() - 533.2024).abs() < 1e-2);
+    let kr = &v["kp_range"];
+    assert!((kr["lo"].as_f64().unwrap() - 533.2024).abs() < 1e-2);
     let regions = v["regions"].as_array().unwrap();
     assert!(regions.len() >= 2);
     let stable: Vec<_> = regions.iter().filter(|r| r["stable"] == true).collect();

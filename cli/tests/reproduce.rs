@@ -113,21 +113,21 @@ fn check_numbers(n: &serde_json::Value) {
         .unwrap()
         .with_delay(PAPER_DELAY)
         .unwrap();
-    // The exact stabilising gain set (D-subdivision), serialised as `[lo, hi]` pairs.
+    // The exact stabilising gain set (D-subdivision), serialised as `{lo, hi}` (docs/json.md).
     let set = delaystab::stability::gains::stabilizing_gains(&plant)
         .unwrap()
         .intervals;
     let js = n["exact_stabilizing_gains"].as_array().unwrap();
     assert_eq!(js.len(), set.len());
     for (j, iv) in js.iter().zip(&set) {
-        close(&j[0], iv.lo.unwrap(), "gain interval lo");
-        close(&j[1], iv.hi.unwrap(), "gain interval hi");
+        close(&j["lo"], iv.lo.unwrap(), "gain interval lo");
+        close(&j["hi"], iv.hi.unwrap(), "gain interval hi");
     }
     // The robust delay interval of the Fig. 6 design.
     let lp = Loop::from_toml_str(FIG6_NOMINAL).unwrap();
     let d = delay_robustness(&lp, &RobustOptions::default()).unwrap();
     let iv = d.nominal_interval.unwrap();
-    let jd = &n["robustness"]["delay"]["nominal_interval"];
+    let jd = &n["robustness"]["stable_sets"]["delay"]["nominal_interval"];
     close(&jd["lo"], iv.lo, "robust delay lo");
     close(&jd["hi"], iv.hi.unwrap(), "robust delay hi");
     // Source: ERRATA 9 / the paper's Fig. 6 — the 12 % longer delay is inside the interval.

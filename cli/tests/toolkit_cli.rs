@@ -68,7 +68,12 @@ fn every_plant_form_gives_the_same_loop() {
             .as_array()
             .unwrap()
             .iter()
-            .map(|r| (r["re"].as_f64().unwrap(), r["im"].as_f64().unwrap()))
+            .map(|r| {
+                (
+                    r["value"]["re"].as_f64().unwrap(),
+                    r["value"]["im"].as_f64().unwrap(),
+                )
+            })
             .collect();
         match &reference {
             None => reference = Some(roots),
@@ -156,8 +161,8 @@ fn margins_json_has_ms_mt_and_disk_margin() {
         d["gain_factors"]["hi"].as_f64().unwrap(),
     );
     let gm = &v["gain_margin"];
-    assert!(lo >= gm["lower_factor"].as_f64().unwrap() - 1e-9);
-    assert!(hi <= gm["upper_factor"].as_f64().unwrap() + 1e-9);
+    assert!(lo >= gm["factors"]["lo"].as_f64().unwrap() - 1e-9);
+    assert!(hi <= gm["factors"]["hi"].as_f64().unwrap() + 1e-9);
     assert!(d["phase_deg"].as_f64().unwrap() > 0.0);
     let (_, out, _) = run(&["margins", PAPER, "--gain", "600"]);
     assert!(
@@ -229,7 +234,7 @@ fn locus_crossings_are_the_analyze_interval() {
         .filter(|c| c["boundary"] == true)
         .map(|c| c["k"].as_f64().unwrap())
         .collect();
-    for end in [g[0].as_f64().unwrap(), g[1].as_f64().unwrap()] {
+    for end in [g["lo"].as_f64().unwrap(), g["hi"].as_f64().unwrap()] {
         assert!(
             cr.iter().any(|k| (k - end).abs() < 1e-9 * end),
             "{end} in {cr:?}"

@@ -96,8 +96,8 @@ def test_poles_and_margins_without_delay_match_python_control():
     gm, pm, wcg, wcp = control.margin(k * g)
     m = ds.margins(p, k)
     assert m.stable
-    assert abs(m.gain_margin["upper_factor"] - gm) < 1e-9 * gm
-    assert abs(m.phase_margins[0]["degrees"] - pm) < 1e-7
+    assert abs(m.gain_margin["factors"]["hi"] - gm) < 1e-9 * gm
+    assert abs(m.phase_margins[0]["phase_margin_deg"] - pm) < 1e-7
     assert abs(m.phase_margins[0]["omega"] - wcp) < 1e-7
 
 

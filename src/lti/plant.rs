@@ -574,6 +574,18 @@ fn round_sig(x: f64, digits: usize) -> String {
         return format!("{x}");
     }
     let mag = x.abs().log10().floor() as i32;
+    if !(-4..15).contains(&mag) {
+        // Scientific notation, never dozens of zeros.
+        let d = digits.saturating_sub(1);
+        let s = format!("{x:.d$e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
+    }
     let dec = (digits as i32 - 1 - mag).max(0) as usize;
     let s = format!("{x:.dec$}");
     if s.contains('.') {
@@ -588,7 +600,7 @@ impl std::fmt::Display for Plant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "({})/({})", self.num, self.den)?;
         if self.delay > 0.0 {
-            write!(f, "*exp(-{}*s)", self.delay)?;
+            write!(f, "*exp(-{}*s)", crate::poly::fmt_real(self.delay))?;
         }
         Ok(())
     }

@@ -295,6 +295,24 @@ impl std::ops::Neg for &Poly {
     }
 }
 
+/// A real as the shortest text that parses back to it, in scientific notation when
+/// `|x| < 10⁻⁴` or `|x| ≥ 10¹⁵` (`1e-50`, not fifty zeros; the expression parser reads both).
+///
+/// # Example
+/// ```
+/// use delaystab::poly::fmt_real;
+/// assert_eq!(fmt_real(10.51), "10.51");
+/// assert_eq!(fmt_real(1e-50), "1e-50");
+/// assert_eq!(fmt_real(-2.5e48), "-2.5e48");
+/// ```
+pub fn fmt_real(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 impl std::fmt::Display for Poly {
     /// Descending powers of `s`, e.g. `s^2 + 10.51*s + 29.26`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -319,7 +337,7 @@ impl std::fmt::Display for Poly {
             let coef = if mag == 1.0 && i > 0 {
                 String::new()
             } else {
-                format!("{mag}")
+                fmt_real(mag)
             };
             match i {
                 0 => write!(f, "{coef}")?,

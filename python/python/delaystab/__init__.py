@@ -8,8 +8,9 @@ the delay.
 >>> import delaystab as ds
 >>> p = ds.Plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)")
 >>> a = ds.analyze(p)
->>> a.stabilizable, [round(x, 2) for x in a.stabilizing_gains[0]]
-(True, [533.2, 926.7])
+>>> iv = a.stabilizing_gains[0]          # intervals are {"lo", "hi"}, as in the CLI's JSON
+>>> a.stabilizable, round(iv["lo"], 2), round(iv["hi"], 2)
+(True, 533.2, 926.7)
 >>> r = ds.rightmost_roots(p, gain=600)
 >>> round(r.spectral_abscissa, 4)
 -0.3429
@@ -22,7 +23,7 @@ command line's ``--json`` output for the same call. Errors are typed: :class:`Pa
 from __future__ import annotations
 
 import copy
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -56,11 +57,14 @@ __all__ = [
 __version__ = "0.1.0"
 
 
-def _interval_text(iv: Sequence[Optional[float]]) -> str:
-    lo, hi = iv[0], iv[1]
-    lo_t = "-inf" if lo is None else f"{lo:.6g}"
-    hi_t = "inf" if hi is None else f"{hi:.6g}"
-    return f"{lo_t} < k < {hi_t}"
+def _end(x: Any) -> float:
+    """An interval end of the JSON (a number or ``"inf"``/``"-inf"``) as a float."""
+    return float(x)
+
+
+def _interval_text(iv: Dict[str, Any]) -> str:
+    lo, hi = _end(iv["lo"]), _end(iv["hi"])
+    return f"{lo:.6g} < k < {hi:.6g}"
 
 
 class Result:
@@ -118,18 +122,17 @@ class GainSet(Result):
     __slots__ = ()
 
     @property
-    def intervals(self) -> List[List[Optional[float]]]:
-        return self._data["intervals"]
+    def intervals(self) -> List[Tuple[float, float]]:
+        """The stabilising open intervals as ``(lo, hi)`` floats, an unbounded end as
+        ``±inf`` (``to_dict()["intervals"]`` keeps the JSON's ``{"lo", "hi"}``)."""
+        return [(_end(iv["lo"]), _end(iv["hi"])) for iv in self._data["intervals"]]
 
     def contains(self, k: float) -> bool:
         """True when the static gain k stabilises the loop (open interval ends)."""
-        for lo, hi in self.intervals:
-            if (lo is None or k > lo) and (hi is None or k < hi):
-                return True
-        return False
+        return any(lo < k < hi for lo, hi in self.intervals)
 
     def __repr__(self) -> str:
-        ivs = "; ".join(_interval_text(iv) for iv in self.intervals) or "empty"
+        ivs = "; ".join(_interval_text(iv) for iv in self._data["intervals"]) or "empty"
         return f"GainSet({ivs}, confirmed={self._data.get('confirmed')})"
 
 
