@@ -232,7 +232,7 @@ fn out_of_range_values() {
         (
             "roots at k = -1e300",
             closed_loop_roots(&p, -1e300, &opts(6, None)).map(|_| ()),
-            "MAX_LOOP_GAIN",
+            "for this plant |k| ≤",
             Where::Name("gain"),
         ),
         (

@@ -83,7 +83,7 @@ fn every_subcommand_rejects_each_kind_of_bad_input() {
         (vec!["roots", "1/(s-1", "--gain", "2"], "position 6"),
         (vec!["roots", P, "--gain", "abc"], "invalid value 'abc'"),
         (vec!["roots", P, "--gain", "1e300"], "loop-gain limit"),
-        (vec!["roots", P, "--gain", "-1e300"], "MAX_LOOP_GAIN"),
+        (vec!["roots", P, "--gain", "-1e300"], "for this plant |k| ≤"),
         (
             vec!["roots", P, "--gain", "2", "--count", "1000000"],
             "MAX_ROOTS = 64",

@@ -204,8 +204,26 @@ fn invocations() -> Vec<(&'static str, Vec<String>)> {
                 "--json",
             ]),
         ),
+        (
+            "tune",
+            s(&[
+                "tune",
+                PAPER,
+                "--controller",
+                "pi",
+                "--objective",
+                "ki-ms",
+                "--ms",
+                "12",
+                "--json",
+            ]),
+        ),
         ("simulate", s(&["simulate", &fig6, "--json"])),
         ("simulate", s(&["simulate", &fig7, "--json"])),
+        (
+            "simulate",
+            s(&["simulate", &example("fig7_see_pid_alone.toml"), "--json"]),
+        ),
     ]
 }
 

@@ -152,11 +152,17 @@ pub struct StepCertificate {
 }
 
 /// A tuned controller with its certificate.
+fn ser_snake<S: serde::Serializer>(name: &&'static str, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&name.replace('-', "_"))
+}
+
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Tuning {
     /// The parameters.
     pub controller: Tuned,
-    /// The objective's name.
+    /// The objective's name as the command line takes it (`ki-ms`); JSON snake_case
+    /// (`"ki_ms"`, docs/json.md).
+    #[serde(serialize_with = "ser_snake")]
     pub objective: &'static str,
     /// The objective's value at the optimum (abscissa, ki, or delay margin).
     pub value: f64,

@@ -326,8 +326,17 @@ pub struct Agreement {
     /// The paper's gain interval equals an exact interval (relative tolerance 10⁻⁶); `None`
     /// when the paper gives no interval.
     pub interval_agrees: Option<bool>,
-    /// Human-readable explanation of any disagreement (empty when they agree).
+    /// Human-readable explanation of any disagreement (empty when they agree; JSON `null`).
+    #[serde(serialize_with = "ser_note")]
     pub note: String,
+}
+
+fn ser_note<S: serde::Serializer>(note: &str, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if note.is_empty() {
+        s.serialize_none()
+    } else {
+        s.serialize_str(note)
+    }
 }
 
 /// The whole analysis printed by `delaystab analyze` (its `--json` contract:
