@@ -81,7 +81,9 @@ fn ser_inf<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S:
 }
 
 /// The paper's plant classes, recognised from any transfer function by [`Plant::paper_class`].
+/// JSON: `{"form": "first_order" | "third_order", "alpha", "a", …}`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "form", rename_all = "snake_case")]
 pub enum PaperClass {
     /// `α/(s − a)·e^(−τs)` with `a > 0`, eq. (5).
     FirstOrder {
@@ -436,7 +438,7 @@ impl Plant {
                 "gain",
                 format!(
                     "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
-                     (MAX_LOOP_GAIN; for this plant |k| ≤ {limit:.3e})",
+                     (for this plant |k| ≤ {limit:.3e})",
                     k.abs()
                 ),
             ));
@@ -572,6 +574,18 @@ fn round_sig(x: f64, digits: usize) -> String {
         return format!("{x}");
     }
     let mag = x.abs().log10().floor() as i32;
+    if !(-4..15).contains(&mag) {
+        // Scientific notation, never dozens of zeros.
+        let d = digits.saturating_sub(1);
+        let s = format!("{x:.d$e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
+    }
     let dec = (digits as i32 - 1 - mag).max(0) as usize;
     let s = format!("{x:.dec$}");
     if s.contains('.') {
@@ -586,7 +600,7 @@ impl std::fmt::Display for Plant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "({})/({})", self.num, self.den)?;
         if self.delay > 0.0 {
-            write!(f, "*exp(-{}*s)", self.delay)?;
+            write!(f, "*exp(-{}*s)", crate::poly::fmt_real(self.delay))?;
         }
         Ok(())
     }
