@@ -4,7 +4,8 @@
 use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LimitMechanism {
     /// The first crossing frequency tends to 0: `φ′(0) = 0`, Lemma 2's bound.
     InterlacingAtZero,
@@ -32,7 +33,7 @@ impl LimitMechanism {
 }
 
 /// One end of an interval of stabilisable θ.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Boundary {
     /// The boundary θ = a·τ.
     pub theta: f64,
@@ -50,11 +51,19 @@ pub struct Boundary {
 }
 
 /// An interval `[lo, hi)` (closed at 0, else open) of stabilisable θ.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThetaInterval {
     /// Lower end.
+    #[serde(
+        serialize_with = "crate::num::complex_json::serialize_extended",
+        deserialize_with = "crate::num::complex_json::deserialize_extended"
+    )]
     pub lo: f64,
     /// Upper end.
+    #[serde(
+        serialize_with = "crate::num::complex_json::serialize_extended",
+        deserialize_with = "crate::num::complex_json::deserialize_extended"
+    )]
     pub hi: f64,
 }
 
@@ -345,7 +354,7 @@ pub fn scaled_gain_set(zeta: f64, w: f64, theta: f64) -> Result<ScaledGainSet> {
 }
 
 /// The exact stabilisability limit of eq. (9) at one `(ζ, w = ω_n/a)`, beside Lemma 2's bound.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RegionPoint {
     /// Damping ratio ζ.
     pub zeta: f64,

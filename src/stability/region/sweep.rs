@@ -52,12 +52,25 @@ pub struct RegionSummary {
     pub max_conservative: Option<Extreme>,
     /// Largest length of the θ set where they disagree.
     pub max_disagreement: Option<Extreme>,
-    /// Points by mechanism at the limit, in [`LimitMechanism`] order.
+    /// Points by mechanism at the limit, in [`LimitMechanism`] order (JSON: an object
+    /// `{mechanism: count}`).
+    #[serde(serialize_with = "ser_by_mechanism")]
     pub by_mechanism: Vec<(LimitMechanism, usize)>,
 }
 
+fn ser_by_mechanism<S: serde::Serializer>(
+    v: &[(LimitMechanism, usize)],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_map(v.iter().map(|(m, n)| (m.name(), n)))
+}
+
 /// A (ζ, w) grid of [`RegionPoint`]s, `points[iw * zeta.len() + iz]`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+///
+/// JSON (`region --json`): `{"zeta", "w", "points", "summary", "seconds", "threads"}` with
+/// the [`RegionSummary`] of the grid; it deserialises from the same object (`summary` is
+/// recomputed), so row shards travel as JSON.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 pub struct RegionGrid {
     /// ζ nodes.
     pub zeta: Vec<f64>,
@@ -69,6 +82,20 @@ pub struct RegionGrid {
     pub seconds: f64,
     /// Worker threads used.
     pub threads: usize,
+}
+
+impl serde::Serialize for RegionGrid {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("RegionGrid", 6)?;
+        st.serialize_field("zeta", &self.zeta)?;
+        st.serialize_field("w", &self.w)?;
+        st.serialize_field("points", &self.points)?;
+        st.serialize_field("summary", &self.summary())?;
+        st.serialize_field("seconds", &self.seconds)?;
+        st.serialize_field("threads", &self.threads)?;
+        st.end()
+    }
 }
 
 impl RegionGrid {
@@ -152,10 +179,10 @@ impl RegionGrid {
     }
 }
 
-/// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon).
-/// `progress(done, total)` is called as points finish (from worker threads); pass `&|_, _| {}`
-/// for none. Deterministic: each point is computed independently of the scheduling.
-/// [`region_sweep_grid`] takes any node lists.
+/// Exact limits over a (ζ, w) grid (inclusive ranges, `nz × nw` nodes), in parallel (rayon):
+/// [`region_rows`] over every row. `progress(done, total)` is called as points finish (from
+/// worker threads); pass `&|_, _| {}` for none. Deterministic: each point is computed
+/// independently of the scheduling. [`region_sweep_grid`] takes any node lists.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
@@ -176,9 +203,37 @@ pub fn region_sweep(
     nw: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
+    region_rows(zeta, w, nz, nw, 0..nw, progress)
+}
+
+/// Rows `rows` (w nodes `rows.start..rows.end` of the `nw`) of the grid of [`region_sweep`]:
+/// the same nodes and points as those rows of the whole grid, so row shards computed anywhere
+/// and joined in row order by [`RegionGrid::concat`] equal the whole grid (apart from
+/// `seconds` and `threads`).
+///
+/// # Errors
+/// As [`region_sweep`], and [`Error::InvalidParameter`] (`rows`) for rows outside `0..nw`.
+///
+/// # Example
+/// ```
+/// use delaystab::stability::region::{region_rows, region_sweep, RegionGrid};
+/// let a = region_rows(0.5..=1.5, 3.0..=6.0, 3, 3, 0..1, &|_, _| {})?;
+/// let b = region_rows(0.5..=1.5, 3.0..=6.0, 3, 3, 1..3, &|_, _| {})?;
+/// let whole = region_sweep(0.5..=1.5, 3.0..=6.0, 3, 3, &|_, _| {})?;
+/// assert_eq!(RegionGrid::concat(vec![a, b])?.points, whole.points);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn region_rows(
+    zeta: std::ops::RangeInclusive<f64>,
+    w: std::ops::RangeInclusive<f64>,
+    nz: usize,
+    nw: usize,
+    rows: std::ops::Range<usize>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RegionGrid> {
     let zs = range_grid("zeta", &zeta, nz)?;
     let ws = range_grid("wn_over_a", &w, nw)?;
-    region_sweep_grid(&zs, &ws, progress)
+    region_grid_rows(&zs, &ws, rows, progress)
 }
 
 /// [`region_sweep`] over any grids of ζ and `w = ω_n/a` ([`Grid`]: ranges or lists).
@@ -201,6 +256,20 @@ pub fn region_sweep_grid(
     w: &Grid,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
+    region_grid_rows(zeta, w, 0..w.len(), progress)
+}
+
+/// Rows `rows` of the grid `zeta × w` ([`region_rows`] for any [`Grid`]s).
+///
+/// # Errors
+/// As [`region_sweep_grid`], and [`Error::InvalidParameter`] (`rows`) for rows outside the
+/// w grid; the [`MAX_REGION_POINTS`] limit applies to the points computed (`nz × rows`).
+pub fn region_grid_rows(
+    zeta: &Grid,
+    w: &Grid,
+    rows: std::ops::Range<usize>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RegionGrid> {
     if zeta.lo() < 0.0 {
         return Err(Error::invalid(
             "zeta",
@@ -213,19 +282,27 @@ pub fn region_sweep_grid(
             format!("ω_n/a must be > 0, got {}", w.lo()),
         ));
     }
-    let (nz, nw) = (zeta.len(), w.len());
-    let total = nz.saturating_mul(nw);
+    let nw = w.len();
+    if rows.start > rows.end || rows.end > nw {
+        return Err(Error::invalid(
+            "rows",
+            format!("rows {}..{} are not inside 0..{nw}", rows.start, rows.end),
+        ));
+    }
+    let nz = zeta.len();
+    let total = nz.saturating_mul(rows.len());
     if total > MAX_REGION_POINTS {
         return Err(Error::invalid(
             "zeta × wn_over_a",
             format!(
-                "{nz} × {nw} = {total} points is above the limit \
-                 MAX_REGION_POINTS = {MAX_REGION_POINTS}"
+                "{nz} × {} = {total} points is above the limit \
+                 MAX_REGION_POINTS = {MAX_REGION_POINTS}",
+                rows.len()
             ),
         ));
     }
     let zs = zeta.nodes().to_vec();
-    let ws = w.nodes().to_vec();
+    let ws = w.nodes()[rows].to_vec();
     let done = AtomicUsize::new(0);
     let t0 = Instant::now();
     let points: Result<Vec<RegionPoint>> = (0..total)
@@ -244,4 +321,34 @@ pub fn region_sweep_grid(
         seconds: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     })
+}
+
+impl RegionGrid {
+    /// Row shards joined in row order (the w nodes and points concatenated; `seconds` summed,
+    /// `threads` the largest).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (`rows`) for no part, or parts with different ζ nodes.
+    ///
+    /// # Example
+    /// See [`region_rows`].
+    pub fn concat(parts: Vec<RegionGrid>) -> Result<RegionGrid> {
+        let mut it = parts.into_iter();
+        let mut g = it
+            .next()
+            .ok_or_else(|| Error::invalid("rows", "no row shard to join"))?;
+        for p in it {
+            if p.zeta != g.zeta {
+                return Err(Error::invalid(
+                    "rows",
+                    "row shards of different ζ grids cannot be joined",
+                ));
+            }
+            g.w.extend(p.w);
+            g.points.extend(p.points);
+            g.seconds += p.seconds;
+            g.threads = g.threads.max(p.threads);
+        }
+        Ok(g)
+    }
 }
