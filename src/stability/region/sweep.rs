@@ -3,9 +3,10 @@
 use super::*;
 use crate::num::grid::Grid;
 
-/// Most (ζ, w) points one sweep may compute (each point is one exact stabilisability limit,
-/// a few milliseconds on one core, BENCHMARKS.md): a larger grid is refused as an input error
-/// naming this limit rather than running for hours.
+/// Most (ζ, w) points one sweep (or one row shard, [`region_rows`]) may compute: each point is
+/// one exact stabilisability limit, about 0.2 ms on one core (BENCHMARKS.md, ≈ 4 700
+/// plants/s/core), so the limit is about half a minute on two cores and some 50 MB of points.
+/// A larger grid is refused as an input error naming this limit (split it into row shards).
 pub const MAX_REGION_POINTS: usize = 250_000;
 
 /// The grid of an inclusive range (`n` nodes, ends included; one node `lo` for n = 1, the
