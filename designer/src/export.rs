@@ -121,10 +121,14 @@ pub fn scenario_toml(lp: &Loop) -> Result<String, String> {
     };
     let mut input = Vec::with_capacity(lp.inputs.len());
     for i in &lp.inputs {
+        if !i.shape.is_step() {
+            return Err(format!("{} inputs are not exported", i.shape.name()));
+        }
         input.push(InputOut {
             kind: match i.signal {
                 Signal::Reference => "reference",
                 Signal::Disturbance => "disturbance",
+                Signal::Measurement => return Err("measurement inputs are not exported".into()),
                 Signal::Reactor(_) => return Err("reactor inputs are not exported".into()),
             },
             at: i.at,

@@ -72,11 +72,7 @@ impl serde::Serialize for BasinLimit {
 /// The loop `base` with its inputs replaced by one step of `signal` of size `v` at 0.
 pub fn with_step(base: &Loop, signal: Signal, v: f64, t_end: f64) -> Loop {
     let mut lp = base.clone();
-    lp.inputs = vec![Input {
-        at: 0.0,
-        value: v,
-        signal,
-    }];
+    lp.inputs = vec![Input::step(signal, 0.0, v)];
     lp.options.t_end = t_end;
     lp
 }

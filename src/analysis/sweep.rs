@@ -190,38 +190,7 @@ pub struct SweepReport {
     pub records: Vec<SweepSample>,
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014).
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator with the given state.
-    pub fn new(state: u64) -> Self {
-        SplitMix64(state)
-    }
-
-    /// The generator of sample `index` of a sweep with `seed`: a pure function of both.
-    pub fn for_sample(seed: u64, index: u64) -> Self {
-        SplitMix64(mix(seed ^ 0x6A09_E667_F3BC_C909) ^ mix(index.wrapping_add(0x9E37_79B9)))
-    }
-
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        mix(self.0)
-    }
-
-    /// Uniform in `[0, 1)` with 53 random bits.
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
-fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub use crate::num::rng::SplitMix64;
 
 /// How the plant is parametrised.
 #[derive(Debug, Clone)]

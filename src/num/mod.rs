@@ -1,6 +1,6 @@
 //! Numerical kernels, each implemented once and tested once against closed forms: bracketed
 //! scalar roots, golden-section minimisation, the small dense complex LU, the small real
-//! eigensolver, Chebyshev nodes, named tolerances, 2-D clipping, and the `{re, im}` JSON shape
+//! eigensolver, Chebyshev nodes, seeded random numbers, named tolerances, 2-D clipping, and the `{re, im}` JSON shape
 //! of complex numbers.
 //!
 //! This is the bottom layer: it imports nothing else from the crate but [`crate::error`].
@@ -11,6 +11,7 @@ pub mod eig;
 pub mod geom;
 pub mod lu;
 pub mod minimize;
+pub mod rng;
 pub mod root;
 pub mod tol;
 

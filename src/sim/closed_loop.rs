@@ -5,9 +5,11 @@
 //! `[x (plant, n) | x̂ (predictor, n, if any) | PID integral | PID filter state (with a filter)]`.
 //! The spectrum reported beside a run is that of the loop without output limits.
 //!
-//! Signals, with every input right-continuous at its step time:
-//! - plant `x' = A x + B (u + d)`, measured output `y(t) = C x(t − τ)`;
-//! - static: `u = r − k y`;
+//! Signals, with every input right-continuous at its start (inputs of every shape,
+//! [`crate::sim::waveform`]; their kinks and jumps are the integrator's breaking points):
+//! - plant `x' = A x + B (u + d)`, plant output `y(t) = C x(t − τ)`, measurement seen by the
+//!   controller `y_m = y + n` (`n`: the measurement inputs, noise or bias; 0 without them);
+//! - static: `u = r − k y_m` (and `y_m` in place of `y` below);
 //! - PID alone: `u = PID(r − y)` (parallel form, derivative on the measurement: without a
 //!   filter `y' = C A x(t − τ)`, which needs relative degree ≥ 2; see [`crate::design::pid`]);
 //! - predictor (paper Fig. 2, eq. 13): `x̂' = A_m x̂ + B_m u + B_m k (y − C_m x̂(t − τ̂))`,
@@ -28,6 +30,7 @@ use crate::models::cstr::{CstrInput, CstrPlant};
 use crate::sim::dde::DdeSystem;
 use crate::sim::model::{Controller, Loop, PlantModel, ReferenceGain, Signal};
 use crate::sim::run::Sample;
+use crate::sim::waveform::{MAX_NOISE_SAMPLES, Shape};
 
 /// The predictor–controller part of an assembled loop.
 #[derive(Debug, Clone)]
@@ -73,20 +76,41 @@ enum Lag {
     Delay(usize),
 }
 
-/// What a step acts on.
+/// What an input acts on.
 #[derive(Debug, Clone, Copy)]
 enum Target {
     Reference,
     Disturbance,
+    /// The measured output the controller sees (`y_m = y + n`).
+    Measurement,
     /// Index into the reactor's input offsets ([`CstrInput::ALL`] order).
     Reactor(usize),
 }
 
+/// A step input (kept apart from the other shapes: sorted, summed until the first later one).
 #[derive(Debug, Clone, Copy)]
 struct Step {
     at: f64,
     value: f64,
     target: Target,
+}
+
+/// A ramp, sine, pwl or noise input ([`crate::sim::waveform`]).
+#[derive(Debug, Clone)]
+struct Wave {
+    at: f64,
+    shape: Shape,
+    target: Target,
+}
+
+/// The input offsets at one instant.
+#[derive(Debug, Clone, Copy, Default)]
+struct Offsets {
+    r: f64,
+    d: f64,
+    /// Measurement offset n and its right derivative.
+    n: f64,
+    dn: f64,
 }
 
 /// A [`Loop`] compiled into a delay equation (a [`DdeSystem`]).
@@ -103,6 +127,9 @@ pub struct ClosedLoop {
     ca: Vec<f64>,
     cstr: Option<CstrPlant>,
     steps: Vec<Step>,
+    waves: Vec<Wave>,
+    /// The horizon (the noise samples' breaking points end there).
+    t_end: f64,
     delays: Vec<f64>,
     tau: Lag,
     tau_hat: Lag,
@@ -212,21 +239,30 @@ impl Loop {
             Law::Predictor(p) => push(p.model_delay),
             _ => Lag::None,
         };
-        let mut steps: Vec<Step> = self
-            .inputs
-            .iter()
-            .map(|i| Step {
-                at: i.at,
-                value: i.value,
-                target: match i.signal {
-                    Signal::Reference => Target::Reference,
-                    Signal::Disturbance | Signal::Reactor(CstrInput::Tjf) => Target::Disturbance,
-                    Signal::Reactor(u) => {
-                        Target::Reactor(CstrInput::ALL.iter().position(|&x| x == u).unwrap_or(0))
-                    }
-                },
-            })
-            .collect();
+        let target = |s: Signal| match s {
+            Signal::Reference => Target::Reference,
+            Signal::Disturbance | Signal::Reactor(CstrInput::Tjf) => Target::Disturbance,
+            Signal::Measurement => Target::Measurement,
+            Signal::Reactor(u) => {
+                Target::Reactor(CstrInput::ALL.iter().position(|&x| x == u).unwrap_or(0))
+            }
+        };
+        let mut steps: Vec<Step> = Vec::new();
+        let mut waves: Vec<Wave> = Vec::new();
+        for i in &self.inputs {
+            match &i.shape {
+                Shape::Step => steps.push(Step {
+                    at: i.at,
+                    value: i.value,
+                    target: target(i.signal),
+                }),
+                shape => waves.push(Wave {
+                    at: i.at,
+                    shape: shape.clone(),
+                    target: target(i.signal),
+                }),
+            }
+        }
         steps.sort_by(|a, b| a.at.total_cmp(&b.at));
         let pid_offset = n + if matches!(law, Law::Predictor(_)) {
             n
@@ -260,6 +296,8 @@ impl Loop {
             ca,
             cstr,
             steps,
+            waves,
+            t_end: self.options.t_end,
             delays,
             tau: lag_tau,
             tau_hat: lag_tau_hat,
@@ -332,6 +370,18 @@ impl Loop {
         for (i, inp) in self.inputs.iter().enumerate() {
             nonneg(&format!("input[{i}].at"), inp.at)?;
             finite(&format!("input[{i}].value"), inp.value)?;
+            inp.shape.check(&format!("input[{i}]"))?;
+            if let Shape::Noise { sample_time, .. } = inp.shape
+                && (self.options.t_end - inp.at) / sample_time > MAX_NOISE_SAMPLES
+            {
+                return Err(Error::scenario(
+                    format!("input[{i}].sample_time"),
+                    format!(
+                        "too small: more than {MAX_NOISE_SAMPLES:e} noise samples up to t_end \
+                         (each is a breaking point of the integrator)"
+                    ),
+                ));
+            }
             if matches!(inp.signal, Signal::Reactor(_))
                 && !matches!(self.plant, PlantModel::Cstr(_))
             {
@@ -395,30 +445,65 @@ impl ClosedLoop {
         self.predictor().map_or(self.delay, |p| p.model_delay)
     }
 
-    /// Reference and disturbance at time `t` (steps are right-continuous).
+    /// Reference and disturbance at time `t` (inputs are right-continuous).
     pub fn inputs(&self, t: f64) -> (f64, f64) {
-        let (mut r, mut d) = (0.0, 0.0);
+        let o = self.offsets(t);
+        (o.r, o.d)
+    }
+
+    /// The offset `n` added to the measurement at time `t` (`y_m = y + n`).
+    pub fn measurement_offset(&self, t: f64) -> f64 {
+        self.offsets(t).n
+    }
+
+    fn offsets(&self, t: f64) -> Offsets {
+        let mut o = Offsets::default();
         for s in &self.steps {
             if s.at > t {
                 break;
             }
             match s.target {
-                Target::Reference => r += s.value,
-                Target::Disturbance => d += s.value,
+                Target::Reference => o.r += s.value,
+                Target::Disturbance => o.d += s.value,
+                Target::Measurement => o.n += s.value,
                 Target::Reactor(_) => {}
             }
         }
-        (r, d)
+        for w in &self.waves {
+            match w.target {
+                Target::Reference => o.r += w.shape.value(w.at, 0.0, t),
+                Target::Disturbance => o.d += w.shape.value(w.at, 0.0, t),
+                Target::Measurement => {
+                    o.n += w.shape.value(w.at, 0.0, t);
+                    o.dn += w.shape.derivative(w.at, t);
+                }
+                Target::Reactor(_) => {}
+            }
+        }
+        o
     }
 
-    /// All signals at time `t` from the state `z(t)` and the delayed states.
+    /// All signals at time `t` from the state `z(t)` and the delayed states. The controller
+    /// sees the measurement `y_m = y + n`; the sample's `y` is the plant output.
     pub(crate) fn signals(&self, t: f64, z: &[f64], z_tau: &[f64], z_tau_hat: &[f64]) -> Sample {
+        self.signals_and_offsets(t, z, z_tau, z_tau_hat).0
+    }
+
+    fn signals_and_offsets(
+        &self,
+        t: f64,
+        z: &[f64],
+        z_tau: &[f64],
+        z_tau_hat: &[f64],
+    ) -> (Sample, Offsets) {
         let n = self.n;
-        let (r, d) = self.inputs(t);
+        let o = self.offsets(t);
+        let (r, d) = (o.r, o.d);
         let y = dot(&self.plant.c, &z_tau[..n]);
+        let y_m = y + o.n;
         let pid_out = self.pid.as_ref().map(|p| {
             p.pid
-                .output(&self.pid_state(p, z), &self.pid_inputs(t, r, y, z_tau))
+                .output(&self.pid_state(p, z), &self.pid_inputs(t, &o, y_m, z_tau))
                 .u
         });
         let (u, y_hat) = match &self.law {
@@ -429,17 +514,20 @@ impl ClosedLoop {
                 (p.nbar * v - dot(&p.f, xh), y_hat)
             }
             Law::Pid => (pid_out.unwrap_or(0.0), f64::NAN),
-            Law::Static { k } => (r - k * y, f64::NAN),
+            Law::Static { k } => (r - k * y_m, f64::NAN),
         };
-        Sample {
-            t,
-            r,
-            y,
-            u,
-            d,
-            y_hat,
-            e_y: y_hat - y,
-        }
+        (
+            Sample {
+                t,
+                r,
+                y,
+                u,
+                d,
+                y_hat,
+                e_y: y_hat - y,
+            },
+            o,
+        )
     }
 
     fn pid_state(&self, p: &PidPart, z: &[f64]) -> PidState {
@@ -449,14 +537,19 @@ impl ClosedLoop {
         }
     }
 
-    fn pid_inputs(&self, t: f64, r: f64, y: f64, z_tau: &[f64]) -> PidInputs {
+    /// The PID's inputs from the measurement `y_m = y + n`.
+    fn pid_inputs(&self, t: f64, o: &Offsets, y_m: f64, z_tau: &[f64]) -> PidInputs {
         // y'(t) = C x'(t − τ): C A x(t − τ) for a linear plant (C B = 0), the reactor's own
-        // dC_A/dt at t − τ for the CSTR (T_jf does not enter it).
+        // dC_A/dt at t − τ for the CSTR (T_jf does not enter it); plus n'(t).
         let dy = match &self.cstr {
             Some(c) => c.rhs(&self.model_inputs(t - self.delay), 0.0, &z_tau[..3])[0],
             None => dot(&self.ca, &z_tau[..self.n]),
         };
-        PidInputs { r, y, dy }
+        PidInputs {
+            r: o.r,
+            y: y_m,
+            dy: dy + o.dn,
+        }
     }
 
     /// Offsets of the reactor's inputs (T_jf, F, F_jf, C_Af, T_f) from their steady values at
@@ -469,6 +562,11 @@ impl ClosedLoop {
             }
             if let Target::Reactor(i) = s.target {
                 off[i] += s.value;
+            }
+        }
+        for w in &self.waves {
+            if let Target::Reactor(i) = w.target {
+                off[i] += w.shape.value(w.at, 0.0, t);
             }
         }
         off
@@ -518,7 +616,7 @@ impl DdeSystem for ClosedLoop {
     fn rhs(&self, t: f64, z: &[f64], delayed: &[&[f64]], dz: &mut [f64]) {
         let z_tau = self.lagged(self.tau, z, delayed);
         let z_tau_hat = self.lagged(self.tau_hat, z, delayed);
-        let s = self.signals(t, z, z_tau, z_tau_hat);
+        let (s, off) = self.signals_and_offsets(t, z, z_tau, z_tau_hat);
         let n = self.n;
         if let Some(c) = &self.cstr {
             let f = c.rhs(&self.model_inputs(t), s.u + s.d, &z[..3]);
@@ -536,7 +634,7 @@ impl DdeSystem for ClosedLoop {
         if let Law::Predictor(p) = &self.law {
             let o = p.offset;
             let xh = &z[o..o + n];
-            let inj = p.k * (s.y - s.y_hat);
+            let inj = p.k * (s.y + off.n - s.y_hat);
             for i in 0..n {
                 let mut v = p.model.b[i] * (s.u + inj);
                 for j in 0..n {
@@ -546,9 +644,10 @@ impl DdeSystem for ClosedLoop {
             }
         }
         if let Some(p) = &self.pid {
-            let ds = p
-                .pid
-                .state_derivative(&self.pid_state(p, z), &self.pid_inputs(t, s.r, s.y, z_tau));
+            let ds = p.pid.state_derivative(
+                &self.pid_state(p, z),
+                &self.pid_inputs(t, &off, s.y + off.n, z_tau),
+            );
             dz[p.integral] = ds.integral;
             if let Some(f) = p.filter {
                 dz[f] = ds.filter;
@@ -557,7 +656,11 @@ impl DdeSystem for ClosedLoop {
     }
 
     fn discontinuities(&self) -> Vec<f64> {
-        self.steps.iter().map(|s| s.at).collect()
+        let mut b: Vec<f64> = self.steps.iter().map(|s| s.at).collect();
+        for w in &self.waves {
+            b.extend(w.shape.breaks(w.at, self.t_end));
+        }
+        b
     }
 }
 

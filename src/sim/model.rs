@@ -1,7 +1,7 @@
 //! The typed closed loop: what a scenario file describes, as a value that code builds and
 //! changes directly (issue 8, item 1).
 //!
-//! A [`Loop`] is a plant, a controller, step inputs and integration options. Everything that
+//! A [`Loop`] is a plant, a controller, inputs (steps, ramps, sines, pwl, noise) and integration options. Everything that
 //! runs or analyses a loop takes `&Loop` ([`Loop::simulate`], [`Loop::spectrum`],
 //! `analysis::robust`, `analysis::sweep`, the report, all above `sim`); a perturbation is a
 //! change of a field. TOML files are one way to build a loop
@@ -30,16 +30,17 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
 use crate::models::cstr::{CstrInput, CstrPlant};
+pub use crate::sim::waveform::Shape;
 use num_complex::Complex64;
 
-/// A closed loop: plant, controller, step inputs, integration options.
+/// A closed loop: plant, controller, inputs, integration options.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loop {
     /// The true process.
     pub plant: PlantModel,
     /// The controller.
     pub controller: Controller,
-    /// Steps in the reference or the disturbances (any order).
+    /// Inputs on the reference, the disturbances or the measurement (any order).
     pub inputs: Vec<Input>,
     /// Horizon, output grid and tolerances.
     pub options: SimOptions,
@@ -183,44 +184,106 @@ pub enum ReferenceGain {
     UnityDc,
 }
 
-/// A step in one signal, right-continuous at `at`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One input: a [`Shape`] (step, ramp, sine, pwl, noise) acting on one signal from `at`,
+/// right-continuous there ([`crate::sim::waveform`] for the definitions).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Input {
-    /// Time of the step (≥ 0).
+    /// Start time (≥ 0; a pwl's first point).
     pub at: f64,
-    /// Size of the step (added to the signal's previous value).
+    /// Size of a step (added to the signal's previous value); 0 for the other shapes.
     pub value: f64,
-    /// Which signal steps.
+    /// Which signal it acts on.
     pub signal: Signal,
+    /// Its time course.
+    pub shape: Shape,
 }
 
 impl Input {
     /// A step of the reference r.
     pub fn reference(at: f64, value: f64) -> Input {
-        Input {
-            at,
-            value,
-            signal: Signal::Reference,
-        }
+        Input::step(Signal::Reference, at, value)
     }
 
     /// A step of the disturbance d added to the plant input.
     pub fn disturbance(at: f64, value: f64) -> Input {
+        Input::step(Signal::Disturbance, at, value)
+    }
+
+    /// A step of `value` in `signal` at `at`.
+    pub fn step(signal: Signal, at: f64, value: f64) -> Input {
         Input {
             at,
             value,
-            signal: Signal::Disturbance,
+            signal,
+            shape: Shape::Step,
         }
+    }
+
+    /// A ramp of `slope` in `signal` from `at`.
+    pub fn ramp(signal: Signal, at: f64, slope: f64) -> Input {
+        Input::shaped(signal, at, Shape::Ramp { slope })
+    }
+
+    /// `amplitude·sin(omega·(t − at) + phase)` in `signal` from `at` (ω in rad per time unit,
+    /// φ in rad).
+    pub fn sine(signal: Signal, at: f64, amplitude: f64, omega: f64, phase: f64) -> Input {
+        Input::shaped(
+            signal,
+            at,
+            Shape::Sine {
+                amplitude,
+                omega,
+                phase,
+            },
+        )
+    }
+
+    /// A piecewise-linear signal through `(t, value)` points (times strictly increasing,
+    /// checked by [`Loop::assemble`]); it starts at the first point.
+    pub fn pwl(signal: Signal, points: Vec<(f64, f64)>) -> Input {
+        let at = points.first().map_or(0.0, |p| p.0);
+        Input::shaped(signal, at, Shape::Pwl { points })
+    }
+
+    /// Zero-order-held white Gaussian noise of standard deviation `std`, one sample every
+    /// `sample_time` from `at`, stream `seed` (usually on [`Signal::Measurement`]).
+    pub fn noise(signal: Signal, at: f64, std: f64, sample_time: f64, seed: u64) -> Input {
+        Input::shaped(
+            signal,
+            at,
+            Shape::Noise {
+                std,
+                sample_time,
+                seed,
+            },
+        )
+    }
+
+    fn shaped(signal: Signal, at: f64, shape: Shape) -> Input {
+        Input {
+            at,
+            value: 0.0,
+            signal,
+            shape,
+        }
+    }
+
+    /// The input's offset at time `t`.
+    pub fn value_at(&self, t: f64) -> f64 {
+        self.shape.value(self.at, self.value, t)
     }
 }
 
-/// Which signal a step acts on.
+/// Which signal an input acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Signal {
     /// The reference r.
     Reference,
     /// A disturbance added to the plant input (for the CSTR: to T_jf).
     Disturbance,
+    /// An offset added to the measured output the controller sees, `y_m = y + n` (sensor
+    /// noise or bias); the plant output `y` itself is not changed.
+    Measurement,
     /// One of the reactor's inputs (CSTR plants only; `Tjf` is [`Signal::Disturbance`]).
     Reactor(CstrInput),
 }
@@ -292,7 +355,7 @@ impl Loop {
         }
     }
 
-    /// With one more step input.
+    /// With one more input.
     pub fn with_input(mut self, input: Input) -> Self {
         self.inputs.push(input);
         self
@@ -304,13 +367,13 @@ impl Loop {
         self
     }
 
-    /// The value of one input signal at time `t`: the sum of its steps at or before `t`
-    /// (right-continuous), i.e. the offset of that input from its initial value.
+    /// The value of one input signal at time `t`: the sum of its inputs at `t`
+    /// (right-continuous), i.e. the offset of that signal from its initial value.
     pub fn signal_value(&self, signal: Signal, t: f64) -> f64 {
         self.inputs
             .iter()
-            .filter(|i| i.signal == signal && i.at <= t)
-            .fold(0.0, |acc, i| acc + i.value)
+            .filter(|i| i.signal == signal)
+            .fold(0.0, |acc, i| acc + i.value_at(t))
     }
 
     /// Parses a scenario (TOML) into a loop ([`crate::sim::scenario::Scenario`]).

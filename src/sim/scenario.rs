@@ -12,9 +12,7 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
 use crate::models::cstr::{CstrInput, CstrParams, CstrPlant};
-use crate::sim::model::{
-    Controller, Input, LinearPlant, Loop, PlantModel, Predictor, Signal, SimOptions,
-};
+use crate::sim::model::{Controller, LinearPlant, Loop, PlantModel, Predictor, Signal, SimOptions};
 use serde::Deserialize;
 
 pub use crate::sim::model::ReferenceGain;
@@ -27,7 +25,8 @@ pub struct Scenario {
     pub plant: PlantSpec,
     /// `[controller]`.
     pub controller: ControllerSpec,
-    /// `[[input]]`: steps in the reference or the disturbance.
+    /// `[[input]]`: steps, ramps, sines, pwl and noise in the reference, the disturbance or
+    /// the measurement.
     #[serde(default)]
     pub input: Vec<InputStep>,
     /// `[simulation]`.
@@ -133,22 +132,49 @@ pub struct PidSpec {
     pub u_max: Option<f64>,
 }
 
-/// `[[input]]`: a step.
+/// `[[input]]`: one input, a step by default; the other shapes and their keys are in
+/// [`crate::sim::input_spec`] (a key of another shape is an error naming it).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
-    /// `"reference"` (step in r) or `"disturbance"` (step added to the plant input).
+    /// `"reference"` (r), `"disturbance"` (added to the plant input) or `"measurement"`
+    /// (added to the measured y the controller sees).
     pub kind: InputKind,
-    /// Time of the step.
-    pub at: f64,
-    /// Size of the step (added to the signal's previous value).
-    pub value: f64,
+    /// `"step" | "ramp" | "sine" | "pwl" | "noise"` (default `"step"`).
+    #[serde(default)]
+    pub shape: InputShape,
+    /// Start time (required for a step; default 0 for ramp, sine and noise; not with pwl,
+    /// whose points carry their times).
+    pub at: Option<f64>,
+    /// Step only: size of the step (added to the signal's previous value).
+    pub value: Option<f64>,
+    /// Ramp only: slope, signal units per time unit.
+    pub slope: Option<f64>,
+    /// Sine only: amplitude.
+    pub amplitude: Option<f64>,
+    /// Sine only: angular frequency ω in rad per time unit.
+    pub frequency_rad: Option<f64>,
+    /// Sine only: phase φ in rad at the start (default 0).
+    pub phase_rad: Option<f64>,
+    /// Pwl only: `[[t, value], ...]`, t strictly increasing and ≥ 0.
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Pwl only: a CSV file with columns `t,value` (path relative to the scenario file).
+    pub file: Option<String>,
+    /// Noise only: standard deviation σ (≥ 0).
+    pub std: Option<f64>,
+    /// Noise only: hold time of each sample (> 0; default `simulation.output_step`).
+    pub sample_time: Option<f64>,
+    /// Noise only: the seed of its random stream (default 0).
+    pub seed: Option<u64>,
     /// `model = "cstr"` disturbances only: which reactor input steps (`Tjf`, `F`, `Fjf`, `CAf`,
     /// `Tf`); default: added to the manipulated input T_jf like any disturbance.
     pub input: Option<String>,
+    /// The points read from `file` (filled in when the scenario is read).
+    #[serde(skip)]
+    pub file_points: Option<Vec<(f64, f64)>>,
 }
 
-/// Which signal a step acts on.
+/// Which signal an input acts on.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum InputKind {
@@ -156,6 +182,25 @@ pub enum InputKind {
     Reference,
     /// A disturbance added to the plant input.
     Disturbance,
+    /// An offset of the measured output the controller sees (not of the plant output).
+    Measurement,
+}
+
+/// The time course of an input ([`crate::sim::waveform`]).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum InputShape {
+    /// A step of `value` at `at`.
+    #[default]
+    Step,
+    /// A ramp of `slope` from `at`.
+    Ramp,
+    /// `amplitude·sin(frequency_rad·(t − at) + phase_rad)` from `at`.
+    Sine,
+    /// Piecewise linear through `points` or the rows of `file`.
+    Pwl,
+    /// Zero-order-held white Gaussian noise (`std`, `sample_time`, `seed`).
+    Noise,
 }
 
 /// `[simulation]`.
@@ -210,7 +255,17 @@ impl Scenario {
     /// assert!(err.to_string().contains("plant") || err.to_string().contains("controller"));
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Scenario> {
-        let s: Scenario = toml::from_str(text).map_err(|e| {
+        Scenario::from_toml_str_in(text, None)
+    }
+
+    /// As [`Scenario::from_toml_str`], with the files the scenario names (pwl inputs' `file`)
+    /// relative to `base` (the scenario file's folder; `None`: the working directory).
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str`], and [`Error::Scenario`] naming `input[i].file` when a
+    /// file cannot be read or parsed.
+    pub fn from_toml_str_in(text: &str, base: Option<&std::path::Path>) -> Result<Scenario> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
             let key = e
                 .span()
                 .map(|sp| key_at(text, sp.start))
@@ -229,6 +284,7 @@ impl Scenario {
             };
             Error::scenario(key, msg)
         })?;
+        crate::sim::input_spec::read_files(&mut s.input, base)?;
         s.validate()?;
         Ok(s)
     }
@@ -242,7 +298,7 @@ impl Scenario {
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::invalid("SCENARIO", format!("cannot read {}: {e}", path.display()))
         })?;
-        Scenario::from_toml_str(&text)
+        Scenario::from_toml_str_in(&text, path.parent())
     }
 
     /// The meaning checks that TOML's shape cannot express.
@@ -395,7 +451,7 @@ impl Scenario {
             }
         }
         for (i, inp) in self.input.iter().enumerate() {
-            nonneg(&format!("input[{i}].at"), inp.at)?;
+            inp.validate(i, self.simulation.t_end)?;
             if let Some(name) = &inp.input {
                 let ok = p.model.is_some() && inp.kind == InputKind::Disturbance;
                 if !ok {
@@ -410,12 +466,6 @@ impl Scenario {
                         format!("unknown CSTR input `{name}` (known: Tjf, F, Fjf, CAf, Tf)"),
                     ));
                 }
-            }
-            if !inp.value.is_finite() {
-                return Err(Error::scenario(
-                    format!("input[{i}].value"),
-                    "must be finite",
-                ));
             }
         }
         let s = &self.simulation;
@@ -533,14 +583,14 @@ impl Scenario {
         let inputs = self
             .input
             .iter()
-            .map(|i| Input {
-                at: i.at,
-                value: i.value,
-                signal: match (i.kind, i.input.as_deref().and_then(|n| n.parse().ok())) {
+            .map(|i| {
+                let signal = match (i.kind, i.input.as_deref().and_then(|n| n.parse().ok())) {
                     (InputKind::Reference, _) => Signal::Reference,
+                    (InputKind::Measurement, _) => Signal::Measurement,
                     (InputKind::Disturbance, None | Some(CstrInput::Tjf)) => Signal::Disturbance,
                     (InputKind::Disturbance, Some(u)) => Signal::Reactor(u),
-                },
+                };
+                i.to_input(signal, self.simulation.output_step)
             })
             .collect();
         let s = &self.simulation;

@@ -3,9 +3,13 @@
 //! `stepinfo`.
 //!
 //! A run is cut into **events**: one per time at which step inputs act (the reference step,
-//! then each disturbance), each with the window up to the next event or `t_end`. Every event
-//! is measured against its **final value** `y_f`:
-//! - *equilibrium*: for a linear plant, the equilibrium of the loop with the inputs that act
+//! then each disturbance), each with the window up to the next event or `t_end`. Only steps
+//! make events: a ramp, a sine or a piecewise-linear input has no final value and hence no
+//! settling time, so an event whose window such an input acts in is not measured at all (a
+//! run with only such inputs has no events); measurement noise (mean zero) leaves the final
+//! value as it is, and the settled test then reads the noisy y. Every event is measured
+//! against its **final value** `y_f`:
+//! - *equilibrium*: for a linear plant, the equilibrium of the loop with the step inputs that act
 //!   after the event (the closed-loop DC gain times the inputs), computed from the assembled
 //!   loop, not read off the last sample; for output limits, only when the equilibrium's
 //!   control lies inside them;
@@ -31,7 +35,7 @@
 
 use crate::sim::closed_loop::ClosedLoop;
 use crate::sim::dde::DdeSystem;
-use crate::sim::model::{Controller, Loop, PlantModel, Signal};
+use crate::sim::model::{Controller, Loop, PlantModel, Shape, Signal};
 use crate::sim::run::Sample;
 
 /// Half-width of the settling band, relative to the event's scale (2 %).
@@ -235,19 +239,33 @@ fn slope(s: &[Sample]) -> f64 {
 /// (kept only when its control lies inside the limits, if any). The reactor gets no exact
 /// final value (its trajectory is measured instead).
 pub fn events(lp: &Loop) -> Vec<Event> {
-    let mut times: Vec<f64> = lp.inputs.iter().map(|i| i.at).collect();
+    let steps = || lp.inputs.iter().filter(|i| i.shape.is_step());
+    let mut times: Vec<f64> = steps().map(|i| i.at).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
     if times.is_empty() {
         times.push(0.0);
     }
+    // Ramps, sines and pwl inputs have no final value: an event whose window they act in has
+    // no step-response figures (noise, of mean zero, leaves the final value as it is).
+    let tracking_from = lp
+        .inputs
+        .iter()
+        .filter(|i| !i.shape.is_step() && !matches!(i.shape, Shape::Noise { .. }))
+        .map(|i| i.at)
+        .fold(f64::INFINITY, f64::min);
+    let until = |k: usize| times.get(k + 1).copied().unwrap_or(lp.options.t_end);
+    let times: Vec<f64> = (0..times.len())
+        .filter(|&k| tracking_from >= until(k))
+        .map(|k| times[k])
+        .collect();
     let linear = matches!(lp.plant, PlantModel::Linear(_));
     let equilibrium = if linear { Equilibrium::of(lp) } else { None };
     times
         .iter()
         .map(|&at| {
             let mut names: Vec<String> = Vec::new();
-            for i in lp.inputs.iter().filter(|i| i.at == at) {
+            for i in steps().filter(|i| i.at == at) {
                 let n = signal_name(i.signal);
                 if !names.iter().any(|x| x == n) {
                     names.push(n.to_string());
@@ -273,6 +291,7 @@ pub fn signal_name(s: Signal) -> &'static str {
     match s {
         Signal::Reference => "reference",
         Signal::Disturbance => "disturbance",
+        Signal::Measurement => "measurement",
         Signal::Reactor(u) => u.name(),
     }
 }
@@ -287,6 +306,7 @@ struct Equilibrium {
 impl Equilibrium {
     fn of(lp: &Loop) -> Option<Equilibrium> {
         let mut free = lp.clone();
+        free.inputs.retain(|i| i.shape.is_step());
         let limits = match &mut free.controller {
             Controller::Pid(p) => p.limits.take(),
             Controller::Predictor(p) => p.outer.as_mut().and_then(|o| o.limits.take()),
