@@ -83,12 +83,12 @@ pub enum PlotKind {
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
     },
-    /// Time response of a scenario file: y, r and ŷ; u; and the prediction error ŷ − y when
-    /// the controller has a predictor.
+    /// Time response of one or more scenario files, overlaid (legend: the file stems): y, r
+    /// and ŷ; u; and the prediction error ŷ − y when a controller has a predictor.
     Response {
-        /// The scenario (TOML).
-        #[arg(value_name = "SCENARIO.toml")]
-        scenario: PathBuf,
+        /// The scenarios (TOML), one or more.
+        #[arg(value_name = "SCENARIO.toml", required = true, num_args = 1..)]
+        scenarios: Vec<PathBuf>,
         /// Output file (.svg, or .png for PNG).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -163,30 +163,56 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             };
             (stability_chart_figure(&data, &fopts)?, out)
         }
-        PlotKind::Response { scenario, out } => {
-            let lp = Loop::from_file(scenario)?;
-            let res = lp
-                .simulate()
-                .with_context(|| format!("simulating {}", scenario.display()))?;
-            let name = scenario
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "scenario".into());
+        PlotKind::Response { scenarios, out } => {
+            // Every file is read and checked before anything is simulated.
+            let loops = scenarios
+                .iter()
+                .map(|p| Loop::from_file(p))
+                .collect::<delaystab::Result<Vec<_>>>()?;
+            let mut names: Vec<String> = Vec::new();
+            let mut results = Vec::new();
+            for (p, lp) in scenarios.iter().zip(&loops) {
+                let res = lp
+                    .simulate()
+                    .with_context(|| format!("simulating {}", p.display()))?;
+                names.push(stem_label(p, &names));
+                results.push(res);
+            }
             let opts = ResponseOptions {
-                title: format!("Closed-loop response: {name}"),
+                title: format!("Closed-loop response: {}", names.join(", ")),
                 error: true,
                 ..ResponseOptions::default()
             };
-            let run = ResponseRun {
-                label: &name,
-                samples: &res.samples,
-            };
-            (response_figure(&[run], &opts)?, out)
+            let runs: Vec<ResponseRun> = names
+                .iter()
+                .zip(&results)
+                .map(|(name, res)| ResponseRun {
+                    label: name,
+                    samples: &res.samples,
+                })
+                .collect();
+            (response_figure(&runs, &opts)?, out)
         }
     };
     fig.write(out)
         .with_context(|| format!("writing {}", out.display()))?;
     Ok(format!("wrote {}\n{}\n", out.display(), fig.caption))
+}
+
+/// The legend label of a scenario: its file stem, made unique with ` (2)`, ` (3)`, ... when
+/// two files share a stem.
+fn stem_label(path: &std::path::Path, taken: &[String]) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
+    let mut label = stem.clone();
+    let mut k = 2;
+    while taken.contains(&label) {
+        label = format!("{stem} ({k})");
+        k += 1;
+    }
+    label
 }
 
 #[cfg(test)]

@@ -279,14 +279,22 @@ pub fn simulation(out: &mut String, run: &LoopRun) -> Result<()> {
         writeln!(out, "predictor: F = {f:?}, N̄ = {nbar}")?;
     }
     let s = &r.summary;
-    writeln!(out, "peak y = {:.6} at t = {:.4}", s.peak, s.peak_time)?;
-    match s.settling_time {
-        Some(t) => writeln!(out, "settling time (2 %) = {t:.4}")?,
-        None => writeln!(out, "settling time (2 %): not settled within t_end")?,
-    }
-    match s.steady_state_error {
-        Some(e) => writeln!(out, "steady-state error r − y = {e:.6e}")?,
-        None => writeln!(out, "steady-state error: not settled within t_end")?,
+    if s.events.is_empty() {
+        writeln!(
+            out,
+            "step-response figures: none (they are measured for step inputs only; a ramp, sine \
+             or pwl input has no final value and no settling time)"
+        )?;
+    } else {
+        writeln!(out, "peak y = {:.6} at t = {:.4}", s.peak, s.peak_time)?;
+        match s.settling_time {
+            Some(t) => writeln!(out, "settling time (2 %) = {t:.4}")?,
+            None => writeln!(out, "settling time (2 %): not settled within t_end")?,
+        }
+        match s.steady_state_error {
+            Some(e) => writeln!(out, "steady-state error r − y = {e:.6e}")?,
+            None => writeln!(out, "steady-state error: not settled within t_end")?,
+        }
     }
     for e in &s.events {
         let opt =

@@ -60,9 +60,12 @@ impl Table {
     }
 }
 
-/// The `simulate --csv` table: `t,r,y,u,d` plus `y_hat,e_y` for the predictor, plus one
-/// column `d_<input>` per reactor input that a disturbance acts on (`d_Tf`, `d_F`, `d_Fjf`,
-/// `d_CAf`; a step on `Tjf` is `d` itself): the offset of that input from its steady value.
+/// The `simulate --csv` table: `t,r,y,u,d` plus `y_hat,e_y` for the predictor, plus `n` (the
+/// measurement offset: noise or bias, the controller sees `y + n`; `y` is the plant output)
+/// when an input acts on the measurement, plus one column `d_<input>` per reactor input that
+/// a disturbance acts on (`d_Tf`, `d_F`, `d_Fjf`, `d_CAf`; one on `Tjf` is `d` itself): the
+/// offset of that input from its steady value. `r`, `d`, `n` and `d_<input>` are the sums of
+/// every input on that signal, whatever its shape (step, ramp, sine, pwl, noise).
 ///
 /// # Example
 /// ```
@@ -89,6 +92,14 @@ pub fn simulation(run: &LoopRun) -> String {
     if pred {
         header.extend(["y_hat".to_string(), "e_y".to_string()]);
     }
+    let meas = run
+        .definition
+        .inputs
+        .iter()
+        .any(|i| i.signal == Signal::Measurement);
+    if meas {
+        header.push("n".to_string());
+    }
     header.extend(reactor.iter().map(|u| format!("d_{}", u.name())));
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new(&h);
@@ -96,6 +107,9 @@ pub fn simulation(run: &LoopRun) -> String {
         let mut row = vec![x.t, x.r, x.y, x.u, x.d];
         if pred {
             row.extend([x.y_hat, x.e_y]);
+        }
+        if meas {
+            row.push(run.definition.signal_value(Signal::Measurement, x.t));
         }
         row.extend(
             reactor

@@ -884,13 +884,17 @@ pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Resu
             panels.push(Panel::new(opts.e_label.clone(), series));
         }
     }
-    // Disturbance steps of the first run.
-    let steps: Vec<(f64, f64)> = runs[0]
+    // Disturbance steps of the first run (none marked when d changes at more than a few
+    // samples: a ramp, sine or noise disturbance, not steps).
+    let mut steps: Vec<(f64, f64)> = runs[0]
         .samples
         .windows(2)
         .filter(|w| w[1].d != w[0].d)
         .map(|w| (w[1].t, w[1].d))
         .collect();
+    if steps.len() > 8 {
+        steps.clear();
+    }
     for (pi, p) in panels.iter_mut().enumerate() {
         for (i, &(t, d)) in steps.iter().enumerate() {
             let lbl = if i == 0 && pi == 0 {

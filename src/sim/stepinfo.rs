@@ -62,6 +62,9 @@ pub struct Event {
     pub label: String,
     /// The exact final value, when the loop's equilibrium is known.
     pub final_value: Option<f64>,
+    /// False when a ramp, sine or pwl input acts in the event's window: it still ends the
+    /// previous window, but gets no figures of merit.
+    pub measured: bool,
 }
 
 /// The figures of merit of one event (see the module docs for every definition).
@@ -108,7 +111,7 @@ pub struct StepInfo {
 /// let s: Vec<Sample> = (0..=10_000).map(|i| { let t = i as f64 * 1e-3;
 ///     Sample { t, r: 1.0, y: 1.0 - (-t).exp(), u: 0.0, d: 0.0, y_hat: f64::NAN, e_y: f64::NAN } })
 ///     .collect();
-/// let ev = Event { at: 0.0, label: "reference".into(), final_value: Some(1.0) };
+/// let ev = Event { at: 0.0, label: "reference".into(), final_value: Some(1.0), measured: true };
 /// let info = &step_info(&s, &[ev])[0];
 /// assert!(info.settled && (info.settling_time.unwrap() - 50f64.ln()).abs() < 1e-6);
 /// ```
@@ -119,6 +122,9 @@ pub fn step_info(samples: &[Sample], events: &[Event]) -> Vec<StepInfo> {
     (0..ev.len())
         .filter_map(|i| {
             let until = ev.get(i + 1).map_or(t_end, |e| e.at);
+            if !ev[i].measured {
+                return None;
+            }
             measure(samples, ev[i], until)
         })
         .collect()
@@ -255,15 +261,12 @@ pub fn events(lp: &Loop) -> Vec<Event> {
         .map(|i| i.at)
         .fold(f64::INFINITY, f64::min);
     let until = |k: usize| times.get(k + 1).copied().unwrap_or(lp.options.t_end);
-    let times: Vec<f64> = (0..times.len())
-        .filter(|&k| tracking_from >= until(k))
-        .map(|k| times[k])
-        .collect();
     let linear = matches!(lp.plant, PlantModel::Linear(_));
     let equilibrium = if linear { Equilibrium::of(lp) } else { None };
     times
         .iter()
-        .map(|&at| {
+        .enumerate()
+        .map(|(k, &at)| {
             let mut names: Vec<String> = Vec::new();
             for i in steps().filter(|i| i.at == at) {
                 let n = signal_name(i.signal);
@@ -280,6 +283,7 @@ pub fn events(lp: &Loop) -> Vec<Event> {
                 at,
                 label,
                 final_value: equilibrium.as_ref().and_then(|e| e.output_after(at)),
+                measured: tracking_from >= until(k),
             }
         })
         .collect()
