@@ -1,8 +1,9 @@
 //! The typed closed loop: what a scenario file describes, as a value that code builds and
 //! changes directly (issue 8, item 1).
 //!
-//! A [`Loop`] is a plant, a controller, inputs (steps, ramps, sines, pwl, noise) and integration options. Everything that
-//! runs or analyses a loop takes `&Loop` ([`Loop::simulate`], [`Loop::spectrum`],
+//! A [`Loop`] is a plant, a controller, inputs (steps, ramps, sines, pwl, noise) and
+//! integration options. Everything that runs or analyses a loop takes `&Loop`
+//! ([`Loop::simulate`], [`Loop::spectrum`],
 //! `analysis::robust`, `analysis::sweep`, the report, all above `sim`); a perturbation is a
 //! change of a field. TOML files are one way to build a loop
 //! ([`crate::sim::scenario::Scenario::into_loop`]); [`Loop::assemble`] compiles it into the

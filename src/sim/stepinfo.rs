@@ -9,8 +9,8 @@
 //! run with only such inputs has no events); measurement noise (mean zero) leaves the final
 //! value as it is, and the settled test then reads the noisy y. Every event is measured
 //! against its **final value** `y_f`:
-//! - *equilibrium*: for a linear plant, the equilibrium of the loop with the step inputs that act
-//!   after the event (the closed-loop DC gain times the inputs), computed from the assembled
+//! - *equilibrium*: for a linear plant, the equilibrium of the loop with the step inputs that
+//!   act after the event (the closed-loop DC gain times the inputs), computed from the assembled
 //!   loop, not read off the last sample; for output limits, only when the equilibrium's
 //!   control lies inside them;
 //! - *trajectory*: otherwise (the nonlinear reactor), the mean of y over the last quarter of
