@@ -18,7 +18,8 @@ pub struct Sample {
     pub t: f64,
     /// Reference r.
     pub r: f64,
-    /// Measured output y = C x(t − τ).
+    /// Plant output y = C x(t − τ) (the controller sees `y + n` when an input acts on the
+    /// measurement; `n` is the column of that name in `simulate --csv`).
     pub y: f64,
     /// Plant input u (without the disturbance).
     pub u: f64,
