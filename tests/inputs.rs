@@ -369,3 +369,19 @@ fn bad_inputs_name_their_key() {
     assert!(matches!(bad.assemble(), Err(Error::Scenario { key, .. }) if key == "input[0].std"));
     assert_eq!(Shape::default(), Shape::Step);
 }
+
+/// Every kink and jump is declared to the integrator as a breaking point: a ramp's and a
+/// sine's start, each pwl point, each noise sample time up to t_end.
+#[test]
+fn kinks_and_jumps_are_breaking_points() {
+    use delaystab::sim::dde::DdeSystem;
+    let lp = Loop::from_toml_str(&toml(2.0, 1.0, 0.2, 3.0, "", 1.0, 0.01))
+        .unwrap()
+        .with_input(Input::ramp(Signal::Reference, 0.37, 1.0))
+        .with_input(Input::sine(Signal::Disturbance, 0.61, 1.0, 2.0, 0.0))
+        .with_input(Input::pwl(Signal::Reference, vec![(0.1, 0.0), (0.45, 1.0)]))
+        .with_input(Input::noise(Signal::Measurement, 0.5, 0.1, 0.25, 3));
+    let mut b = lp.assemble().unwrap().discontinuities();
+    b.sort_by(f64::total_cmp);
+    assert_eq!(b, vec![0.1, 0.37, 0.45, 0.5, 0.61, 0.75, 1.0]);
+}
