@@ -65,6 +65,31 @@ pub fn serialize_extended<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, 
     }
 }
 
+/// Reads what [`serialize_extended`] writes: a number, `"inf"`, `"-inf"`, or `null` (NaN).
+///
+/// # Errors
+/// Any other value.
+pub fn deserialize_extended<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    #[derive(serde::Deserialize)]
+    #[serde(untagged)]
+    enum Extended {
+        Number(f64),
+        Text(String),
+        Null(()),
+    }
+    match <Extended as serde::Deserialize>::deserialize(d)? {
+        Extended::Number(x) => Ok(x),
+        Extended::Null(()) => Ok(f64::NAN),
+        Extended::Text(t) => match t.as_str() {
+            "inf" => Ok(f64::INFINITY),
+            "-inf" => Ok(f64::NEG_INFINITY),
+            _ => Err(serde::de::Error::custom(format!(
+                "expected a number, \"inf\" or \"-inf\", got \"{t}\""
+            ))),
+        },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +111,26 @@ mod tests {
             serde_json::to_string(&t).unwrap(),
             r#"{"z":{"re":0.5,"im":2.0},"v":[{"re":-1.0,"im":0.0}]}"#
         );
+    }
+
+    #[test]
+    fn extended_reals_round_trip() {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        struct T(
+            #[serde(
+                serialize_with = "serialize_extended",
+                deserialize_with = "deserialize_extended"
+            )]
+            f64,
+        );
+        for x in [0.25, -3.0, f64::INFINITY, f64::NEG_INFINITY] {
+            let text = serde_json::to_string(&T(x)).unwrap();
+            let back: T = serde_json::from_str(&text).unwrap();
+            assert_eq!(back.0, x, "{text}");
+        }
+        let nan: T = serde_json::from_str("null").unwrap();
+        assert!(nan.0.is_nan());
+        assert!(serde_json::from_str::<T>("\"infinity\"").is_err());
     }
 
     #[test]

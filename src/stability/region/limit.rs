@@ -5,6 +5,7 @@ use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LimitMechanism {
     /// The first crossing frequency tends to 0: `φ′(0) = 0`, Lemma 2's bound.
     InterlacingAtZero,
@@ -53,8 +54,16 @@ pub struct Boundary {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThetaInterval {
     /// Lower end.
+    #[serde(
+        serialize_with = "crate::num::complex_json::serialize_extended",
+        deserialize_with = "crate::num::complex_json::deserialize_extended"
+    )]
     pub lo: f64,
     /// Upper end.
+    #[serde(
+        serialize_with = "crate::num::complex_json::serialize_extended",
+        deserialize_with = "crate::num::complex_json::deserialize_extended"
+    )]
     pub hi: f64,
 }
 
