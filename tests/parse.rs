@@ -169,7 +169,7 @@ fn round_trips_of_display() {
         1e6,
     )
     .unwrap_err();
-    assert!(e.to_string().contains("MAX_COEFFICIENT"), "{e}");
+    assert!(e.to_string().contains("above the limit 1e100"), "{e}");
     for p in plants {
         let text = p.to_string();
         let q = parse_plant(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
@@ -491,7 +491,7 @@ proptest! {
             }
             Err(Error::NotStrictlyProper { .. }) => {}
             // A mangled exponent (`…e59`) can take a coefficient past the named limit.
-            Err(Error::InvalidParameter { reason, .. }) if reason.contains("MAX_COEFFICIENT") => {}
+            Err(Error::InvalidParameter { reason, .. }) if reason.contains("the limit 1e") => {}
             Err(e) => return Err(TestCaseError::fail(format!("{s}: untyped {e:?}"))),
         }
     }

@@ -66,7 +66,7 @@ pub fn run(args: &RegionArgs) -> Result<String> {
         return Err(Error::invalid(
             "--zeta × --wn-over-a",
             format!(
-                "{} × {} = {total} points is above the limit MAX_REGION_POINTS = \
+                "{} × {} = {total} points is above the limit \
                  {MAX_REGION_POINTS}",
                 z.len(),
                 w.len()

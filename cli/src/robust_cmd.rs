@@ -82,10 +82,7 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     if !(3..=max).contains(&args.points) {
         return Err(delaystab::Error::invalid(
             "--points",
-            format!(
-                "must be between 3 and MAX_ROBUST_POINTS = {max}, got {}",
-                args.points
-            ),
+            format!("must be between 3 and {max}, got {}", args.points),
         )
         .into());
     }

@@ -152,7 +152,7 @@ fn every_subcommand_rejects_each_kind_of_bad_input() {
             vec![
                 "plot", "nyquist", P, "--gain", "2", "--w-min", "-1", "--out", svg,
             ],
-            "w_min",
+            "--w-min",
         ),
         (
             vec!["plot", "roots", P, "--gain", "1e300", "--out", svg],

@@ -3,7 +3,8 @@
 //! Ranges: every range or list flag accepts `LO:HI:N` with N = 1 (LO = HI), comma lists and
 //! negative values without `=`, and refuses N = 0, NaN and LO > HI with exit 2, nothing on
 //! stdout and a message ending in a newline. Magnitudes: values that would leave double
-//! precision or bounded time exit 2 naming the library's limit, never "numerical failure".
+//! precision or bounded time exit 2 stating the limit's value (each a named, documented
+//! constant of the library, e.g. `lti::MAX_LOOP_GAIN`), never "numerical failure".
 
 use std::process::Command;
 
@@ -140,77 +141,80 @@ fn extreme_magnitudes_are_input_errors_naming_the_limit() {
     let svg = f.join("x.svg").to_string_lossy().into_owned();
     let svg = svg.as_str();
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["roots", P, "--gain", "1e300"], "MAX_LOOP_GAIN"),
-        (vec!["roots", P, "--gain", "1e-300"], "MAX_LOOP_GAIN"),
+        (vec!["roots", P, "--gain", "1e300"], "1e8"),
+        (
+            vec!["roots", P, "--gain", "1e-300"],
+            "≥ 1e-8 (for this plant",
+        ),
         (
             vec!["roots", P, "--gain", "2", "--count", "1000000"],
             "MAX_ROOTS",
         ),
-        (vec!["margins", P, "--gain", "1e300"], "MAX_LOOP_GAIN"),
-        (vec!["margins", P, "--gain", "-1e-300"], "MAX_LOOP_GAIN"),
+        (vec!["margins", P, "--gain", "1e300"], "1e8"),
+        (vec!["margins", P, "--gain", "-1e-300"], "≥ 1e-8"),
+        (vec!["design", P, "--gain", "1e300", "--poles", "-1"], "1e8"),
+        (vec!["bode", P, "--gain", "1e300"], "1e8"),
         (
-            vec!["design", P, "--gain", "1e300", "--poles", "-1"],
-            "MAX_LOOP_GAIN",
+            vec!["bode", P, "--points", "100000000"],
+            "need 2 to 1000000 points",
         ),
-        (vec!["bode", P, "--gain", "1e300"], "MAX_LOOP_GAIN"),
-        (vec!["bode", P, "--points", "100000000"], "MAX_BODE_POINTS"),
-        (vec!["locus", P, "--points", "100000000"], "MAX_LOCUS_GAINS"),
+        (
+            vec!["locus", P, "--points", "100000000"],
+            "need 2 to 100000 gains",
+        ),
         (vec!["locus", P, "--count", "1000000"], "MAX_ROOTS"),
-        (vec!["locus", P, "--k-max", "1e300"], "MAX_LOOP_GAIN"),
-        (vec!["cstr", "--set", "Tjf=1e308"], "MAX_CSTR_TEMPERATURE"),
-        (vec!["cstr", "--set", "Tf=1e308"], "MAX_CSTR_TEMPERATURE"),
-        (vec!["cstr", "--set", "V=1e-308"], "MAX_CSTR_FACTOR"),
-        (vec!["cstr", "--set", "k0=1e300"], "MAX_CSTR_FACTOR"),
+        (vec!["locus", P, "--k-max", "1e300"], "1e8"),
+        (vec!["cstr", "--set", "Tjf=1e308"], "above the limit 1e4 °F"),
+        (vec!["cstr", "--set", "Tf=1e308"], "above the limit 1e4 °F"),
+        (vec!["cstr", "--set", "V=1e-308"], "more than 1e6 away"),
+        (vec!["cstr", "--set", "k0=1e300"], "more than 1e6 away"),
         (
             vec!["analyze", "--first-order", "1e300,1,0.1"],
-            "MAX_COEFFICIENT",
+            "above the limit 1e100",
         ),
         (
             vec!["analyze", "--first-order", "1e-300,1,0.1"],
-            "MAX_COEFFICIENT",
+            "below the limit 1e-100",
         ),
-        (vec!["analyze", "1/(s-1e120)"], "MAX_COEFFICIENT"),
-        (
-            vec!["analyze", "--first-order", "1,1,1e300"],
-            "MAX_DELAY_SCALE",
-        ),
+        (vec!["analyze", "1/(s-1e120)"], "above the limit 1e100"),
+        (vec!["analyze", "--first-order", "1,1,1e300"], "≤ 1e6"),
         (
             vec!["region", "--zeta", "0:1:1000", "--wn-over-a", "1:10:1000"],
-            "MAX_REGION_POINTS",
+            "above the limit 250000",
         ),
         (vec!["region", "--zeta", "0:1:100000000"], "1000000"),
-        (vec!["pid-region", P2, "--kp", "1e300"], "MAX_LOOP_GAIN"),
+        (vec!["pid-region", P2, "--kp", "1e300"], "1e8"),
         (
             vec!["pid-region", P2, "--kp", "2", "--range", "0:1e300,0:1"],
-            "MAX_LOOP_GAIN",
+            "1e8",
         ),
         (
             vec!["pid-region", P2, "--kp", "2", "--filter", "1e300"],
-            "MAX_FILTER_N",
+            "outside [1e-8, 1e8]",
         ),
         (
             vec!["plot", "chart", P, "--tau-max", "1e300", "--out", svg],
-            "MAX_DELAY_SCALE",
+            "≤ 1e6",
         ),
         (
             vec!["plot", "chart", P, "--k-max", "1e300", "--out", svg],
-            "MAX_LOOP_GAIN",
+            "1e8",
         ),
         (
             vec!["plot", "chart", P, "--nx", "100000", "--out", svg],
-            "MAX_RASTER_SIDE",
+            "1..=10000",
         ),
         (
             vec!["plot", "nyquist", P, "--gain", "1e300", "--out", svg],
-            "MAX_LOOP_GAIN",
+            "1e8",
         ),
         (
             vec!["plot", "roots", P, "--gain", "1e300", "--out", svg],
-            "MAX_LOOP_GAIN",
+            "1e8",
         ),
         (
             vec!["robust", "x.toml", "--points", "100000000"],
-            "MAX_ROBUST_POINTS",
+            "between 3 and 100000",
         ),
     ];
     expect_input_errors(&cases);

@@ -155,7 +155,7 @@ pub fn bode(plant: &Plant, k: f64, w_min: f64, w_max: f64, n: usize) -> Result<B
     if !(2..=MAX_BODE_POINTS).contains(&n) {
         return Err(Error::invalid(
             "--points",
-            format!("need 2 to MAX_BODE_POINTS = {MAX_BODE_POINTS} points, got {n}"),
+            format!("need 2 to {MAX_BODE_POINTS} points, got {n}"),
         ));
     }
     plant.check_gain_range(k)?;

@@ -153,7 +153,7 @@ impl Plant {
                     name,
                     format!(
                         "coefficient {c:e} (denominator made monic) is above the limit \
-                         MAX_COEFFICIENT = {MAX_COEFFICIENT:e}"
+                         {MAX_COEFFICIENT:e}"
                     ),
                 ));
             }
@@ -164,7 +164,7 @@ impl Plant {
                 "numerator",
                 format!(
                     "gain {gain:e} (denominator made monic) is below the limit \
-                     1/MAX_COEFFICIENT = {:e}",
+                     {:e}",
                     1.0 / MAX_COEFFICIENT
                 ),
             ));
@@ -468,7 +468,7 @@ impl Plant {
                 "gain",
                 format!(
                     "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
-                     (MAX_LOOP_GAIN = 1e8; for this plant |k| ≤ {limit:.3e})",
+                     (for this plant |k| ≤ {limit:.3e})",
                     k.abs()
                 ),
             ));
@@ -490,7 +490,7 @@ impl Plant {
     /// use delaystab::lti::Plant;
     /// let p = Plant::first_order(1.0, 1.0, 0.1).unwrap();
     /// assert!(p.check_gain_range(0.0).is_ok() && p.check_gain_range(1e-6).is_ok());
-    /// assert!(p.check_gain_range(1e-300).unwrap_err().to_string().contains("MAX_LOOP_GAIN"));
+    /// assert!(p.check_gain_range(1e-300).unwrap_err().to_string().contains("≥ 1e-8"));
     /// ```
     pub fn check_gain_range(&self, k: f64) -> Result<f64> {
         let k = self.check_loop_gain(k)?;
@@ -500,7 +500,7 @@ impl Plant {
                 "gain",
                 format!(
                     "|k| = {:.3e} is below the loop-gain limit |k|·|c_m|·ρ^(m−n) ≥ 1e-8 \
-                     (1/MAX_LOOP_GAIN; for this plant |k| ≥ {:.3e}, or k = 0): the closed-loop \
+                     (for this plant |k| ≥ {:.3e}, or k = 0): the closed-loop \
                      roots would leave for Re s → −∞ as ln|k|/τ",
                     k.abs(),
                     1.0 / (MAX_LOOP_GAIN * scale)

@@ -120,7 +120,7 @@ impl Grid {
         if n > MAX_GRID_NODES {
             return Err(Error::invalid(
                 name,
-                format!("N = {n} is above the limit MAX_GRID_NODES = {MAX_GRID_NODES}"),
+                format!("N = {n} is above the limit {MAX_GRID_NODES}"),
             ));
         }
         if lo > hi {
@@ -171,7 +171,7 @@ impl Grid {
             return Err(Error::invalid(
                 name,
                 format!(
-                    "{} values is above the limit MAX_GRID_NODES = {MAX_GRID_NODES}",
+                    "{} values is above the limit {MAX_GRID_NODES}",
                     values.len()
                 ),
             ));

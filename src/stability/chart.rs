@@ -119,7 +119,7 @@ impl ChartOptions {
             return Err(Error::invalid(
                 "tau_range",
                 format!(
-                    "τ_max = {t1:e} is beyond the limit τ·(1 + |p|max) ≤ MAX_DELAY_SCALE = 1e6 \
+                    "τ_max = {t1:e} is beyond the limit τ·(1 + |p|max) ≤ 1e6 \
                      (for this plant τ_max ≤ {:.3e})",
                     max / (1.0 + rho)
                 ),
@@ -153,7 +153,7 @@ impl ChartOptions {
             return Err(Error::invalid(
                 "nx/ny",
                 format!(
-                    "raster size must be 1..=MAX_RASTER_SIDE = {MAX_RASTER_SIDE} each, got {} × {}",
+                    "raster size must be 1..={MAX_RASTER_SIDE} each, got {} × {}",
                     self.nx, self.ny
                 ),
             ));

@@ -188,7 +188,7 @@ pub fn root_locus(plant: &Plant, opts: &LocusOptions) -> Result<RootLocus> {
     if !(2..=MAX_LOCUS_GAINS).contains(&points) {
         return Err(Error::invalid(
             "--points",
-            format!("need 2 to MAX_LOCUS_GAINS = {MAX_LOCUS_GAINS} gains, got {points}"),
+            format!("need 2 to {MAX_LOCUS_GAINS} gains, got {points}"),
         ));
     }
     if count == 0 {

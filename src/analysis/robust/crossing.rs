@@ -316,7 +316,7 @@ pub(super) fn check_points(points: usize) -> Result<()> {
     if !(3..=MAX_ROBUST_POINTS).contains(&points) {
         return Err(Error::invalid(
             "points",
-            format!("must be between 3 and MAX_ROBUST_POINTS = {MAX_ROBUST_POINTS}, got {points}"),
+            format!("must be between 3 and {MAX_ROBUST_POINTS}, got {points}"),
         ));
     }
     Ok(())

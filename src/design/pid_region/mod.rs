@@ -329,7 +329,7 @@ fn check_pid_gain(lp: &PidLoop, name: &str, v: f64) -> Result<()> {
         return Err(Error::invalid(
             name,
             format!(
-                "{v:e} is beyond the loop-gain limit MAX_LOOP_GAIN = 1e8 in the plant's units \
+                "{v:e} is beyond the loop-gain limit 1e8 in the plant's units \
                  (for this plant |{name}| ≤ {limit:.3e})"
             ),
         ));

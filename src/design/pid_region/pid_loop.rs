@@ -114,10 +114,7 @@ impl PidLoop {
             return Err(Error::invalid("N", format!("must be > 0, got {n}")));
         }
         if !(1.0 / MAX_FILTER_N..=MAX_FILTER_N).contains(&n) {
-            return Err(Error::invalid(
-                "N",
-                format!("{n:e} is outside [1/MAX_FILTER_N, MAX_FILTER_N] = [1e-8, 1e8]"),
-            ));
+            return Err(Error::invalid("N", format!("{n:e} is outside [1e-8, 1e8]")));
         }
         self.filter_n = Some(n);
         Ok(self)

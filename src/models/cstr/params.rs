@@ -30,9 +30,7 @@ impl Constraint {
         if self == Constraint::Temperature && x > MAX_CSTR_TEMPERATURE {
             return Err(Error::invalid(
                 name,
-                format!(
-                    "{x:e} °F is above the limit MAX_CSTR_TEMPERATURE = {MAX_CSTR_TEMPERATURE:e} °F"
-                ),
+                format!("{x:e} °F is above the limit {MAX_CSTR_TEMPERATURE:e} °F"),
             ));
         }
         if self != Constraint::Temperature
@@ -44,7 +42,7 @@ impl Constraint {
             return Err(Error::invalid(
                 name,
                 format!(
-                    "{x:e} is more than MAX_CSTR_FACTOR = {MAX_CSTR_FACTOR:e} away from its \
+                    "{x:e} is more than {MAX_CSTR_FACTOR:e} away from its \
                      table value {default}"
                 ),
             ));

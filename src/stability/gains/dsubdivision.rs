@@ -169,7 +169,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
             "delay",
             format!(
                 "τ = {tau:e} is {:.1e} times the plant's fastest time constant; the exact \
-                 analysis supports τ·(1 + |p|max) ≤ MAX_DELAY_SCALE = 1e6",
+                 analysis supports τ·(1 + |p|max) ≤ 1e6",
                 tau * (1.0 + rmax)
             ),
         ));

@@ -297,7 +297,7 @@ pub fn region_grid_rows(
             "zeta × wn_over_a",
             format!(
                 "{nz} × {} = {total} points is above the limit \
-                 MAX_REGION_POINTS = {MAX_REGION_POINTS}",
+                 {MAX_REGION_POINTS}",
                 rows.len()
             ),
         ));
