@@ -25,6 +25,7 @@ fn main() {
             seed: 1,
             simulate: true,
             threads: Some(threads),
+            ..Default::default()
         };
         let mut t_best = f64::INFINITY;
         for _ in 0..3 {

@@ -19,6 +19,7 @@ fn opts(samples: usize, spread: f64, threads: Option<usize>, simulate: bool) -> 
         seed: 42,
         simulate,
         threads,
+        ..Default::default()
     }
 }
 
@@ -183,7 +184,15 @@ fn shard_misuse_is_refused() {
     };
     inv(a.clone().finish());
     assert!(a.clone().merge(b).is_err());
-    let other = sweep_shard(&sc, &SweepOptions { seed: 9, ..o }, 6..10).unwrap();
+    let other = sweep_shard(
+        &sc,
+        &SweepOptions {
+            seed: 9,
+            ..o.clone()
+        },
+        6..10,
+    )
+    .unwrap();
     assert!(a.clone().merge(other).is_err());
     assert!(sweep_shard(&sc, &o, 5..11).is_err());
     assert!(
@@ -191,7 +200,7 @@ fn shard_misuse_is_refused() {
             &sc,
             &SweepOptions {
                 samples: usize::MAX,
-                ..o
+                ..o.clone()
             },
             None
         )
@@ -227,4 +236,189 @@ fn bad_options_and_progress() {
     };
     sweep(&sc, &opts(5, 0.1, None, false), Some(&cb)).unwrap();
     assert_eq!(n.into_inner(), 5);
+}
+
+/// The first-order loop `1/(s − 1)·e^(−0.5 s)`, `u = r − k y` (k = 1.5).
+fn first_order() -> Loop {
+    Loop::from_toml_str(include_str!("../bench/sweep_first_order.toml")).unwrap()
+}
+
+fn with_params(samples: usize, specs: &[&str]) -> SweepOptions {
+    SweepOptions {
+        samples,
+        seed: 5,
+        simulate: false,
+        params: specs
+            .iter()
+            .map(|s| ParamSpread::parse(s).unwrap())
+            .collect(),
+        ..Default::default()
+    }
+}
+
+/// Source: closed form for the first-order class. With `s − a + kα e^(−τs) = 0` (a = α = 1,
+/// τ = 0.5) a root crosses the imaginary axis at s = 0 for kα = a and at s = jω₀ for
+/// `kα = √(a² + ω₀²)` with `tan(ω₀τ) = ω₀/a`, `ω₀τ ∈ (0, π/2)` (Lemma 1's interval, aτ < 1):
+/// stable ⇔ `a < kα < √(a² + ω₀²)`. The fraction of stable samples of k uniform on
+/// [0.5, 3] equals the interval's measure in [0.5, 3] / 2.5 within 4 binomial SDs.
+#[test]
+fn gain_sweep_matches_the_exact_first_order_interval() {
+    let (a, tau) = (1.0f64, 0.5f64);
+    // ω₀ by bisection on tan(ωτ) − ω/a over (0, π/(2τ)).
+    let f = |w: f64| (w * tau).tan() - w / a;
+    let (mut lo, mut hi) = (1e-9, std::f64::consts::FRAC_PI_2 / tau - 1e-9);
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if f(m) > 0.0 { hi = m } else { lo = m }
+    }
+    let k_max = (a * a + lo * lo).sqrt();
+    let p = (k_max.min(3.0) - a.max(0.5)) / 2.5;
+    let n = 1500;
+    let r = sweep(
+        &first_order(),
+        &with_params(n, &["controller.gain=uniform:0.5:3"]),
+        None,
+    )
+    .unwrap();
+    let sd = (p * (1.0 - p) / n as f64).sqrt();
+    assert!(
+        (r.fraction_stable - p).abs() < 4.0 * sd,
+        "{} vs {p} ± {sd}",
+        r.fraction_stable
+    );
+    assert_eq!(r.parameters.len(), 1);
+    assert_eq!(r.parameters[0].nominal, 1.5);
+    // Only the gain varied: every worst case lies outside (1, k_max).
+    for w in &r.worst_cases {
+        let k = w.parameters[0].value;
+        assert!((0.5..=3.0).contains(&k) && !(a < k && k < k_max), "{k}");
+    }
+}
+
+/// Source: closed form — at fixed k > a the delay margin of `s − a + k e^(−τs)` is
+/// `τ_max = arccos(a/k)/√(k² − a²)` (the crossing at ω = √(k² − a²)); τ uniform on [0.3, 1]
+/// gives the fraction (τ_max − 0.3)/0.7 within 4 binomial SDs.
+#[test]
+fn delay_sweep_matches_the_exact_delay_margin() {
+    let (a, k) = (1.0f64, 1.5f64);
+    let tau_max = (a / k).acos() / (k * k - a * a).sqrt();
+    let p = (tau_max - 0.3) / 0.7;
+    let n = 1500;
+    let r = sweep(
+        &first_order(),
+        &with_params(n, &["plant.delay=uniform:0.3:1"]),
+        None,
+    )
+    .unwrap();
+    let sd = (p * (1.0 - p) / n as f64).sqrt();
+    assert!(
+        (r.fraction_stable - p).abs() < 4.0 * sd,
+        "{} vs {p} ± {sd}",
+        r.fraction_stable
+    );
+}
+
+/// Source: the laws' moments — normal draws (Box–Muller) have the given mean and SD within
+/// 4 standard errors; relative uniform draws lie in nominal·[1 − P, 1 + P]; fixed parameters
+/// stay nominal (the spectrum of the nominal loop where nothing varies).
+#[test]
+fn laws_and_fixed_parameters() {
+    let lp = first_order();
+    let n = 4000u64;
+    let o = with_params(
+        n as usize,
+        &["controller.gain=normal:1.5:0.1", "plant.a=uniform±10%"],
+    );
+    let s = sweep_samples(&lp, &o, 0..n).unwrap();
+    let g: Vec<f64> = s.iter().map(|x| x.values[0]).collect();
+    let mean = g.iter().sum::<f64>() / n as f64;
+    let var = g.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    assert!((mean - 1.5).abs() < 4.0 * 0.1 / (n as f64).sqrt(), "{mean}");
+    assert!(
+        (var.sqrt() - 0.1).abs() < 4.0 * 0.1 / (2.0 * n as f64).sqrt(),
+        "{}",
+        var.sqrt()
+    );
+    assert!(s.iter().all(|x| (0.9..=1.1).contains(&x.values[1])));
+    let none = sweep(
+        &lp,
+        &with_params(3, &["controller.gain=uniform:1.5:1.5"]),
+        None,
+    )
+    .unwrap();
+    assert_eq!(none.spectral_abscissa.min, none.nominal_spectral_abscissa);
+    assert_eq!(none.spectral_abscissa.max, none.nominal_spectral_abscissa);
+}
+
+/// Bad specifications and names are typed input errors.
+#[test]
+fn bad_param_specs_are_refused() {
+    for spec in [
+        "gain",
+        "plant.delay",
+        "foo.bar=uniform:0:1",
+        "plant.delay=uniform:1:0",
+        "plant.delay=normal:1:-1",
+        "plant.delay=uniform±5",
+        "plant.delay=triangle:0:1",
+        "plant.delay=uniform:0:inf",
+    ] {
+        assert!(
+            matches!(
+                ParamSpread::parse(spec),
+                Err(delaystab::Error::InvalidParameter { .. })
+            ),
+            "{spec}"
+        );
+    }
+    let lp = first_order();
+    for specs in [
+        &["plant.wn2=uniform:1:2"][..],
+        &["controller.pid.kp=uniform:1:2"],
+        &["plant.tau=uniform:0:1", "plant.delay=uniform:0:1"],
+    ] {
+        assert!(
+            matches!(
+                sweep(&lp, &with_params(4, specs), None),
+                Err(delaystab::Error::InvalidParameter { .. })
+            ),
+            "{specs:?}"
+        );
+    }
+}
+
+/// Above the exact limit the quantiles come from the bins and stay within the stated
+/// relative error of the exact type-7 quantiles of the same samples (a second computation
+/// from the records); min, max and mean stay exact; shards still equal the single run.
+#[test]
+fn large_sweep_quantiles_within_the_stated_accuracy() {
+    let lp = first_order();
+    let n = EXACT_LIMIT + 1500;
+    let o = SweepOptions {
+        samples: n,
+        spread: 0.16,
+        seed: 3,
+        simulate: false,
+        ..Default::default()
+    };
+    let r = sweep(&lp, &o, None).unwrap();
+    let rec = sweep_samples(&lp, &o, 0..n as u64).unwrap();
+    let sig: Vec<f64> = rec.iter().map(|s| s.spectral_abscissa).collect();
+    let q = Quantiles::of(&sig).unwrap();
+    let b = r.spectral_abscissa;
+    assert_eq!(b.relative_error, BIN_RELATIVE_ERROR);
+    assert_eq!((b.min, b.max, b.count), (q.min, q.max, n as u64));
+    assert!((b.mean - q.mean).abs() <= 1e-15 * q.mean.abs());
+    for (x, e) in [(b.p5, q.p5), (b.p50, q.p50), (b.p95, q.p95)] {
+        assert!(
+            (x - e).abs() <= b.relative_error * e.abs() * 1.01,
+            "{x} vs {e}"
+        );
+    }
+    let cut = 4321u64;
+    let m = sweep_shard(&lp, &o, cut..n as u64)
+        .unwrap()
+        .merge(sweep_shard(&lp, &o, 0..cut).unwrap())
+        .unwrap();
+    assert_eq!(m.finish().unwrap(), r);
 }

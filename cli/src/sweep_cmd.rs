@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use delaystab::analysis::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
+use delaystab::analysis::sweep::{
+    Distribution, MAX_SAMPLES, ParamSpread, Quantiles, SweepOptions, SweepReport, sweep,
+};
 use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab sweep`.
@@ -17,10 +19,12 @@ pub struct SweepArgs {
     /// The scenario (TOML): nominal plant, controller, inputs, horizon.
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
-    /// Number of samples.
+    /// Number of samples (1 to 10⁹; statistics stream in bounded memory; quantiles exact up
+    /// to 10 000 values, beyond within 2⁻¹¹ ≈ 0.049 % relative, from fixed log bins).
     #[arg(long, default_value_t = 1000)]
     pub samples: usize,
-    /// Relative spread: each parameter uniform in [1 − S, 1 + S] × nominal.
+    /// Relative spread: each plant parameter uniform in [1 − S, 1 + S] × nominal (when no
+    /// --param is given).
     #[arg(long, default_value_t = 0.16, allow_hyphen_values = true)]
     pub spread: f64,
     /// Seed of the random streams (results are identical for a seed, whatever the threads).
@@ -29,6 +33,15 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Vary this parameter with its own law (repeatable; then only the named parameters vary):
+    /// NAME=uniform:LO:HI, NAME=normal:MEAN:SD, NAME=uniform±P% (nominal·[1−P%, 1+P%]) or
+    /// NAME=normal±P% (mean nominal, SD P% of it); `+-` may replace `±`. NAME is plant.<p>
+    /// (alpha, a, 2zeta_wn, wn2, tau or plant.delay for the paper's classes; n<i>, d<i> for
+    /// other transfer functions) or controller.gain, controller.model_delay,
+    /// controller.pid.kp, controller.pid.ki, controller.pid.kd.
+    /// Example: --param plant.delay=uniform:0.2:0.3 --param controller.gain=normal:600:30
+    #[arg(long = "param", value_name = "NAME=DIST")]
+    pub params: Vec<String>,
     /// Skip the simulations (no settling times).
     #[arg(long)]
     pub no_sim: bool,
@@ -46,6 +59,13 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     if args.samples == 0 {
         return Err(delaystab::Error::invalid("--samples", "must be at least 1").into());
     }
+    if args.samples as u64 > MAX_SAMPLES {
+        return Err(delaystab::Error::invalid(
+            "--samples",
+            format!("at most {MAX_SAMPLES} samples, got {}", args.samples),
+        )
+        .into());
+    }
     if !(args.spread.is_finite() && (0.0..1.0).contains(&args.spread)) {
         return Err(delaystab::Error::invalid(
             "--spread",
@@ -56,6 +76,11 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     if args.threads == Some(0) {
         return Err(delaystab::Error::invalid("--threads", "must be at least 1").into());
     }
+    let params = args
+        .params
+        .iter()
+        .map(|p| ParamSpread::parse(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let lp = Loop::from_file(&args.scenario)?;
     let opts = SweepOptions {
         samples: args.samples,
@@ -63,6 +88,7 @@ pub fn run(args: &SweepArgs) -> Result<String> {
         seed: args.seed,
         simulate: !args.no_sim,
         threads: args.threads,
+        params,
     };
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(args.samples as u64);
@@ -82,32 +108,61 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     if args.json {
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");
     }
-    text(&rep)
+    text(&rep, !args.params.is_empty())
 }
 
 fn quant(o: &mut String, name: &str, q: &Quantiles) -> std::fmt::Result {
     writeln!(
         o,
-        "{name}: min {:.6}, p5 {:.6}, median {:.6}, p95 {:.6}, max {:.6}",
-        q.min, q.p5, q.p50, q.p95, q.max
-    )
+        "{name}: min {:.6}, p5 {:.6}, median {:.6}, p95 {:.6}, max {:.6}, mean {:.6}",
+        q.min, q.p5, q.p50, q.p95, q.max, q.mean
+    )?;
+    if q.relative_error > 0.0 {
+        writeln!(
+            o,
+            "  ({} values: quantiles from log bins, within {:.3} % of |value|; min, max, mean exact)",
+            q.count,
+            100.0 * q.relative_error
+        )?;
+    }
+    Ok(())
 }
 
-fn text(r: &SweepReport) -> Result<String> {
+fn text(r: &SweepReport, custom: bool) -> Result<String> {
     let mut o = String::new();
-    writeln!(
-        o,
-        "Monte Carlo sweep: {} samples, spread ±{} %, seed {}",
-        r.samples,
-        r.spread * 100.0,
-        r.seed
-    )?;
-    let names: Vec<String> = r
-        .parameters
-        .iter()
-        .map(|p| format!("{} = {}", p.name, p.nominal))
-        .collect();
-    writeln!(o, "uncertain parameters: {}", names.join(", "))?;
+    if custom {
+        writeln!(
+            o,
+            "Monte Carlo sweep: {} samples, seed {}",
+            r.samples, r.seed
+        )?;
+        let names: Vec<String> = r
+            .parameters
+            .iter()
+            .map(|p| {
+                let law = match p.distribution {
+                    Distribution::Uniform { lo, hi } => format!("uniform on [{lo}, {hi}]"),
+                    Distribution::Normal { mean, sd } => format!("normal({mean}, sd {sd})"),
+                };
+                format!("{} (nominal {}) ~ {law}", p.name, p.nominal)
+            })
+            .collect();
+        writeln!(o, "varied parameters: {}", names.join("; "))?;
+    } else {
+        writeln!(
+            o,
+            "Monte Carlo sweep: {} samples, spread ±{} %, seed {}",
+            r.samples,
+            r.spread * 100.0,
+            r.seed
+        )?;
+        let names: Vec<String> = r
+            .parameters
+            .iter()
+            .map(|p| format!("{} = {}", p.name, p.nominal))
+            .collect();
+        writeln!(o, "uncertain parameters: {}", names.join(", "))?;
+    }
     writeln!(
         o,
         "nominal spectral abscissa: {:.6}",

@@ -720,6 +720,7 @@ fn sweep(
         seed,
         simulate,
         threads,
+        ..Default::default()
     };
     let r = run(py, move || {
         delaystab::analysis::sweep::sweep(&l, &opts, None)

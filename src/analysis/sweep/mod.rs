@@ -44,9 +44,12 @@ use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub mod param;
 mod partial;
 mod stats;
 
+use param::{ControllerKey, draw};
+pub use param::{Distribution, ParamSpread, Spread};
 pub use partial::*;
 pub use stats::*;
 
@@ -55,7 +58,7 @@ pub use stats::*;
 pub const MAX_SAMPLES: u64 = 1_000_000_000;
 
 /// Options of [`sweep`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SweepOptions {
     /// Number of samples (≥ 1).
     pub samples: usize,
@@ -67,6 +70,9 @@ pub struct SweepOptions {
     pub simulate: bool,
     /// Worker threads (`None`: rayon's global pool).
     pub threads: Option<usize>,
+    /// The parameters to vary and their laws ([`param`] docs); empty: every plant parameter
+    /// uniform within `±spread` of its nominal value.
+    pub params: Vec<ParamSpread>,
 }
 
 impl Default for SweepOptions {
@@ -78,6 +84,7 @@ impl Default for SweepOptions {
             seed: 1,
             simulate: true,
             threads: None,
+            params: Vec::new(),
         }
     }
 }
@@ -89,6 +96,8 @@ pub struct SweepParameter {
     pub name: String,
     /// Nominal value.
     pub nominal: f64,
+    /// Its law in the sweep.
+    pub distribution: Distribution,
 }
 
 /// One Monte Carlo sample.
@@ -207,12 +216,106 @@ enum Param {
     },
 }
 
-/// The uncertain parameters of a loop's plant (module docs).
+/// The parameters a sweep with `opts` varies, with their nominal values and laws (module
+/// docs and [`param`]).
 ///
 /// # Errors
-/// [`Error::Scenario`] if the plant is not a linear transfer function.
-pub fn sweep_parameters(lp: &Loop) -> Result<Vec<SweepParameter>> {
-    Ok(parametrize(lp)?.1)
+/// [`Error::Scenario`] if the plant is not a linear transfer function;
+/// [`Error::InvalidParameter`] (`--param`) for an unknown or repeated name, or a controller
+/// key this controller does not have.
+pub fn sweep_parameters(lp: &Loop, opts: &SweepOptions) -> Result<Vec<SweepParameter>> {
+    let (_, plant) = parametrize(lp)?;
+    Ok(varied(lp, plant, opts)?.1)
+}
+
+/// What a varied parameter sets.
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    /// Index into the plant's parameter vector.
+    Plant(usize),
+    Controller(ControllerKey),
+}
+
+/// One varied parameter: its target and law (`relative`: today's default factor draw).
+#[derive(Debug, Clone)]
+struct Varied {
+    target: Target,
+    law: Distribution,
+    relative: Option<f64>,
+}
+
+fn varied(
+    lp: &Loop,
+    plant: Vec<SweepParameter>,
+    opts: &SweepOptions,
+) -> Result<(Vec<Varied>, Vec<SweepParameter>)> {
+    if opts.params.is_empty() {
+        let s = opts.spread;
+        return Ok(plant
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut p)| {
+                p.distribution = Spread::UniformRelative { r: s }.law(p.nominal);
+                (
+                    Varied {
+                        target: Target::Plant(i),
+                        law: p.distribution,
+                        relative: Some(s),
+                    },
+                    p,
+                )
+            })
+            .unzip());
+    }
+    let mut out: (Vec<Varied>, Vec<SweepParameter>) = (Vec::new(), Vec::new());
+    let mut seen: Vec<(bool, usize, Option<ControllerKey>)> = Vec::new();
+    for ps in &opts.params {
+        let bad = |why: String| Error::invalid("--param", format!("`{}`: {why}", ps.name));
+        let (target, nominal) = if let Some(short) = ps.name.strip_prefix("plant.") {
+            let short = if short == "delay" { "tau" } else { short };
+            let i = plant.iter().position(|p| p.name == short).ok_or_else(|| {
+                let names: Vec<String> =
+                    plant.iter().map(|p| format!("plant.{}", p.name)).collect();
+                bad(format!(
+                    "this plant's parameters are {} (and plant.delay)",
+                    names.join(", ")
+                ))
+            })?;
+            (Target::Plant(i), plant[i].nominal)
+        } else {
+            let key = ControllerKey::parse(&ps.name).ok_or_else(|| {
+                bad(
+                    "controller parameters are controller.gain, controller.model_delay, \
+                     controller.pid.kp, controller.pid.ki, controller.pid.kd"
+                        .into(),
+                )
+            })?;
+            let v = key
+                .get(lp)
+                .ok_or_else(|| bad("this scenario's controller has no such parameter".into()))?;
+            (Target::Controller(key), v)
+        };
+        let id = match target {
+            Target::Plant(i) => (true, i, None),
+            Target::Controller(k) => (false, 0, Some(k)),
+        };
+        if seen.contains(&id) {
+            return Err(bad("given twice".into()));
+        }
+        seen.push(id);
+        let law = ps.spread.law(nominal);
+        out.0.push(Varied {
+            target,
+            law,
+            relative: None,
+        });
+        out.1.push(SweepParameter {
+            name: ps.name.clone(),
+            nominal,
+            distribution: law,
+        });
+    }
+    Ok(out)
 }
 
 fn parametrize(lp: &Loop) -> Result<(Param, Vec<SweepParameter>)> {
@@ -220,6 +323,10 @@ fn parametrize(lp: &Loop) -> Result<(Param, Vec<SweepParameter>)> {
     let p = |name: &str, nominal: f64| SweepParameter {
         name: name.into(),
         nominal,
+        distribution: Distribution::Uniform {
+            lo: nominal,
+            hi: nominal,
+        },
     };
     let tau = plant.delay();
     Ok(match plant.paper_class() {
@@ -310,20 +417,27 @@ fn spectral_abscissa(lp: &ClosedLoop) -> Result<f64> {
     .spectral_abscissa)
 }
 
-fn run_sample(
-    base: &Loop,
-    param: &Param,
-    nominal: &[f64],
-    opts: &SweepOptions,
-    index: u64,
-) -> SweepSample {
+fn run_sample(su: &Setup, opts: &SweepOptions, index: u64) -> SweepSample {
     let mut rng = SplitMix64::for_sample(opts.seed, index);
-    let values: Vec<f64> = nominal
+    let values: Vec<f64> = su
+        .varied
         .iter()
-        .map(|v| v * (1.0 - opts.spread + 2.0 * opts.spread * rng.next_f64()))
+        .zip(&su.nominal)
+        .map(|(v, nom)| match v.relative {
+            Some(s) => nom * (1.0 - s + 2.0 * s * rng.next_f64()),
+            None => draw(&v.law, &mut rng),
+        })
         .collect();
     let outcome = (|| -> Result<(f64, Option<f64>)> {
-        let sample = sample_loop(base, param, &values)?;
+        let mut plant = su.plant_nominal.clone();
+        let mut base = su.base.clone();
+        for (v, &x) in su.varied.iter().zip(&values) {
+            match v.target {
+                Target::Plant(i) => plant[i] = x,
+                Target::Controller(k) => k.set(&mut base, x),
+            }
+        }
+        let sample = sample_loop(&base, &su.param, &plant)?;
         let lp = sample.assemble()?;
         let sigma = spectral_abscissa(&lp)?;
         if !sigma.is_finite() {
@@ -395,13 +509,17 @@ fn check_options(opts: &SweepOptions, range: &Range<u64>) -> Result<()> {
 struct Setup {
     base: Loop,
     param: Param,
+    plant_nominal: Vec<f64>,
+    varied: Vec<Varied>,
     parameters: Vec<SweepParameter>,
     nominal: Vec<f64>,
     nominal_spectral_abscissa: f64,
 }
 
-fn setup(lp: &Loop) -> Result<Setup> {
-    let (param, parameters) = parametrize(lp)?;
+fn setup(lp: &Loop, opts: &SweepOptions) -> Result<Setup> {
+    let (param, plant) = parametrize(lp)?;
+    let plant_nominal = plant.iter().map(|p| p.nominal).collect();
+    let (varied, parameters) = varied(lp, plant, opts)?;
     let mut base = lp.clone();
     base.pin_model()?;
     let nominal_spectral_abscissa = spectral_abscissa(&base.assemble()?)?;
@@ -409,6 +527,8 @@ fn setup(lp: &Loop) -> Result<Setup> {
     Ok(Setup {
         base,
         param,
+        plant_nominal,
+        varied,
         parameters,
         nominal,
         nominal_spectral_abscissa,
@@ -486,7 +606,7 @@ fn shard(
     progress: Option<&(dyn Fn(usize) + Sync)>,
 ) -> Result<SweepPartial> {
     check_options(opts, &range)?;
-    let su = setup(lp)?;
+    let su = setup(lp, opts)?;
     let empty = || SweepPartial::empty(opts, su.parameters.clone(), su.nominal_spectral_abscissa);
     let done = AtomicUsize::new(0);
     let work = || -> Result<SweepPartial> {
@@ -497,7 +617,7 @@ fn shard(
                 || Ok(empty()),
                 |acc: Result<SweepPartial>, i| {
                     let mut acc = acc?;
-                    let s = run_sample(&su.base, &su.param, &su.nominal, opts, i);
+                    let s = run_sample(&su, opts, i);
                     acc.push(s)?;
                     let k = done.fetch_add(1, Ordering::Relaxed) + 1;
                     if let Some(cb) = progress {
@@ -534,11 +654,11 @@ pub fn sweep_samples(
     samples: Range<u64>,
 ) -> Result<Vec<SweepSample>> {
     check_options(opts, &samples)?;
-    let su = setup(lp)?;
+    let su = setup(lp, opts)?;
     in_pool(opts.threads, || {
         samples
             .into_par_iter()
-            .map(|i| run_sample(&su.base, &su.param, &su.nominal, opts, i))
+            .map(|i| run_sample(&su, opts, i))
             .collect()
     })
 }

@@ -84,56 +84,71 @@ impl SweepPartial {
         }
     }
 
-    /// Adds one sample (its index must not be covered yet).
+    /// Adds one sample (in constant time and memory, apart from the sketch's bins).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (`partial`) if its index is already covered.
     pub(super) fn push(&mut self, s: SweepSample) -> Result<()> {
-        let mut one = SweepPartial {
-            covered: vec![[s.index, s.index + 1]],
-            ..SweepPartial::empty_like(self)
-        };
+        let i = s.index;
+        match self.covered.last_mut() {
+            Some(last) if last[1] == i => last[1] = i + 1,
+            Some(last) if last[1] > i => {
+                let pos = self.covered.partition_point(|r| r[1] <= i);
+                if self.covered.get(pos).is_some_and(|r| r[0] <= i) {
+                    return Err(Error::invalid(
+                        "partial",
+                        format!("sample {i} is already in the shard"),
+                    ));
+                }
+                self.covered.insert(pos, [i, i + 1]);
+                self.coalesce();
+            }
+            _ => self.covered.push([i, i + 1]),
+        }
         match s.error {
             Some(e) => {
-                one.failed = 1;
-                one.first_error = Some((s.index, e));
+                self.failed += 1;
+                if self.first_error.as_ref().is_none_or(|f| i < f.0) {
+                    self.first_error = Some((i, e));
+                }
             }
             None => {
-                one.sigma.add(s.spectral_abscissa);
+                self.sigma.add(s.spectral_abscissa);
                 if s.stable {
-                    one.stable = 1;
+                    self.stable += 1;
                     match s.settling_time {
-                        Some(t) => one.settling.add(t),
-                        None if self.simulate => one.unsettled = 1,
+                        Some(t) => self.settling.add(t),
+                        None if self.simulate => self.unsettled += 1,
                         None => {}
                     }
                 }
-                one.worst.push(Worst {
-                    index: s.index,
+                let w = Worst {
+                    index: i,
                     values: s.values,
                     spectral_abscissa: s.spectral_abscissa,
-                });
+                };
+                let pos = self
+                    .worst
+                    .partition_point(|x| worse(x, &w) == std::cmp::Ordering::Less);
+                if pos < WORST_KEPT {
+                    self.worst.insert(pos, w);
+                    self.worst.truncate(WORST_KEPT);
+                }
             }
         }
-        let me = std::mem::replace(self, SweepPartial::empty_like(self));
-        *self = me.merge(one)?;
         Ok(())
     }
 
-    fn empty_like(p: &SweepPartial) -> Self {
-        SweepPartial {
-            samples: p.samples,
-            spread: p.spread,
-            seed: p.seed,
-            simulate: p.simulate,
-            parameters: p.parameters.clone(),
-            nominal_spectral_abscissa: p.nominal_spectral_abscissa,
-            covered: Vec::new(),
-            stable: 0,
-            failed: 0,
-            unsettled: 0,
-            sigma: QuantileSketch::default(),
-            settling: QuantileSketch::default(),
-            worst: Vec::new(),
-            first_error: None,
+    /// Joins adjacent ranges of `covered` (sorted, disjoint).
+    fn coalesce(&mut self) {
+        let mut out: Vec<[u64; 2]> = Vec::with_capacity(self.covered.len());
+        for r in self.covered.drain(..) {
+            match out.last_mut() {
+                Some(last) if last[1] == r[0] => last[1] = r[1],
+                _ => out.push(r),
+            }
         }
+        self.covered = out;
     }
 
     /// Number of samples this partial holds.
