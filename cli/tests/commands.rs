@@ -157,3 +157,60 @@ fn sweep_prints_report_and_rejects_bad_spread() {
         "--no-sim",
     ]);
 }
+
+/// `sweep --param`: only the named parameters vary, each drawn from its law (checked against
+/// the law's support), the JSON names them with their laws; bad names, laws and an absurd
+/// `--samples` exit 2 with the flag named.
+#[test]
+fn sweep_param_varies_named_parameters_only() {
+    let sc = example("fig6_nominal.toml");
+    let (code, json, err) = run(&[
+        "sweep",
+        sc.as_str(),
+        "--samples",
+        "12",
+        "--no-sim",
+        "--json",
+        "--param",
+        "plant.delay=uniform:0.2:0.3",
+        "--param",
+        "controller.gain=uniform±5%",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let names: Vec<&str> = v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["plant.delay", "controller.gain"]);
+    assert_eq!(v["parameters"][1]["nominal"], 600.0);
+    for w in v["worst_cases"].as_array().unwrap() {
+        let tau = w["parameters"][0]["value"].as_f64().unwrap();
+        let k = w["parameters"][1]["value"].as_f64().unwrap();
+        assert!(
+            (0.2..=0.3).contains(&tau) && (570.0..=630.0).contains(&k),
+            "{w}"
+        );
+    }
+    for bad in [
+        "plant.zeta=uniform:0:1",
+        "controller.pid.kp=uniform:0:1",
+        "plant.delay=uniform:0.3:0.2",
+        "plant.delay=beta:1:2",
+    ] {
+        let (code, out, err) = run(&["sweep", sc.as_str(), "--no-sim", "--param", bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(
+            out.is_empty() && err.contains("--param") && err.ends_with('\n'),
+            "{err}"
+        );
+    }
+    let (code, _, err) = run(&["sweep", sc.as_str(), "--samples", "10000000000"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--samples") && err.contains("1000000000"),
+        "{err}"
+    );
+}
