@@ -257,3 +257,45 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(delay_robustness(&sc, &bad).is_err());
     assert!(delay_robustness(&sc, &opts(2)).is_err());
 }
+
+/// Source: closed forms of the first-order loop `s − a + kα e^(−τs)` (a = α = 1, τ = 0.5,
+/// k = 1.5): in k the stable set is `(a/α, √(a² + ω₀²)/α)` with `tan(ω₀τ) = ω₀/a`; in τ it is
+/// `[0, arccos(a/k)/√(k² − a²))`. `parameter_robustness` over `controller.gain` and
+/// `plant.delay` finds both ends to 1e-9.
+#[test]
+fn named_parameters_match_the_first_order_closed_forms() {
+    use delaystab::analysis::robust::{Mismatch, parameter_robustness};
+    let lp = Loop::from_toml_str(include_str!("../bench/sweep_first_order.toml")).unwrap();
+    let opts = RobustOptions {
+        points: 61,
+        ..Default::default()
+    };
+    let (a, tau, k) = (1.0f64, 0.5f64, 1.5f64);
+    let f = |w: f64| (w * tau).tan() - w / a;
+    let (mut lo, mut hi) = (1e-9, std::f64::consts::FRAC_PI_2 / tau - 1e-9);
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if f(m) > 0.0 { hi = m } else { lo = m }
+    }
+    let k_max = (a * a + lo * lo).sqrt();
+    let g = parameter_robustness(&lp, "controller.gain", (0.5, 3.0), &opts).unwrap();
+    assert_eq!(g.parameter, Mismatch::Parameter);
+    assert_eq!(g.name.as_deref(), Some("controller.gain"));
+    assert_eq!(g.nominal, 1.5);
+    assert_eq!(g.intervals.len(), 1);
+    let iv = g.intervals[0];
+    assert!((iv.lo - a).abs() < 1e-9, "{}", iv.lo);
+    assert!(
+        (iv.hi.unwrap() - k_max).abs() < 1e-9,
+        "{:?} vs {k_max}",
+        iv.hi
+    );
+    let d = parameter_robustness(&lp, "plant.delay", (0.1, 1.0), &opts).unwrap();
+    let tau_max = (a / k).acos() / (k * k - a * a).sqrt();
+    assert!((d.intervals[0].hi.unwrap() - tau_max).abs() < 1e-9);
+    assert!(matches!(
+        parameter_robustness(&lp, "controller.pid.kp", (0.0, 1.0), &opts),
+        Err(delaystab::Error::InvalidParameter { .. })
+    ));
+    assert!(parameter_robustness(&lp, "controller.gain", (3.0, 1.0), &opts).is_err());
+}

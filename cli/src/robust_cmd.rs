@@ -10,8 +10,10 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use clap::Args;
 use delaystab::analysis::robust::{
-    Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, robustness,
+    Mismatch, ParameterRobustness, RobustOptions, RobustnessReport, parameter_robustness,
+    robustness,
 };
+use delaystab::analysis::sweep::{Distribution, ParamSpread, ParameterFamily};
 use delaystab::plot::chart;
 use delaystab::report::figures::{robustness_chart, robustness_csv};
 use delaystab::sim::model::Loop;
@@ -31,6 +33,13 @@ pub struct RobustArgs {
     /// Range of the pole and gain factors, LO:HI with 0 < LO < HI.
     #[arg(long, value_name = "LO:HI", default_value = "0.05:3")]
     pub factor_range: String,
+    /// Also compute the exact stable intervals of a named parameter over the support of a
+    /// law (repeatable; `sweep --param`'s syntax): uniform:LO:HI and uniform±P% search that
+    /// interval, normal laws MEAN ± 4 SD. NAME is plant.<p> or controller.gain,
+    /// controller.model_delay, controller.pid.kp/ki/kd (see `sweep --help`).
+    /// Example: --param controller.gain=uniform:300:900
+    #[arg(long = "param", value_name = "NAME=DIST")]
+    pub params: Vec<String>,
     /// Output folder for the SVG charts and the CSV.
     #[arg(long, default_value = "robust-out")]
     pub out: PathBuf,
@@ -46,8 +55,22 @@ pub struct RobustArgs {
 /// numerical failures and I/O errors.
 pub fn run(args: &RobustArgs) -> Result<String> {
     let opts = options(args)?;
+    let specs = args
+        .params
+        .iter()
+        .map(|p| ParamSpread::parse(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let lp = Loop::from_file(&args.scenario)?;
-    let rep = robustness(&lp, &opts)?;
+    let mut rep = robustness(&lp, &opts)?;
+    for s in &specs {
+        let nominal = ParameterFamily::new(&lp, &s.name)?.nominal();
+        let range = match s.spread.law(nominal) {
+            Distribution::Uniform { lo, hi } => (lo, hi),
+            Distribution::Normal { mean, sd } => (mean - 4.0 * sd, mean + 4.0 * sd),
+        };
+        rep.parameters
+            .push(parameter_robustness(&lp, &s.name, range, &opts)?);
+    }
     write_outputs(&rep, &args.out)?;
     if args.json {
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");
@@ -84,21 +107,30 @@ fn sections(rep: &RobustnessReport) -> Vec<&ParameterRobustness> {
     let mut v = vec![&rep.delay];
     v.extend(rep.pole.as_ref());
     v.push(&rep.gain);
+    v.extend(&rep.parameters);
     v
 }
 
-fn symbol(m: Mismatch) -> &'static str {
-    match m {
+fn symbol(p: &ParameterRobustness) -> &str {
+    match p.parameter {
         Mismatch::Delay => "τ",
         Mismatch::Pole => "a/a₀",
         Mismatch::Gain => "α/α₀",
+        Mismatch::Parameter => p.name.as_deref().unwrap_or("parameter"),
+    }
+}
+
+fn file_stem(p: &ParameterRobustness) -> String {
+    match p.parameter {
+        Mismatch::Parameter => p.name.clone().unwrap_or_default(),
+        m => m.name().to_string(),
     }
 }
 
 fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
     for p in sections(rep) {
-        let file = dir.join(format!("robust_{}.svg", p.parameter.name()));
+        let file = dir.join(format!("robust_{}.svg", file_stem(p)));
         chart(&robustness_chart(p, rep.tau_hat), &file)?;
     }
     let path = dir.join("robust.csv");
@@ -115,11 +147,11 @@ fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
         rep.tau, rep.tau_hat
     )?;
     for p in sections(rep) {
-        let sym = symbol(p.parameter);
+        let sym = symbol(p);
         writeln!(
             o,
             "\n{} mismatch ({sym} searched in [{}, {}]):",
-            p.parameter.name(),
+            file_stem(p),
             p.range.0,
             p.range.1
         )?;
@@ -159,9 +191,14 @@ fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
     if rep.pole.is_none() {
         writeln!(o, "\npole mismatch: the plant has no real unstable pole")?;
     }
+    let extra: String = rep
+        .parameters
+        .iter()
+        .map(|p| format!(", robust_{}.svg", file_stem(p)))
+        .collect();
     writeln!(
         o,
-        "\nwrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
+        "\nwrote {}/robust_{{delay,pole,gain}}.svg{extra} and robust.csv",
         dir.display()
     )?;
     Ok(o)

@@ -1017,6 +1017,10 @@ pub fn robustness_chart(
             "gain factor α/α₀".to_string(),
             "α/α₀",
         ),
+        Mismatch::Parameter => {
+            let n = p.name.as_deref().unwrap_or("parameter");
+            (format!("Spectral abscissa against {n}"), n.to_string(), n)
+        }
     };
     let mut spec = ChartSpec::new(title, xl, "spectral abscissa σ");
     spec.series
@@ -1040,7 +1044,13 @@ pub fn robustness_csv(parts: &[&crate::analysis::robust::ParameterRobustness]) -
     let mut t = crate::report::csv::Table::new(&["parameter", "value", "spectral_abscissa"]);
     for p in parts {
         for (x, s) in &p.curve {
-            t.row([p.parameter.name().to_string(), x.to_string(), s.to_string()]);
+            t.row([
+                p.name
+                    .clone()
+                    .unwrap_or_else(|| p.parameter.name().to_string()),
+                x.to_string(),
+                s.to_string(),
+            ]);
         }
     }
     t.into_string()

@@ -298,6 +298,7 @@ pub(super) fn analyze(
     let nominal_interval = intervals.iter().copied().find(|iv| iv.contains(nominal));
     Ok(ParameterRobustness {
         parameter,
+        name: None,
         nominal,
         range,
         intervals,

@@ -27,6 +27,8 @@ pub(super) enum Family {
         /// `D(s)/(s − a)` and `a` (pole family).
         deflated: Option<(Poly, f64)>,
     },
+    /// Any named parameter (absolute value).
+    Named(Box<crate::analysis::sweep::ParameterFamily>),
 }
 
 impl Family {
@@ -60,6 +62,7 @@ impl Family {
                 lp.set_transfer(Plant::new(n, d, 0.0)?)?;
                 lp.assemble()?.delay_equation()
             }
+            Family::Named(f) => f.at(p)?.assemble()?.delay_equation(),
         }
     }
 
@@ -71,7 +74,7 @@ impl Family {
                 let e = s * (-s * p).exp();
                 Ok((0..d * d).map(|k| e * a_tau[(k / d, k % d)]).collect())
             }
-            Family::Plant { .. } => {
+            Family::Plant { .. } | Family::Named(_) => {
                 let h = 1e-6 * p.abs().max(1.0);
                 let hi = self.equation(p + h)?.char_matrix(s);
                 let lo = self.equation(p - h)?.char_matrix(s);
@@ -87,7 +90,7 @@ impl Family {
     pub(super) fn min_param(&self) -> f64 {
         match self {
             Family::Delay { .. } => 0.0,
-            Family::Plant { .. } => f64::NEG_INFINITY,
+            Family::Plant { .. } | Family::Named(_) => f64::NEG_INFINITY,
         }
     }
 }

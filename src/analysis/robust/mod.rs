@@ -102,6 +102,8 @@ pub enum Mismatch {
     Pole,
     /// Factor g on the plant's gain: N → g·N.
     Gain,
+    /// Any named plant or controller parameter (absolute value; [`parameter_robustness`]).
+    Parameter,
 }
 
 impl Mismatch {
@@ -111,6 +113,7 @@ impl Mismatch {
             Mismatch::Delay => "delay",
             Mismatch::Pole => "pole",
             Mismatch::Gain => "gain",
+            Mismatch::Parameter => "parameter",
         }
     }
 }
@@ -167,6 +170,9 @@ pub struct Boundary {
 pub struct ParameterRobustness {
     /// Which parameter.
     pub parameter: Mismatch,
+    /// Its name for [`Mismatch::Parameter`] (`plant.<p>` or `controller.<key>`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Its nominal value (τ̂ for the delay, 1 for a factor).
     pub nominal: f64,
     /// The searched range.
@@ -198,6 +204,9 @@ pub struct RobustnessReport {
     pub pole: Option<ParameterRobustness>,
     /// Against a factor on the gain.
     pub gain: ParameterRobustness,
+    /// Against named parameters ([`parameter_robustness`]; empty unless asked for).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<ParameterRobustness>,
 }
 
 /// Robustness against the true delay τ (τ̂ and the model fixed): the exact stable set of τ in
@@ -310,7 +319,56 @@ pub fn robustness(lp: &Loop, opts: &RobustOptions) -> Result<RobustnessReport> {
         delay: delay_robustness(lp, opts)?,
         pole: pole_robustness(lp, opts)?,
         gain: gain_robustness(lp, opts)?,
+        parameters: Vec::new(),
     })
+}
+
+/// Robustness against one named parameter (`plant.<p>` or `controller.<key>`, the names of
+/// [`crate::analysis::sweep::ParamSpread`]) over `range`, its absolute value: the exact stable
+/// intervals and boundaries, as for the delay (the predictor's model pinned to the nominal
+/// plant; `∂Δ/∂p` by central differences, as for the pole and gain factors).
+///
+/// # Errors
+/// As [`delay_robustness`]; [`Error::InvalidParameter`] for an unknown name or a range that is
+/// not finite with `lo < hi`.
+///
+/// # Example
+/// ```
+/// use delaystab::analysis::robust::{parameter_robustness, RobustOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// // 1/(s − 1)·e^(−0.1 s), u = −k y: stable for k from 1 (a root at s = 0) upwards.
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
+/// let opts = RobustOptions { points: 41, ..Default::default() };
+/// let r = parameter_robustness(&lp, "controller.gain", (0.5, 3.0), &opts)?;
+/// assert!((r.intervals[0].lo - 1.0).abs() < 1e-9);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn parameter_robustness(
+    lp: &Loop,
+    name: &str,
+    range: (f64, f64),
+    opts: &RobustOptions,
+) -> Result<ParameterRobustness> {
+    check_points(opts.points)?;
+    let (lo, hi) = range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(Error::invalid(
+            "--param",
+            format!("`{name}`: the searched range needs finite LO < HI, got [{lo}, {hi}]"),
+        ));
+    }
+    let fam = crate::analysis::sweep::ParameterFamily::new(&lp.unforced()?, name)?;
+    let nominal = fam.nominal();
+    let mut r = analyze(
+        &Family::Named(Box::new(fam)),
+        Mismatch::Parameter,
+        nominal,
+        range,
+        opts.points,
+    )?;
+    r.name = Some(name.to_string());
+    Ok(r)
 }
 
 #[cfg(test)]

@@ -228,6 +228,98 @@ pub fn sweep_parameters(lp: &Loop, opts: &SweepOptions) -> Result<Vec<SweepParam
     Ok(varied(lp, plant, opts)?.1)
 }
 
+/// The target of `name` (`plant.<p>` or `controller.<key>`) and its nominal value.
+fn resolve(lp: &Loop, plant: &[SweepParameter], name: &str) -> Result<(Target, f64)> {
+    let bad = |why: String| Error::invalid("--param", format!("`{name}`: {why}"));
+    if let Some(short) = name.strip_prefix("plant.") {
+        let short = if short == "delay" { "tau" } else { short };
+        let i = plant.iter().position(|p| p.name == short).ok_or_else(|| {
+            let names: Vec<String> = plant.iter().map(|p| format!("plant.{}", p.name)).collect();
+            bad(format!(
+                "this plant's parameters are {} (and plant.delay)",
+                names.join(", ")
+            ))
+        })?;
+        Ok((Target::Plant(i), plant[i].nominal))
+    } else {
+        let key = ControllerKey::parse(name).ok_or_else(|| {
+            bad(
+                "not plant.<parameter>; controller parameters are controller.gain, \
+                 controller.model_delay, controller.pid.kp, controller.pid.ki, controller.pid.kd"
+                    .into(),
+            )
+        })?;
+        let v = key
+            .get(lp)
+            .ok_or_else(|| bad("this scenario's controller has no such parameter".into()))?;
+        Ok((Target::Controller(key), v))
+    }
+}
+
+/// A loop family over one named parameter (`plant.<p>` or `controller.<key>`, as
+/// [`ParamSpread`]): the nominal value, and the loop with the parameter set to any value
+/// (the predictor's model pinned to the nominal plant, as in a sweep).
+///
+/// # Example
+/// ```
+/// use delaystab::analysis::sweep::ParameterFamily;
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
+/// let f = ParameterFamily::new(&lp, "plant.delay")?;
+/// assert_eq!(f.nominal(), 0.1);
+/// assert_eq!(f.at(0.3)?.delay(), 0.3);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct ParameterFamily {
+    base: Loop,
+    param: Param,
+    plant: Vec<f64>,
+    target: Target,
+    nominal: f64,
+}
+
+impl ParameterFamily {
+    /// The family of `lp` over `name`.
+    ///
+    /// # Errors
+    /// [`Error::Scenario`] for a nonlinear plant; [`Error::InvalidParameter`] (`--param`) for
+    /// an unknown name.
+    pub fn new(lp: &Loop, name: &str) -> Result<ParameterFamily> {
+        let (param, plant) = parametrize(lp)?;
+        let (target, nominal) = resolve(lp, &plant, name)?;
+        let mut base = lp.clone();
+        base.pin_model()?;
+        Ok(ParameterFamily {
+            base,
+            param,
+            plant: plant.iter().map(|p| p.nominal).collect(),
+            target,
+            nominal,
+        })
+    }
+
+    /// The nominal value.
+    pub fn nominal(&self) -> f64 {
+        self.nominal
+    }
+
+    /// The loop with the parameter at `value`.
+    ///
+    /// # Errors
+    /// Errors of building the sample's plant.
+    pub fn at(&self, value: f64) -> Result<Loop> {
+        let mut plant = self.plant.clone();
+        let mut base = self.base.clone();
+        match self.target {
+            Target::Plant(i) => plant[i] = value,
+            Target::Controller(k) => k.set(&mut base, value),
+        }
+        sample_loop(&base, &self.param, &plant)
+    }
+}
+
 /// What a varied parameter sets.
 #[derive(Debug, Clone, Copy)]
 enum Target {
@@ -271,30 +363,7 @@ fn varied(
     let mut seen: Vec<(bool, usize, Option<ControllerKey>)> = Vec::new();
     for ps in &opts.params {
         let bad = |why: String| Error::invalid("--param", format!("`{}`: {why}", ps.name));
-        let (target, nominal) = if let Some(short) = ps.name.strip_prefix("plant.") {
-            let short = if short == "delay" { "tau" } else { short };
-            let i = plant.iter().position(|p| p.name == short).ok_or_else(|| {
-                let names: Vec<String> =
-                    plant.iter().map(|p| format!("plant.{}", p.name)).collect();
-                bad(format!(
-                    "this plant's parameters are {} (and plant.delay)",
-                    names.join(", ")
-                ))
-            })?;
-            (Target::Plant(i), plant[i].nominal)
-        } else {
-            let key = ControllerKey::parse(&ps.name).ok_or_else(|| {
-                bad(
-                    "controller parameters are controller.gain, controller.model_delay, \
-                     controller.pid.kp, controller.pid.ki, controller.pid.kd"
-                        .into(),
-                )
-            })?;
-            let v = key
-                .get(lp)
-                .ok_or_else(|| bad("this scenario's controller has no such parameter".into()))?;
-            (Target::Controller(key), v)
-        };
+        let (target, nominal) = resolve(lp, &plant, &ps.name)?;
         let id = match target {
             Target::Plant(i) => (true, i, None),
             Target::Controller(k) => (false, 0, Some(k)),
