@@ -40,9 +40,10 @@ pub struct RobustArgs {
     /// Example: --param controller.gain=uniform:300:900
     #[arg(long = "param", value_name = "NAME=DIST")]
     pub params: Vec<String>,
-    /// Output folder for the SVG charts and the CSV.
-    #[arg(long, default_value = "robust-out")]
-    pub out: PathBuf,
+    /// Write the SVG charts robust_{delay,pole,gain}.svg and robust.csv into this folder
+    /// (nothing is written without it).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Print JSON instead of the text report.
     #[arg(long)]
     pub json: bool,
@@ -55,6 +56,9 @@ pub struct RobustArgs {
 /// numerical failures and I/O errors.
 pub fn run(args: &RobustArgs) -> Result<String> {
     let opts = options(args)?;
+    if let Some(dir) = &args.out {
+        crate::paths::output_dir("--out", dir)?;
+    }
     let specs = args
         .params
         .iter()
@@ -71,11 +75,19 @@ pub fn run(args: &RobustArgs) -> Result<String> {
         rep.parameters
             .push(parameter_robustness(&lp, &s.name, range, &opts)?);
     }
-    write_outputs(&rep, &args.out)?;
+    if let Some(dir) = &args.out {
+        write_outputs(&rep, dir)?;
+    }
     if args.json {
+        if let Some(dir) = &args.out {
+            eprintln!(
+                "wrote {}/robust_{{delay,pole,gain}}.svg and robust.csv",
+                dir.display()
+            );
+        }
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");
     }
-    text(&rep, &args.out)
+    text(&rep, args.out.as_deref())
 }
 
 fn options(args: &RobustArgs) -> Result<RobustOptions> {
@@ -128,7 +140,6 @@ fn file_stem(p: &ParameterRobustness) -> String {
 }
 
 fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
     for p in sections(rep) {
         let file = dir.join(format!("robust_{}.svg", file_stem(p)));
         chart(&robustness_chart(p, rep.tau_hat), &file)?;
@@ -139,7 +150,7 @@ fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
+fn text(rep: &RobustnessReport, dir: Option<&Path>) -> Result<String> {
     let mut o = String::new();
     writeln!(
         o,
@@ -191,15 +202,17 @@ fn text(rep: &RobustnessReport, dir: &Path) -> Result<String> {
     if rep.pole.is_none() {
         writeln!(o, "\npole mismatch: the plant has no real unstable pole")?;
     }
-    let extra: String = rep
-        .parameters
-        .iter()
-        .map(|p| format!(", robust_{}.svg", file_stem(p)))
-        .collect();
-    writeln!(
-        o,
-        "\nwrote {}/robust_{{delay,pole,gain}}.svg{extra} and robust.csv",
-        dir.display()
-    )?;
+    if let Some(dir) = dir {
+        let extra: String = rep
+            .parameters
+            .iter()
+            .map(|p| format!(", robust_{}.svg", file_stem(p)))
+            .collect();
+        writeln!(
+            o,
+            "\nwrote {}/robust_{{delay,pole,gain}}.svg{extra} and robust.csv",
+            dir.display()
+        )?;
+    }
     Ok(o)
 }

@@ -49,6 +49,7 @@ pub struct StateSpace {
 
 /// Which realisation of `G = N/D` to build; see the module docs for each state order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Realization {
     /// Controllable canonical (phase-variable) form, `B = e_n`.
     Controllable,
@@ -354,10 +355,7 @@ fn modal(plant: &Plant) -> Result<StateSpace> {
     for i in 0..n {
         for j in i + 1..n {
             if (poles[i] - poles[j]).norm() < tol {
-                return Err(Error::Design(format!(
-                    "modal realisation needs distinct poles; {} is repeated (use controllable or observable)",
-                    poles[i]
-                )));
+                return Err(crate::error::DesignError::RepeatedPoleModal { pole: poles[i] }.into());
             }
         }
     }

@@ -175,7 +175,8 @@ pub struct ParameterRobustness {
     pub name: Option<String>,
     /// Its nominal value (τ̂ for the delay, 1 for a factor).
     pub nominal: f64,
-    /// The searched range.
+    /// The searched range (JSON `{lo, hi}`).
+    #[serde(serialize_with = "crate::num::interval::serialize_pair")]
     pub range: (f64, f64),
     /// Stable intervals, increasing.
     pub intervals: Vec<RobustInterval>,
@@ -190,7 +191,10 @@ pub struct ParameterRobustness {
 }
 
 /// The robustness of a design against delay, pole and gain mismatch.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+///
+/// JSON (docs/json.md): `{"delay": τ, "model_delay": τ̂, "unstable_pole", "stable_sets":
+/// {"delay", "pole", "gain"}}`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobustnessReport {
     /// The loop's true delay.
     pub tau: f64,
@@ -204,9 +208,39 @@ pub struct RobustnessReport {
     pub pole: Option<ParameterRobustness>,
     /// Against a factor on the gain.
     pub gain: ParameterRobustness,
-    /// Against named parameters ([`parameter_robustness`]; empty unless asked for).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// Against named parameters ([`parameter_robustness`]; empty unless asked for; in JSON
+    /// under `stable_sets` by name).
     pub parameters: Vec<ParameterRobustness>,
+}
+
+impl serde::Serialize for RobustnessReport {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeMap, SerializeStruct};
+        /// `stable_sets`: keyed by the parameter's name (named parameters after the three).
+        struct Sets<'a>(&'a RobustnessReport);
+        impl serde::Serialize for Sets<'_> {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> std::result::Result<S::Ok, S::Error> {
+                let r = self.0;
+                let mut m = s.serialize_map(Some(3 + r.parameters.len()))?;
+                m.serialize_entry("delay", &r.delay)?;
+                m.serialize_entry("pole", &r.pole)?;
+                m.serialize_entry("gain", &r.gain)?;
+                for p in &r.parameters {
+                    m.serialize_entry(p.name.as_deref().unwrap_or("parameter"), p)?;
+                }
+                m.end()
+            }
+        }
+        let mut st = s.serialize_struct("RobustnessReport", 4)?;
+        st.serialize_field("delay", &self.tau)?;
+        st.serialize_field("model_delay", &self.tau_hat)?;
+        st.serialize_field("unstable_pole", &self.unstable_pole)?;
+        st.serialize_field("stable_sets", &Sets(self))?;
+        st.end()
+    }
 }
 
 /// Robustness against the true delay τ (τ̂ and the model fixed): the exact stable set of τ in

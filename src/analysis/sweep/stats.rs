@@ -341,7 +341,8 @@ pub struct Quantiles {
     pub min: f64,
     /// 5 % quantile.
     pub p5: f64,
-    /// Median.
+    /// Median (JSON `median`, docs/json.md).
+    #[serde(rename = "median")]
     pub p50: f64,
     /// Mean (from the exact sum).
     pub mean: f64,

@@ -100,8 +100,8 @@ pub use best::{BestGain, best_gain};
 use confirm::*;
 use dsubdivision::*;
 
-/// An open interval `(lo, hi)` of gains; `None` is an unbounded end. Serialises as the pair
-/// `[lo, hi]` with `null` for an unbounded end (the `analyze --json` contract).
+/// An open interval `(lo, hi)` of gains; `None` is an unbounded end. Serialises as
+/// `{"lo", "hi"}` with `"-inf"` / `"inf"` for an unbounded end (docs/json.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainInterval {
     /// Lower end (`None` = −∞).
@@ -130,7 +130,11 @@ impl GainInterval {
 
 impl serde::Serialize for GainInterval {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        (self.lo, self.hi).serialize(s)
+        crate::num::IntervalJson {
+            lo: self.lo.unwrap_or(f64::NEG_INFINITY),
+            hi: self.hi.unwrap_or(f64::INFINITY),
+        }
+        .serialize(s)
     }
 }
 
@@ -183,7 +187,9 @@ pub struct GainSet {
     pub segments: Vec<GainSegment>,
     /// The frequency up to which crossings were searched (Ω in the module docs).
     pub search_limit: f64,
-    /// Every crossing with `|k|` below this is known (`None` for τ = 0: all are known).
+    /// Every crossing with `|k|` below this is known (`None` for τ = 0: all are known; JSON
+    /// `"inf"`).
+    #[serde(serialize_with = "crate::num::interval::serialize_upper_end")]
     pub gain_limit: Option<f64>,
     /// Open-loop poles with `Re p > 0`.
     pub open_loop_rhp_poles: usize,
@@ -320,8 +326,17 @@ pub struct Agreement {
     /// The paper's gain interval equals an exact interval (relative tolerance 10⁻⁶); `None`
     /// when the paper gives no interval.
     pub interval_agrees: Option<bool>,
-    /// Human-readable explanation of any disagreement (empty when they agree).
+    /// Human-readable explanation of any disagreement (empty when they agree; JSON `null`).
+    #[serde(serialize_with = "ser_note")]
     pub note: String,
+}
+
+fn ser_note<S: serde::Serializer>(note: &str, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if note.is_empty() {
+        s.serialize_none()
+    } else {
+        s.serialize_str(note)
+    }
 }
 
 /// The whole analysis printed by `delaystab analyze` (its `--json` contract:
@@ -332,7 +347,7 @@ pub struct Analysis {
     pub plant: PlantSummary,
     /// Some gain stabilises the loop (exact).
     pub stabilizable: bool,
-    /// The exact stabilising intervals as `[lo, hi]` pairs (`null` = unbounded).
+    /// The exact stabilising intervals as `{lo, hi}` (`"-inf"`/`"inf"` = unbounded).
     pub stabilizing_gains: Vec<GainInterval>,
     /// The paper's conditions (Lemma 1/2, Corollary 1).
     pub paper_condition: PaperCondition,
