@@ -148,6 +148,7 @@
 //! | [`freq::bode::MAX_BODE_POINTS`] | 10⁶ | frequencies of one Bode computation |
 //! | [`stability::chart::MAX_RASTER_SIDE`] | 10 000 | cells per side of a stability chart |
 //! | [`analysis::robust::MAX_ROBUST_POINTS`] | 100 000 | grid points per robustness parameter |
+//! | [`analysis::sweep::MAX_SAMPLES`] | 10⁹ | samples of one sweep (statistics stream in bounded memory; shard beyond) |
 //! | [`models::cstr::MAX_CSTR_FACTOR`], [`models::cstr::MAX_CSTR_TEMPERATURE`] | 1e6, 1e4 °F | CSTR parameters against Tables 1–2, temperatures |
 
 pub mod analysis;

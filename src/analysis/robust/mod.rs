@@ -103,6 +103,8 @@ pub enum Mismatch {
     Pole,
     /// Factor g on the plant's gain: N → g·N.
     Gain,
+    /// Any named plant or controller parameter (absolute value; [`parameter_robustness`]).
+    Parameter,
 }
 
 impl Mismatch {
@@ -112,6 +114,7 @@ impl Mismatch {
             Mismatch::Delay => "delay",
             Mismatch::Pole => "pole",
             Mismatch::Gain => "gain",
+            Mismatch::Parameter => "parameter",
         }
     }
 }
@@ -168,6 +171,9 @@ pub struct Boundary {
 pub struct ParameterRobustness {
     /// Which parameter.
     pub parameter: Mismatch,
+    /// Its name for [`Mismatch::Parameter`] (`plant.<p>` or `controller.<key>`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Its nominal value (τ̂ for the delay, 1 for a factor).
     pub nominal: f64,
     /// The searched range (JSON `{lo, hi}`).
@@ -203,29 +209,37 @@ pub struct RobustnessReport {
     pub pole: Option<ParameterRobustness>,
     /// Against a factor on the gain.
     pub gain: ParameterRobustness,
+    /// Against named parameters ([`parameter_robustness`]; empty unless asked for; in JSON
+    /// under `stable_sets` by name).
+    pub parameters: Vec<ParameterRobustness>,
 }
 
 impl serde::Serialize for RobustnessReport {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        #[derive(serde::Serialize)]
-        struct Sets<'a> {
-            delay: &'a ParameterRobustness,
-            pole: &'a Option<ParameterRobustness>,
-            gain: &'a ParameterRobustness,
+        use serde::ser::{SerializeMap, SerializeStruct};
+        /// `stable_sets`: keyed by the parameter's name (named parameters after the three).
+        struct Sets<'a>(&'a RobustnessReport);
+        impl serde::Serialize for Sets<'_> {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> std::result::Result<S::Ok, S::Error> {
+                let r = self.0;
+                let mut m = s.serialize_map(Some(3 + r.parameters.len()))?;
+                m.serialize_entry("delay", &r.delay)?;
+                m.serialize_entry("pole", &r.pole)?;
+                m.serialize_entry("gain", &r.gain)?;
+                for p in &r.parameters {
+                    m.serialize_entry(p.name.as_deref().unwrap_or("parameter"), p)?;
+                }
+                m.end()
+            }
         }
         let mut st = s.serialize_struct("RobustnessReport", 4)?;
         st.serialize_field("delay", &self.tau)?;
         st.serialize_field("model_delay", &self.tau_hat)?;
         st.serialize_field("unstable_pole", &self.unstable_pole)?;
-        st.serialize_field(
-            "stable_sets",
-            &Sets {
-                delay: &self.delay,
-                pole: &self.pole,
-                gain: &self.gain,
-            },
-        )?;
+        st.serialize_field("stable_sets", &Sets(self))?;
         st.end()
     }
 }
@@ -340,7 +354,56 @@ pub fn robustness(lp: &Loop, opts: &RobustOptions) -> Result<RobustnessReport> {
         delay: delay_robustness(lp, opts)?,
         pole: pole_robustness(lp, opts)?,
         gain: gain_robustness(lp, opts)?,
+        parameters: Vec::new(),
     })
+}
+
+/// Robustness against one named parameter (`plant.<p>` or `controller.<key>`, the names of
+/// [`crate::analysis::sweep::ParamSpread`]) over `range`, its absolute value: the exact stable
+/// intervals and boundaries, as for the delay (the predictor's model pinned to the nominal
+/// plant; `∂Δ/∂p` by central differences, as for the pole and gain factors).
+///
+/// # Errors
+/// As [`delay_robustness`]; [`Error::InvalidParameter`] for an unknown name or a range that is
+/// not finite with `lo < hi`.
+///
+/// # Example
+/// ```
+/// use delaystab::analysis::robust::{parameter_robustness, RobustOptions};
+/// use delaystab::lti::Plant;
+/// use delaystab::sim::model::{Controller, Loop};
+/// // 1/(s − 1)·e^(−0.1 s), u = −k y: stable for k from 1 (a root at s = 0) upwards.
+/// let lp = Loop::new(Plant::first_order(1.0, 1.0, 0.1)?, Controller::Static { k: 2.0 });
+/// let opts = RobustOptions { points: 41, ..Default::default() };
+/// let r = parameter_robustness(&lp, "controller.gain", (0.5, 3.0), &opts)?;
+/// assert!((r.intervals[0].lo - 1.0).abs() < 1e-9);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn parameter_robustness(
+    lp: &Loop,
+    name: &str,
+    range: (f64, f64),
+    opts: &RobustOptions,
+) -> Result<ParameterRobustness> {
+    check_points(opts.points)?;
+    let (lo, hi) = range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(Error::invalid(
+            "--param",
+            format!("`{name}`: the searched range needs finite LO < HI, got [{lo}, {hi}]"),
+        ));
+    }
+    let fam = crate::analysis::sweep::ParameterFamily::new(&lp.unforced()?, name)?;
+    let nominal = fam.nominal();
+    let mut r = analyze(
+        &Family::Named(Box::new(fam)),
+        Mismatch::Parameter,
+        nominal,
+        range,
+        opts.points,
+    )?;
+    r.name = Some(name.to_string());
+    Ok(r)
 }
 
 #[cfg(test)]
