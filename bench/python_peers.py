@@ -2,15 +2,18 @@
 """delaystab from Python, side by side in one process with its peers (issue 11, item 6).
 
   1. `delaystab.rightmost_roots` on the paper's loop (k = 600, tau = 0.25, 6 roots) against the
-     same call made from Rust (`cargo run --release --example peer_timing -- --roots-only`
-     prints the Rust time; passed in with --rust-roots-us) — the binding overhead;
+     same library call timed in a Rust loop in the same process and build
+     (`delaystab._native._time_rightmost_roots`, no Python in the loop; or a number passed in
+     with --rust-roots-us, e.g. from `cargo run --release --example peer_timing -- --skip-fig7`)
+     — the binding overhead;
   2. against qpmr (tight region + Newton polish) and a numpy Chebyshev collocation + Newton at
      equal accuracy (relative residual <= 1e-12; the functions of roots_peers.py);
   3. `analyze_many` of 10^4 plants (the paper's class, seeded random parameters) against a
      Python loop of single `analyze` calls.
 
-Run with the bench venv after `pip install ./python` into it (bench/run_python_peers.sh does
-both). Prints JSON.
+Run in a virtual environment with the package (`pip install ./python`) and qpmr (bench/requirements.txt):
+`python bench/python_peers.py`. Prints JSON; also records the machine load (os.getloadavg) at
+the start and the end.
 """
 
 import argparse
@@ -49,11 +52,34 @@ def main():
     ap.add_argument("--rust-roots-us", type=float, default=None)
     args = ap.parse_args()
 
+    load_start = os.getloadavg()
     p = ds.Plant(PAPER)
-    t_ds, r = best_of(lambda: ds.rightmost_roots(p, 600.0, 6), args.repeat, args.inner)
+    # Python and Rust rounds interleaved (best of each), so a load change hits both sides.
+    # Besides wall time, the thread's CPU time (time.thread_time) of each round: the Rust loop
+    # runs in this same thread with the GIL released, so both sides are measured alike, and
+    # CPU time does not count the time the thread waits for a core on a loaded machine.
+    t_ds, rust_best, cpu_py, cpu_rust = None, None, None, None
+    for _ in range(args.repeat):
+        c0 = time.thread_time()
+        t, r = best_of(lambda: ds.rightmost_roots(p, 600.0, 6), 1, args.inner)
+        c1 = time.thread_time()
+        tr = ds._native._time_rightmost_roots(p, 600.0, 6, 1, args.inner)
+        c2 = time.thread_time()
+        # best_of runs inner + 1 calls (one warm-up); _time_rightmost_roots likewise.
+        cp, cr = (c1 - c0) / (args.inner + 1), (c2 - c1) / (args.inner + 1)
+        t_ds = t if t_ds is None else min(t_ds, t)
+        rust_best = tr if rust_best is None else min(rust_best, tr)
+        cpu_py = cp if cpu_py is None else min(cpu_py, cp)
+        cpu_rust = cr if cpu_rust is None else min(cpu_rust, cr)
     ours = np.array(r.roots)
     ref = rp.pick_rightmost(ours)
     res = rp.residual(ours)
+
+    rust_us = args.rust_roots_us
+    rust_source = "--rust-roots-us"
+    if rust_us is None:
+        rust_us = rust_best * 1e6
+        rust_source = "in-process Rust loop (_native._time_rightmost_roots)"
 
     A0, A1 = rp.state_space()
     cheb_n = None
@@ -86,17 +112,17 @@ def main():
         )
         for _ in range(args.plants)
     ]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     many = ds.analyze_many(plants, errors="return")
-    t_many = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t_many, c_many = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
     single = []
     for q in plants:
         try:
             single.append(ds.analyze(q))
         except Exception as exc:  # noqa: BLE001 - the same failures as analyze_many
             single.append(exc)
-    t_loop = time.perf_counter() - t0
+    t_loop, c_loop = time.perf_counter() - t0, time.process_time() - c0
     same = all(
         (isinstance(a, ds.Analysis) and isinstance(b, ds.Analysis) and a.to_dict() == b.to_dict())
         or (isinstance(a, Exception) and isinstance(b, Exception) and str(a) == str(b))
@@ -104,10 +130,15 @@ def main():
     )
 
     out = {
+        "load_average_start_end": [load_start, os.getloadavg()],
         "rightmost_roots": {
             "python_us": t_ds * 1e6,
-            "rust_us": args.rust_roots_us,
-            "binding_overhead_us": None if args.rust_roots_us is None else t_ds * 1e6 - args.rust_roots_us,
+            "rust_us": rust_us,
+            "rust_source": rust_source,
+            "binding_overhead_us": t_ds * 1e6 - rust_us,
+            "python_thread_cpu_us": cpu_py * 1e6,
+            "rust_thread_cpu_us": cpu_rust * 1e6,
+            "binding_overhead_thread_cpu_us": (cpu_py - cpu_rust) * 1e6,
             "max_residual": float(np.max(res)),
         },
         "numpy_chebyshev": {"nodes": cheb_n, "us": t_cheb * 1e6, "ratio": t_cheb / t_ds},
@@ -120,6 +151,8 @@ def main():
             "plants": args.plants,
             "batch_s": t_many,
             "python_loop_s": t_loop,
+            "batch_cpu_s": c_many,
+            "python_loop_cpu_s": c_loop,
             "ratio": t_loop / t_many,
             "identical_results": same,
             "threads": os.cpu_count(),

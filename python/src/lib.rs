@@ -15,6 +15,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 
+mod bench;
+mod pid;
+mod shard;
+
 pyo3::create_exception!(
     _native,
     ParseError,
@@ -782,5 +786,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(region, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
+    pid::register(m)?;
+    bench::register(m)?;
+    shard::register(m)?;
     Ok(())
 }

@@ -403,3 +403,166 @@ def reproduce(out_dir: str = "reproduce-out") -> Result:
     import os
 
     return Result(_native.reproduce(os.fspath(out_dir)))
+
+
+# ---------------------------------------------------------------- PID sets and tuning
+__all__ += ["PidRegion", "Tuning", "pid_region", "tune"]
+
+
+class PidRegion(Result):
+    """`pid_region`: the regions of the D-subdivision of a PID plane, each with its number of
+    right-half-plane roots (``regions[i]["rhp_roots"]``), its polygon (``"boundary"``, in the
+    plane's coordinates ``plane = [x, y]``) and, for count 0, the spectral check at
+    ``"sample"``; ``kp_range`` is the exact range of kp for which some (ki, kd) stabilises."""
+
+    __slots__ = ("_set",)
+
+    def __init__(self, data: Dict[str, Any], native_set: Any):
+        super().__init__(data)
+        object.__setattr__(self, "_set", native_set)
+
+    @property
+    def stable_regions(self) -> List[Dict[str, Any]]:
+        """The regions with no right-half-plane root, confirmed by the spectral method."""
+        return [r for r in self._data["regions"] if r["stable"]]
+
+    @property
+    def stabilizable(self) -> bool:
+        """True when some region of the window is stable."""
+        return bool(self.stable_regions)
+
+    def region_at(self, x: float, y: float) -> Optional[Dict[str, Any]]:
+        """The region containing the plane point ``(x, y)`` (None outside the window)."""
+        i = self._set.region_at(float(x), float(y))
+        return None if i is None else self._data["regions"][i]
+
+    def contains(self, x: float, y: float) -> bool:
+        """True when ``(x, y)`` lies in a stable region."""
+        r = self.region_at(x, y)
+        return bool(r is not None and r["stable"])
+
+    def __repr__(self) -> str:
+        d = self._data
+        (name, v), = d["fixed"].items()
+        kr = d.get("kp_range")
+        kr_t = "" if kr is None else ", kp range " + _interval_text(
+            {"lo": _lo_hi(kr)[0], "hi": _lo_hi(kr)[1]}
+        ).replace(" k ", " kp ")
+        return (
+            f"PidRegion(({d['plane'][0]}, {d['plane'][1]}) plane at {name} = {v:.6g}, "
+            f"{len(d['regions'])} regions, {len(self.stable_regions)} stable{kr_t})"
+        )
+
+
+def _lo_hi(iv: Any) -> Tuple[float, float]:
+    """An interval of the JSON (``{"lo", "hi"}``, ends numbers or ``"inf"``/``"-inf"``; or a
+    ``(lo, hi)`` pair) as two floats."""
+    if isinstance(iv, dict):
+        return _end(iv["lo"]), _end(iv["hi"])
+    return _end(iv[0]), _end(iv[1])
+
+
+class Tuning(Result):
+    """`tune`: the tuned ``controller`` (``{"k"}``, ``{"kp", "ki", "kd"}`` or ``{"k",
+    "poles"}``), the objective's ``value`` and the certificate (``spectral_abscissa``, exact
+    ``ms``, ``margins``, ``step``); the step response as numpy arrays ``t, y, u``."""
+
+    __slots__ = ("t", "y", "u")
+
+    def __init__(self, data: Dict[str, Any], step: Dict[str, np.ndarray]):
+        super().__init__(data)
+        for k in self.__slots__:
+            object.__setattr__(self, k, step[k])
+
+    def __repr__(self) -> str:
+        d = self._data
+        c = ", ".join(
+            f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
+            for k, v in d["controller"].items()
+        )
+        return (
+            f"Tuning({c}; {d['objective']} = {d['value']:.6g}, "
+            f"spectral_abscissa={d['spectral_abscissa']:.6g}, Ms={d['ms']:.4g})"
+        )
+
+
+def pid_region(
+    plant: Plant,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    *,
+    structure: str = "alone",
+    gain: Optional[float] = None,
+    poles: Optional[Sequence[complex]] = None,
+    model_delay: Optional[float] = None,
+    reference_gain: str = "none",
+    filter: Optional[float] = None,
+    range: Optional[Sequence[Sequence[float]]] = None,
+    kp_range: bool = True,
+) -> PidRegion:
+    """The exact PID stabilising set of ``C(s) = kp + ki/s + kd·s`` on ``plant``: the (ki, kd)
+    plane at fixed ``kp``, or the (kp, ki) plane at fixed ``kd`` (give exactly one).
+
+    ``structure="around_predictor"`` puts the PID around the predictor–controller of gain
+    ``gain`` and poles ``poles`` (model delay ``model_delay``, default the plant's);
+    ``filter=N`` filters the derivative, ``kd·s/(1 + s·kd/(N·kp))``; ``range=((xlo, xhi),
+    (ylo, yhi))`` fixes the window. ``to_dict()`` is ``delaystab pid-region --json``.
+
+    >>> p = Plant.first_order(1.0, 1.0, 0.2)           # 1/(s − 1)·e^(−0.2s), PI control
+    >>> s = pid_region(p, kd=0.0)
+    >>> s.stabilizable, s.contains(2.0, 0.5), s.contains(0.5, 0.5)
+    (True, True, False)
+    """
+    data, native_set = _native.pid_region(
+        plant,
+        None if kp is None else float(kp),
+        None if kd is None else float(kd),
+        structure,
+        None if gain is None else float(gain),
+        None if poles is None else list(poles),
+        None if model_delay is None else float(model_delay),
+        reference_gain,
+        None if filter is None else float(filter),
+        None if range is None else tuple(tuple(float(v) for v in r) for r in range),
+        bool(kp_range),
+    )
+    return PidRegion(data, native_set)
+
+
+def tune(
+    plant: Plant,
+    controller: str,
+    objective: str,
+    *,
+    ms: float = 1.4,
+    structure: str = "alone",
+    gain: Optional[float] = None,
+    poles: Optional[Sequence[complex]] = None,
+    model_delay: Optional[float] = None,
+    reference_gain: str = "none",
+    filter: Optional[float] = None,
+    step: bool = True,
+) -> Tuning:
+    """Tune ``controller`` (``"p"``, ``"pi"``, ``"pid"``, ``"predictor"``) for ``objective``
+    (``"abscissa"``, ``"ki-ms"`` with ``Ms ≤ ms``, ``"delay-margin"``) over its exact
+    stabilising set, with a certificate. The loop arguments are those of :func:`pid_region`.
+    ``to_dict()`` is ``delaystab tune --json``.
+
+    >>> t = tune(Plant.first_order(1.0, 1.0, 0.2), "pi", "abscissa", step=False)
+    >>> t.spectral_abscissa < 0, sorted(t.controller)
+    (True, ['kd', 'ki', 'kp'])
+    """
+    data, cols = _native.tune(
+        plant,
+        controller,
+        objective,
+        float(ms),
+        structure,
+        None if gain is None else float(gain),
+        None if poles is None else list(poles),
+        None if model_delay is None else float(model_delay),
+        reference_gain,
+        None if filter is None else float(filter),
+        bool(step),
+    )
+    return Tuning(data, cols)

@@ -109,3 +109,47 @@ def region(
     zeta: Tuple[float, float, int], wn_over_a: Tuple[float, float, int]
 ) -> Dict[str, Any]: ...
 def reproduce(out_dir: str) -> Dict[str, Any]: ...
+
+class PidRegionSet:
+    def region_at(self, x: float, y: float) -> Optional[int]: ...
+
+def pid_region(
+    plant: Plant,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    structure: str = "alone",
+    gain: Optional[float] = None,
+    poles: Optional[Sequence[complex]] = None,
+    model_delay: Optional[float] = None,
+    reference_gain: str = "none",
+    filter: Optional[float] = None,
+    range: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None,
+    kp_range: bool = True,
+) -> Tuple[Dict[str, Any], PidRegionSet]: ...
+def tune(
+    plant: Plant,
+    controller: str,
+    objective: str,
+    ms: float = 1.4,
+    structure: str = "alone",
+    gain: Optional[float] = None,
+    poles: Optional[Sequence[complex]] = None,
+    model_delay: Optional[float] = None,
+    reference_gain: str = "none",
+    filter: Optional[float] = None,
+    step: bool = True,
+) -> Tuple[Dict[str, Any], Dict[str, npt.NDArray[np.float64]]]: ...
+def _time_rightmost_roots(
+    plant: Plant, gain: float, count: int = 6, repeat: int = 7, inner: int = 50
+) -> float: ...
+
+def sweep_shard(
+    lp: Loop, samples: int, spread: float, seed: int, simulate: bool, start: int, end: int,
+    threads: Optional[int] = None,
+) -> str: ...
+def sweep_merge(a: str, b: str) -> str: ...
+def sweep_finish(partial: str) -> Dict[str, Any]: ...
+def region_rows(
+    zeta: Tuple[float, float, int], wn_over_a: Tuple[float, float, int], start: int, end: int
+) -> str: ...
+def region_concat(parts: List[str]) -> Dict[str, Any]: ...
