@@ -16,6 +16,7 @@ delay = 0.25
 type = "predictor"
 gain = 600.0
 poles = [-1.0, -3.0, -5.0]
+reference_gain = "none"
 [[input]]
 kind = "reference"
 at = 0.0

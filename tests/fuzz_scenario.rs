@@ -54,6 +54,9 @@ fn arb_value() -> impl Strategy<Value = String> {
         .prop_map(String::from),
         prop::collection::vec(-10.0..10.0f64, 0..4).prop_map(|v| format!("{v:?}")),
         Just("[-1.0, [-2.0, 1.5], [-2.0, -1.5]]".to_string()),
+        Just("[-1.0, {re = -2.0, im = 1.5}, {re = -2.0, im = -1.5}]".to_string()),
+        Just("{re = -2.0, im = 1.5, x = 1}".to_string()),
+        Just("[[0.0, 1.0], [2.0, -1.0]]".to_string()),
         Just("[[1.0, 2.0, 3.0]]".to_string()),
         Just("[\"a\", 1]".to_string()),
         Just("{ kp = 1.0 }".to_string()),
@@ -78,6 +81,15 @@ const TABLES: &[(&str, &[&str])] = &[
         &[
             "transfer",
             "model",
+            "num",
+            "den",
+            "zeros",
+            "poles",
+            "gain",
+            "a",
+            "b",
+            "c",
+            "d",
             "delay",
             "initial_output",
             "steady_state",
@@ -132,7 +144,7 @@ fn arb_document() -> impl Strategy<Value = String> {
 
 const BASE: &str = "[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\n\
         delay = 0.25\n[controller]\ntype = \"predictor\"\ngain = 600.0\n\
-        poles = [-1.0, [-2.0, 1.5], [-2.0, -1.5]]\nreference_gain = \"unity-dc\"\n\
+        poles = [-1.0, {re = -2.0, im = 1.5}, {re = -2.0, im = -1.5}]\nreference_gain = \"unity-dc\"\n\
         [controller.pid]\nkp = 1.0\nki = 0.1\n[[input]]\nkind = \"reference\"\nat = 1.0\n\
         value = 1.0\n[simulation]\nt_end = 5.0\noutput_step = 0.05\n";
 

@@ -109,9 +109,15 @@ pub enum Command {
     /// The interactive designer in the browser: a local server with one page (no network).
     Designer(crate::designer_cmd::DesignerArgs),
     /// Run a closed-loop scenario (TOML) and summarise it.
+    ///
+    /// Every scenario key, its unit, default and allowed values: docs/scenario.md.
     Simulate {
-        /// The scenario file.
+        /// The scenario file (keys: docs/scenario.md).
         scenario: std::path::PathBuf,
+        /// Override a scenario key before it is read, KEY=VALUE (repeatable), e.g.
+        /// --set simulation.t_end=60 --set controller.poles=[-1,-2,-3]; keys: docs/scenario.md.
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         /// Write the sampled signals to this CSV file.
         #[arg(long)]
         csv: Option<std::path::PathBuf>,
@@ -443,10 +449,11 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         }
         Command::Simulate {
             scenario,
+            set,
             csv,
             json,
         } => {
-            let run = delaystab::sim::model::Loop::from_file(scenario)?.run()?;
+            let run = load_scenario(scenario, set)?.run()?;
             if let Some(path) = csv {
                 if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                     std::fs::create_dir_all(dir).map_err(|e| delaystab::Error::io(dir, e))?;
@@ -486,6 +493,18 @@ pub(crate) fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
             })
         })
         .collect()
+}
+
+/// A scenario file with its `--set KEY=VALUE` overrides.
+pub(crate) fn load_scenario(
+    path: &std::path::Path,
+    sets: &[String],
+) -> Result<delaystab::sim::model::Loop> {
+    let sets = sets
+        .iter()
+        .map(|s| delaystab::sim::scenario::Override::parse(s))
+        .collect::<delaystab::Result<Vec<_>>>()?;
+    Ok(delaystab::sim::model::Loop::from_file_with(path, &sets)?)
 }
 
 /// A conditioning warning goes to stderr (stdout keeps the report or the JSON).

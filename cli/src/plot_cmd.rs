@@ -9,7 +9,6 @@ use delaystab::report::figures::{
     ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
     nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use delaystab::sim::model::Loop;
 use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
 
 /// Draw a figure: Nyquist diagram, root map, (τ, k) stability chart, or a scenario's response.
@@ -89,6 +88,10 @@ pub enum PlotKind {
         /// The scenario (TOML).
         #[arg(value_name = "SCENARIO.toml")]
         scenario: PathBuf,
+        /// Override a scenario key before it is read, KEY=VALUE (repeatable), e.g.
+        /// --set simulation.t_end=60 --set controller.poles=[-1,-2,-3]; keys: docs/scenario.md.
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         /// Output file (.svg, or .png for PNG).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -163,8 +166,8 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             };
             (stability_chart_figure(&data, &fopts)?, out)
         }
-        PlotKind::Response { scenario, out } => {
-            let lp = Loop::from_file(scenario)?;
+        PlotKind::Response { scenario, set, out } => {
+            let lp = crate::cli::load_scenario(scenario, set)?;
             let res = lp
                 .simulate()
                 .with_context(|| format!("simulating {}", scenario.display()))?;

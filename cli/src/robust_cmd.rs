@@ -14,7 +14,6 @@ use delaystab::analysis::robust::{
 };
 use delaystab::plot::chart;
 use delaystab::report::figures::{robustness_chart, robustness_csv};
-use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab robust`.
 #[derive(Args, Debug, Clone)]
@@ -22,6 +21,10 @@ pub struct RobustArgs {
     /// The scenario (TOML); its controller is the design under test.
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
+    /// Override a scenario key before it is read, KEY=VALUE (repeatable), e.g.
+    /// --set simulation.t_end=60 --set controller.poles=[-1,-2,-3]; keys: docs/scenario.md.
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Largest true delay searched (default: the delay beyond which instability is proven).
     #[arg(long, allow_hyphen_values = true)]
     pub tau_max: Option<f64>,
@@ -46,7 +49,7 @@ pub struct RobustArgs {
 /// numerical failures and I/O errors.
 pub fn run(args: &RobustArgs) -> Result<String> {
     let opts = options(args)?;
-    let lp = Loop::from_file(&args.scenario)?;
+    let lp = crate::cli::load_scenario(&args.scenario, &args.set)?;
     let rep = robustness(&lp, &opts)?;
     write_outputs(&rep, &args.out)?;
     if args.json {

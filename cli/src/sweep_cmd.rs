@@ -9,7 +9,6 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use delaystab::analysis::sweep::{Quantiles, SweepOptions, SweepReport, sweep};
-use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab sweep`.
 #[derive(Args, Debug, Clone)]
@@ -17,6 +16,10 @@ pub struct SweepArgs {
     /// The scenario (TOML): nominal plant, controller, inputs, horizon.
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
+    /// Override a scenario key before it is read, KEY=VALUE (repeatable), e.g.
+    /// --set simulation.t_end=60 --set controller.poles=[-1,-2,-3]; keys: docs/scenario.md.
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Number of samples.
     #[arg(long, default_value_t = 1000)]
     pub samples: usize,
@@ -56,7 +59,7 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     if args.threads == Some(0) {
         return Err(delaystab::Error::invalid("--threads", "must be at least 1").into());
     }
-    let lp = Loop::from_file(&args.scenario)?;
+    let lp = crate::cli::load_scenario(&args.scenario, &args.set)?;
     let opts = SweepOptions {
         samples: args.samples,
         spread: args.spread,

@@ -106,7 +106,11 @@ pub fn scenario_toml(lp: &Loop) -> Result<String, String> {
                     if z.im == 0.0 {
                         toml::Value::Float(z.re)
                     } else {
-                        toml::Value::Array(vec![toml::Value::Float(z.re), toml::Value::Float(z.im)])
+                        // docs/scenario.md: a complex number is {re = …, im = …}.
+                        let mut t = toml::Table::new();
+                        t.insert("re".into(), toml::Value::Float(z.re));
+                        t.insert("im".into(), toml::Value::Float(z.im));
+                        toml::Value::Table(t)
                     }
                 })
                 .collect(),

@@ -329,6 +329,18 @@ impl Loop {
         crate::sim::scenario::Scenario::from_file(path)?.into_loop()
     }
 
+    /// Reads a scenario file with `--set` overrides applied to it
+    /// ([`crate::sim::scenario::Scenario::from_toml_str_with`]).
+    ///
+    /// # Errors
+    /// As [`Loop::from_file`], and [`Error::Scenario`] naming an override's unknown key.
+    pub fn from_file_with(
+        path: &std::path::Path,
+        sets: &[crate::sim::scenario::Override],
+    ) -> Result<Loop> {
+        crate::sim::scenario::Scenario::from_file_with(path, sets)?.into_loop()
+    }
+
     /// The true delay τ.
     pub fn delay(&self) -> f64 {
         self.plant.delay()

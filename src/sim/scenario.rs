@@ -1,7 +1,10 @@
 //! Scenario files: one TOML file describes a closed-loop experiment (issue 3, item 6).
 //!
-//! The format is a contract; see [`Scenario`] for every key. Parsing happens in three stages:
-//! TOML syntax and shape (unknown keys are rejected, `deny_unknown_fields`), then meaning
+//! The format is a contract: every key is a row of [`SCENARIO_KEYS`] (documented in
+//! `docs/scenario.md`, generated from that table). Parsing happens in four stages: TOML
+//! syntax, then the document's keys against the table (unknown keys, missing tables and
+//! required keys, [`keys::check_document`]; `--set` overrides are applied just before, see
+//! [`Override`]), then the typed shape (`deny_unknown_fields` as a backstop), then meaning
 //! (negative delays, `t_end ≤ 0`, poles that are not conjugate-closed, ...), then resolution
 //! into the typed [`Loop`] ([`Scenario::into_loop`]: expressions parsed, defaults filled in,
 //! the CSTR's operating point found). Every error is an [`Error::Scenario`] whose `key` is the
@@ -18,6 +21,15 @@ use crate::sim::model::{
 use serde::Deserialize;
 
 pub use crate::sim::model::ReferenceGain;
+pub use keys::{KeyDoc, SCENARIO_KEYS, Shape};
+pub use overrides::Override;
+pub use reference_text::reference_markdown;
+
+pub mod keys;
+pub mod overrides;
+mod plant_form;
+mod reference_text;
+mod validate;
 
 /// A whole scenario file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -34,13 +46,31 @@ pub struct Scenario {
     pub simulation: SimulationSpec,
 }
 
-/// `[plant]`.
+/// `[plant]`: exactly one form — `transfer`, `num`/`den`, `zeros`/`poles`/`gain`,
+/// `a`/`b`/`c`(/`d`) or `model`.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
-    /// Delay-free part G(s) as an expression (see [`crate::lti::parse_plant`]); required unless
-    /// `model` names a built-in nonlinear model.
+    /// Delay-free part G(s) as an expression (see [`crate::lti::parse_plant`]).
     pub transfer: Option<String>,
+    /// Numerator coefficients, highest power first ([`Plant::from_coeffs`]).
+    pub num: Option<Vec<f64>>,
+    /// Denominator coefficients, highest power first.
+    pub den: Option<Vec<f64>>,
+    /// Zeros of the zeros–poles–gain form ([`Plant::from_zpk`]); default none.
+    pub zeros: Option<Vec<ComplexSpec>>,
+    /// Poles of the zeros–poles–gain form.
+    pub poles: Option<Vec<ComplexSpec>>,
+    /// Gain of the zeros–poles–gain form.
+    pub gain: Option<f64>,
+    /// State matrix A by rows ([`Plant::from_state_space`]).
+    pub a: Option<Vec<Vec<f64>>>,
+    /// Input vector B.
+    pub b: Option<Vec<f64>>,
+    /// Output vector C.
+    pub c: Option<Vec<f64>>,
+    /// Feedthrough D (must be 0; default 0).
+    pub d: Option<f64>,
     /// Built-in nonlinear model instead of `transfer`: `"cstr"`.
     pub model: Option<String>,
     /// The true delay τ (≥ 0).
@@ -65,16 +95,16 @@ pub struct ControllerSpec {
     pub kind: ControllerKind,
     /// k: the static feedback gain, or the predictor's injection gain.
     pub gain: Option<f64>,
-    /// Predictor: closed-loop poles placed by F (real numbers, or `[re, im]` pairs).
+    /// Predictor: closed-loop poles placed by F (numbers or `{re, im}` tables).
     #[serde(default)]
-    pub poles: Vec<PoleSpec>,
+    pub poles: Vec<ComplexSpec>,
     /// Predictor: its model delay τ̂ (default: the plant's delay).
     pub model_delay: Option<f64>,
     /// Predictor: its model G(s) (default: the plant's `transfer`), for parameter mismatch.
     pub model_transfer: Option<String>,
-    /// `"none" | "unity-dc"`: the reference gain N̄.
-    #[serde(default)]
-    pub reference_gain: ReferenceGain,
+    /// `"none" | "unity-dc"`: the reference gain N̄; unset: `unity-dc` without an outer PID,
+    /// `none` with one ([`ControllerSpec::resolved_reference_gain`]).
+    pub reference_gain: Option<ReferenceGain>,
     /// State-space realisation used for the predictor: `controllable | observable | modal`.
     pub realization: Option<String>,
     /// `[controller.pid]`: the PID alone (type = "pid") or the predictor's outer loop.
@@ -93,23 +123,103 @@ pub enum ControllerKind {
     Pid,
 }
 
-/// A pole: a real number or a `[re, im]` pair.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum PoleSpec {
-    /// Real pole.
+/// A complex number in TOML: a plain number or an inline table `{re = -2.0, im = 1.0}`
+/// (the JSON output's shape). The former `[re, im]` pair is rejected with a message saying so.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ComplexSpec {
+    /// A real number.
     Real(f64),
-    /// Complex pole `[re, im]`.
-    Complex([f64; 2]),
+    /// `{re, im}`.
+    Complex(ComplexParts),
 }
 
-impl PoleSpec {
+/// The inline table `{re = …, im = …}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComplexParts {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl<'de> Deserialize<'de> for ComplexSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ComplexSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a complex number {re = …, im = …}")
+            }
+            fn visit_f64<E: serde::de::Error>(self, x: f64) -> std::result::Result<ComplexSpec, E> {
+                Ok(ComplexSpec::Real(x))
+            }
+            fn visit_i64<E: serde::de::Error>(self, x: i64) -> std::result::Result<ComplexSpec, E> {
+                Ok(ComplexSpec::Real(x as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, x: u64) -> std::result::Result<ComplexSpec, E> {
+                Ok(ComplexSpec::Real(x as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                _: A,
+            ) -> std::result::Result<ComplexSpec, A::Error> {
+                Err(serde::de::Error::custom(
+                    "a complex number is written {re = …, im = …} (the [re, im] pair form is \
+                     no longer read), e.g. [-1.0, {re = -2.0, im = 1.5}, {re = -2.0, im = -1.5}]",
+                ))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> std::result::Result<ComplexSpec, A::Error> {
+                use serde::de::Error as _;
+                let (mut re, mut im) = (None, None);
+                while let Some(k) = m.next_key::<String>()? {
+                    match k.as_str() {
+                        "re" => re = Some(m.next_value::<f64>()?),
+                        "im" => im = Some(m.next_value::<f64>()?),
+                        _ => {
+                            return Err(A::Error::custom(format!(
+                                "unknown field `{k}` in a complex number {{re = …, im = …}}"
+                            )));
+                        }
+                    }
+                }
+                match (re, im) {
+                    (Some(re), Some(im)) => Ok(ComplexSpec::Complex(ComplexParts { re, im })),
+                    _ => Err(A::Error::custom(
+                        "a complex number needs both `re` and `im`: {re = …, im = …}",
+                    )),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The former name of [`ComplexSpec`].
+pub type PoleSpec = ComplexSpec;
+
+impl ComplexSpec {
     /// As a complex number.
     pub fn to_complex(self) -> num_complex::Complex64 {
         match self {
-            PoleSpec::Real(r) => num_complex::Complex64::new(r, 0.0),
-            PoleSpec::Complex([re, im]) => num_complex::Complex64::new(re, im),
+            ComplexSpec::Real(r) => num_complex::Complex64::new(r, 0.0),
+            ComplexSpec::Complex(ComplexParts { re, im }) => num_complex::Complex64::new(re, im),
         }
+    }
+}
+
+impl ControllerSpec {
+    /// The reference gain in force: the key's value, or when it is absent `unity-dc` for a
+    /// predictor without an outer PID (y tracks r) and `none` with one (the PID's integral
+    /// action sets the DC gain; docs/scenario.md, *Defaults*).
+    pub fn resolved_reference_gain(&self) -> ReferenceGain {
+        self.reference_gain.unwrap_or(if self.pid.is_some() {
+            ReferenceGain::None
+        } else {
+            ReferenceGain::UnityDc
+        })
     }
 }
 
@@ -210,25 +320,43 @@ impl Scenario {
     /// assert!(err.to_string().contains("plant") || err.to_string().contains("controller"));
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Scenario> {
-        let s: Scenario = toml::from_str(text).map_err(|e| {
-            let key = e
-                .span()
-                .map(|sp| key_at(text, sp.start))
-                .unwrap_or_default();
-            let key = if key.is_empty() {
-                "(file)".to_string()
-            } else {
-                key
-            };
-            let msg = e.message().trim().to_string();
-            let msg = if msg.contains("untagged enum PoleSpec") {
-                "expected a pole as a number or an [re, im] pair, e.g. [-1.0, [-2.0, 1.5], [-2.0, -1.5]]"
-                    .to_string()
-            } else {
-                msg
-            };
-            Error::scenario(key, msg)
-        })?;
+        Scenario::from_toml_str_with(text, &[])
+    }
+
+    /// As [`Scenario::from_toml_str`], with `--set` overrides applied to the document first
+    /// (in order; a later one wins).
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str`], and [`Error::Scenario`] naming an override's key when
+    /// it is not a scenario key ([`overrides::apply`]).
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::sim::scenario::{Override, Scenario};
+    /// let text = "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n\
+    ///     [controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 5.0\n";
+    /// let s = Scenario::from_toml_str_with(text, &[Override::parse("simulation.t_end=60")?])?;
+    /// assert_eq!(s.simulation.t_end, 60.0);
+    /// let bad = Scenario::from_toml_str_with(text, &[Override::parse("controller.gian=1")?]);
+    /// assert!(bad.unwrap_err().to_string().contains("controller.gian"));
+    /// # Ok::<(), delaystab::Error>(())
+    /// ```
+    pub fn from_toml_str_with(text: &str, sets: &[Override]) -> Result<Scenario> {
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        let edited;
+        let text = if sets.is_empty() {
+            text
+        } else {
+            for o in sets {
+                overrides::apply(&mut doc, o)?;
+            }
+            edited = toml::to_string(&doc).map_err(|e| {
+                Error::scenario("(--set)", format!("cannot write the document: {e}"))
+            })?;
+            edited.as_str()
+        };
+        keys::check_document(&doc)?;
+        let s: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         s.validate()?;
         Ok(s)
     }
@@ -239,197 +367,18 @@ impl Scenario {
     /// [`Error::InvalidParameter`] if the file cannot be read (a bad path is bad input),
     /// otherwise as [`Scenario::from_toml_str`].
     pub fn from_file(path: &std::path::Path) -> Result<Scenario> {
+        Scenario::from_file_with(path, &[])
+    }
+
+    /// Reads a scenario file and applies `--set` overrides ([`Scenario::from_toml_str_with`]).
+    ///
+    /// # Errors
+    /// As [`Scenario::from_file`] and [`Scenario::from_toml_str_with`].
+    pub fn from_file_with(path: &std::path::Path, sets: &[Override]) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::invalid("SCENARIO", format!("cannot read {}: {e}", path.display()))
         })?;
-        Scenario::from_toml_str(&text)
-    }
-
-    /// The meaning checks that TOML's shape cannot express.
-    fn validate(&self) -> Result<()> {
-        let nonneg = |key: &str, x: f64| -> Result<()> {
-            if !x.is_finite() || x < 0.0 {
-                Err(Error::scenario(
-                    key,
-                    format!("must be a finite number ≥ 0, got {x}"),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        let positive = |key: &str, x: f64| -> Result<()> {
-            if !x.is_finite() || x <= 0.0 {
-                Err(Error::scenario(
-                    key,
-                    format!("must be a finite number > 0, got {x}"),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        let p = &self.plant;
-        match (&p.transfer, &p.model) {
-            (None, None) => {
-                return Err(Error::scenario(
-                    "plant.transfer",
-                    "missing: give `transfer` or `model`",
-                ));
-            }
-            (Some(_), Some(_)) => {
-                return Err(Error::scenario(
-                    "plant.model",
-                    "give either `transfer` or `model`, not both",
-                ));
-            }
-            (None, Some(m)) if m != "cstr" => {
-                return Err(Error::scenario(
-                    "plant.model",
-                    format!("unknown model `{m}`; known: \"cstr\""),
-                ));
-            }
-            _ => {}
-        }
-        if p.model.is_none() && !p.cstr.is_empty() {
-            return Err(Error::scenario(
-                "plant.cstr",
-                "only allowed with model = \"cstr\"",
-            ));
-        }
-        nonneg("plant.delay", p.delay)?;
-        if !p.initial_output.is_finite() {
-            return Err(Error::scenario("plant.initial_output", "must be finite"));
-        }
-        if p.model.is_none() && p.steady_state.is_some() {
-            return Err(Error::scenario(
-                "plant.steady_state",
-                "only allowed with model = \"cstr\"",
-            ));
-        }
-        if p.model.is_some() && p.initial_output != 0.0 {
-            return Err(Error::scenario(
-                "plant.initial_output",
-                "not supported with model = \"cstr\" (the reactor starts at its steady state)",
-            ));
-        }
-        let c = &self.controller;
-        if let Some(k) = c.gain
-            && !k.is_finite()
-        {
-            return Err(Error::scenario("controller.gain", "must be finite"));
-        }
-        if let Some(t) = c.model_delay {
-            nonneg("controller.model_delay", t)?;
-        }
-        match c.kind {
-            ControllerKind::Static | ControllerKind::Predictor if c.gain.is_none() => {
-                return Err(Error::scenario(
-                    "controller.gain",
-                    "missing: required for this controller type",
-                ));
-            }
-            ControllerKind::Pid if c.pid.is_none() => {
-                return Err(Error::scenario(
-                    "controller.pid",
-                    "missing: type = \"pid\" needs [controller.pid]",
-                ));
-            }
-            _ => {}
-        }
-        if c.kind == ControllerKind::Predictor {
-            if c.poles.is_empty() {
-                return Err(Error::scenario(
-                    "controller.poles",
-                    "missing: the predictor needs the closed-loop poles",
-                ));
-            }
-            let poles: Vec<_> = c.poles.iter().map(|p| p.to_complex()).collect();
-            if poles.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
-                return Err(Error::scenario("controller.poles", "must be finite"));
-            }
-            if !conjugate_closed(&poles) {
-                return Err(Error::scenario(
-                    "controller.poles",
-                    "not conjugate-closed: every complex pole [re, im] needs its conjugate [re, -im]",
-                ));
-            }
-        } else {
-            for (key, present) in [
-                ("controller.poles", !c.poles.is_empty()),
-                ("controller.model_delay", c.model_delay.is_some()),
-                ("controller.model_transfer", c.model_transfer.is_some()),
-                ("controller.realization", c.realization.is_some()),
-            ] {
-                if present {
-                    return Err(Error::scenario(
-                        key,
-                        "only meaningful with type = \"predictor\"",
-                    ));
-                }
-            }
-        }
-        if let Some(pid) = &c.pid {
-            for (k, v) in [("kp", pid.kp), ("ki", pid.ki), ("kd", pid.kd)] {
-                if !v.is_finite() {
-                    return Err(Error::scenario(
-                        format!("controller.pid.{k}"),
-                        "must be finite",
-                    ));
-                }
-            }
-            if let Some(n) = pid.filter {
-                positive("controller.pid.filter", n)?;
-            }
-            if let (Some(lo), Some(hi)) = (pid.u_min, pid.u_max) {
-                if !(lo < hi) {
-                    return Err(Error::scenario(
-                        "controller.pid.u_min",
-                        "must be below u_max",
-                    ));
-                }
-            }
-            if c.kind == ControllerKind::Static {
-                return Err(Error::scenario(
-                    "controller.pid",
-                    "not used with type = \"static\"",
-                ));
-            }
-        }
-        for (i, inp) in self.input.iter().enumerate() {
-            nonneg(&format!("input[{i}].at"), inp.at)?;
-            if let Some(name) = &inp.input {
-                let ok = p.model.is_some() && inp.kind == InputKind::Disturbance;
-                if !ok {
-                    return Err(Error::scenario(
-                        format!("input[{i}].input"),
-                        "only for kind = \"disturbance\" with model = \"cstr\"",
-                    ));
-                }
-                if name.parse::<CstrInput>().is_err() {
-                    return Err(Error::scenario(
-                        format!("input[{i}].input"),
-                        format!("unknown CSTR input `{name}` (known: Tjf, F, Fjf, CAf, Tf)"),
-                    ));
-                }
-            }
-            if !inp.value.is_finite() {
-                return Err(Error::scenario(
-                    format!("input[{i}].value"),
-                    "must be finite",
-                ));
-            }
-        }
-        let s = &self.simulation;
-        positive("simulation.t_end", s.t_end)?;
-        positive("simulation.output_step", s.output_step)?;
-        positive("simulation.rtol", s.rtol)?;
-        positive("simulation.atol", s.atol)?;
-        if s.t_end / s.output_step > 1e7 {
-            return Err(Error::scenario(
-                "simulation.output_step",
-                "too small: more than 10⁷ output rows",
-            ));
-        }
-        Ok(())
+        Scenario::from_toml_str_with(&text, sets)
     }
 
     /// Resolves the scenario into the typed loop: expressions parsed into plants, defaults
@@ -456,14 +405,12 @@ impl Scenario {
             move |e: Error| Error::scenario(key.clone(), e.to_string())
         };
         let p = &self.plant;
-        let plant = match (&p.transfer, &p.model) {
-            (Some(transfer), _) => PlantModel::Linear(LinearPlant {
-                transfer: delay_free(transfer, "plant.transfer")?
-                    .with_delay(p.delay)
-                    .map_err(at_key("plant.delay"))?,
+        let plant = match plant_form::linear(p)? {
+            Some(g) => PlantModel::Linear(LinearPlant {
+                transfer: g.with_delay(p.delay).map_err(at_key("plant.delay"))?,
                 initial_output: p.initial_output,
             }),
-            (None, _) => {
+            None => {
                 let mut params = CstrParams::default();
                 for (k, v) in &p.cstr {
                     params
@@ -524,7 +471,7 @@ impl Scenario {
                     poles: c.poles.iter().map(|p| p.to_complex()).collect(),
                     model_delay: c.model_delay.unwrap_or(p.delay),
                     model,
-                    reference_gain: c.reference_gain,
+                    reference_gain: c.resolved_reference_gain(),
                     realization,
                     outer: pid,
                 })
@@ -556,6 +503,21 @@ impl Scenario {
             },
         })
     }
+}
+
+/// A TOML syntax or typed-shape error, at the key path of its span.
+fn toml_error(text: &str, e: &toml::de::Error) -> Error {
+    let key = e
+        .span()
+        .map(|sp| key_at(text, sp.start))
+        .unwrap_or_default();
+    let key = if key.is_empty() {
+        "(file)".to_string()
+    } else {
+        key
+    };
+    let msg = e.message().trim().to_string();
+    Error::scenario(key, msg)
 }
 
 /// The reason of an [`Error::InvalidParameter`] (its message otherwise).
@@ -641,104 +603,4 @@ fn key_at(text: &str, pos: usize) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    const OK: &str = r#"
-[plant]
-transfer = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))"
-delay = 0.28
-[controller]
-type = "predictor"
-gain = 600.0
-poles = [-1.0, -3.0, -5.0]
-model_delay = 0.25
-reference_gain = "unity-dc"
-[controller.pid]
-kp = 108.0
-ki = 0.3
-kd = 0.8
-[[input]]
-kind = "reference"
-at = 0.0
-value = 1.0
-[[input]]
-kind = "disturbance"
-at = 50.0
-value = -2.0
-[simulation]
-t_end = 100.0
-output_step = 0.01
-rtol = 1e-9
-atol = 1e-12
-"#;
-
-    #[test]
-    fn contract_example_parses() {
-        let s = Scenario::from_toml_str(OK).unwrap();
-        assert_eq!(s.controller.kind, ControllerKind::Predictor);
-        assert_eq!(s.controller.reference_gain, ReferenceGain::UnityDc);
-        assert_eq!(s.input.len(), 2);
-        assert_eq!(s.input[1].kind, InputKind::Disturbance);
-        assert_eq!(s.controller.pid.unwrap().kp, 108.0);
-    }
-
-    fn key_of(text: &str) -> String {
-        match Scenario::from_toml_str(text) {
-            Err(Error::Scenario { key, .. }) => key,
-            other => panic!("expected a scenario error, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn errors_name_the_key() {
-        assert_eq!(
-            key_of(&OK.replace("delay = 0.28", "delay = -0.28")),
-            "plant.delay"
-        );
-        assert_eq!(
-            key_of(&OK.replace("t_end = 100.0", "t_end = 0.0")),
-            "simulation.t_end"
-        );
-        assert_eq!(
-            key_of(&OK.replace("kp = 108.0", "kp = 108.0\nkq = 1.0")),
-            "controller.pid.kq"
-        );
-        assert_eq!(
-            key_of(&OK.replace(
-                "poles = [-1.0, -3.0, -5.0]",
-                "poles = [[-1.0, 2.0], -3.0, -5.0]"
-            )),
-            "controller.poles"
-        );
-        assert_eq!(
-            key_of(&OK.replace("model_delay = 0.25", "model_delay = -0.25")),
-            "controller.model_delay"
-        );
-        let no_plant = OK.replace(
-            "[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\ndelay = 0.28\n",
-            "",
-        );
-        assert!(matches!(
-            Scenario::from_toml_str(&no_plant),
-            Err(Error::Scenario { .. })
-        ));
-        assert!(
-            Scenario::from_toml_str(&no_plant)
-                .unwrap_err()
-                .to_string()
-                .contains("plant")
-        );
-    }
-
-    #[test]
-    fn conjugate_pairs() {
-        use num_complex::Complex64 as C;
-        assert!(conjugate_closed(&[
-            C::new(-1.0, 2.0),
-            C::new(-3.0, 0.0),
-            C::new(-1.0, -2.0)
-        ]));
-        assert!(!conjugate_closed(&[C::new(-1.0, 2.0), C::new(-3.0, 0.0)]));
-    }
-}
+mod tests;
