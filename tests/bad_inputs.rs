@@ -314,7 +314,7 @@ fn bad_scenarios() {
         ),
         (
             BASE.replace("delay = 0.1\n", ""),
-            "plant",
+            "plant.delay",
             "missing field `delay`",
         ),
         (

@@ -29,11 +29,12 @@ fn reference_page_is_generated_from_the_table() {
     );
     for d in SCENARIO_KEYS {
         let leaf = d.key.rsplit('.').next().unwrap();
-        assert!(
-            page.contains(&format!("`{leaf}`")),
-            "{} not on the page",
-            d.key
-        );
+        let shown = match d.shape {
+            Shape::Table | Shape::Map if !d.key.contains('.') => format!("`[{}]`", d.key),
+            Shape::ArrayOfTables => format!("`[[{}]]`", d.key),
+            _ => format!("`{leaf}`"),
+        };
+        assert!(page.contains(&shown), "{} not on the page", d.key);
     }
 }
 

@@ -305,7 +305,7 @@ pub const SCENARIO_KEYS: &[KeyDoc] = &[
         "",
         false,
         "`\"unity-dc\"`; `\"none\"` with `[controller.pid]`",
-        "`\"none\"` · `\"unity-dc\"`; `predictor` only",
+        "`\"none\"` · `\"unity-dc\"`; used by `predictor` only",
         "Reference scaling N̄ in u = N̄·v − F·x̂: `\"unity-dc\"` is N̄ = 1/(C(BF − A)⁻¹B), unit DC \
          gain from r to y of the nominal loop; `\"none\"` is N̄ = 1. See *Defaults* below.",
     ),
@@ -321,7 +321,7 @@ pub const SCENARIO_KEYS: &[KeyDoc] = &[
     table(
         "controller.pid",
         false,
-        "`kp`; required for `type = \"pid\"`",
+        "`kp` (the table itself is required for `type = \"pid\"`)",
         "Parallel PID kp + ki/s + kd·s with the derivative on the measurement: the controller \
          of `type = \"pid\"`, or the outer loop around the predictor (its output is the \
          predictor's reference v).",

@@ -107,7 +107,12 @@ pub fn reference_markdown() -> String {
             o += &format!("Default: {}.\n", s.default);
         }
         if !s.allowed.is_empty() {
-            o += &format!("Contains: {}.\n", s.allowed);
+            let what = if s.shape == Shape::Map {
+                "Allowed"
+            } else {
+                "Contains"
+            };
+            o += &format!("{what}: {}.\n", s.allowed);
         }
         o += "\n| key | type | unit | default | allowed values | meaning |\n";
         o += "| --- | --- | --- | --- | --- | --- |\n";
