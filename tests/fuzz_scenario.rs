@@ -205,3 +205,51 @@ proptest! {
 fn base_document_is_valid() {
     assert_eq!(Scenario::from_toml_str(BASE).err(), None);
 }
+
+/// A `--set` key: a documented path (with an index for `[[input]]`), or garbage.
+fn arb_set_key() -> impl Strategy<Value = String> {
+    let documented: Vec<String> = delaystab::sim::scenario::SCENARIO_KEYS
+        .iter()
+        .map(|d| {
+            d.key
+                .replacen("input.", "input[0].", 1)
+                .replace("<name>", "Tf")
+        })
+        .collect();
+    prop_oneof![
+        4 => prop::sample::select(documented),
+        1 => prop::sample::select(vec![
+            "input[1].at", "input[9].at", "input.at", "input[x].at", "plant..delay", "",
+            "controller.pid.kp.x", "simulation[0].t_end", "plant.cstr", "zz",
+        ]).prop_map(String::from),
+        1 => "\\PC{0,12}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// Random overrides of the valid base document never panic and only give scenario errors
+    /// naming a key (or a `--set` syntax error).
+    #[test]
+    fn random_overrides_never_panic(
+        sets in prop::collection::vec((arb_set_key(), arb_value()), 1..4)
+    ) {
+        use delaystab::sim::scenario::Override;
+        let mut parsed = Vec::new();
+        for (k, v) in &sets {
+            match Override::parse(&format!("{k}={v}")) {
+                Ok(o) => parsed.push(o),
+                Err(Error::InvalidParameter { name, .. }) => prop_assert_eq!(name, "--set"),
+                Err(e) => return Err(TestCaseError::fail(format!("{e:?}"))),
+            }
+        }
+        match Scenario::from_toml_str_with(BASE, &parsed) {
+            Ok(_) => {}
+            Err(Error::Scenario { key, message }) => {
+                prop_assert!(!key.is_empty() && !message.is_empty(), "{key}: {message}");
+            }
+            Err(e) => return Err(TestCaseError::fail(format!("untyped error {e:?} for {sets:?}"))),
+        }
+    }
+}
