@@ -124,7 +124,14 @@ fn documented_defaults_are_the_parsed_defaults() {
         .collect();
     for k in &numeric {
         assert!(
-            parsed.iter().any(|p| p.0 == *k) || ["plant.d", "plant.steady_state"].contains(k),
+            parsed.iter().any(|p| p.0 == *k)
+                || [
+                    "plant.d",
+                    "plant.steady_state",
+                    "input.phase_rad",
+                    "input.seed"
+                ]
+                .contains(k),
             "{k}: default not checked"
         );
     }
@@ -139,8 +146,6 @@ fn required_keys_are_required() {
         ("controller.type", "type = \"pid\"\n"),
         ("controller.pid.kp", "kp = 3.0\n"),
         ("input[0].kind", "kind = \"reference\"\n"),
-        ("input[0].at", "at = 0.0\n"),
-        ("input[0].value", "value = 1.0\n"),
         ("simulation.t_end", "t_end = 5.0\n"),
     ] {
         let doc = MINIMAL.replace(line, "");
@@ -165,8 +170,6 @@ fn required_keys_are_required() {
             "controller.type",
             "controller.pid.kp",
             "input.kind",
-            "input.at",
-            "input.value",
             "simulation.t_end"
         ]
     );

@@ -15,9 +15,7 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
 use crate::models::cstr::{CstrInput, CstrParams, CstrPlant};
-use crate::sim::model::{
-    Controller, Input, LinearPlant, Loop, PlantModel, Predictor, Signal, SimOptions,
-};
+use crate::sim::model::{Controller, LinearPlant, Loop, PlantModel, Predictor, Signal, SimOptions};
 use serde::Deserialize;
 
 pub use crate::sim::model::ReferenceGain;
@@ -39,7 +37,8 @@ pub struct Scenario {
     pub plant: PlantSpec,
     /// `[controller]`.
     pub controller: ControllerSpec,
-    /// `[[input]]`: steps in the reference or the disturbance.
+    /// `[[input]]`: steps, ramps, sines, pwl and noise in the reference, the disturbance or
+    /// the measurement.
     #[serde(default)]
     pub input: Vec<InputStep>,
     /// `[simulation]`.
@@ -243,22 +242,49 @@ pub struct PidSpec {
     pub u_max: Option<f64>,
 }
 
-/// `[[input]]`: a step.
+/// `[[input]]`: one input, a step by default; the other shapes and their keys are in
+/// [`crate::sim::input_spec`] (a key of another shape is an error naming it).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
-    /// `"reference"` (step in r) or `"disturbance"` (step added to the plant input).
+    /// `"reference"` (r), `"disturbance"` (added to the plant input) or `"measurement"`
+    /// (added to the measured y the controller sees).
     pub kind: InputKind,
-    /// Time of the step.
-    pub at: f64,
-    /// Size of the step (added to the signal's previous value).
-    pub value: f64,
+    /// `"step" | "ramp" | "sine" | "pwl" | "noise"` (default `"step"`).
+    #[serde(default)]
+    pub shape: InputShape,
+    /// Start time (required for a step; default 0 for ramp, sine and noise; not with pwl,
+    /// whose points carry their times).
+    pub at: Option<f64>,
+    /// Step only: size of the step (added to the signal's previous value).
+    pub value: Option<f64>,
+    /// Ramp only: slope, signal units per time unit.
+    pub slope: Option<f64>,
+    /// Sine only: amplitude.
+    pub amplitude: Option<f64>,
+    /// Sine only: angular frequency ω in rad per time unit.
+    pub frequency_rad: Option<f64>,
+    /// Sine only: phase φ in rad at the start (default 0).
+    pub phase_rad: Option<f64>,
+    /// Pwl only: `[[t, value], ...]`, t strictly increasing and ≥ 0.
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Pwl only: a CSV file with columns `t,value` (path relative to the scenario file).
+    pub file: Option<String>,
+    /// Noise only: standard deviation σ (≥ 0).
+    pub std: Option<f64>,
+    /// Noise only: hold time of each sample (> 0; default `simulation.output_step`).
+    pub sample_time: Option<f64>,
+    /// Noise only: the seed of its random stream (default 0).
+    pub seed: Option<u64>,
     /// `model = "cstr"` disturbances only: which reactor input steps (`Tjf`, `F`, `Fjf`, `CAf`,
     /// `Tf`); default: added to the manipulated input T_jf like any disturbance.
     pub input: Option<String>,
+    /// The points read from `file` (filled in when the scenario is read).
+    #[serde(skip)]
+    pub file_points: Option<Vec<(f64, f64)>>,
 }
 
-/// Which signal a step acts on.
+/// Which signal an input acts on.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum InputKind {
@@ -266,6 +292,25 @@ pub enum InputKind {
     Reference,
     /// A disturbance added to the plant input.
     Disturbance,
+    /// An offset of the measured output the controller sees (not of the plant output).
+    Measurement,
+}
+
+/// The time course of an input ([`crate::sim::waveform`]).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum InputShape {
+    /// A step of `value` at `at`.
+    #[default]
+    Step,
+    /// A ramp of `slope` from `at`.
+    Ramp,
+    /// `amplitude·sin(frequency_rad·(t − at) + phase_rad)` from `at`.
+    Sine,
+    /// Piecewise linear through `points` or the rows of `file`.
+    Pwl,
+    /// Zero-order-held white Gaussian noise (`std`, `sample_time`, `seed`).
+    Noise,
 }
 
 /// `[simulation]`.
@@ -320,7 +365,17 @@ impl Scenario {
     /// assert!(err.to_string().contains("plant") || err.to_string().contains("controller"));
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Scenario> {
-        Scenario::from_toml_str_with(text, &[])
+        Scenario::from_toml_str_in(text, None)
+    }
+
+    /// As [`Scenario::from_toml_str`], with the files the scenario names (pwl inputs' `file`)
+    /// relative to `base` (the scenario file's folder; `None`: the working directory).
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str`], and [`Error::Scenario`] naming `input[i].file` when a
+    /// file cannot be read or parsed.
+    pub fn from_toml_str_in(text: &str, base: Option<&std::path::Path>) -> Result<Scenario> {
+        Scenario::parse(text, &[], base)
     }
 
     /// As [`Scenario::from_toml_str`], with `--set` overrides applied to the document first
@@ -342,6 +397,11 @@ impl Scenario {
     /// # Ok::<(), delaystab::Error>(())
     /// ```
     pub fn from_toml_str_with(text: &str, sets: &[Override]) -> Result<Scenario> {
+        Scenario::parse(text, sets, None)
+    }
+
+    /// Overrides, key check, typed parse, pwl files, meaning checks.
+    fn parse(text: &str, sets: &[Override], base: Option<&std::path::Path>) -> Result<Scenario> {
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         let edited;
         let text = if sets.is_empty() {
@@ -356,7 +416,8 @@ impl Scenario {
             edited.as_str()
         };
         keys::check_document(&doc)?;
-        let s: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        let mut s: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        crate::sim::input_spec::read_files(&mut s.input, base)?;
         s.validate()?;
         Ok(s)
     }
@@ -378,7 +439,7 @@ impl Scenario {
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::invalid("SCENARIO", format!("cannot read {}: {e}", path.display()))
         })?;
-        Scenario::from_toml_str_with(&text, sets)
+        Scenario::parse(&text, sets, path.parent())
     }
 
     /// Resolves the scenario into the typed loop: expressions parsed into plants, defaults
@@ -480,14 +541,14 @@ impl Scenario {
         let inputs = self
             .input
             .iter()
-            .map(|i| Input {
-                at: i.at,
-                value: i.value,
-                signal: match (i.kind, i.input.as_deref().and_then(|n| n.parse().ok())) {
+            .map(|i| {
+                let signal = match (i.kind, i.input.as_deref().and_then(|n| n.parse().ok())) {
                     (InputKind::Reference, _) => Signal::Reference,
+                    (InputKind::Measurement, _) => Signal::Measurement,
                     (InputKind::Disturbance, None | Some(CstrInput::Tjf)) => Signal::Disturbance,
                     (InputKind::Disturbance, Some(u)) => Signal::Reactor(u),
-                },
+                };
+                i.to_input(signal, self.simulation.output_step)
             })
             .collect();
         let s = &self.simulation;

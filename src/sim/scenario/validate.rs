@@ -136,7 +136,7 @@ impl Scenario {
             }
         }
         for (i, inp) in self.input.iter().enumerate() {
-            nonneg(&format!("input[{i}].at"), inp.at)?;
+            inp.validate(i, self.simulation.t_end)?;
             if let Some(name) = &inp.input {
                 let ok = p.model.is_some() && inp.kind == InputKind::Disturbance;
                 if !ok {
@@ -151,12 +151,6 @@ impl Scenario {
                         format!("unknown CSTR input `{name}` (known: Tjf, F, Fjf, CAf, Tf)"),
                     ));
                 }
-            }
-            if !inp.value.is_finite() {
-                return Err(Error::scenario(
-                    format!("input[{i}].value"),
-                    "must be finite",
-                ));
             }
         }
         let s = &self.simulation;
