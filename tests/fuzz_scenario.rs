@@ -54,6 +54,9 @@ fn arb_value() -> impl Strategy<Value = String> {
         .prop_map(String::from),
         prop::collection::vec(-10.0..10.0f64, 0..4).prop_map(|v| format!("{v:?}")),
         Just("[-1.0, [-2.0, 1.5], [-2.0, -1.5]]".to_string()),
+        Just("[-1.0, {re = -2.0, im = 1.5}, {re = -2.0, im = -1.5}]".to_string()),
+        Just("{re = -2.0, im = 1.5, x = 1}".to_string()),
+        Just("[[0.0, 1.0], [2.0, -1.0]]".to_string()),
         Just("[[1.0, 2.0, 3.0]]".to_string()),
         Just("[\"a\", 1]".to_string()),
         Just("{ kp = 1.0 }".to_string()),
@@ -78,6 +81,15 @@ const TABLES: &[(&str, &[&str])] = &[
         &[
             "transfer",
             "model",
+            "num",
+            "den",
+            "zeros",
+            "poles",
+            "gain",
+            "a",
+            "b",
+            "c",
+            "d",
             "delay",
             "initial_output",
             "steady_state",
@@ -132,7 +144,7 @@ fn arb_document() -> impl Strategy<Value = String> {
 
 const BASE: &str = "[plant]\ntransfer = \"0.0646/((s-1.1772)*(s^2+10.51*s+29.26))\"\n\
         delay = 0.25\n[controller]\ntype = \"predictor\"\ngain = 600.0\n\
-        poles = [-1.0, [-2.0, 1.5], [-2.0, -1.5]]\nreference_gain = \"unity-dc\"\n\
+        poles = [-1.0, {re = -2.0, im = 1.5}, {re = -2.0, im = -1.5}]\nreference_gain = \"unity-dc\"\n\
         [controller.pid]\nkp = 1.0\nki = 0.1\n[[input]]\nkind = \"reference\"\nat = 1.0\n\
         value = 1.0\n[simulation]\nt_end = 5.0\noutput_step = 0.05\n";
 
@@ -192,4 +204,52 @@ proptest! {
 #[test]
 fn base_document_is_valid() {
     assert_eq!(Scenario::from_toml_str(BASE).err(), None);
+}
+
+/// A `--set` key: a documented path (with an index for `[[input]]`), or garbage.
+fn arb_set_key() -> impl Strategy<Value = String> {
+    let documented: Vec<String> = delaystab::sim::scenario::SCENARIO_KEYS
+        .iter()
+        .map(|d| {
+            d.key
+                .replacen("input.", "input[0].", 1)
+                .replace("<name>", "Tf")
+        })
+        .collect();
+    prop_oneof![
+        4 => prop::sample::select(documented),
+        1 => prop::sample::select(vec![
+            "input[1].at", "input[9].at", "input.at", "input[x].at", "plant..delay", "",
+            "controller.pid.kp.x", "simulation[0].t_end", "plant.cstr", "zz",
+        ]).prop_map(String::from),
+        1 => "\\PC{0,12}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// Random overrides of the valid base document never panic and only give scenario errors
+    /// naming a key (or a `--set` syntax error).
+    #[test]
+    fn random_overrides_never_panic(
+        sets in prop::collection::vec((arb_set_key(), arb_value()), 1..4)
+    ) {
+        use delaystab::sim::scenario::Override;
+        let mut parsed = Vec::new();
+        for (k, v) in &sets {
+            match Override::parse(&format!("{k}={v}")) {
+                Ok(o) => parsed.push(o),
+                Err(Error::InvalidParameter { name, .. }) => prop_assert_eq!(name, "--set"),
+                Err(e) => return Err(TestCaseError::fail(format!("{e:?}"))),
+            }
+        }
+        match Scenario::from_toml_str_with(BASE, &parsed) {
+            Ok(_) => {}
+            Err(Error::Scenario { key, message }) => {
+                prop_assert!(!key.is_empty() && !message.is_empty(), "{key}: {message}");
+            }
+            Err(e) => return Err(TestCaseError::fail(format!("untyped error {e:?} for {sets:?}"))),
+        }
+    }
 }

@@ -9,7 +9,6 @@ use delaystab::report::figures::{
     ChartFigureOptions, Figure, NyquistData, ResponseOptions, ResponseRun, RootMapData,
     nyquist_figure, response_figure, root_map_figure, stability_chart_figure,
 };
-use delaystab::sim::model::Loop;
 use delaystab::stability::chart::{ChartOptions, default_window, stability_chart_data};
 
 /// Draw a figure: Nyquist diagram, root map, (τ, k) stability chart, or a scenario's response.
@@ -89,6 +88,10 @@ pub enum PlotKind {
         /// The scenarios (TOML), one or more.
         #[arg(value_name = "SCENARIO.toml", required = true, num_args = 1..)]
         scenarios: Vec<PathBuf>,
+        /// Override a scenario key in every scenario before it is read, KEY=VALUE
+        /// (repeatable), e.g. --set simulation.t_end=60; keys: docs/scenario.md.
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         /// Output file (.svg, or .png for PNG).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -177,12 +180,16 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
             };
             (stability_chart_figure(&data, &fopts)?, out)
         }
-        PlotKind::Response { scenarios, out } => {
+        PlotKind::Response {
+            scenarios,
+            set,
+            out,
+        } => {
             // Every file is read and checked before anything is simulated.
             let loops = scenarios
                 .iter()
-                .map(|p| Loop::from_file(p))
-                .collect::<delaystab::Result<Vec<_>>>()?;
+                .map(|p| crate::cli::load_scenario(p, set))
+                .collect::<anyhow::Result<Vec<_>>>()?;
             let mut names: Vec<String> = Vec::new();
             let mut results = Vec::new();
             for (p, lp) in scenarios.iter().zip(&loops) {

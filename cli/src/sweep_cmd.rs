@@ -11,7 +11,6 @@ use clap::Args;
 use delaystab::analysis::sweep::{
     Distribution, MAX_SAMPLES, ParamSpread, Quantiles, SweepOptions, SweepReport, sweep,
 };
-use delaystab::sim::model::Loop;
 
 /// Arguments of `delaystab sweep`.
 #[derive(Args, Debug, Clone)]
@@ -19,6 +18,10 @@ pub struct SweepArgs {
     /// The scenario (TOML): nominal plant, controller, inputs, horizon.
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
+    /// Override a scenario key before it is read, KEY=VALUE (repeatable), e.g.
+    /// --set simulation.t_end=60 --set controller.poles=[-1,-2,-3]; keys: docs/scenario.md.
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Number of samples (1 to 10⁹; statistics stream in bounded memory; quantiles exact up
     /// to 10 000 values, beyond within 2⁻¹¹ ≈ 0.049 % relative, from fixed log bins).
     #[arg(long, default_value_t = 1000)]
@@ -81,7 +84,7 @@ pub fn run(args: &SweepArgs) -> Result<String> {
         .iter()
         .map(|p| ParamSpread::parse(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let lp = Loop::from_file(&args.scenario)?;
+    let lp = crate::cli::load_scenario(&args.scenario, &args.set)?;
     let opts = SweepOptions {
         samples: args.samples,
         spread: args.spread,

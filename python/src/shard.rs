@@ -42,6 +42,7 @@ pub fn sweep_shard(
         seed,
         simulate,
         threads,
+        ..SweepOptions::default()
     };
     run(py, move || {
         to_text(&delaystab::analysis::sweep::sweep_shard(
