@@ -119,8 +119,32 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
         set: Vec<String>,
         /// Write the sampled signals to this CSV file.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "basin")]
         csv: Option<std::path::PathBuf>,
+        /// Instead of one run: the largest step of SIGNAL (reference, disturbance, measurement,
+        /// or a reactor input Tjf, F, Fjf, CAf, Tf) for which the loop still converges, by
+        /// doubling and bisection on the step size with simulation (the scenario's inputs are
+        /// replaced by that one step at t = 0).
+        #[arg(long, value_name = "SIGNAL")]
+        basin: Option<String>,
+        /// Horizon of each basin run.
+        #[arg(
+            long,
+            value_name = "T",
+            default_value_t = 80.0,
+            requires = "basin",
+            allow_hyphen_values = true
+        )]
+        basin_t_end: f64,
+        /// First step size of the basin search (its sign gives the direction).
+        #[arg(
+            long,
+            value_name = "V",
+            default_value_t = 1e-5,
+            requires = "basin",
+            allow_hyphen_values = true
+        )]
+        basin_start: f64,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -528,8 +552,33 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
         Command::Simulate {
             scenario,
             set,
+            basin: Some(signal),
+            basin_t_end,
+            basin_start,
+            json,
+            ..
+        } => {
+            let signal = basin_signal(signal)?;
+            let lp = load_scenario(scenario, set)?;
+            let opts = delaystab::analysis::basin::BasinOptions {
+                start: *basin_start,
+                t_end: *basin_t_end,
+                ..Default::default()
+            };
+            let b =
+                delaystab::analysis::basin::basin_limit(&lp, signal, &opts).map_err(basin_flags)?;
+            if *json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&b)?)?;
+            } else {
+                crate::text::basin(out, &b, &opts)?;
+            }
+        }
+        Command::Simulate {
+            scenario,
+            set,
             csv,
             json,
+            ..
         } => {
             if let Some(path) = csv {
                 crate::paths::check_output("--csv", path, &["csv"])?;
@@ -554,6 +603,46 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The signal named by `--basin`.
+fn basin_signal(name: &str) -> Result<delaystab::sim::model::Signal> {
+    use delaystab::models::cstr::CstrInput;
+    use delaystab::sim::model::Signal;
+    Ok(match name {
+        "reference" => Signal::Reference,
+        "disturbance" => Signal::Disturbance,
+        "measurement" => Signal::Measurement,
+        _ => match name.parse::<CstrInput>() {
+            Ok(CstrInput::Tjf) => Signal::Disturbance,
+            Ok(u) => Signal::Reactor(u),
+            Err(_) => {
+                return Err(delaystab::Error::invalid(
+                    "--basin",
+                    format!(
+                        "unknown signal `{name}`; known: reference, disturbance, measurement, \
+                         Tjf, F, Fjf, CAf, Tf"
+                    ),
+                )
+                .into());
+            }
+        },
+    })
+}
+
+/// The basin options' library names as the flags that set them.
+fn basin_flags(e: delaystab::Error) -> delaystab::Error {
+    match e {
+        delaystab::Error::InvalidParameter { name, reason } => {
+            let flag = match name.as_str() {
+                "start" => "--basin-start",
+                "t_end" => "--basin-t-end",
+                _ => return delaystab::Error::InvalidParameter { name, reason },
+            };
+            delaystab::Error::invalid(flag, reason)
+        }
+        e => e,
+    }
 }
 
 /// `-1,-3,-5` or `-1+2j,-1-2j,-3`, each entry by [`delaystab::lti::forms::parse_complex`].

@@ -209,7 +209,10 @@ fn text(rep: &RobustnessReport, dir: Option<&Path>) -> Result<String> {
             writeln!(o, "  the nominal value {} is not stable", p.nominal)?;
         }
         if let Some(t) = p.unstable_beyond {
-            writeln!(o, "  unstable for every τ ≥ {t:.4} (proof: module docs)")?;
+            writeln!(
+                o,
+                "  unstable for every τ ≥ {t:.4} (a certified bound: an argument-principle count on a circle around the rightmost unstable open-loop pole; delaystab::analysis::robust docs)"
+            )?;
         }
     }
     if rep.pole.is_none() {

@@ -96,7 +96,7 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
         if let Some([k1, k2]) = pc.gain_interval {
             writeln!(
                 out,
-                "  Corollary 1 interval (with the α scaling, ERRATA 2): {} < k < {}",
+                "  Corollary 1 interval (with the α scaling, docs/ERRATA.md §2): {} < k < {}",
                 num(k1, 4),
                 num(k2, 4)
             )?;
@@ -481,5 +481,41 @@ pub fn cstr(out: &mut String, r: &delaystab::report::cstr::CstrReport) -> Result
         "Paper prints: 0.0646/((s − 1.1772)(s² + 10.51s + 29.26))·e^(−0.25s)"
     )?;
     writeln!(out, "{}", r.paper_comparison.verdict)?;
+    Ok(())
+}
+
+/// `simulate --basin`: the step-size limit of convergence and how it was found.
+pub fn basin(
+    out: &mut String,
+    b: &delaystab::analysis::basin::BasinLimit,
+    opts: &delaystab::analysis::basin::BasinOptions,
+) -> Result<()> {
+    let signal = delaystab::sim::stepinfo::signal_name(b.signal);
+    writeln!(
+        out,
+        "basin limit of a {signal} step at t = 0 (doubling from {}, then bisection to {} %; {} runs of {} time units):",
+        num(opts.start, 6),
+        num(opts.rel_tol * 100.0, 2),
+        b.runs,
+        num(opts.t_end, 2)
+    )?;
+    match b.fails {
+        Some(f) => writeln!(
+            out,
+            "  converges for a step of {}; does not converge for {}",
+            num(b.converges, 6),
+            num(f, 6)
+        )?,
+        None => writeln!(
+            out,
+            "  converges for every step tried, up to {} (no limit found)",
+            num(b.converges, 6)
+        )?,
+    }
+    writeln!(
+        out,
+        "  convergence test: settled (within ±2 % of the final value over the last quarter of the \
+         run, small end trend) and not diverging; a longer horizon can only lower the limit"
+    )?;
     Ok(())
 }
