@@ -50,6 +50,9 @@ def main():
     ap.add_argument("--inner", type=int, default=50)
     ap.add_argument("--plants", type=int, default=10_000)
     ap.add_argument("--rust-roots-us", type=float, default=None)
+    ap.add_argument(
+        "--roots-only", action="store_true", help="only part 1, the binding overhead"
+    )
     args = ap.parse_args()
 
     load_start = os.getloadavg()
@@ -80,6 +83,21 @@ def main():
     if rust_us is None:
         rust_us = rust_best * 1e6
         rust_source = "in-process Rust loop (_native._time_rightmost_roots)"
+    roots_part = {
+        "python_us": t_ds * 1e6,
+        "rust_us": rust_us,
+        "rust_source": rust_source,
+        "binding_overhead_us": t_ds * 1e6 - rust_us,
+        "python_thread_cpu_us": cpu_py * 1e6,
+        "rust_thread_cpu_us": cpu_rust * 1e6,
+        "binding_overhead_thread_cpu_us": (cpu_py - cpu_rust) * 1e6,
+        "max_residual": float(np.max(res)),
+    }
+    if args.roots_only:
+        out = {"load_average_start_end": [load_start, os.getloadavg()]}
+        json.dump({**out, "rightmost_roots": roots_part}, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return
 
     A0, A1 = rp.state_space()
     cheb_n = None
@@ -131,16 +149,7 @@ def main():
 
     out = {
         "load_average_start_end": [load_start, os.getloadavg()],
-        "rightmost_roots": {
-            "python_us": t_ds * 1e6,
-            "rust_us": rust_us,
-            "rust_source": rust_source,
-            "binding_overhead_us": t_ds * 1e6 - rust_us,
-            "python_thread_cpu_us": cpu_py * 1e6,
-            "rust_thread_cpu_us": cpu_rust * 1e6,
-            "binding_overhead_thread_cpu_us": (cpu_py - cpu_rust) * 1e6,
-            "max_residual": float(np.max(res)),
-        },
+        "rightmost_roots": roots_part,
         "numpy_chebyshev": {"nodes": cheb_n, "us": t_cheb * 1e6, "ratio": t_cheb / t_ds},
         "qpmr_tight_region": {
             "us": None if t_qpmr is None else t_qpmr * 1e6,

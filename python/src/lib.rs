@@ -357,7 +357,25 @@ fn roots_opts(count: usize, nodes: Option<usize>) -> delaystab::stability::roots
     delaystab::stability::roots::RootsOptions { count, nodes }
 }
 
-/// Rightmost roots of the static loop: `(dict, roots, residuals)`, the arrays as numpy.
+/// The library's rightmost roots of one call, kept as native values: the Python `Roots` takes
+/// its arrays and σ from the call's tuple and asks for the JSON text only when its dict is first
+/// needed (`.to_dict()`, a field such as `conditioning`), so a call pays for no dict.
+#[pyclass(name = "RootsValue", module = "delaystab._native", frozen)]
+pub struct PyRootsValue {
+    inner: delaystab::stability::roots::RightmostRoots,
+}
+
+#[pymethods]
+impl PyRootsValue {
+    /// The result as the CLI's `roots --json` text.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner)
+            .map_err(|e| InternalError::new_err(format!("serialising a result: {e}")))
+    }
+}
+
+/// Rightmost roots of the static loop: `(value, roots, residuals, spectral_abscissa)`, the
+/// arrays as numpy; `value.to_json()` is the CLI's JSON (built only when asked).
 #[pyfunction]
 #[pyo3(signature = (plant, gain, count = 6, nodes = None))]
 #[allow(clippy::type_complexity)]
@@ -368,9 +386,10 @@ fn rightmost_roots<'py>(
     count: usize,
     nodes: Option<usize>,
 ) -> PyResult<(
-    Py<PyAny>,
+    PyRootsValue,
     Bound<'py, PyArray1<Complex64>>,
     Bound<'py, PyArray1<f64>>,
+    f64,
 )> {
     let p = plant.inner.clone();
     let r = run(py, move || {
@@ -378,7 +397,13 @@ fn rightmost_roots<'py>(
     })?;
     let s: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
     let res: Vec<f64> = r.roots.iter().map(|c| c.residual).collect();
-    Ok((to_dict(py, &r)?, s.into_pyarray(py), res.into_pyarray(py)))
+    let sigma = r.spectral_abscissa;
+    Ok((
+        PyRootsValue { inner: r },
+        s.into_pyarray(py),
+        res.into_pyarray(py),
+        sigma,
+    ))
 }
 
 /// Batch rightmost roots (one gain per plant), in parallel; each item is `(roots, residuals,
@@ -775,6 +800,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_many, m)?)?;
     m.add_function(wrap_pyfunction!(stabilizing_gains, m)?)?;
+    m.add_class::<PyRootsValue>()?;
     m.add_function(wrap_pyfunction!(rightmost_roots, m)?)?;
     m.add_function(wrap_pyfunction!(rightmost_roots_many, m)?)?;
     m.add_function(wrap_pyfunction!(margins, m)?)?;

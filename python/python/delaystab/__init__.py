@@ -23,6 +23,7 @@ command line's ``--json`` output for the same call. Errors are typed: :class:`Pa
 from __future__ import annotations
 
 import copy
+import json
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -80,6 +81,8 @@ class Result:
         return copy.deepcopy(self._data)
 
     def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):  # an unset slot (a copy made without __init__): no recursion
+            raise AttributeError(name)
         try:
             return self._data[name]
         except KeyError:
@@ -137,18 +140,35 @@ class GainSet(Result):
 
 
 class Roots(Result):
-    """`rightmost_roots`: ``roots`` (numpy complex), ``residuals``, ``spectral_abscissa``."""
+    """`rightmost_roots`: ``roots`` (numpy complex), ``residuals``, ``spectral_abscissa``.
 
-    __slots__ = ("roots", "residuals")
+    Built from the native values of the call; the dict behind ``to_dict()`` and the other
+    fields (``nodes``, ``conditioning``, the roots' multiplicities) is parsed from the CLI's
+    JSON text only when first asked for, so a call costs no dict.
+    """
 
-    def __init__(self, data: Dict[str, Any], roots: np.ndarray, residuals: np.ndarray):
-        super().__init__(data)
+    __slots__ = ("roots", "residuals", "spectral_abscissa", "_value", "_dict")
+
+    def __init__(
+        self, value: Any, roots: np.ndarray, residuals: np.ndarray, spectral_abscissa: float
+    ):
+        object.__setattr__(self, "_value", value)
+        object.__setattr__(self, "_dict", None)
         object.__setattr__(self, "roots", roots)
         object.__setattr__(self, "residuals", residuals)
+        object.__setattr__(self, "spectral_abscissa", spectral_abscissa)
+
+    @property
+    def _data(self) -> Dict[str, Any]:  # type: ignore[override]
+        d = self._dict
+        if d is None:
+            d = json.loads(self._value.to_json())
+            object.__setattr__(self, "_dict", d)
+        return d
 
     def __repr__(self) -> str:
         return (
-            f"Roots(spectral_abscissa={self._data['spectral_abscissa']:.6g}, "
+            f"Roots(spectral_abscissa={self.spectral_abscissa:.6g}, "
             f"n={len(self.roots)}, max residual={float(np.max(self.residuals)):.1e})"
         )
 
@@ -211,8 +231,7 @@ def rightmost_roots(
 ) -> Roots:
     """The ``count`` rightmost characteristic roots of ``D(s) + k·N(s)·e^(−τs)``, Newton-refined
     and certified complete by the argument principle."""
-    data, roots, residuals = _native.rightmost_roots(plant, float(gain), int(count), nodes)
-    return Roots(data, roots, residuals)
+    return Roots(*_native.rightmost_roots(plant, float(gain), int(count), nodes))
 
 
 def rightmost_roots_many(
