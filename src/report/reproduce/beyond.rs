@@ -5,11 +5,9 @@ use super::{Builder, FIG6_NOMINAL, PAPER_DELAY, PAPER_K, Verdict, g, shipped};
 use crate::error::Result;
 use crate::lti::Plant;
 use crate::report::csv::Table;
-use crate::report::figures::ChartFigureOptions;
-use crate::report::figures::Figure;
-use crate::report::figures::RootMapData;
-use crate::report::figures::root_map_figure;
-use crate::report::figures::stability_chart_figure;
+use crate::report::figures::{
+    ChartFigureOptions, Figure, RootMapData, root_map_figure, stability_chart_figure,
+};
 use crate::stability::gains::Analysis;
 
 pub(super) fn beyond(b: &mut Builder, plant: &Plant, a: &Analysis) -> Result<()> {

@@ -2,18 +2,12 @@
 //! set, the Nyquist diagrams (Figs. 1, 4) and the placed F.
 
 use super::{Builder, PAPER_DELAY, PAPER_F, PAPER_K, PAPER_TRANSFER, Verdict, esc, g};
-use crate::design::place::PlacementMethod;
-use crate::design::place::place;
-use crate::error::Error;
-use crate::error::Result;
+use crate::design::place::{PlacementMethod, place};
+use crate::error::{Error, Result};
 use crate::lti::Plant;
-use crate::lti::ss::Realization;
-use crate::lti::ss::StateSpace;
+use crate::lti::ss::{Realization, StateSpace};
 use crate::report::csv::Table;
-use crate::report::figures::BetaFamily;
-use crate::report::figures::NyquistData;
-use crate::report::figures::beta_family_nyquist;
-use crate::report::figures::nyquist_figure;
+use crate::report::figures::{BetaFamily, NyquistData, beta_family_nyquist, nyquist_figure};
 use crate::stability::gains::Analysis;
 use crate::stability::paper;
 use num_complex::Complex64;

@@ -3,9 +3,7 @@
 use super::{Builder, CSTR_PREDICTOR, PAPER_DELAY, Verdict, esc, g, run, samples_csv, shipped};
 use crate::error::Result;
 use crate::lti::Plant;
-use crate::report::figures::ResponseOptions;
-use crate::report::figures::ResponseRun;
-use crate::report::figures::response_figure;
+use crate::report::figures::{ResponseOptions, ResponseRun, response_figure};
 use crate::sim::run::Sample;
 use std::fmt::Write as _;
 

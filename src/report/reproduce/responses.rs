@@ -4,17 +4,12 @@ use super::{
     Builder, FIG6_DELAY12, FIG6_NOMINAL, FIG7_PID_PREDICTOR, FIG7_SEE_ALONE, FIG7_SEE_PREDICTOR,
     PAPER_K, Verdict, run, samples_csv, shipped,
 };
-use crate::error::Error;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::Poly;
-use crate::report::figures::ResponseOptions;
-use crate::report::figures::ResponseRun;
-use crate::report::figures::response_figure;
-use crate::sim::model::Loop;
-use crate::sim::model::PlantModel;
-use crate::sim::run::LoopRun;
-use crate::sim::run::Sample;
+use crate::report::figures::{ResponseOptions, ResponseRun, response_figure};
+use crate::sim::model::{Loop, PlantModel};
+use crate::sim::run::{LoopRun, Sample};
 
 pub(super) fn responses(b: &mut Builder, plant: &Plant) -> Result<()> {
     // Fig. 5: a nonzero initial predictor error (plant history at y = 0.05, predictor at 0).
