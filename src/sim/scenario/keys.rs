@@ -388,9 +388,10 @@ pub const SCENARIO_KEYS: &[KeyDoc] = &[
         unit: "",
         required: false,
         default: "none (all signals 0)",
-        allowed: "`kind`, `at` and `value` in each entry",
-        doc: "`[[input]]`, one entry per event: a step in the reference r or in the disturbance d \
-              added to the plant input.",
+        allowed: "`kind` in each entry, and the keys of its `shape` (see Inputs below)",
+        doc: "`[[input]]`, one entry per input: a step, ramp, sine, piecewise-linear or noise \
+              signal acting on the reference r, on the plant input (disturbance) or on the \
+              measured y.",
     },
     value(
         "input.kind",

@@ -40,6 +40,45 @@ poles in its inverse. Unknown keys are errors; every error names the key path
 
 /// After the tables.
 pub const OUTRO: &str = r#"
+## Inputs
+
+Every `[[input]]` has a `kind`, the signal it acts on: `"reference"`, `"disturbance"` (added
+to the plant input) or `"measurement"` (added to the measured y the controller sees, not to the
+plant output), and a `shape`, `"step"` by default:
+
+| shape | keys (unit) | signal, zero before its start |
+|---|---|---|
+| `step` | `at`, `value` | `value` from `at` |
+| `ramp` | `at` (default 0), `slope` (per time unit) | `slope·(t − at)` |
+| `sine` | `at` (default 0), `amplitude`, `frequency_rad` (rad per time unit), `phase_rad` (rad, default 0) | `amplitude·sin(frequency_rad·(t − at) + phase_rad)` |
+| `pwl` | `points = [[t, v], ...]` or `file = "r.csv"` (columns `t,value`, relative to the scenario file) | linear between the points (t strictly increasing, ≥ 0), the last value after them |
+| `noise` | `at` (default 0), `std`, `sample_time` (default `output_step`), `seed` (default 0) | white Gaussian samples held for `sample_time`; the same seed gives the same run |
+
+```toml
+[[input]]
+kind = "reference"
+shape = "ramp"
+at = 1.0
+slope = 0.5
+
+[[input]]
+kind = "measurement"
+shape = "noise"
+std = 0.01
+seed = 7
+```
+
+Every kink and jump (the start, a pwl's points, each noise sample) is a breaking point of the
+integrator, which lands its steps on them. Step-response figures (settling time, overshoot,
+`events`) are measured for **step** inputs only: a ramp, sine or pwl input has no final value,
+so an event whose window one acts in is not measured ("step-response figures: none"); noise
+keeps the events. Two noise inputs with the same seed get the same samples. A key of another
+shape, a missing or malformed CSV, times that are not strictly increasing, a negative `std` or an
+unknown `shape`/`kind` is an error naming the key (exit 2). The CSV of `simulate --csv` has
+the columns `t, r, y, u, d` (r and d sum every input acting on them), a column `n` (the
+measurement offset) when a measurement input exists, and a `d_<input>` column per reactor input
+of a CSTR scenario.
+
 ## Plant forms
 
 Exactly one form per plant; two forms (say `transfer` and `num`) are an error naming both.
