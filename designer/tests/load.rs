@@ -212,9 +212,11 @@ fn thousand_requests_sixteen_clients() {
             }
         })
     };
-    // Warm-up with the same concurrency: caches filled, the server's worker and blocking
-    // threads started, the allocator settled.
-    round(160);
+    // Warm-up with the same concurrency and as many requests as the measured round: caches
+    // filled, the server's worker and blocking threads started, and the allocator's per-thread
+    // arenas grown to their working size (a 160-request warm-up left 8–9 MB of arena growth
+    // inside the measured round). A leak still grows linearly in the second round.
+    round(1000);
     let before = rss_kib();
     let total = 1000;
     let start = std::time::Instant::now();
@@ -228,6 +230,7 @@ fn thousand_requests_sixteen_clients() {
         "load: {total} requests, {clients} clients in {:.2} s; VmRSS {before} kB → {after} kB (+{growth} kB)",
         elapsed.as_secs_f64()
     );
-    // Under 8 kB per request: allocator arenas of the 16 client threads vary by 1–3 MB.
+    // Under 8 kB per request after the warm-up (a leak of one response body per request
+    // would exceed it).
     assert!(growth < 8 * 1024, "RSS grew by {growth} kB");
 }
