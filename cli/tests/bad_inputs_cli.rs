@@ -2,22 +2,12 @@
 //! value, a missing file, bad TOML — exits 2 with nothing on stdout and a message on stderr
 //! that ends in a newline and contains the expected text (issue 9, item 7).
 
+mod common;
+use common::run;
+
 use std::path::PathBuf;
-use std::process::Command;
 
 const P: &str = "1/(s-1)*exp(-0.1*s)";
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 struct Files {
     dir: PathBuf,

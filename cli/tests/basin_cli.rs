@@ -1,19 +1,8 @@
 //! `simulate --basin` (issue 9, item 1): the largest step for which a nonlinear loop still
 //! converges, by bisection with simulation, against a closed form.
 
-use std::process::Command;
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::run;
 
 /// P control u = sat(2(r − y)), |u| ≤ 1, of the unstable 1/(s − 1).
 const SATURATED: &str = "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.0\n[controller]\n\

@@ -1,20 +1,10 @@
 //! `region`, `robust` and `sweep` from the command line: the files of the contract, the printed
 //! summaries, and bad arguments refused with exit status 2 and nothing on stdout.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::run;
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::PathBuf;
 
 fn example(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -2,20 +2,10 @@
 //! pwl and noise inputs, the CSV columns, `plot response` overlaying several scenarios, and
 //! bad inputs (exit 2, nothing on stdout, the key named on stderr).
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::run;
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::PathBuf;
 
 struct Dir(PathBuf);
 

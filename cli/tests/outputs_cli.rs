@@ -2,22 +2,12 @@
 //! part 2): figures in the format their extension names or refused, no folders created for
 //! output files, no internal parameter names in messages, no 48-digit fixed point.
 
+mod common;
+use common::run;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const PAPER: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// Exit status 2, nothing on stdout, the message on stderr ending with a newline.
 fn bad(args: &[&str]) -> String {

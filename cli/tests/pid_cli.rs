@@ -2,21 +2,10 @@
 //! files of `--out`, bad input refused with exit status 2 and nothing on stdout, an empty set
 //! reported as an answer.
 
-use std::process::Command;
+mod common;
+use common::run;
 
 const PAPER: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn assert_input_error(args: &[&str]) {
     let (code, out, err) = run(args);

@@ -6,22 +6,11 @@
 //! precision or bounded time exit 2 stating the limit's value (each a named, documented
 //! constant of the library, e.g. `lti::MAX_LOOP_GAIN`), never "numerical failure".
 
-use std::process::Command;
+mod common;
+use common::run;
 
 const P: &str = "1/(s-1)*exp(-0.1*s)";
 const P2: &str = "1/((s-1)*(s+2))*exp(-0.1*s)";
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// Checks each case: exit 2, empty stdout, stderr ending in a newline and containing `want`.
 fn expect_input_errors(cases: &[(Vec<&str>, &str)]) {

@@ -2,20 +2,10 @@
 //! a user sees (issue 13, parts 2 and 3). An override must give exactly what the edited file
 //! gives (a second path to the same document); an unknown key exits 2 naming it.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::run;
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::PathBuf;
 
 fn ok(args: &[&str]) -> String {
     let (code, out, err) = run(args);
