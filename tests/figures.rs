@@ -2,7 +2,6 @@
 //! independent gain-set computation, and every figure builder's output (labels, CSV, PNG).
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use delaystab::lti::{Plant, parse_plant};
 use delaystab::plot::ChartSpec;
@@ -17,13 +16,6 @@ use num_complex::Complex64;
 /// The paper's CSTR transfer function (Section 4).
 fn cstr() -> Plant {
     parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap()
-}
-
-/// Figures are kept here so a reader can look at them.
-fn out_dir() -> PathBuf {
-    let d = std::env::temp_dir().join("delaystab-figures-test");
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// The k values where the polylines cross the vertical line τ (linear interpolation).
@@ -238,6 +230,7 @@ fn negative_axis_crossings(pts: &[(f64, f64)]) -> Vec<f64> {
 /// −600/k_i for the crossing gains k_i.
 #[test]
 fn fig4_crossings_are_minus_k_over_ki() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let p = cstr();
     let fig = nyquist_figure(&NyquistData::compute(&p, 600.0, None).unwrap()).unwrap();
     let FigureBody::Chart(spec) = &fig.body else {
@@ -283,7 +276,7 @@ fn fig4_crossings_are_minus_k_over_ki() {
         );
     }
     assert!(fig.caption.contains("closed-loop stable"));
-    fig.write(&out_dir().join("fig4.png")).unwrap();
+    fig.write(&scratch.path().join("fig4.png")).unwrap();
     let csv = fig.csv();
     assert!(csv.starts_with("panel,series,x,y\n") && csv.lines().count() > 4000);
 }
@@ -292,6 +285,7 @@ fn fig4_crossings_are_minus_k_over_ki() {
 /// negative axis while τ < 1/a − 2ζ/ω_n, closer to −level as β grows, and vanishes beyond.
 #[test]
 fn fig1_loop_shrinks_to_extinction() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let fam = BetaFamily::fig1();
     let fig = beta_family_nyquist(&fam).unwrap();
     let FigureBody::Chart(spec) = &fig.body else {
@@ -323,13 +317,14 @@ fn fig1_loop_shrinks_to_extinction() {
     ] {
         assert!(svg.contains(label), "{label}");
     }
-    fig.write(&out_dir().join("fig1.png")).unwrap();
+    fig.write(&scratch.path().join("fig1.png")).unwrap();
 }
 
 /// Source: the characteristic equation — every plotted root satisfies
 /// |D(s) + k N(s)e^(−τs)| ≈ 0 relative to its terms.
 #[test]
 fn root_map_roots_are_roots() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let p = cstr();
     let fig = root_map_figure(&RootMapData::compute(&p, &[600.0, 1000.0], 8).unwrap()).unwrap();
     let FigureBody::Chart(spec) = &fig.body else {
@@ -353,11 +348,12 @@ fn root_map_roots_are_roots() {
     ] {
         assert!(svg.contains(label), "{label}");
     }
-    fig.write(&out_dir().join("roots.png")).unwrap();
+    fig.write(&scratch.path().join("roots.png")).unwrap();
 }
 
 #[test]
 fn stability_chart_figure_labels() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let p = cstr();
     let d = stability_chart_data(
         &p,
@@ -371,7 +367,7 @@ fn stability_chart_figure_labels() {
     };
     let fig = stability_chart_figure(&d, &opts).unwrap();
     let svg = fig.svg().unwrap();
-    std::fs::write(out_dir().join("chart.svg"), &svg).unwrap();
+    std::fs::write(scratch.path().join("chart.svg"), &svg).unwrap();
     for label in [
         "bound τ* = 0.4903",
         "interval: 533.20 &lt; k &lt; 926.70",
@@ -383,7 +379,7 @@ fn stability_chart_figure_labels() {
         assert!(svg.contains(label), "{label}");
     }
     assert!(fig.caption.contains("40 of 40 columns agree"));
-    fig.write(&out_dir().join("chart.png")).unwrap();
+    fig.write(&scratch.path().join("chart.png")).unwrap();
 }
 
 fn scenario(controller: &str) -> Loop {
@@ -413,6 +409,7 @@ output_step = 0.02
 
 #[test]
 fn response_figures_from_samples() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let pred = scenario(
         "type = \"predictor\"\ngain = 600.0\npoles = [-1.0, -3.0, -5.0]\nreference_gain = \"unity-dc\"",
     )
@@ -457,7 +454,7 @@ fn response_figures_from_samples() {
     }
     let csv = fig.csv();
     assert!(csv.lines().count() > 5 * 500);
-    fig.write(&out_dir().join("response.png")).unwrap();
+    fig.write(&scratch.path().join("response.png")).unwrap();
     // Only the error panel, as in Fig. 5; and an error when nothing can be drawn.
     let e_only = ResponseOptions {
         output: false,

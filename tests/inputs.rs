@@ -151,8 +151,8 @@ fn pwl_equals_its_sum_of_ramps_and_the_csv_equals_inline_points() {
         assert!((x.y - z.y).abs() < 1e-9, "y at {}: {} vs {}", x.t, x.y, z.y);
     }
     // The same points from a CSV file next to the scenario give the same run, bit for bit.
-    let dir = std::env::temp_dir().join(format!("delaystab-inputs-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     let rows: String = points.iter().map(|(t, v)| format!("{t},{v}\n")).collect();
     std::fs::write(dir.join("r.csv"), format!("t,value\n{rows}")).unwrap();
     let file = "[[input]]\nkind = \"reference\"\nshape = \"pwl\"\nfile = \"r.csv\"";
@@ -174,7 +174,6 @@ fn pwl_equals_its_sum_of_ramps_and_the_csv_equals_inline_points() {
     {
         panic!("CSV pwl differs from inline at t = {}: {x:?} vs {z:?}", x.t);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn noise_csv(seed: u64, gain: f64) -> String {
@@ -347,8 +346,8 @@ fn bad_inputs_name_their_key() {
         "input.kind"
     );
     // A bad CSV row and header name the file key too.
-    let dir = std::env::temp_dir().join(format!("delaystab-inputs-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     for (name, body) in [("h.csv", "time,v\n0,1\n"), ("r.csv", "t,value\n0,1\n1,x\n")] {
         std::fs::write(dir.join(name), body).unwrap();
         let inp = format!("[[input]]\nkind = \"reference\"\nshape = \"pwl\"\nfile = \"{name}\"");
@@ -358,7 +357,6 @@ fn bad_inputs_name_their_key() {
             other => panic!("{name}: {other:?}"),
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
     // Loops built in code are checked too.
     let lp = Loop::from_toml_str(&t("")).unwrap();
     let bad = lp

@@ -1,18 +1,9 @@
 //! Figures: every kind writes well-formed SVG with its labels, PNG with the right signature
 //! and size, and bad data (NaN, ±∞, empty) never panics.
 
-use std::path::PathBuf;
-
 use delaystab::Error;
 use delaystab::plot::*;
 use num_complex::Complex64;
-
-/// Output folder for the figures (kept so a reader can look at them).
-fn out_dir() -> PathBuf {
-    let d = std::env::temp_dir().join("delaystab-plot-test");
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A minimal XML well-formedness check: balanced, properly nested tags, quoted attributes,
 /// one root element, only whitespace outside it.
@@ -110,6 +101,7 @@ fn cstr_loop(k: f64, tau: f64) -> Vec<(f64, Complex64)> {
 
 #[test]
 fn nyquist_fig4_svg_and_png() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let curves = [NyquistCurve::new("k = 600", cstr_loop(600.0, 0.25))];
     let opts = NyquistOptions {
         title: "Nyquist diagram, k = 600 (Fig. 4)".into(),
@@ -127,16 +119,17 @@ fn nyquist_fig4_svg_and_png() {
             "Fig. 4",
         ],
     );
-    let png = out_dir().join("nyquist_fig4.png");
+    let png = scratch.path().join("nyquist_fig4.png");
     nyquist(&curves, &opts, &png).unwrap();
     assert_eq!(png_size(&png), (800, 500));
-    let svgp = out_dir().join("nyquist_fig4.svg");
+    let svgp = scratch.path().join("nyquist_fig4.svg");
     nyquist(&curves, &opts, &svgp).unwrap();
     assert_well_formed(&std::fs::read_to_string(&svgp).unwrap());
 }
 
 #[test]
 fn nyquist_family_and_pole_on_axis() {
+    let scratch = tempfile::TempDir::new().unwrap();
     // Fig. 1-like: the loop around −1 shrinks as the delay grows.
     let curves: Vec<NyquistCurve> = [0.1, 0.25, 0.4, 0.55]
         .iter()
@@ -150,7 +143,7 @@ fn nyquist_family_and_pole_on_axis() {
             title: "Fig. 1-like family".into(),
             ..Default::default()
         },
-        &out_dir().join("nyquist_family.png"),
+        &scratch.path().join("nyquist_family.png"),
     )
     .unwrap();
     // An integrator: |L| → ∞ as ω → 0; the view must stay near −1, not at 1e6.
@@ -176,7 +169,7 @@ fn nyquist_family_and_pole_on_axis() {
     nyquist(
         &[NyquistCurve::new("2e^(−0.5s)/(s(s+1))", pts)],
         &NyquistOptions::default(),
-        &out_dir().join("nyquist_integrator.png"),
+        &scratch.path().join("nyquist_integrator.png"),
     )
     .unwrap();
     // Caller limits are honoured, bad ones rejected.
@@ -201,6 +194,7 @@ fn nyquist_family_and_pole_on_axis() {
 
 #[test]
 fn time_response_panels() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.1).collect();
     let y = Series::new(
         "y, nominal",
@@ -238,19 +232,20 @@ fn time_response_panels() {
             "disturbance at 50 h",
         ],
     );
-    let png = out_dir().join("response.png");
+    let png = scratch.path().join("response.png");
     time_response(&fig, &png).unwrap();
-    time_response(&fig, &out_dir().join("response.svg")).unwrap();
+    time_response(&fig, &scratch.path().join("response.svg")).unwrap();
     assert_eq!(png_size(&png), (800, 640));
     // One panel: default size.
     let one = ResponseFigure::new("Error ŷ − y (Fig. 5)", "t [h]", vec![fig.panels[0].clone()]);
-    let png1 = out_dir().join("response1.png");
+    let png1 = scratch.path().join("response1.png");
     time_response(&one, &png1).unwrap();
     assert_eq!(png_size(&png1), (800, 500));
 }
 
 #[test]
 fn root_map_with_abscissa() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let a: Vec<Complex64> = (0..12)
         .flat_map(|i| {
             let z = Complex64::new(-0.4 - 0.6 * (i as f64 + 1.0).ln(), 2.0 + 6.0 * i as f64);
@@ -277,7 +272,7 @@ fn root_map_with_abscissa() {
             "imaginary axis",
         ],
     );
-    root_map(&sets, &opts, &out_dir().join("roots.png")).unwrap();
+    root_map(&sets, &opts, &scratch.path().join("roots.png")).unwrap();
 }
 
 /// Exact stable gains of the CSTR loop at τ = 0.25 are 531.9 < k < 925.9 (paper, Corollary 1);
@@ -322,6 +317,7 @@ fn stability_chart_data() -> StabilityChart {
 
 #[test]
 fn stability_chart_shaded() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let c = stability_chart_data();
     let svg = stability_chart_svg(&c).unwrap();
     check_svg(
@@ -335,8 +331,8 @@ fn stability_chart_shaded() {
             "gain k [-]",
         ],
     );
-    stability_chart(&c, &out_dir().join("stability.png")).unwrap();
-    stability_chart(&c, &out_dir().join("stability.svg")).unwrap();
+    stability_chart(&c, &scratch.path().join("stability.png")).unwrap();
+    stability_chart(&c, &scratch.path().join("stability.svg")).unwrap();
     // Cells are merged into few rectangles, not one per cell.
     assert!(
         svg.matches("<rect").count() < 1000,
@@ -354,6 +350,7 @@ fn stability_chart_shaded() {
 
 #[test]
 fn region_chart_shaded() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let exact: Vec<(f64, f64)> = (0..=50)
         .map(|i| {
             (
@@ -392,11 +389,12 @@ fn region_chart_shaded() {
         &svg,
         &["exact boundary", "paper&apos;s bound", "disagree", "ζ [-]"],
     );
-    region_chart(&c, &out_dir().join("region.png")).unwrap();
+    region_chart(&c, &scratch.path().join("region.png")).unwrap();
 }
 
 #[test]
 fn line_chart_log_axes() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let mut spec = ChartSpec::new("Error decay", "t [h]", "|ŷ − y| [-]");
     spec.y_log = true;
     spec.series.push(Series::new(
@@ -415,7 +413,7 @@ fn line_chart_log_axes() {
     ));
     let svg = chart_svg(&spec).unwrap();
     check_svg(&svg, &["Error decay", "|e(t)|", "bound"]);
-    chart(&spec, &out_dir().join("line_log.png")).unwrap();
+    chart(&spec, &scratch.path().join("line_log.png")).unwrap();
     let mut lin = ChartSpec::new("Spectral abscissa", "delay mismatch Δτ [h]", "α [1/h]");
     lin.series.push(Series::new(
         "α(Δτ)",
@@ -431,8 +429,8 @@ fn line_chart_log_axes() {
     ));
     lin.annotations
         .push(Annotation::hline(0.0, "stability limit α = 0"));
-    chart(&lin, &out_dir().join("line.png")).unwrap();
-    chart(&lin, &out_dir().join("line.svg")).unwrap();
+    chart(&lin, &scratch.path().join("line.png")).unwrap();
+    chart(&lin, &scratch.path().join("line.svg")).unwrap();
     // Log axis with a non-positive fixed range is rejected.
     spec.y_range = Some((0.0, 1.0));
     assert!(matches!(
@@ -443,6 +441,7 @@ fn line_chart_log_axes() {
 
 #[test]
 fn bad_data_never_panics() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let nan = f64::NAN;
     let inf = f64::INFINITY;
     // Empty inputs: an empty chart with a note.
@@ -505,7 +504,7 @@ fn bad_data_never_panics() {
         .unwrap(),
     );
     // An unwritable path is an I/O error.
-    let file = out_dir().join("not_a_dir.txt");
+    let file = scratch.path().join("not_a_dir.txt");
     std::fs::write(&file, "x").unwrap();
     assert!(matches!(
         chart(&ChartSpec::new("t", "x", "y"), &file.join("x.svg")),

@@ -254,13 +254,14 @@ mod tests {
 
     const CSTR: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
 
-    fn tmp(name: &str) -> String {
-        let d = std::env::temp_dir().join("delaystab-plot-cmd-test");
-        d.join(name).to_string_lossy().into_owned()
+    /// `name` inside the test's own scratch folder.
+    fn tmp(dir: &tempfile::TempDir, name: &str) -> String {
+        dir.path().join(name).to_string_lossy().into_owned()
     }
 
     #[test]
     fn nyquist_roots_chart_write_files() {
+        let scratch = tempfile::TempDir::new().unwrap();
         for (args, file, label) in [
             (vec!["nyquist", CSTR, "--gain", "600"], "n.svg", "k = 600"),
             (
@@ -293,7 +294,7 @@ mod tests {
                 "",
             ),
         ] {
-            let out = tmp(file);
+            let out = tmp(&scratch, file);
             let mut a = args.clone();
             a.extend(["--out", &out]);
             let msg = run(&parse(&a)).unwrap();
@@ -309,7 +310,8 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_input_error() {
-        let out = tmp("bad.svg");
+        let scratch = tempfile::TempDir::new().unwrap();
+        let out = tmp(&scratch, "bad.svg");
         for args in [
             vec!["nyquist", CSTR, "--gain", "nan"],
             vec!["nyquist", CSTR, "--gain", "600", "--w-min", "-1"],
@@ -331,8 +333,8 @@ mod tests {
 
     #[test]
     fn response_from_scenario_file() {
-        let sc = tmp("s.toml");
-        std::fs::create_dir_all(std::path::Path::new(&sc).parent().unwrap()).unwrap();
+        let scratch = tempfile::TempDir::new().unwrap();
+        let sc = tmp(&scratch, "s.toml");
         std::fs::write(
             &sc,
             "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.2\n[controller]\ntype = \"static\"\n\
@@ -340,7 +342,7 @@ mod tests {
              [simulation]\nt_end = 5.0\n",
         )
         .unwrap();
-        let out = tmp("resp.svg");
+        let out = tmp(&scratch, "resp.svg");
         run(&parse(&["response", &sc, "--out", &out])).unwrap();
         let svg = std::fs::read_to_string(&out).unwrap();
         assert!(svg.contains("input u") && svg.contains("Closed-loop response: s"));

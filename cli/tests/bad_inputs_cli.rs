@@ -5,18 +5,17 @@
 mod common;
 use common::run;
 
-use std::path::PathBuf;
-
 const P: &str = "1/(s-1)*exp(-0.1*s)";
 
+/// Bad input files in a scratch folder of their own, removed when dropped.
 struct Files {
-    dir: PathBuf,
+    scratch: tempfile::TempDir,
 }
 
 impl Files {
     fn new() -> Files {
-        let dir = std::env::temp_dir().join(format!("delaystab-bad-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::TempDir::new().unwrap();
+        let dir = scratch.path();
         std::fs::write(dir.join("syntax.toml"), "[plant\ntransfer = 1").unwrap();
         std::fs::write(
             dir.join("plant.toml"),
@@ -30,17 +29,15 @@ impl Files {
              gain = 2.0\n[simulation]\nt_end = 5.0\n",
         )
         .unwrap();
-        Files { dir }
+        Files { scratch }
     }
 
     fn path(&self, name: &str) -> String {
-        self.dir.join(name).to_string_lossy().into_owned()
-    }
-}
-
-impl Drop for Files {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
+        self.scratch
+            .path()
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
     }
 }
 

@@ -15,9 +15,8 @@ const SATURATED: &str = "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.0\n[controll
 /// y > 1 and ẏ = y − 1 > 0 diverges. So the reference-step limit is exactly 1/2.
 #[test]
 fn reference_step_limit_of_a_saturated_unstable_loop_is_one_half() {
-    let dir = std::env::temp_dir().join(format!("delaystab-basin-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let sc = dir.join("sat.toml");
+    let dir = tempfile::TempDir::new().unwrap();
+    let sc = dir.path().join("sat.toml");
     std::fs::write(&sc, SATURATED).unwrap();
     let sc = sc.to_string_lossy().into_owned();
     let (code, out, err) = run(&[
@@ -74,5 +73,4 @@ fn reference_step_limit_of_a_saturated_unstable_loop_is_one_half() {
         "-1",
     ]);
     assert!(err.contains("--basin-t-end"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

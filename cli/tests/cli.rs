@@ -118,8 +118,8 @@ fn bad_input_exits_2_with_a_message_and_no_stdout() {
 
 #[test]
 fn bad_scenarios_name_the_key_and_exit_2() {
-    let dir = std::env::temp_dir().join(format!("delaystab-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     let base = "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n[controller]\ntype = \"static\"\ngain = 2.0\n[simulation]\nt_end = 5.0\n";
     for (text, key) in [
         (base.replace("delay = 0.1", "delay = -0.1"), "plant.delay"),
@@ -149,8 +149,8 @@ fn bad_scenarios_name_the_key_and_exit_2() {
 /// CSV has the contract header.
 #[test]
 fn simulate_writes_csv_and_summary() {
-    let dir = std::env::temp_dir().join(format!("delaystab-cli-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     let sc = dir.join("s.toml");
     std::fs::write(
         &sc,
@@ -186,8 +186,8 @@ fn simulate_writes_csv_and_summary() {
 /// (exit 2), not silently wrong answers or hangs.
 #[test]
 fn review_findings_are_clear_errors() {
-    let dir = std::env::temp_dir().join(format!("delaystab-cli-rev-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     let sc = dir.join("d.toml");
     std::fs::write(
         &sc,

@@ -14,10 +14,6 @@ fn example(name: &str) -> String {
         .into_owned()
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("delaystab_{tag}_{}", std::process::id()))
-}
-
 fn assert_input_error(args: &[&str]) {
     let (code, out, err) = run(args);
     assert_eq!(code, 2, "{args:?}: stderr {err}");
@@ -28,7 +24,8 @@ fn assert_input_error(args: &[&str]) {
 /// The region command: files with the contract columns, the printed comparison, input errors.
 #[test]
 fn region_command_writes_csv_and_svg() {
-    let dir = temp_dir("region");
+    let tmp = tempfile::TempDir::new().unwrap();
+    let dir = tmp.path().join("region");
     let d = dir.to_string_lossy().into_owned();
     let (code, text, err) = run(&[
         "region",
@@ -69,13 +66,13 @@ fn region_command_writes_csv_and_svg() {
             &format!("--wn-over-a={w}"),
         ]);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The robust command: charts and CSV written, JSON intervals, a reversed range refused.
 #[test]
 fn robust_writes_charts_and_rejects_bad_arguments() {
-    let dir = temp_dir("robust");
+    let tmp = tempfile::TempDir::new().unwrap();
+    let dir = tmp.path().join("robust");
     let d = dir.to_string_lossy().into_owned();
     let sc = example("fig6_nominal.toml");
     let base = [
@@ -110,7 +107,6 @@ fn robust_writes_charts_and_rejects_bad_arguments() {
     let mut bad = base.to_vec();
     bad.extend(["--factor-range", "2:1"]);
     assert_input_error(&bad);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The sweep command: the printed report, JSON keys, a negative spread refused.

@@ -5,16 +5,12 @@
 mod common;
 use common::run;
 
-use std::path::PathBuf;
-
-struct Dir(PathBuf);
+/// A scratch folder, removed when dropped.
+struct Dir(tempfile::TempDir);
 
 impl Dir {
-    fn new(tag: &str) -> Dir {
-        let d =
-            std::env::temp_dir().join(format!("delaystab-inputs-cli-{tag}-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        Dir(d)
+    fn new() -> Dir {
+        Dir(tempfile::TempDir::new().unwrap())
     }
 
     /// Writes a static-loop scenario on 2/(s − 1)·e^(−0.2s), k = 3, with `inputs`.
@@ -27,21 +23,15 @@ impl Dir {
     }
 
     fn file(&self, name: &str, text: &str) -> String {
-        let p = self.0.join(name);
+        let p = self.0.path().join(name);
         std::fs::write(&p, text).unwrap();
         p.to_string_lossy().into_owned()
     }
 }
 
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 #[test]
 fn simulate_ramp_sine_pwl_noise_and_their_columns() {
-    let d = Dir::new("ok");
+    let d = Dir::new();
     d.file("ref.csv", "t,value\n0,0\n2,1\n5,1\n");
     let sc = d.scenario(
         "all.toml",
@@ -50,7 +40,7 @@ fn simulate_ramp_sine_pwl_noise_and_their_columns() {
          [[input]]\nkind = \"measurement\"\nshape = \"noise\"\nstd = 0.01\nseed = 4\n\
          [[input]]\nkind = \"disturbance\"\nshape = \"ramp\"\nat = 8.0\nslope = 0.01",
     );
-    let csv = d.0.join("out.csv");
+    let csv = d.0.path().join("out.csv");
     let (code, out, err) = run(&["simulate", &sc, "--csv", csv.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("closed loop: stable"), "{out}");
@@ -70,7 +60,7 @@ fn simulate_ramp_sine_pwl_noise_and_their_columns() {
 
 #[test]
 fn plot_response_overlays_several_scenarios() {
-    let d = Dir::new("plot");
+    let d = Dir::new();
     let a = d.scenario(
         "nominal.toml",
         "[[input]]\nkind = \"reference\"\nat = 0.0\nvalue = 1.0",
@@ -79,7 +69,7 @@ fn plot_response_overlays_several_scenarios() {
         "sine_ref.toml",
         "[[input]]\nkind = \"reference\"\nshape = \"sine\"\namplitude = 1.0\nfrequency_rad = 1.0",
     );
-    let out = d.0.join("both.svg");
+    let out = d.0.path().join("both.svg");
     let (code, stdout, err) = run(&["plot", "response", &a, &b, "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Runs: nominal, sine_ref"), "{stdout}");
@@ -91,7 +81,7 @@ fn plot_response_overlays_several_scenarios() {
 
 #[test]
 fn bad_inputs_exit_2_naming_the_key() {
-    let d = Dir::new("bad");
+    let d = Dir::new();
     d.file("back.csv", "t,value\n0,0\n2,1\n1,1\n");
     let cases = [
         ("shape = \"pwl\"\nfile = \"missing.csv\"", "input[0].file"),
@@ -108,7 +98,7 @@ fn bad_inputs_exit_2_naming_the_key() {
         ),
     ];
     let good = d.scenario("good.toml", "");
-    let svg = d.0.join("x.svg");
+    let svg = d.0.path().join("x.svg");
     for (i, (body, key)) in cases.iter().enumerate() {
         let sc = d.scenario(
             &format!("bad{i}.toml"),

@@ -75,10 +75,12 @@ const GAIN_INTERVALS: &[&str] = &[
     "y",
 ];
 
+/// Runs the binary in an empty working folder of its own (to see which files a command writes).
 fn run(args: &[&str]) -> (i32, String, String) {
+    let cwd = tempfile::TempDir::new().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
         .args(args)
-        .current_dir(scratch())
+        .current_dir(cwd.path())
         .output()
         .expect("binary runs");
     (
@@ -86,13 +88,6 @@ fn run(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-/// An empty working folder of this test run (to see which files a command writes).
-fn scratch() -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("delaystab_json_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn example(name: &str) -> String {
@@ -589,17 +584,16 @@ fn an_unbounded_interval_end_is_the_string_inf() {
 /// `--out`); with `--out DIR` the charts and the CSV are there.
 #[test]
 fn robust_writes_files_only_with_out() {
-    let dir = scratch().join("robust_files");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path();
     let fig6 = example("fig6_nominal.toml");
     let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
         .args(["robust", &fig6, "--points", "21", "--json"])
-        .current_dir(&dir)
+        .current_dir(dir)
         .output()
         .unwrap();
     assert!(out.status.success());
-    let made: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    let made: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
     assert!(made.is_empty(), "robust --json wrote {made:?}");
     let target = dir.join("charts");
     let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))

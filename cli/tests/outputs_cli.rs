@@ -5,7 +5,7 @@
 mod common;
 use common::run;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const PAPER: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
 
@@ -16,12 +16,6 @@ fn bad(args: &[&str]) -> String {
     assert!(out.is_empty(), "{args:?} printed {out}");
     assert!(err.ends_with('\n'), "{err:?}");
     err
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("delaystab_outputs_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
 }
 
 fn example(name: &str) -> String {
@@ -36,7 +30,8 @@ fn s(p: &Path) -> &str {
 /// chunk first) and the SVG namespace — `.png` writes a PNG, `.svg` an SVG document.
 #[test]
 fn the_extension_names_the_format() {
-    let png = tmp("nyq.png");
+    let scratch = tempfile::TempDir::new().unwrap();
+    let png = scratch.path().join("nyq.png");
     let (code, _, err) = run(&["plot", "nyquist", PAPER, "--gain", "600", "--out", s(&png)]);
     assert_eq!(code, 0, "{err}");
     let bytes = std::fs::read(&png).unwrap();
@@ -47,7 +42,7 @@ fn the_extension_names_the_format() {
         u32::from_be_bytes(bytes[20..24].try_into().unwrap()),
     );
     assert!(w >= 100 && h >= 100, "{w}×{h}");
-    let svg = tmp("bode.svg");
+    let svg = scratch.path().join("bode.svg");
     let (code, _, err) = run(&["bode", PAPER, "--gain", "600", "--out", s(&svg)]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&svg).unwrap();
@@ -63,6 +58,7 @@ fn the_extension_names_the_format() {
 /// nothing written (no SVG bytes in a `.pdf`).
 #[test]
 fn an_unsupported_extension_is_refused() {
+    let scratch = tempfile::TempDir::new().unwrap();
     for (args, file) in [
         (vec!["plot", "nyquist", PAPER, "--gain", "600"], "nyq.pdf"),
         (vec!["plot", "roots", PAPER, "--gain", "600"], "roots.jpg"),
@@ -70,7 +66,7 @@ fn an_unsupported_extension_is_refused() {
         (vec!["locus", PAPER], "locus.eps"),
         (vec!["plot", "nyquist", PAPER, "--gain", "600"], "noext"),
     ] {
-        let out = tmp(file);
+        let out = scratch.path().join(file);
         let _ = std::fs::remove_file(&out);
         let mut a = args.clone();
         a.extend(["--out", s(&out)]);
@@ -88,8 +84,8 @@ fn an_unsupported_extension_is_refused() {
 /// naming the path, and no folder is created.
 #[test]
 fn a_missing_folder_is_not_created() {
-    let root = tmp("missing_root");
-    let _ = std::fs::remove_dir_all(&root);
+    let scratch = tempfile::TempDir::new().unwrap();
+    let root = scratch.path().join("missing_root");
     let csv = root.join("dir").join("x.csv");
     let fig6 = example("fig6_nominal.toml");
     for args in [
@@ -118,7 +114,8 @@ fn a_missing_folder_is_not_created() {
 /// parameter names (`w_min`, `tau_range`, `range x`, `MAX_LOOP_GAIN`).
 #[test]
 fn errors_name_the_flags() {
-    let svg = tmp("e.svg");
+    let scratch = tempfile::TempDir::new().unwrap();
+    let svg = scratch.path().join("e.svg");
     let cases: Vec<(Vec<&str>, &str, &str)> = vec![
         (
             vec![

@@ -66,7 +66,8 @@ fn pid_region_json_contract() {
 
 #[test]
 fn pid_region_out_writes_csv_and_svg() {
-    let dir = std::env::temp_dir().join(format!("delaystab_pid_{}", std::process::id()));
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path().join("out");
     let (code, out, err) = run(&[
         "pid-region",
         PAPER,

@@ -125,8 +125,8 @@ fn pid_region_window_takes_negative_ranges() {
 
 #[test]
 fn extreme_magnitudes_are_input_errors_naming_the_limit() {
-    let f = std::env::temp_dir().join(format!("delaystab-limits-{}", std::process::id()));
-    std::fs::create_dir_all(&f).unwrap();
+    let scratch = tempfile::TempDir::new().unwrap();
+    let f = scratch.path();
     let svg = f.join("x.svg").to_string_lossy().into_owned();
     let svg = svg.as_str();
     let cases: Vec<(Vec<&str>, &str)> = vec![
@@ -207,5 +207,4 @@ fn extreme_magnitudes_are_input_errors_naming_the_limit() {
         ),
     ];
     expect_input_errors(&cases);
-    let _ = std::fs::remove_dir_all(&f);
 }

@@ -6,8 +6,8 @@ use std::process::Command;
 
 #[test]
 fn reproduce_writes_a_well_formed_report() {
-    let dir = std::env::temp_dir().join(format!("delaystab-reproduce-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = tempfile::TempDir::new().unwrap();
+    let dir = scratch.path().join("report");
     let out = Command::new(env!("CARGO_BIN_EXE_delaystab"))
         .args(["reproduce", "--out", dir.to_str().unwrap()])
         .output()
@@ -70,7 +70,6 @@ fn reproduce_writes_a_well_formed_report() {
     );
     check_verdicts(claims);
     check_numbers(&summary["numbers"]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Every claims row has a known verdict and a computed value.

@@ -5,7 +5,7 @@
 mod common;
 use common::run;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn ok(args: &[&str]) -> String {
     let (code, out, err) = run(args);
@@ -21,26 +21,21 @@ fn example(name: &str) -> String {
         .into_owned()
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("delaystab-scen-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 /// The example with `edits` applied to its text, written to a temporary file.
-fn edited(example_name: &str, file: &str, edits: &[(&str, &str)]) -> String {
+fn edited(dir: &Path, example_name: &str, file: &str, edits: &[(&str, &str)]) -> String {
     let mut text = std::fs::read_to_string(example(example_name)).unwrap();
     for (from, to) in edits {
         assert!(text.contains(from), "{from}");
         text = text.replacen(from, to, 1);
     }
-    let p = tmp(file);
+    let p = dir.join(file);
     std::fs::write(&p, text).unwrap();
     p.to_string_lossy().into_owned()
 }
 
 #[test]
 fn simulate_set_equals_the_edited_file() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let f6 = example("fig6_delay12.toml");
     let via_set = ok(&[
         "simulate",
@@ -56,6 +51,7 @@ fn simulate_set_equals_the_edited_file() {
         "simulation.output_step=0.05",
     ]);
     let file = edited(
+        scratch.path(),
         "fig6_delay12.toml",
         "f6.toml",
         &[
@@ -75,13 +71,19 @@ fn simulate_set_equals_the_edited_file() {
 
 #[test]
 fn robust_sweep_and_plot_take_set() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let f6 = example("fig6_nominal.toml");
     let file = edited(
+        scratch.path(),
         "fig6_nominal.toml",
         "f6n.toml",
         &[("delay = 0.25", "delay = 0.26")],
     );
-    let out = tmp("robust-out").to_string_lossy().into_owned();
+    let out = scratch
+        .path()
+        .join("robust-out")
+        .to_string_lossy()
+        .into_owned();
     let robust = |path: &str, set: &[&str]| {
         let mut a = vec!["robust", path, "--points", "21", "--json", "--out", &out];
         a.extend_from_slice(set);
@@ -109,7 +111,11 @@ fn robust_sweep_and_plot_take_set() {
         sweep(&f6, &["--set", "plant.delay=0.26"]),
         sweep(&file, &[])
     );
-    let svg = tmp("resp.svg").to_string_lossy().into_owned();
+    let svg = scratch
+        .path()
+        .join("resp.svg")
+        .to_string_lossy()
+        .into_owned();
     ok(&[
         "plot",
         "response",
@@ -124,9 +130,18 @@ fn robust_sweep_and_plot_take_set() {
 
 #[test]
 fn unknown_set_keys_exit_2_naming_the_key() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let f6 = example("fig6_nominal.toml");
-    let svg = tmp("bad.svg").to_string_lossy().into_owned();
-    let out = tmp("robust-bad").to_string_lossy().into_owned();
+    let svg = scratch
+        .path()
+        .join("bad.svg")
+        .to_string_lossy()
+        .into_owned();
+    let out = scratch
+        .path()
+        .join("robust-bad")
+        .to_string_lossy()
+        .into_owned();
     let cases: Vec<Vec<&str>> = vec![
         vec!["simulate", &f6, "--set", "controller.gian=700"],
         vec!["robust", &f6, "--out", &out, "--set", "controller.gian=700"],
@@ -171,7 +186,8 @@ fn unknown_set_keys_exit_2_naming_the_key() {
 
 #[test]
 fn scenario_without_simulation_says_so() {
-    let p = tmp("nosim.toml");
+    let scratch = tempfile::TempDir::new().unwrap();
+    let p = scratch.path().join("nosim.toml");
     std::fs::write(
         &p,
         "[plant]\ntransfer = \"1/(s-1)\"\ndelay = 0.1\n[controller]\ntype = \"static\"\ngain = 2.0\n",

@@ -20,17 +20,12 @@ fn bad(args: &[&str]) -> String {
     err
 }
 
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("delaystab_toolkit_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
 /// Source: the expression parser — every plant form gives the same roots as the expression
 /// 2/((s − 1)(s + 2))·e^(−0.3 s) = 2/(s² + s − 2)·e^(−0.3 s).
 #[test]
 fn every_plant_form_gives_the_same_loop() {
-    let ss = tmp("plant.toml");
+    let scratch = tempfile::TempDir::new().unwrap();
+    let ss = scratch.path().join("plant.toml");
     std::fs::write(
         &ss,
         "a = [[0.0, 1.0], [2.0, -1.0]]\nb = [0.0, 1.0]\nc = [2.0, 0.0]\ndelay = 0.3\n",
@@ -81,6 +76,7 @@ fn every_plant_form_gives_the_same_loop() {
 
 #[test]
 fn bad_plant_forms_exit_2() {
+    let scratch = tempfile::TempDir::new().unwrap();
     bad(&["analyze", "1/(s-1)", "--num", "1", "--den", "1,-1"]);
     bad(&["analyze", "1/(s-1)", "--delay", "0.1"]);
     bad(&["analyze", "--num", "1,0", "--den", "1,1"]);
@@ -91,7 +87,12 @@ fn bad_plant_forms_exit_2() {
     bad(&[
         "analyze",
         "--ss",
-        tmp("missing_dir_ss").join("plant.toml").to_str().unwrap(),
+        scratch
+            .path()
+            .join("missing_dir_ss")
+            .join("plant.toml")
+            .to_str()
+            .unwrap(),
     ]);
     let e = bad(&["analyze", "--num", "1,x", "--den", "1,1"]);
     assert!(e.contains("--num"), "{e}");
@@ -163,6 +164,7 @@ fn margins_json_has_ms_mt_and_disk_margin() {
 /// Source: closed form — k/(s + a)e^(−τs): |L| = k/√(a² + ω²), phase −atan(ω/a) − ωτ.
 #[test]
 fn bode_json_csv_and_svg() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let v = json(&[
         "bode", "--num", "3", "--den", "1,2", "--delay", "0.7", "--gain", "1", "--w-min", "0.01",
         "--w-max", "100", "--points", "50", "--json",
@@ -177,8 +179,8 @@ fn bode_json_csv_and_svg() {
         assert!((p["phase_deg"].as_f64().unwrap() - ph).abs() < 1e-8);
         assert!(p["response"]["re"].is_number() && p["response"]["im"].is_number());
     }
-    let csv = tmp("bode.csv");
-    let svg = tmp("bode.svg");
+    let csv = scratch.path().join("bode.csv");
+    let svg = scratch.path().join("bode.svg");
     let (code, out, err) = run(&[
         "bode",
         PAPER,
@@ -199,8 +201,7 @@ fn bode_json_csv_and_svg() {
     let s = std::fs::read_to_string(&svg).unwrap();
     roxmltree::Document::parse(&s).expect("valid SVG");
     bad(&["bode", PAPER, "--out", "x.pdf"]);
-    let missing = tmp("missing_dir");
-    let _ = std::fs::remove_dir_all(&missing);
+    let missing = scratch.path().join("missing_dir");
     let into_missing = missing.join("x.csv");
     bad(&["bode", PAPER, "--csv", into_missing.to_str().unwrap()]);
     assert!(!missing.exists(), "no folder is created");
@@ -211,6 +212,7 @@ fn bode_json_csv_and_svg() {
 /// stabilising interval (533.20 < k < 926.70 for the paper's plant).
 #[test]
 fn locus_crossings_are_the_analyze_interval() {
+    let scratch = tempfile::TempDir::new().unwrap();
     let a = json(&["analyze", PAPER, "--json"]);
     let g = &a["stabilizing_gains"][0];
     let v = json(&[
@@ -232,7 +234,7 @@ fn locus_crossings_are_the_analyze_interval() {
     let r = &v["stabilizing_gains"][0];
     assert!(r["lo"].is_number() && r["hi"].is_number());
     assert!(v["samples"][0]["roots"][0]["re"].is_number());
-    let svg = tmp("locus.svg");
+    let svg = scratch.path().join("locus.svg");
     let (code, out, err) = run(&[
         "locus",
         PAPER,

@@ -541,7 +541,8 @@ impl ChartSpec {
 /// let mut spec = ChartSpec::new("decay", "t [h]", "|e| [-]");
 /// spec.y_log = true;
 /// spec.series.push(Series::new("|e(t)|", vec![(0.0, 1.0), (1.0, 0.1), (2.0, 0.01)], Style::line()));
-/// let out = std::env::temp_dir().join("delaystab_doc_chart.svg");
+/// let dir = tempfile::TempDir::new().unwrap();
+/// let out = dir.path().join("decay.svg");
 /// chart(&spec, &out).unwrap();
 /// assert!(std::fs::metadata(&out).unwrap().len() > 0);
 /// ```

@@ -7,7 +7,6 @@ install`) and its auto-waiting keeps the test free of sleeps. scripts/browser-te
 
 import os
 import re
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -40,8 +39,7 @@ def server():
 
 @pytest.fixture(scope="module")
 def browser_context():
-    profile = tempfile.mkdtemp(prefix="designer-chromium-")
-    with sync_playwright() as p:
+    with tempfile.TemporaryDirectory(prefix="designer-chromium-") as profile, sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(
             profile,
             executable_path=CHROMIUM,
@@ -61,7 +59,6 @@ def browser_context():
         )
         yield ctx
         ctx.close()
-    shutil.rmtree(profile, ignore_errors=True)
 
 
 def idle(page):
