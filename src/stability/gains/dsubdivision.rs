@@ -33,7 +33,12 @@ impl Phase {
     }
 
     /// Crossing frequencies in `(lo, hi)`: where θ crosses a multiple of π.
-    fn crossings(&mut self, lo: f64, hi: f64, eps: f64, out: &mut Vec<f64>) -> Result<()> {
+    ///
+    /// Intervals are resolved down to a width `eps(b) = 10⁻¹³·max(b, w_floor)` relative to
+    /// their own frequency `b`, so a low-frequency crossing is as accurate in a wide window
+    /// (small τ: Ω ~ 1/τ) as in a narrow one.
+    fn crossings(&mut self, lo: f64, hi: f64, w_floor: f64, out: &mut Vec<f64>) -> Result<()> {
+        let eps = |b: f64| freq_tol(b, w_floor);
         let mut cuts = vec![lo];
         cuts.extend(
             self.ph
@@ -46,7 +51,7 @@ impl Phase {
         cuts.sort_by(f64::total_cmp);
         for w in cuts.windows(2) {
             let (a0, b0) = (w[0], w[1]);
-            if b0 - a0 <= eps {
+            if b0 - a0 <= eps(b0) {
                 continue;
             }
             let off = self.axis_offset(0.5 * (a0 + b0));
@@ -75,6 +80,7 @@ impl Phase {
                     continue; // no level in the envelope
                 }
                 let monotone = da.abs() > m2 * w;
+                let eps = eps(b);
                 if monotone || w <= eps {
                     // Levels crossed between the end values (half-open: (min, max]).
                     let (vmin, vmax) = (ta.min(tb), ta.max(tb));
@@ -111,6 +117,11 @@ impl Phase {
         }
         Ok(())
     }
+}
+
+/// Resolution of a crossing frequency near `w` (see [`Phase::crossings`]).
+fn freq_tol(w: f64, w_floor: f64) -> f64 {
+    1e-13 * w.max(w_floor).max(1e-300)
 }
 
 /// One crossing root (or conjugate pair) with its RHP membership just below / above the gain.
@@ -161,6 +172,14 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
         .chain(zeros.iter())
         .map(|p| p.norm())
         .fold(0.0, f64::max);
+    // Smallest nonzero root modulus: the frequency floor of the crossing resolution.
+    let rmin = poles
+        .iter()
+        .chain(zeros.iter())
+        .map(|p| p.norm())
+        .filter(|&r| r > tol::scaled(tol::ON_AXIS, rmax))
+        .fold(f64::INFINITY, f64::min);
+    let rmin = if rmin.is_finite() { rmin } else { 0.0 };
     // The crossings accumulate at spacing ≈ 2π/τ: the search visits ~τ·Ω/π of them, with Ω
     // above the plant's largest pole/zero modulus. Beyond this the request is not a control
     // problem any more (the delay dwarfs every time constant) and would take unbounded time.
@@ -259,12 +278,13 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     let axis_freqs: Vec<f64> = phase.ph.axis.iter().map(|a| a.0.abs()).collect();
     let add_freqs =
         |phase: &mut Phase, lo: f64, hi: f64, roots: &mut Vec<CrossRoot>| -> Result<()> {
-            let eps = 1e-13 * hi.max(1e-300);
+            let w_floor = if rmin > 0.0 { rmin.min(hi) } else { hi };
             let mut ws = Vec::new();
-            phase.crossings(lo, hi, eps, &mut ws)?;
+            phase.crossings(lo, hi, w_floor, &mut ws)?;
             ws.sort_by(f64::total_cmp);
-            ws.dedup_by(|x, y| (*x - *y).abs() <= 4.0 * eps);
+            ws.dedup_by(|x, y| (*x - *y).abs() <= 4.0 * freq_tol(x.max(*y), w_floor));
             for w in ws {
+                let eps = freq_tol(w, w_floor);
                 if w <= 4.0 * eps
                     || axis_freqs
                         .iter()
@@ -384,21 +404,41 @@ pub(super) fn symmetric_unstabilizable(c0: usize) -> GainSet {
     }
 }
 
-/// Groups crossing roots by gain (relative tolerance) and returns the group gains, the moved
+/// The plant's gain scale `‖D‖₁/‖N‖₁` (the size of `|D(jω)/N(jω)|` at `|ω| ≈ 1`); 1 when
+/// `N = 0`.
+pub(super) fn gain_scale(plant: &Plant) -> f64 {
+    let r = plant.den().norm1() / plant.num().norm1();
+    if r.is_finite() && r > 0.0 { r } else { 1.0 }
+}
+
+/// Crossing gains `a`, `b` are one boundary: equal up to rounding relative to the gains
+/// themselves, plus an absolute `floor` (a rounding-level multiple of [`gain_scale`]) that
+/// merges a gain computed as ~0 with an exact `k = 0` (axis poles). Never relative to the
+/// largest gain of the search: at small τ the far crossings have `|k| ≫` the ones that matter.
+pub(super) fn same_gain(a: f64, b: f64, floor: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) + floor
+}
+
+/// The absolute floor of [`same_gain`] for `plant`.
+pub(super) fn gain_floor(plant: &Plant) -> f64 {
+    1e-13 * gain_scale(plant)
+}
+
+/// Groups crossing roots by gain ([`same_gain`]) and returns the group gains, the moved
 /// counts and the segment counts (one more than the groups), or `None` if a crossing is
 /// degenerate or a count would go negative.
 pub(super) fn segment_counts(
     c0: usize,
     roots: &[CrossRoot],
+    floor: f64,
 ) -> Option<(Vec<(f64, i64)>, Vec<i64>)> {
     let mut rs: Vec<CrossRoot> = roots.to_vec();
     rs.sort_by(|a, b| a.gain.total_cmp(&b.gain));
-    let kscale = rs.iter().map(|r| r.gain.abs()).fold(0.0, f64::max);
     let mut groups: Vec<(f64, i64, i64)> = Vec::new(); // gain, before, after
     for r in &rs {
         let (bf, af) = r.before_after?;
         match groups.last_mut() {
-            Some(g) if (r.gain - g.0).abs() <= 1e-12 * kscale || (g.0 == 0.0 && r.gain == 0.0) => {
+            Some(g) if same_gain(r.gain, g.0, floor) => {
                 g.1 += bf;
                 g.2 += af;
             }
@@ -434,6 +474,23 @@ pub(super) fn segment_counts(
     Some((groups.iter().map(|g| (g.0, g.2 - g.1)).collect(), counts))
 }
 
+/// An interior gain of a segment, on the scale of its own ends: the midpoint of a bounded one;
+/// for a half-line, one `max(|end|, scale)` inside (for τ > 0 at most half-way to the gain
+/// limit `glim`, beyond which the count is only a lower bound).
+pub(super) fn segment_sample(
+    iv: &GainInterval,
+    tau_pos: bool,
+    glim: Option<f64>,
+    scale: f64,
+) -> f64 {
+    let g = glim.unwrap_or(f64::INFINITY);
+    match (iv.lo, iv.hi) {
+        (Some(l), None) if tau_pos => l + 0.5 * (g - l).min(l.abs().max(scale)),
+        (None, Some(h)) if tau_pos => h - 0.5 * (h + g).min(h.abs().max(scale)),
+        _ => iv.interior_point(scale),
+    }
+}
+
 pub(super) fn assemble(
     plant: &Plant,
     c0: usize,
@@ -445,14 +502,16 @@ pub(super) fn assemble(
     let tau_pos = plant.delay() > 0.0;
     let kscale = roots.iter().map(|r| r.gain.abs()).fold(0.0, f64::max);
     let kscale = if kscale > 0.0 { kscale } else { 1.0 };
-    let (groups, counts, by_directions) = match segment_counts(c0, &roots) {
+    let kref = gain_scale(plant);
+    let floor = gain_floor(plant);
+    let (groups, counts, by_directions) = match segment_counts(c0, &roots, floor) {
         Some((g, c)) => (g, c, true),
         None => {
             // Degenerate: group by gain without directions, count spectrally per segment.
             let mut g: Vec<(f64, i64)> = Vec::new();
             for r in &roots {
                 match g.last() {
-                    Some(x) if (r.gain - x.0).abs() <= 1e-12 * kscale => {}
+                    Some(x) if same_gain(r.gain, x.0, floor) => {}
                     _ => g.push((r.gain, 0)),
                 }
             }
@@ -467,7 +526,8 @@ pub(super) fn assemble(
                 // the spectral method cannot certify (e.g. a sliver between almost coincident
                 // crossings at a double root s = 0, τ exactly at the stabilisability limit) is not
                 // claimed stable: the degenerate case is conservative.
-                let count = match spectral_abscissa(plant, iv.interior_point(kscale)) {
+                let count = match spectral_abscissa(plant, segment_sample(&iv, tau_pos, None, kref))
+                {
                     Ok(a) if a < 0.0 => 0,
                     _ => 1,
                 };
@@ -508,11 +568,12 @@ pub(super) fn assemble(
         let hi = groups.get(j).map(|g| g.0);
         let interval = GainInterval { lo, hi };
         let outer = tau_pos && (lo.is_none() || hi.is_none());
-        let sample = match (lo, hi) {
-            (Some(l), None) if tau_pos => l + 0.5 * (glim - l).min(l.abs().max(kscale)),
-            (None, Some(h)) if tau_pos => h - 0.5 * (h + glim).min(h.abs().max(kscale)),
-            _ => interval.interior_point(kscale),
-        };
+        let sample = segment_sample(
+            &interval,
+            tau_pos,
+            Some(glim),
+            if tau_pos { kref } else { kscale },
+        );
         segments.push(GainSegment {
             interval,
             rhp_roots: c.max(0) as usize,
