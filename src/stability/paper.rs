@@ -91,24 +91,51 @@ pub fn corollary1_phase(a: f64, zeta: f64, wn: f64, tau: f64, w: f64) -> f64 {
     (w / a).atan() - w * tau - beta(zeta, wn, w)
 }
 
-/// First positive root of `φ(ω) = 0` when `φ(ω) > 0` just right of 0: scan with step `h` up to
-/// `w_max`, then refine the first sign change with [`bracketed_root`]. `None` if `φ` stays
-/// positive on the scan.
-fn first_positive_root(phi: impl Fn(f64) -> f64, h: f64, w_max: f64) -> Result<Option<f64>> {
-    let mut w0 = 0.0;
-    let steps = (w_max / h).ceil().min(1e6) as usize;
-    for i in 1..=steps {
-        let w1 = i as f64 * h;
-        if phi(w1) < 0.0 {
-            if i == 1 {
-                // Sign change inside the first step: bracket from a tiny positive ω.
-                w0 = h * 1e-9;
+/// First root in `(u0, hi]` of a `φ` with `φ > 0` on `(0, u0]`, by a certified walk: a step
+/// `[u, v]` is accepted when `φ(u) − max(0, sup(−φ′))·(v − u) > 0`, `dec(u, v)` bounding
+/// `sup(−φ′)` on `[u, v]` from above; a refused step is halved. Every accepted point is thus
+/// left of the first root, and the walk stops when the first point seen with `φ ≤ 0` is within
+/// `10⁻¹³` relative of it; the bracket is refined by [`bracketed_root`]. `None` if `φ` stays
+/// positive up to `hi`.
+fn first_root_certified(
+    phi: impl Fn(f64) -> f64,
+    dec: impl Fn(f64, f64) -> f64,
+    u0: f64,
+    hi: f64,
+) -> Result<Option<f64>> {
+    let (mut u, mut fu) = (u0, phi(u0));
+    let mut neg: Option<f64> = None;
+    let mut step = u0;
+    for _ in 0..100_000 {
+        if let Some(v) = neg {
+            if v - u <= 1e-13 * v {
+                return bracketed_root(&phi, u, v, 1e-15 * v).map(Some);
             }
-            return bracketed_root(&phi, w0, w1, 1e-15 * w1.max(1.0)).map(Some);
         }
-        w0 = w1;
+        if u >= hi {
+            return Ok(None);
+        }
+        let v = (u + step).min(hi).min(neg.unwrap_or(f64::INFINITY));
+        let fv = phi(v);
+        if fv > 0.0 && fu - dec(u, v).max(0.0) * (v - u) > 0.0 {
+            u = v;
+            fu = fv;
+            step *= 2.0;
+        } else {
+            if fv <= 0.0 {
+                neg = Some(v);
+            }
+            step *= 0.5;
+            if neg.is_none() && step <= 1e-15 * u {
+                // A tangential touch of zero (φ > 0 but not certifiable): the root is here.
+                return Ok(Some(u));
+            }
+        }
     }
-    Ok(None)
+    Err(Error::NoConvergence {
+        method: "phase walk",
+        detail: format!("Corollary 1: first root not isolated (last ω = {u})"),
+    })
 }
 
 /// Result of Corollary 1 (or of the first-order interval): the gains and the frequency.
@@ -161,13 +188,16 @@ pub fn first_order_interval(alpha: f64, a: f64, tau: f64) -> Result<Option<Paper
         }
     } else {
         let phi = |w: f64| (w / a).atan() - w * tau;
-        // φ is concave with φ'(0) = 1/a − τ > 0, φ → −∞: one positive root, below π/(2τ).
-        let w_max = std::f64::consts::FRAC_PI_2 / tau * 1.01;
-        let h = (w_max / 256.0).min(a / 8.0);
-        let w = first_positive_root(phi, h, w_max)?.ok_or_else(|| Error::NoConvergence {
-            method: "phase scan",
-            detail: format!("Lemma 1: no phase crossing below ω = {w_max}"),
-        })?;
+        // φ is concave with φ(0) = 0 and φ'(0) = 1/a − τ > 0: it rises to its maximum at
+        // ω* = a·√(1/(aτ) − 1) (φ(ω*) > 0) and falls to φ(π/(2τ)) = atan(π/(2aτ)) − π/2 < 0,
+        // so [ω*, π/(2τ)] brackets the one positive root.
+        let w_star = a * (1.0 / (a * tau) - 1.0).sqrt();
+        let w_hi = std::f64::consts::FRAC_PI_2 / tau;
+        let w = if phi(w_star) > 0.0 {
+            bracketed_root(phi, w_star, w_hi, 1e-15 * w_star)?
+        } else {
+            w_star // aτ within rounding of 1: the root merges with the maximum
+        };
         PaperInterval {
             k1: a,
             k2: (a * a + w * w).sqrt(),
@@ -225,23 +255,40 @@ pub fn corollary1_interval(
         return Ok(None);
     }
     let phi = |w: f64| corollary1_phase(a, zeta, wn, tau, w);
-    // Resolve the fastest features: a, the pair's half-width ζω_n, and π/τ.
-    let mut h = a.min(wn) / 64.0;
+    // c = φ'(0) = 1/a − τ − 2ζ/ω_n > 0 (τ < τ*). With atan x ≥ x − x³/3 and β ≤ tan β =
+    // 2ζr/(1 − r²) (r = ω/ω_n < 1), φ(ω) ≥ ω·(c − ω²/(3a³) − (2ζ/ω_n)·r²/(1 − r²)) ≥ ω·c/3 > 0
+    // on (0, u0]: no root there.
+    let c = 1.0 / a - tau - 2.0 * zeta / wn;
+    let mut u0 = a * (c * a).sqrt();
     if zeta > 0.0 {
-        h = h.min(zeta * wn / 16.0);
+        let q = c * wn / (6.0 * zeta);
+        u0 = u0.min(wn * (q / (1.0 + q)).sqrt());
+    } else {
+        u0 = u0.min(0.5 * wn);
     }
-    if tau > 0.0 {
-        h = h.min(std::f64::consts::PI / tau / 64.0);
-    }
-    // φ < arctan(ω/a) − β − ωτ < 0 once β > π/2 and beyond (π/2)/τ: the root lies below.
-    let mut w_max = 8.0 * (a + wn);
-    if tau > 0.0 {
-        w_max = w_max
-            .min(std::f64::consts::FRAC_PI_2 / tau * 1.01)
-            .max(1.01 * wn);
-    }
-    let w_max = w_max.max(64.0 * wn);
-    let Some(w) = first_positive_root(phi, h.max(w_max * 1e-6), w_max)? else {
+    // sup(−φ′) on [u, v]: τ + sup β′ − inf d/dω atan(ω/a), with
+    // β′ = 2ζω_n(ω_n² + ω²)/((ω_n² − ω²)² + 4ζ²ω_n²ω²).
+    let dec = |u: f64, v: f64| {
+        let wn2 = wn * wn;
+        let d = (u * u - wn2).max(wn2 - v * v).max(0.0);
+        let den = d * d + 4.0 * zeta * zeta * wn2 * u * u;
+        let bsup = if zeta == 0.0 {
+            0.0
+        } else if den > 0.0 {
+            2.0 * zeta * wn * (wn2 + v * v) / den
+        } else {
+            f64::INFINITY
+        };
+        tau + bsup - a / (a * a + v * v)
+    };
+    // For ζ > 0, φ(ω_n) = atan(ω_n/a) − π/2 − ω_nτ < 0: the first root lies in (u0, ω_n]. For
+    // ζ = 0, β jumps from 0 to π at ω_n: the root is below ω_n or at the jump.
+    let w = if zeta > 0.0 {
+        first_root_certified(phi, dec, u0, wn)?
+    } else {
+        Some(first_root_certified(phi, dec, u0, wn * (1.0 - 1e-15))?.unwrap_or(wn))
+    };
+    let Some(w) = w else {
         return Ok(None);
     };
     let k1 = corollary1_magnitude(a, zeta, wn, 0.0) / alpha;
