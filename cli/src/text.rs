@@ -100,6 +100,13 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
                 num(k1, 4),
                 num(k2, 4)
             )?;
+        } else if let (true, Some(k1), Some(k2)) = (pc.interval_empty, pc.k1, pc.k2) {
+            writeln!(
+                out,
+                "  Corollary 1 interval (with the α scaling, docs/ERRATA.md §2): empty, k₁ = {} but k₂ = {} (|k₂| ≤ |k₁|; the corollary does not check this)",
+                num(k1, 4),
+                num(k2, 4)
+            )?;
         }
     } else {
         writeln!(

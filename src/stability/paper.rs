@@ -332,15 +332,23 @@ pub struct PaperCondition {
     /// `τ < tau_bound`, i.e. the paper claims a stabilising gain exists.
     pub satisfied: Option<bool>,
     /// `[k₁, k₂]` from Corollary 1 (or Lemma 1's interval), ascending, α scaling included.
-    /// Serialises as `{lo, hi}`; an infinite end (first order, τ = 0) as `"inf"`. May be
-    /// inverted-empty (`k₁ ≥ k₂` before ordering is reported by
-    /// [`PaperCondition::interval_empty`]).
+    /// Serialises as `{lo, hi}`; an infinite end (first order, τ = 0) as `"inf"`. `None`
+    /// (JSON `null`) when the paper gives no interval or when it is empty
+    /// ([`PaperCondition::interval_empty`]; `k1`, `k2` still hold the corollary's values).
     #[serde(serialize_with = "crate::num::interval::serialize_opt_array")]
     pub gain_interval: Option<[f64; 2]>,
+    /// Corollary 1's `k₁ = |D(0)|/α` as computed (or Lemma 1's `a/α`); `None` when the paper
+    /// gives no interval.
+    #[serde(serialize_with = "serialize_opt_extended")]
+    pub k1: Option<f64>,
+    /// Corollary 1's `k₂ = |D(jω_c2)|/α` as computed (or Lemma 1's `√(a² + ω²)/α`; `±∞`,
+    /// JSON `"inf"`/`"-inf"`, for τ = 0); `None` when the paper gives no interval.
+    #[serde(serialize_with = "serialize_opt_extended")]
+    pub k2: Option<f64>,
     /// Corollary 1's crossing frequency `ω_c2` (finite only).
     pub omega_c2: Option<f64>,
-    /// True when Corollary 1's `k₂ ≤ k₁` for α > 0 (the corollary's interval is empty even
-    /// though Lemma 2 claims stabilisability).
+    /// True when Corollary 1's `|k₂| ≤ |k₁|`: the corollary's interval `k₁ < k < k₂` is empty
+    /// even though Lemma 2 claims stabilisability.
     pub interval_empty: bool,
     /// The recognised class and its parameters.
     pub class: Option<PaperClass>,
@@ -371,6 +379,8 @@ impl PaperCondition {
                     tau_bound: None,
                     satisfied: None,
                     gain_interval: None,
+                    k1: None,
+                    k2: None,
                     omega_c2: None,
                     interval_empty: false,
                     class: None,
@@ -389,11 +399,23 @@ impl PaperCondition {
             applies: true,
             tau_bound: Some(bound),
             satisfied: Some(tau < bound),
-            gain_interval: interval.map(|i| i.ordered()),
+            gain_interval: interval.filter(|_| !interval_empty).map(|i| i.ordered()),
+            k1: interval.map(|i| i.k1),
+            k2: interval.map(|i| i.k2),
             omega_c2: interval.map(|i| i.omega_c2).filter(|w| w.is_finite()),
             interval_empty,
             class,
         })
+    }
+}
+
+fn serialize_opt_extended<S: serde::Serializer>(
+    v: &Option<f64>,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    match v {
+        Some(x) => crate::num::complex_json::serialize_extended(x, s),
+        None => s.serialize_none(),
     }
 }
 

@@ -329,8 +329,8 @@ pub struct Agreement {
     pub exact_stabilizable: bool,
     /// The verdicts agree (`None` outside the paper's class).
     pub existence_agrees: Option<bool>,
-    /// The paper's gain interval equals an exact interval (relative tolerance 10⁻⁶); `None`
-    /// when the paper gives no interval.
+    /// The paper's gain interval equals an exact interval (relative tolerance 10⁻⁶), or is
+    /// empty and so is the exact set; `None` when the paper gives no interval.
     pub interval_agrees: Option<bool>,
     /// Human-readable explanation of any disagreement (empty when they agree; JSON `null`).
     #[serde(serialize_with = "ser_note")]
@@ -401,12 +401,13 @@ pub fn compare(paper: &PaperCondition, exact: &GainSet) -> Agreement {
         Some(a) => (a - b).abs() <= 1e-6 * a.abs().max(b.abs()),
         None => b.is_infinite(),
     };
-    let interval_agrees = paper.gain_interval.map(|[k1, k2]| {
-        !paper.interval_empty
-            && exact.intervals.len() == 1
+    // An empty Corollary 1 interval agrees exactly when no gain stabilises.
+    let empty = paper.interval_empty.then_some(!exact_st);
+    let interval_agrees = empty.or(paper.gain_interval.map(|[k1, k2]| {
+        exact.intervals.len() == 1
             && close(exact.intervals[0].lo, k1)
             && close(exact.intervals[0].hi, k2)
-    });
+    }));
     let mut note = String::new();
     if existence_agrees == Some(false) {
         note = if exact_st {
