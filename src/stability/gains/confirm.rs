@@ -11,6 +11,9 @@
 
 use super::*;
 
+/// Beyond `FAR·‖D‖₁/‖N‖₁` no further unstable segment is checked.
+const FAR: f64 = 1e12;
+
 /// The D-subdivision verdict at `k`: `Some(true)` stable, `Some(false)` unstable, `None` on a
 /// boundary or where the count is only a lower bound of zero.
 fn predicted(set: &GainSet, k: f64) -> Option<bool> {
@@ -35,7 +38,7 @@ fn near_end(iv: &GainInterval, end: f64, kref: f64) -> f64 {
 }
 
 /// Spectral confirmation: every stable segment, the unstable neighbours of stable segments,
-/// up to `unstable` further unstable segments (lowest `|k|` first) and, for τ > 0, the
+/// up to `unstable` further unstable segments (lowest `|k|` first, `|k| ≤ FAR·kref`) and, for τ > 0, the
 /// delay-free stabilising set.
 pub(super) fn confirm(plant: &Plant, set: &mut GainSet, unstable: usize) {
     let kref = gain_scale(plant);
@@ -73,7 +76,11 @@ pub(super) fn confirm(plant: &Plant, set: &mut GainSet, unstable: usize) {
                 (None, None) => None,
             };
             let k = end.map_or(s.sample, |e| near_end(&s.interval, e, kref));
-            unst.push((k.abs(), k));
+            // Far out (|k| ≫ the plant's gain scale: the crossings of ω ~ 1/τ) the rightmost
+            // roots are not computable in double precision and prove nothing about usable gains.
+            if k.abs() <= FAR * kref {
+                unst.push((k.abs(), k));
+            }
         }
     }
     unst.sort_by(|a, b| a.0.total_cmp(&b.0));
