@@ -74,10 +74,10 @@ fn closed_loop(num: &[f64], den: &[f64], k: f64) -> Vec<f64> {
 }
 
 /// The delay-free stabilising intervals of `D + kN` from Routh–Hurwitz on a gain grid
-/// (±`kref`·10^(−4..8), 4000 points a side, and 0), each sign change refined by bisection.
+/// (±`kref`·10^(−4..8), 40 000 points a side, and 0), each sign change refined by bisection.
 /// Ends at the grid limit are reported as `None` (unbounded).
 fn routh_set(num: &[f64], den: &[f64], kref: f64) -> Vec<(Option<f64>, Option<f64>)> {
-    let m = 4000;
+    let m = 40_000;
     let mut ks: Vec<f64> = (0..=m)
         .map(|i| kref * 10f64.powf(-4.0 + 12.0 * i as f64 / m as f64))
         .collect();
@@ -304,7 +304,8 @@ fn from_roots(real: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
 
 /// Source: Routh–Hurwitz on `D + kN` ([`routh_set`]) and the spectral abscissa. Seeded sweep
 /// over plants of orders 1–5 (one unstable pole, stable real poles and pairs, constant or
-/// first-degree numerator) and delays 10⁻⁹…10⁻²: at τ = 0 the exact set's ends equal the
+/// first-degree numerator; every other case also unstable pairs, right-half-plane zeros and
+/// pole magnitudes over two decades) and delays 10⁻⁹…10⁻²: at τ = 0 the exact set's ends equal the
 /// Routh–Hurwitz ends; at τ > 0 each finite end moves by at most `O(τ)` and an unbounded
 /// delay-free end becomes a large finite one; the spectral abscissa is negative at the
 /// midpoint of every reported interval; every set is confirmed.
@@ -312,22 +313,30 @@ fn from_roots(real: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
 fn small_delay_sweep_against_routh_hurwitz() {
     let mut rng = Rng(0x5eed_0017);
     let mut compared = 0;
-    for case in 0..40 {
+    for case in 0..60 {
         let order = 1 + case % 5;
+        // Every other case: wider pole magnitudes, an unstable pair, a right-half-plane zero.
+        let wide = case % 2 == 1;
         let a = rng.range(0.1, 2.0);
-        let mut real = vec![a];
         let mut pairs = Vec::new();
+        let mut real = vec![a * if wide { 20f64.powf(rng.next()) } else { 1.0 }];
+        if wide && order >= 3 && rng.next() < 0.3 {
+            pairs.push((rng.range(0.05, 0.5), rng.range(0.5, 3.0)));
+        }
         while real.len() + 2 * pairs.len() < order {
             if order - real.len() - 2 * pairs.len() >= 2 && rng.next() < 0.5 {
                 pairs.push((-rng.range(0.3, 5.0), rng.range(0.2, 6.0)));
             } else {
-                real.push(-rng.range(0.5, 10.0));
+                real.push(-rng.range(0.5, 10.0) * if wide { 10f64.powf(rng.next()) } else { 1.0 });
             }
         }
         let den = from_roots(&real, &pairs);
         let gain = rng.range(0.2, 5.0);
         let num: Vec<f64> = if order >= 2 && rng.next() < 0.4 {
-            vec![gain, gain * rng.range(0.3, 4.0)] // zero in the left half-plane
+            vec![
+                gain,
+                gain * rng.range(0.3, 4.0) * if wide && rng.next() < 0.3 { -0.2 } else { 1.0 },
+            ] // a real zero (left half-plane, or right when wide)
         } else {
             vec![gain]
         };
