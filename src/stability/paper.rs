@@ -107,10 +107,8 @@ fn first_root_certified(
     let mut neg: Option<f64> = None;
     let mut step = u0;
     for _ in 0..100_000 {
-        if let Some(v) = neg {
-            if v - u <= 1e-13 * v {
-                return bracketed_root(&phi, u, v, 1e-15 * v).map(Some);
-            }
+        if let Some(v) = neg.filter(|&v| v - u <= 1e-13 * v) {
+            return bracketed_root(&phi, u, v, 1e-15 * v).map(Some);
         }
         if u >= hi {
             return Ok(None);
