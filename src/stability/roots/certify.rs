@@ -13,6 +13,72 @@ pub(super) fn loop_bound(den: &Poly, num: &Poly, k: f64, tau: f64, sigma: f64) -
     cauchy_bound(&c)
 }
 
+/// `R(σ)` for a general equation: every root with `Re s ≥ σ` is an eigenvalue of
+/// `M(s) = A0 + Σ A_j e^(−sτ_j)`, and `|M(s)| ≤ W(σ) = |A0| + Σ |A_j| e^(−στ_j)` entrywise, so
+/// `|s| ≤ ‖D⁻¹ W(σ) D‖` in the 1- and ∞-norms for every positive diagonal `D`. `D` is an Osborne
+/// balancing of `W(σ)` itself (powers of 2, iterated to convergence): for a companion-like
+/// matrix whose last row grows like `e^(−στ)` the balanced norm grows like its n-th root, as
+/// the scalar loop's Cauchy bound does, instead of linearly.
+pub(super) fn balanced_bound(eq: &DelayEquation, sigma: f64) -> f64 {
+    let d = eq.dim();
+    let ex: Vec<f64> = eq
+        .delayed()
+        .iter()
+        .map(|(t, _)| (-sigma * t).exp())
+        .collect();
+    let mut w = vec![0.0; d * d];
+    for i in 0..d {
+        for j in 0..d {
+            w[i * d + j] = eq.a0()[(i, j)].abs()
+                + eq.delayed()
+                    .iter()
+                    .zip(&ex)
+                    .map(|((_, a), e)| a[(i, j)].abs() * e)
+                    .sum::<f64>();
+        }
+    }
+    if w.iter().any(|v| !v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let mut dg = vec![1.0f64; d];
+    for _ in 0..200 {
+        let mut changed = false;
+        for i in 0..d {
+            let (mut r, mut c) = (0.0, 0.0);
+            for j in 0..d {
+                if j != i {
+                    r += w[i * d + j] * dg[j];
+                    c += w[j * d + i] / dg[j];
+                }
+            }
+            if r == 0.0 || c == 0.0 {
+                continue;
+            }
+            // Row sum r/dg[i], column sum c·dg[i]: dg[i] → f·dg[i] with f ≈ √(r/c)/dg[i].
+            let (ri, ci) = (r / dg[i], c * dg[i]);
+            let f = (ri / ci).sqrt().log2().round().exp2();
+            if f != 1.0 && (ri / f + ci * f) < 0.95 * (ri + ci) {
+                dg[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let (mut n1, mut ninf) = (0.0f64, 0.0f64);
+    for i in 0..d {
+        let (mut r, mut c) = (0.0, 0.0);
+        for j in 0..d {
+            r += w[i * d + j] * dg[j] / dg[i];
+            c += w[j * d + i] * dg[i] / dg[j];
+        }
+        ninf = ninf.max(r);
+        n1 = n1.max(c);
+    }
+    n1.min(ninf)
+}
+
 /// Checks by the argument principle that exactly the `expected` roots (with multiplicity
 /// hints from `found`) lie right of `σ`.
 pub(super) fn certify<F: CharFn>(
@@ -37,7 +103,8 @@ pub(super) fn certify<F: CharFn>(
         Complex64::new(x, h),
         Complex64::new(sigma, h),
     ];
-    let w = winding(f, &box_, tau).ok_or_else(|| {
+    let known: Vec<Complex64> = found.iter().map(|e| e.0.s).collect();
+    let w = winding(f, &box_, tau, &known).ok_or_else(|| {
         format!("argument-principle contour at Re s = {sigma:.6} did not resolve")
     })?;
     if w == expected as i64 {
@@ -83,12 +150,21 @@ pub(super) fn local_multiplicity<F: CharFn>(
         c + Complex64::new(rad, rad),
         c + Complex64::new(-rad, rad),
     ];
-    winding(f, &sq, tau).unwrap_or(1).max(1) as usize
+    let known: Vec<Complex64> = found.iter().map(|e| e.0.s).collect();
+    winding(f, &sq, tau, &known).unwrap_or(1).max(1) as usize
 }
 
 /// Winding number of `f` along the closed polygon `pts` (counter-clockwise), `None` if the
-/// phase could not be tracked (a root on or very near the contour).
-pub(super) fn winding<F: CharFn>(f: &F, pts: &[Complex64], tau: f64) -> Option<i64> {
+/// phase could not be tracked (a root on or very near the contour). `known` are roots found
+/// near the contour: a sample step is never longer than the distance from its midpoint to
+/// the nearest of them, so a root just beside the contour cannot turn the phase by a full
+/// turn between two samples whose values happen to agree.
+pub(super) fn winding<F: CharFn>(
+    f: &F,
+    pts: &[Complex64],
+    tau: f64,
+    known: &[Complex64],
+) -> Option<i64> {
     let mut total = 0.0;
     for i in 0..pts.len() {
         let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
@@ -106,7 +182,7 @@ pub(super) fn winding<F: CharFn>(f: &F, pts: &[Complex64], tau: f64) -> Option<i
         for j in 1..=m {
             let zb = a + (b - a) * (j as f64 / m as f64);
             let fb = f.value(zb);
-            total += seg_phase(f, za, zb, fa, fb, 48)?;
+            total += seg_phase(f, za, zb, fa, fb, 48, known)?;
             za = zb;
             fa = fb;
         }
@@ -123,19 +199,28 @@ pub(super) fn seg_phase<F: CharFn>(
     fa: Complex64,
     fb: Complex64,
     depth: u32,
+    known: &[Complex64],
 ) -> Option<f64> {
     let (na, nb) = (fa.norm_sqr(), fb.norm_sqr());
     if !(na > 0.0 && nb > 0.0 && na.is_finite() && nb.is_finite()) {
         return None;
     }
-    // |f_b − f_a| < |f|/2 keeps the chord away from 0 and the turn below 0.52 rad.
-    if (fb - fa).norm_sqr() < 0.25 * na.min(nb) {
+    let m = 0.5 * (a + b);
+    let near = known
+        .iter()
+        .map(|r| (r - m).norm())
+        .fold(f64::INFINITY, f64::min);
+    // |f_b − f_a| < |f|/2 keeps the chord away from 0 and the turn below 0.52 rad; a step no
+    // longer than the distance to the nearest known root keeps that root's turn below 1 rad.
+    if (fb - fa).norm_sqr() < 0.25 * na.min(nb) && (b - a).norm() <= near {
         return Some((fb / fa).arg());
     }
     if depth == 0 {
         return None;
     }
-    let m = 0.5 * (a + b);
     let fm = f.value(m);
-    Some(seg_phase(f, a, m, fa, fm, depth - 1)? + seg_phase(f, m, b, fm, fb, depth - 1)?)
+    Some(
+        seg_phase(f, a, m, fa, fm, depth - 1, known)?
+            + seg_phase(f, m, b, fm, fb, depth - 1, known)?,
+    )
 }

@@ -240,7 +240,7 @@ const RESIDUAL_OK: f64 = tol::ROOT_RESIDUAL;
 /// ```
 pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
-    solve(eq, &f, |sigma| eq.modulus_bound(sigma), opts)
+    solve(eq, &f, |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)), opts)
 }
 
 /// Roots of the scalar quasi-polynomial `D(s) + k N(s) e^(−τs)` of the static loop
@@ -327,7 +327,7 @@ fn solve<F: CharFn>(
                 ),
             });
         }
-        let (sel, sigma) = select(&found, count);
+        let (sel, sigma) = select(&found, count, 0.0);
         if sel.len() < count.min(ev.len()) {
             return Err(Error::NoConvergence {
                 method: "Newton",
@@ -355,7 +355,7 @@ fn solve<F: CharFn>(
         let check = if found.is_empty() {
             Err("no eigenvalue approximation converged under Newton".to_string())
         } else {
-            let (sel, sigma) = select(&found, count);
+            let (sel, sigma) = select(&found, count, tau);
             certify(f, &found, sel.len(), sigma, bound(sigma), tau).map(|_| (sel, sigma))
         };
         match check {
@@ -502,6 +502,6 @@ mod tests {
             Complex64::new(5.0, 5.0),
             Complex64::new(0.0, 5.0),
         ];
-        assert_eq!(winding(&f, &sq, 0.0), Some(2));
+        assert_eq!(winding(&f, &sq, 0.0, &[]), Some(2));
     }
 }

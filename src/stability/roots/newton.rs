@@ -198,8 +198,14 @@ pub(super) fn cmp_roots(a: Complex64, b: Complex64) -> std::cmp::Ordering {
 }
 
 /// The first `count` roots, extended over conjugates and ties, and the abscissa `σ` of a
-/// vertical line separating them from the rest.
-pub(super) fn select(found: &[(CharRoot, usize)], count: usize) -> (Vec<CharRoot>, f64) {
+/// vertical line separating them from the rest: halfway to the next root found, but never more
+/// than `1/τ` (one e-fold of `e^(−sτ)`) left of the last returned root, so that the modulus
+/// bound `R(σ)` and the contour stay of the size the returned roots need.
+pub(super) fn select(
+    found: &[(CharRoot, usize)],
+    count: usize,
+    tau: f64,
+) -> (Vec<CharRoot>, f64) {
     let mut k = count.min(found.len());
     while k < found.len() {
         let last = found[k - 1].0.s.re;
@@ -210,9 +216,11 @@ pub(super) fn select(found: &[(CharRoot, usize)], count: usize) -> (Vec<CharRoot
         }
     }
     let last = found[k - 1].0.s.re;
-    let sigma = match found.get(k) {
-        Some(next) => 0.5 * (last + next.0.s.re),
-        None => last - 0.5 - 0.25 * last.abs(),
+    let cap = if tau > 0.0 { 1.0 / tau } else { f64::INFINITY };
+    let margin = match found.get(k) {
+        Some(next) => 0.5 * (last - next.0.s.re),
+        None => 0.5 + 0.25 * last.abs(),
     };
+    let sigma = last - margin.min(cap);
     (found[..k].iter().map(|e| e.0).collect(), sigma)
 }
