@@ -186,7 +186,14 @@ impl<'a> Scanner<'a> {
         let one = Complex64::new(1.0, 0.0);
         let c = kp * s * (one + tf * s) + ki * (one + tf * s) + kd * s * s;
         let cp = kp * (one + 2.0 * tf * s) + ki * tf + 2.0 * kd * s;
-        let psi_s = one + 2.0 * tf * s + cp * h + c * self.lp.dh(s);
+        let dh = self.lp.dh(s);
+        let psi_s = one + 2.0 * tf * s + cp * h + c * dh;
+        // ψ'(s) ≈ 0 relative to its terms: a multiple root on the axis (e.g. s = 0 at ki = 0
+        // when kp = −1/H(0)); the first-order direction is undefined.
+        let terms = 1.0 + (2.0 * tf * s).norm() + (cp * h).norm() + (c * dh).norm();
+        if psi_s.norm() <= 1e-9 * terms {
+            return 0;
+        }
         let ds = -(one + tf * s) * h / psi_s;
         if !(ds.re.is_finite()) || ds.re.abs() <= 1e-10 * ds.norm() {
             0
@@ -211,6 +218,44 @@ impl<'a> Scanner<'a> {
         })
     }
 
+    /// Boundaries whose crossing direction is degenerate (`delta = 0`: a multiple root on the
+    /// axis, or a tangential crossing) get their count change measured instead: the spectral
+    /// count just above minus just below the boundary (boundaries within `10⁻⁹` of each other
+    /// are one crossing, the change put on the first), at points no farther than the
+    /// neighbouring boundaries.
+    pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch]) -> Result<()> {
+        let (kp, kd) = self.plane.pk(p);
+        let scale = br.iter().fold(kp_scale(self.lp)?, |a, b| a.max(b.q.abs()));
+        let tol = 1e-9 * scale;
+        let mut i = 0;
+        while i < br.len() {
+            let mut j = i + 1;
+            while j < br.len() && br[j].q - br[j - 1].q <= tol {
+                j += 1;
+            }
+            if br[i..j].iter().any(|b| b.delta == 0) {
+                let (qa, qb) = (br[i].q, br[j - 1].q);
+                let d = 0.05 * scale;
+                let below = match i {
+                    0 => qa - d,
+                    _ => qa - d.min(0.5 * (qa - br[i - 1].q)),
+                };
+                let above = match br.get(j) {
+                    None => qb + d,
+                    Some(n) => qb + d.min(0.5 * (n.q - qb)),
+                };
+                let (na, _) = self.lp.spectral_count(kp, below, kd)?;
+                let (nb, _) = self.lp.spectral_count(kp, above, kd)?;
+                for b in &mut br[i..j] {
+                    b.delta = 0;
+                }
+                br[i].delta = nb as i32 - na as i32;
+            }
+            i = j;
+        }
+        Ok(())
+    }
+
     fn branches_on(&self, g: &Grid, p: f64) -> Result<Vec<Branch>> {
         let (kp, kd) = self.plane.pk(p);
         self.check_gains(kp, kd)?;
@@ -227,7 +272,9 @@ impl<'a> Scanner<'a> {
     /// All boundary values at slab coordinate `p` (frequencies up to `wmax`).
     pub fn branches(&self, p: f64, wmax: f64) -> Result<Vec<Branch>> {
         let g = self.grid(wmax);
-        self.branches_on(&g, p)
+        let mut br = self.branches_on(&g, p)?;
+        self.resolve_degenerate(p, &mut br)?;
+        Ok(br)
     }
 
     /// The slab decomposition of `[p_lo, p_hi]`.
@@ -282,10 +329,11 @@ impl<'a> Scanner<'a> {
         out: &mut Vec<Slab>,
     ) -> Result<()> {
         let pm = 0.5 * (a.0 + b.0);
-        let mid = self.branches_on(g, pm)?;
+        let mut mid = self.branches_on(g, pm)?;
         let same_len = a.1.len() == b.1.len() && mid.len() == a.1.len();
         let same_order = same_len && order(a.1) == order(&mid) && order(&mid) == order(b.1);
         if same_order || (same_len && b.0 - a.0 <= tol) {
+            self.resolve_degenerate(pm, &mut mid)?;
             out.push(Slab {
                 pa: a.0,
                 pb: b.0,
@@ -363,12 +411,15 @@ impl<'a> Scanner<'a> {
         let mut out = Vec::with_capacity(ps.len());
         for win in ps.windows(2) {
             let (pa, pb) = (win[0], win[1]);
+            let pm = 0.5 * (pa + pb);
+            let mut mid = at(pm);
+            self.resolve_degenerate(pm, &mut mid)?;
             out.push(Slab {
                 pa,
                 pb,
                 left: at(pa),
                 right: at(pb),
-                mid: at(0.5 * (pa + pb)),
+                mid,
             });
         }
         Ok(out)
