@@ -33,13 +33,17 @@
 //! 3. **Certification by the argument principle.** Every root with `Re s ≥ σ` obeys
 //!    `|s| ≤ R(σ)`: for the static loop `R` is the positive root of the Cauchy-type polynomial
 //!    `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ` (for larger `|s|`, `|D(s)| > |k N(s) e^(−τs)|`);
-//!    for a general system `R = ‖A0‖ + Σ ‖A_j‖ e^(−στ_j)` in the 1- or ∞-norm after a diagonal
-//!    (Osborne) balancing, since `s` is an eigenvalue of `A0 + Σ A_j e^(−sτ_j)`. The left edge
-//!    `σ` is put halfway between the last returned root and the next one found. The winding
+//!    for a general system `R` is the 1- or ∞-norm of `W(σ) = |A0| + Σ |A_j| e^(−στ_j)` after a
+//!    diagonal (Osborne) balancing of `W(σ)` itself, since `s` is an eigenvalue of
+//!    `A0 + Σ A_j e^(−sτ_j)` (balanced at each σ, the bound grows like the scalar one as
+//!    `e^(−στ)` grows). The left edge `σ` is put halfway between the last returned root and the
+//!    next one found, but at most `1/τ_max` left of the last returned root, so that `R(σ)` stays
+//!    of the size those roots need when the next root is far left (small delays). The winding
 //!    number of the characteristic function along the rectangle
 //!    `[σ, R'] × [−R', R']` (`R'` slightly above `R`), tracked with adaptive steps (at most
 //!    1/τ_max apart, so `e^(−sτ)` turns by at most one radian between samples, and refined until
-//!    successive values differ by less than half their modulus), must equal the number of
+//!    successive values differ by less than half their modulus and the step is no longer than
+//!    the distance to the nearest root found), must equal the number of
 //!    returned roots counted with multiplicity. This guards against both missed rightmost roots
 //!    (an under-resolved discretisation) and spurious ones (every returned root is a
 //!    Newton-verified zero of the true characteristic function).
