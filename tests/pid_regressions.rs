@@ -9,12 +9,17 @@ use delaystab::design::predictor::pid_closed_loop;
 use delaystab::lti::Plant;
 use delaystab::lti::ss::{Realization, StateSpace};
 use delaystab::poly::Poly;
-use delaystab::stability::roots::{RightmostRoots, RootsOptions, closed_loop_roots, rightmost_roots};
+use delaystab::stability::roots::{
+    RightmostRoots, RootsOptions, closed_loop_roots, rightmost_roots,
+};
 
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn in_range(&mut self, lo: f64, hi: f64) -> f64 {
@@ -28,7 +33,8 @@ fn plant_b(num: &Poly, den: &Poly, tau: f64) -> Plant {
 
 fn nominal() -> (Poly, Poly, f64) {
     let num = Poly::new(vec![0.5, 1.0]);
-    let den = &(&Poly::new(vec![-1.0, 1.0]) * &Poly::new(vec![2.0, 1.0])) * &Poly::new(vec![3.0, 1.0]);
+    let den =
+        &(&Poly::new(vec![-1.0, 1.0]) * &Poly::new(vec![2.0, 1.0])) * &Poly::new(vec![3.0, 1.0]);
     (num, den, 0.3)
 }
 
@@ -58,7 +64,10 @@ fn quasi_poly_roots(
 /// Oracle verdict: RHP root count and spectral abscissa of the quasi-polynomial (unfiltered).
 fn oracle(kp: f64, ki: f64, kd: f64) -> (usize, f64) {
     let r = quasi_poly_roots(&nominal(), kp, ki, kd, 0.0, 10);
-    (r.roots.iter().filter(|c| c.s.re > 0.0).count(), r.spectral_abscissa)
+    (
+        r.roots.iter().filter(|c| c.s.re > 0.0).count(),
+        r.spectral_abscissa,
+    )
 }
 
 /// kp = 12 = −1/H(0) makes s = 0 a double root on the ki = 0 boundary of the (ki, kd) plane.
@@ -73,7 +82,9 @@ fn pid_planes_agree_at_degenerate_kp() {
     let kpki = pid_region(&lp, Plane::KpKi { kd: 1.0 }, &RegionOptions::default()).unwrap();
     let mut checked = 0;
     let mut check = |set: &delaystab::design::pid_region::PidRegion, x: f64, y: f64| {
-        let Some(r) = set.region_at(x, y) else { return None };
+        let Some(r) = set.region_at(x, y) else {
+            return None;
+        };
         let (kp, ki, kd) = set.plane.gains(x, y);
         let (n, a) = oracle(kp, ki, kd);
         if a.abs() < 1e-3 {
@@ -111,7 +122,10 @@ fn pid_planes_agree_at_degenerate_kp() {
         }
     }
     assert!(kikd.region_at(7.0, 1.0).is_some_and(|r| r.stable));
-    assert!(checked >= 80 && both >= 4, "{checked} points, {both} common");
+    assert!(
+        checked >= 80 && both >= 4,
+        "{checked} points, {both} common"
+    );
 }
 
 /// The filtered PID loop (state-space delay equation, general det Δ path) against the
@@ -135,7 +149,12 @@ fn filtered_pid_rightmost_roots_match_quasi_polynomial() {
         let (_, den, tau) = nominal();
         let f = |k: usize| fs[k];
         let num = Poly::new(vec![0.5 * f(0), f(1)]);
-        let den = Poly::new(vec![den.coeff(0) * f(2), den.coeff(1) * f(3), den.coeff(2) * f(4), 1.0]);
+        let den = Poly::new(vec![
+            den.coeff(0) * f(2),
+            den.coeff(1) * f(3),
+            den.coeff(2) * f(4),
+            1.0,
+        ]);
         let tau = tau * f(5);
         let plant = plant_b(&num, &den, tau);
         let ss = StateSpace::from_plant(&plant, Realization::Controllable).unwrap();
@@ -144,7 +163,14 @@ fn filtered_pid_rightmost_roots_match_quasi_polynomial() {
         for count in [1, 4] {
             let g = rightmost_roots(&eq, &RootsOptions { count, nodes: None })
                 .unwrap_or_else(|e| panic!("case {i} {:?}: {e}", cases[i]));
-            let q = quasi_poly_roots(&(num.clone(), den.clone(), tau), kp, ki, kd, kd / (kp * n), count);
+            let q = quasi_poly_roots(
+                &(num.clone(), den.clone(), tau),
+                kp,
+                ki,
+                kd,
+                kd / (kp * n),
+                count,
+            );
             assert_eq!(g.roots.len(), q.roots.len(), "case {i}");
             for (a, b) in g.roots.iter().zip(&q.roots) {
                 assert!(

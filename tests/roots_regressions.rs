@@ -27,9 +27,17 @@ fn den() -> Poly {
 #[test]
 fn static_loop_small_delay_tends_to_delay_free_roots() {
     let cl = &den() + &Poly::constant(0.0646 * 700.0);
-    let a0 = cl.roots().unwrap().iter().map(|z| z.re).fold(f64::MIN, f64::max);
+    let a0 = cl
+        .roots()
+        .unwrap()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::MIN, f64::max);
     for tau in [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
-        let lp = Loop::from_toml_str(&scenario(tau)).unwrap().assemble().unwrap();
+        let lp = Loop::from_toml_str(&scenario(tau))
+            .unwrap()
+            .assemble()
+            .unwrap();
         let r = spectrum_of(&lp, 1).unwrap();
         assert!(
             (r.spectral_abscissa - a0).abs() <= 10.0 * tau + 1e-10,
@@ -46,7 +54,9 @@ fn static_loop_small_delay_tends_to_delay_free_roots() {
 #[test]
 fn static_loop_general_path_matches_scalar_path() {
     let mut taus = vec![1e-9, 1e-7, 1e-5, 1e-4];
-    taus.extend([1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0]);
+    taus.extend([
+        1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0,
+    ]);
     for &tau in &taus {
         let lp = Loop::from_toml_str(&scenario(tau)).unwrap();
         let plant = Plant::new(Poly::constant(0.0646), den(), tau).unwrap();
@@ -77,7 +87,15 @@ fn static_loop_simulates_at_small_delays() {
     for tau in [1e-3, 4e-3, 1e-2, 2e-2] {
         let run = Loop::from_toml_str(&scenario(tau)).unwrap().run().unwrap();
         let plant = Plant::new(Poly::constant(0.0646), den(), tau).unwrap();
-        let s = closed_loop_roots(&plant, 700.0, &RootsOptions { count: 1, nodes: None }).unwrap();
+        let s = closed_loop_roots(
+            &plant,
+            700.0,
+            &RootsOptions {
+                count: 1,
+                nodes: None,
+            },
+        )
+        .unwrap();
         assert!((run.spectrum.spectral_abscissa - s.spectral_abscissa).abs() < 1e-9);
         assert!(run.stable());
     }

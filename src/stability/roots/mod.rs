@@ -244,7 +244,12 @@ const RESIDUAL_OK: f64 = tol::ROOT_RESIDUAL;
 /// ```
 pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
-    solve(eq, &f, |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)), opts)
+    solve(
+        eq,
+        &f,
+        |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)),
+        opts,
+    )
 }
 
 /// Roots of the scalar quasi-polynomial `D(s) + k N(s) e^(−τs)` of the static loop

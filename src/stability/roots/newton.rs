@@ -201,11 +201,7 @@ pub(super) fn cmp_roots(a: Complex64, b: Complex64) -> std::cmp::Ordering {
 /// vertical line separating them from the rest: halfway to the next root found, but never more
 /// than `1/τ` (one e-fold of `e^(−sτ)`) left of the last returned root, so that the modulus
 /// bound `R(σ)` and the contour stay of the size the returned roots need.
-pub(super) fn select(
-    found: &[(CharRoot, usize)],
-    count: usize,
-    tau: f64,
-) -> (Vec<CharRoot>, f64) {
+pub(super) fn select(found: &[(CharRoot, usize)], count: usize, tau: f64) -> (Vec<CharRoot>, f64) {
     let mut k = count.min(found.len());
     while k < found.len() {
         let last = found[k - 1].0.s.re;
