@@ -249,6 +249,39 @@ pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<Rightm
         &f,
         |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)),
         opts,
+        false,
+    )
+}
+
+/// [`rightmost_roots`] that settles for fewer roots than `opts.count` when the discretisation
+/// resolves fewer at the largest N tried (small delays: the roots beyond the delay-free ones
+/// lie near `Re s ≈ −ln(·)/τ`, far out): the roots returned are still certified by the
+/// argument principle to be *all* the roots right of a line left of the last one, so the
+/// spectral abscissa and a stability verdict stand. At least one root is returned.
+///
+/// # Errors
+/// As [`rightmost_roots`], when not even one root can be certified.
+///
+/// # Example
+/// ```
+/// use delaystab::{lti::{DelayEquation, Plant}, stability::roots::{RootsOptions, rightmost_roots_available}};
+/// let plant = Plant::third_order(0.0646, 1.1772, 0.9715, 5.409, 1e-6)?;
+/// let eq = DelayEquation::static_feedback(&plant, 700.0)?;
+/// let r = rightmost_roots_available(&eq, &RootsOptions::default())?;
+/// assert!(!r.roots.is_empty() && r.spectral_abscissa < 0.0);
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn rightmost_roots_available(
+    eq: &DelayEquation,
+    opts: &RootsOptions,
+) -> Result<RightmostRoots> {
+    let f = DetFn::new(eq);
+    solve(
+        eq,
+        &f,
+        |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)),
+        opts,
+        true,
     )
 }
 
@@ -288,7 +321,13 @@ fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoo
         k,
     };
     let (den, num, tau) = (plant.den(), plant.num(), plant.delay());
-    solve(&eq, &f, |sigma| loop_bound(den, num, k, tau, sigma), opts)
+    solve(
+        &eq,
+        &f,
+        |sigma| loop_bound(den, num, k, tau, sigma),
+        opts,
+        false,
+    )
 }
 
 /// max Re over the characteristic roots of the static loop with gain k.
@@ -319,6 +358,7 @@ fn solve<F: CharFn>(
     f: &F,
     bound: impl Fn(f64) -> f64,
     opts: &RootsOptions,
+    partial: bool,
 ) -> Result<RightmostRoots> {
     opts.validate()?;
     let count = opts.count;
@@ -358,6 +398,9 @@ fn solve<F: CharFn>(
     if opts.nodes.is_none() {
         n = n.min(n_cap);
     }
+    // With `partial`: the first certified answer with fewer roots than asked, kept in case a
+    // finer N resolves no more.
+    let mut fallback: Option<RightmostRoots> = None;
     loop {
         let ev = eigenvalues(generator_matrix(eq, n))?;
         let found = refine(f, &ev, count + 3);
@@ -373,7 +416,18 @@ fn solve<F: CharFn>(
                 return Ok(finish(with_multiplicity(f, &found, sel, sigma, tau), n));
             }
             // Certified but fewer roots than asked: N resolves too few. Refine, or say so.
-            Ok((sel, _)) => {
+            Ok((sel, sigma)) => {
+                if partial && fallback.as_ref().is_none_or(|b| b.roots.len() < sel.len()) {
+                    fallback = Some(finish(
+                        with_multiplicity(f, &found, sel.clone(), sigma, tau),
+                        n,
+                    ));
+                }
+                if opts.nodes.is_some() || n >= n_cap {
+                    if let Some(b) = fallback {
+                        return Ok(b);
+                    }
+                }
                 if opts.nodes.is_some() {
                     return Err(Error::NotCertified {
                         what: "rightmost roots",
@@ -398,6 +452,9 @@ fn solve<F: CharFn>(
             }
             Err(why) => {
                 if opts.nodes.is_some() || n >= n_cap {
+                    if let Some(b) = fallback {
+                        return Ok(b);
+                    }
                     return Err(Error::NotCertified {
                         what: "rightmost roots",
                         detail: format!("with N = {n} Chebyshev nodes: {why}"),
