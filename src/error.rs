@@ -173,6 +173,23 @@ impl Error {
                 | Error::Io { .. }
         )
     }
+
+    /// The kind of the error without its case-specific detail, to group failures by (e.g.
+    /// `"numerical failure: argument principle not certified"`).
+    pub fn kind(&self) -> String {
+        match self {
+            Error::NoConvergence { method, .. } => {
+                format!("numerical failure: {method} did not converge")
+            }
+            Error::NotCertified { what, .. } => format!("numerical failure: {what} not certified"),
+            Error::Singular { matrix, .. } => format!("numerical failure: {matrix} is singular"),
+            Error::Parse { .. } => "parse error".into(),
+            Error::InvalidParameter { name, .. } => format!("invalid parameter `{name}`"),
+            Error::Scenario { key, .. } => format!("scenario: `{key}`"),
+            Error::Io { .. } => "i/o error".into(),
+            other => other.to_string(),
+        }
+    }
 }
 
 /// Why a design problem (pole placement, reference gain, PID) has no solution.

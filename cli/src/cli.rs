@@ -360,13 +360,31 @@ fn forms_first(spec: Option<&str>, first: bool) -> delaystab::Result<Plant> {
     }
 }
 
+/// Exit status of a command whose result holds undecided samples or points (printed in full,
+/// with a warning on its first line); `--allow-undecided` keeps 0.
+pub const EXIT_UNDECIDED: u8 = 3;
+
+static UNDECIDED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Marks the run as holding undecided results (exit status [`EXIT_UNDECIDED`]) unless
+/// `allowed`.
+pub fn undecided(allowed: bool) {
+    if !allowed {
+        UNDECIDED.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let mut out = String::new();
     match dispatch(&cli.command, &mut out) {
         Ok(()) => {
             print!("{out}");
-            ExitCode::SUCCESS
+            if UNDECIDED.load(std::sync::atomic::Ordering::Relaxed) {
+                ExitCode::from(EXIT_UNDECIDED)
+            } else {
+                ExitCode::SUCCESS
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

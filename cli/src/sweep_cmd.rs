@@ -51,6 +51,10 @@ pub struct SweepArgs {
     /// Print JSON instead of the text report.
     #[arg(long)]
     pub json: bool,
+    /// Exit with status 0 even when some samples are undecided (default: status 3; the report
+    /// and its first-line warning are printed either way).
+    #[arg(long)]
+    pub allow_undecided: bool,
 }
 
 /// Runs the sweep and returns the text to print.
@@ -108,6 +112,9 @@ pub fn run(args: &SweepArgs) -> Result<String> {
     let rep = sweep(&lp, &opts, Some(&tick));
     bar.finish_and_clear();
     let rep = rep?;
+    if rep.undecided > 0 {
+        crate::cli::undecided(args.allow_undecided);
+    }
     if args.json {
         return Ok(serde_json::to_string_pretty(&rep)? + "\n");
     }
@@ -133,6 +140,18 @@ fn quant(o: &mut String, name: &str, q: &Quantiles) -> std::fmt::Result {
 
 fn text(r: &SweepReport, custom: bool) -> Result<String> {
     let mut o = String::new();
+    if r.undecided > 0 {
+        writeln!(
+            o,
+            "warning: {} of {} samples undecided ({:.2} %): the stable fraction is not known \
+             better than [{:.2} %, {:.2} %]",
+            r.undecided,
+            r.samples,
+            100.0 * r.fraction_undecided,
+            100.0 * r.fraction_stable,
+            100.0 * (r.fraction_stable + r.fraction_undecided)
+        )?;
+    }
     if custom {
         writeln!(
             o,
@@ -171,17 +190,36 @@ fn text(r: &SweepReport, custom: bool) -> Result<String> {
         "nominal spectral abscissa: {:.6}",
         r.nominal_spectral_abscissa
     )?;
-    let ok = r.samples - r.failed;
     writeln!(
         o,
-        "stable: {} / {ok} ({:.2} %)",
+        "stable: {} / {} ({:.2} %), unstable: {} ({:.2} %), undecided: {} ({:.2} %)",
         r.stable,
-        100.0 * r.fraction_stable
+        r.samples,
+        100.0 * r.fraction_stable,
+        r.unstable,
+        100.0 * r.fraction_unstable,
+        r.undecided,
+        100.0 * r.fraction_undecided
     )?;
-    if r.failed > 0 {
-        writeln!(o, "failed samples (excluded): {}", r.failed)?;
+    for u in &r.undecided_reasons {
+        let ix: Vec<String> = u.indices.iter().map(|i| i.to_string()).collect();
+        let more = if u.count as usize > u.indices.len() { ", …" } else { "" };
+        writeln!(
+            o,
+            "  undecided ({}): {} (samples {}{more}); e.g. sample {}: {}",
+            u.count,
+            u.reason,
+            ix.join(", "),
+            u.indices.first().copied().unwrap_or_default(),
+            u.example
+        )?;
     }
-    quant(&mut o, "spectral abscissa", &r.spectral_abscissa)?;
+    let q = if r.undecided > 0 {
+        "spectral abscissa (decided samples)"
+    } else {
+        "spectral abscissa"
+    };
+    quant(&mut o, q, &r.spectral_abscissa)?;
     match &r.settling_time {
         Some(q) => quant(&mut o, "settling time (2 %)", q)?,
         None => writeln!(o, "settling time (2 %): none")?,

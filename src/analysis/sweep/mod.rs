@@ -113,8 +113,11 @@ pub struct SweepSample {
     pub stable: bool,
     /// 2 % settling time (stable, simulated samples that settled).
     pub settling_time: Option<f64>,
-    /// Why the sample failed (a numerical failure), if it did.
+    /// Why the sample is undecided (a numerical failure), if it is.
     pub error: Option<String>,
+    /// The kind of that failure, without its sample-specific detail (how undecided samples
+    /// are grouped).
+    pub reason: Option<String>,
 }
 
 /// The least stable sample.
@@ -152,11 +155,22 @@ pub struct SweepReport {
     pub parameters: Vec<SweepParameter>,
     /// σ of the nominal loop.
     pub nominal_spectral_abscissa: f64,
-    /// Samples with σ < 0.
+    /// Samples decided stable (σ < 0).
     pub stable: usize,
-    /// stable / (samples − failed).
+    /// Samples decided unstable (σ ≥ 0).
+    pub unstable: usize,
+    /// Samples that could not be decided (`stable + unstable + undecided = samples`).
+    pub undecided: usize,
+    /// stable / samples (over **all** samples: an undecided one is not counted stable).
     pub fraction_stable: f64,
-    /// Quantiles of σ over the samples that did not fail (JSON
+    /// unstable / samples.
+    pub fraction_unstable: f64,
+    /// undecided / samples.
+    pub fraction_undecided: f64,
+    /// Why samples were undecided: one entry per kind of failure with its count and the
+    /// lowest indices, most frequent first.
+    pub undecided_reasons: Vec<UndecidedReason>,
+    /// Quantiles of σ over the decided samples (JSON
     /// `spectral_abscissa_quantiles`: `spectral_abscissa` is a number everywhere).
     #[serde(rename = "spectral_abscissa_quantiles")]
     pub spectral_abscissa: Quantiles,
@@ -166,8 +180,6 @@ pub struct SweepReport {
     pub settling_time: Option<Quantiles>,
     /// Stable samples whose output had not settled by `t_end`.
     pub unsettled: usize,
-    /// Samples whose analysis failed (excluded from the statistics).
-    pub failed: usize,
     /// The sample with the largest σ.
     pub worst_case: WorstCase,
     /// The [`WORST_KEPT`] samples with the largest σ, worst first (ties: lowest index).
@@ -503,6 +515,7 @@ fn run_sample(su: &Setup, opts: &SweepOptions, index: u64) -> SweepSample {
             stable: sigma < 0.0,
             settling_time,
             error: None,
+            reason: None,
         },
         Err(e) => SweepSample {
             index,
@@ -510,6 +523,7 @@ fn run_sample(su: &Setup, opts: &SweepOptions, index: u64) -> SweepSample {
             spectral_abscissa: f64::NAN,
             stable: false,
             settling_time: None,
+            reason: Some(e.kind()),
             error: Some(e.to_string()),
         },
     }

@@ -6,6 +6,40 @@ use serde::{Deserialize, Serialize};
 /// Number of worst samples kept (largest σ).
 pub const WORST_KEPT: usize = 10;
 
+/// Sample indices kept per undecided reason (the lowest ones).
+pub const UNDECIDED_EXAMPLES: usize = 5;
+
+/// One reason samples could not be decided, with how many and the lowest indices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UndecidedReason {
+    /// The kind of failure (the error without its sample-specific detail).
+    pub reason: String,
+    /// Samples undecided for this reason.
+    pub count: u64,
+    /// The lowest [`UNDECIDED_EXAMPLES`] of their indices, ascending.
+    pub indices: Vec<u64>,
+    /// The full message of the lowest of them.
+    pub example: String,
+}
+
+/// Adds one undecided sample to the reasons (kept sorted by reason: a canonical form).
+fn tally(reasons: &mut Vec<UndecidedReason>, r: UndecidedReason) {
+    match reasons.binary_search_by(|x| x.reason.cmp(&r.reason)) {
+        Ok(k) => {
+            let x = &mut reasons[k];
+            x.count += r.count;
+            if r.indices.first() < x.indices.first() {
+                x.example = r.example;
+            }
+            x.indices.extend(r.indices);
+            x.indices.sort_unstable();
+            x.indices.dedup();
+            x.indices.truncate(UNDECIDED_EXAMPLES);
+        }
+        Err(k) => reasons.insert(k, r),
+    }
+}
+
 /// A kept worst sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Worst {
@@ -37,13 +71,14 @@ pub struct SweepPartial {
     /// Disjoint half-open index ranges `[lo, hi)` computed, ascending.
     covered: Vec<[u64; 2]>,
     stable: u64,
-    failed: u64,
+    unstable: u64,
+    undecided: u64,
     unsettled: u64,
     sigma: QuantileSketch,
     settling: QuantileSketch,
     worst: Vec<Worst>,
-    /// The failure of the lowest failed index.
-    first_error: Option<(u64, String)>,
+    /// Why samples were undecided, sorted by reason.
+    reasons: Vec<UndecidedReason>,
 }
 
 /// Worst first: larger σ, then lower index.
@@ -75,12 +110,13 @@ impl SweepPartial {
             nominal_spectral_abscissa,
             covered: Vec::new(),
             stable: 0,
-            failed: 0,
+            unstable: 0,
+            undecided: 0,
             unsettled: 0,
             sigma: QuantileSketch::default(),
             settling: QuantileSketch::default(),
             worst: Vec::new(),
-            first_error: None,
+            reasons: Vec::new(),
         }
     }
 
@@ -107,13 +143,22 @@ impl SweepPartial {
         }
         match s.error {
             Some(e) => {
-                self.failed += 1;
-                if self.first_error.as_ref().is_none_or(|f| i < f.0) {
-                    self.first_error = Some((i, e));
-                }
+                self.undecided += 1;
+                tally(
+                    &mut self.reasons,
+                    UndecidedReason {
+                        reason: s.reason.unwrap_or_else(|| e.clone()),
+                        count: 1,
+                        indices: vec![i],
+                        example: e,
+                    },
+                );
             }
             None => {
                 self.sigma.add(s.spectral_abscissa);
+                if !s.stable {
+                    self.unstable += 1;
+                }
                 if s.stable {
                     self.stable += 1;
                     match s.settling_time {
@@ -206,17 +251,17 @@ impl SweepPartial {
         }
         self.covered = merged;
         self.stable += other.stable;
-        self.failed += other.failed;
+        self.unstable += other.unstable;
+        self.undecided += other.undecided;
         self.unsettled += other.unsettled;
         self.sigma.merge(other.sigma);
         self.settling.merge(other.settling);
         self.worst.extend(other.worst);
         self.worst.sort_by(worse);
         self.worst.truncate(WORST_KEPT);
-        self.first_error = match (self.first_error, other.first_error) {
-            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
-            (a, b) => a.or(b),
-        };
+        for r in other.reasons {
+            tally(&mut self.reasons, r);
+        }
         Ok(self)
     }
 
@@ -224,7 +269,7 @@ impl SweepPartial {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] (`partial`) unless the merged shards cover every sample
-    /// `0..samples` exactly; [`Error::NotCertified`] if every sample failed.
+    /// `0..samples` exactly; [`Error::NotCertified`] if no sample was decided.
     ///
     /// # Example
     /// See [`sweep_shard`].
@@ -243,8 +288,12 @@ impl SweepPartial {
         let spectral_abscissa = self.sigma.quantiles().ok_or_else(|| Error::NotCertified {
             what: "sweep statistics",
             detail: format!(
-                "every sample failed; first: {}",
-                self.first_error.map(|e| e.1).unwrap_or_default()
+                "no sample was decided; {}",
+                self.reasons
+                    .iter()
+                    .map(|r| format!("{} × {} (e.g. {})", r.count, r.reason, r.example))
+                    .collect::<Vec<_>>()
+                    .join("; ")
             ),
         })?;
         let case = |w: &Worst| WorstCase {
@@ -262,18 +311,24 @@ impl SweepPartial {
             spectral_abscissa: w.spectral_abscissa,
         };
         let worst_cases: Vec<WorstCase> = self.worst.iter().map(case).collect();
-        let ok = self.samples - self.failed;
+        let n = self.samples as f64;
+        let mut undecided_reasons = self.reasons;
+        undecided_reasons.sort_by(|a, b| b.count.cmp(&a.count).then(a.reason.cmp(&b.reason)));
         Ok(SweepReport {
             samples: self.samples as usize,
             spread: self.spread,
             seed: self.seed,
             nominal_spectral_abscissa: self.nominal_spectral_abscissa,
             stable: self.stable as usize,
-            fraction_stable: self.stable as f64 / ok as f64,
+            unstable: self.unstable as usize,
+            undecided: self.undecided as usize,
+            fraction_stable: self.stable as f64 / n,
+            fraction_unstable: self.unstable as f64 / n,
+            fraction_undecided: self.undecided as f64 / n,
+            undecided_reasons,
             spectral_abscissa,
             settling_time: self.settling.quantiles(),
             unsettled: self.unsettled as usize,
-            failed: self.failed as usize,
             worst_case: worst_cases[0].clone(),
             worst_cases,
             parameters: self.parameters,
