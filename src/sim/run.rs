@@ -40,13 +40,13 @@ pub struct ResponseSummary {
     pub peak: f64,
     /// Time of the peak.
     pub peak_time: f64,
-    /// Every event settled (inside ±2 % of its final value over the last quarter of its
-    /// window, small end trend).
+    /// Every event settled (in the ±2 % band around its final value from its last entry to
+    /// its window's end: [`crate::sim::stepinfo`]).
     pub settled: bool,
     /// The first event's settling time (2 %) since its time (`None` unless every event
     /// settled: not earned).
     pub settling_time: Option<f64>,
-    /// r − y_f after the last event (`None` unless settled).
+    /// r − y_f after the last event (`None` unless every event settled).
     pub steady_state_error: Option<f64>,
     /// ∫|r − y| dt.
     pub iae: f64,
@@ -227,7 +227,10 @@ pub fn summarize(s: &[Sample], events: &[Event]) -> ResponseSummary {
         peak_time: first.map_or(f64::NAN, |e| e.at + e.peak_time),
         settled,
         settling_time: first.and_then(|e| e.settling_time).filter(|_| settled),
-        steady_state_error: info.last().and_then(|e| e.steady_state_error),
+        steady_state_error: info
+            .last()
+            .and_then(|e| e.steady_state_error)
+            .filter(|_| settled),
         iae,
         ise,
         events: info,

@@ -21,13 +21,20 @@
 //! back to about the previous value: then rise time, overshoot and undershoot are not
 //! applicable). The band is ±2 % of that scale ([`SETTLING_BAND`]).
 //!
-//! **Settled** means: every sample of the last quarter of the window lies inside the band,
-//! and the end trend (least-squares slope over that quarter, times its length) is below half
-//! the band. Only then are the settling time (last entry into the band, interpolated, since
-//! the event) and the steady-state error `r − y_f` reported; otherwise they are `None`
-//! ("not settled within t_end"). Rise time is 10 % → 90 % of `Δ`; overshoot and undershoot
-//! are in % of `|Δ|`; peak is the value of y farthest from `y(at)`; all times are measured
-//! from the event's time `at`.
+//! **Settled**, against an *equilibrium*: y enters the band and stays in it until the window
+//! ends, i.e. the window's last sample lies in the band (all samples finite); the settling
+//! time is the last entry into the band (interpolated, since the event; 0 if y never left
+//! it). The band is around the exact equilibrium, so nothing is estimated from the window: the
+//! answer does not depend on where the window ends (the next event or `t_end`) as long as y
+//! is in the band from its last entry to the window's end. Against a *trajectory* final
+//! value the mean of the last quarter is only an estimate, so it must be confirmed: every
+//! sample of that quarter in the band, and the end trend (least-squares slope over the
+//! quarter, times its length) below half the band (a window-dependent test, the price of not
+//! knowing the equilibrium). Only when settled are the settling time and the steady-state
+//! error `r − y_f` reported; otherwise they are `None` ("not settled within t_end"). Rise
+//! time is 10 % → 90 % of `Δ`; overshoot and undershoot are in % of `|Δ|`; peak is the value
+//! of y farthest from `y(at)`; all times are measured from the event's time `at`. The same
+//! rule serves `simulate`, `tune`'s step certificate, `sweep` and the Python package.
 //!
 //! ## References
 //! - MathWorks, *stepinfo: rise time, settling time, and other step-response
@@ -82,7 +89,8 @@ pub struct StepInfo {
     pub final_value: f64,
     /// Where the final value comes from.
     pub final_value_basis: FinalValueBasis,
-    /// Inside the band over the last quarter of the window with a small end trend.
+    /// In the band from the last entry to the window's end (module docs; against a trajectory
+    /// final value, also over the last quarter with a small end trend).
     pub settled: bool,
     /// Time from the event to the last entry into the ±2 % band (`None` unless settled).
     pub settling_time: Option<f64>,
@@ -155,9 +163,15 @@ fn measure(samples: &[Sample], e: &Event, until: f64) -> Option<StepInfo> {
     let scale = if is_step { delta.abs() } else { dev };
     let band = (SETTLING_BAND * scale).max(f64::EPSILON * (1.0 + yf.abs()));
     let finite = w.iter().all(|s| s.y.is_finite());
-    let inside = tail.iter().all(|s| (s.y - yf).abs() <= band);
-    let drift = slope(tail).abs() * (b - quarter_start);
-    let settled = finite && inside && drift <= 0.5 * band;
+    let settled = finite
+        && match basis {
+            FinalValueBasis::Equilibrium => (w[w.len() - 1].y - yf).abs() <= band,
+            FinalValueBasis::Trajectory => {
+                let inside = tail.iter().all(|s| (s.y - yf).abs() <= band);
+                let drift = slope(tail).abs() * (b - quarter_start);
+                inside && drift <= 0.5 * band
+            }
+        };
     let settling_time = settled.then(|| {
         match w.iter().rposition(|s| (s.y - yf).abs() > band) {
             None => 0.0,

@@ -335,3 +335,106 @@ impl SweepPartial {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Hand-made per-sample results: index i is undecided for reason A when i % 5 == 0,
+    /// for reason B when i % 7 == 3 (and not A), unstable when i % 3 == 1 (otherwise), else
+    /// stable. The counts are those of the rule, counted here independently.
+    fn sample(i: u64) -> SweepSample {
+        let (reason, stable) = if i % 5 == 0 {
+            (Some("A"), false)
+        } else if i % 7 == 3 {
+            (Some("B"), false)
+        } else {
+            (None, i % 3 != 1)
+        };
+        SweepSample {
+            index: i,
+            values: vec![i as f64],
+            spectral_abscissa: if reason.is_some() {
+                f64::NAN
+            } else if stable {
+                -1.0 - i as f64
+            } else {
+                0.5 + i as f64
+            },
+            stable,
+            settling_time: None,
+            error: reason.map(|r| format!("{r} at sample {i}")),
+            reason: reason.map(String::from),
+        }
+    }
+
+    fn partial(n: u64, range: std::ops::Range<u64>) -> SweepPartial {
+        let opts = SweepOptions {
+            samples: n as usize,
+            simulate: false,
+            ..Default::default()
+        };
+        let mut p = SweepPartial::empty(&opts, Vec::new(), -1.0);
+        for i in range {
+            p.push(sample(i)).unwrap();
+        }
+        p
+    }
+
+    #[test]
+    fn undecided_samples_are_counted_with_reasons_and_merge_exactly() {
+        let n = 100;
+        let (mut a_n, mut b_n, mut st, mut un) = (0, 0, 0, 0);
+        for i in 0..n {
+            match (i % 5 == 0, i % 7 == 3, i % 3 == 1) {
+                (true, _, _) => a_n += 1,
+                (false, true, _) => b_n += 1,
+                (false, false, true) => un += 1,
+                _ => st += 1,
+            }
+        }
+        let whole = partial(n, 0..n).finish().unwrap();
+        assert_eq!(
+            (whole.stable, whole.unstable, whole.undecided),
+            (st, un, a_n + b_n)
+        );
+        assert_eq!(whole.stable + whole.unstable + whole.undecided, n as usize);
+        assert_eq!(whole.fraction_stable, st as f64 / n as f64);
+        assert_eq!(whole.fraction_undecided, (a_n + b_n) as f64 / n as f64);
+        let r = &whole.undecided_reasons;
+        assert_eq!(r.len(), 2);
+        // Most frequent first: A (0, 5, 10, …: 20) before B (3, 17, 38, …).
+        assert_eq!((r[0].reason.as_str(), r[0].count), ("A", a_n as u64));
+        assert_eq!(r[0].indices, vec![0, 5, 10, 15, 20]);
+        assert_eq!(r[0].example, "A at sample 0");
+        assert_eq!((r[1].reason.as_str(), r[1].count), ("B", b_n as u64));
+        assert_eq!(r[1].indices, vec![3, 17, 24, 31, 38]);
+        // Shards merged in any order give the single run bit for bit.
+        let parts = [partial(n, 60..100), partial(n, 0..13), partial(n, 13..60)];
+        let m1 = parts[0]
+            .clone()
+            .merge(parts[1].clone())
+            .unwrap()
+            .merge(parts[2].clone())
+            .unwrap();
+        let m2 = parts[2]
+            .clone()
+            .merge(parts[1].clone().merge(parts[0].clone()).unwrap())
+            .unwrap();
+        assert_eq!(m1, m2);
+        assert_eq!(m1.finish().unwrap(), whole);
+    }
+
+    #[test]
+    fn no_decided_sample_is_an_error_naming_the_reasons() {
+        let opts = SweepOptions {
+            samples: 1,
+            simulate: false,
+            ..Default::default()
+        };
+        let mut p = SweepPartial::empty(&opts, Vec::new(), -1.0);
+        p.push(sample(0)).unwrap();
+        let e = p.finish().unwrap_err().to_string();
+        assert!(e.contains("1 × A"), "{e}");
+    }
+}

@@ -142,9 +142,14 @@ pub struct StepCertificate {
     pub t_end: f64,
     /// Peak output.
     pub peak: f64,
-    /// Final output.
+    /// The final value measured against: the loop's equilibrium (never y(t_end)), see
+    /// [`crate::sim::stepinfo`].
     pub final_value: f64,
-    /// 2 % settling time, if settled.
+    /// Where the final value comes from.
+    pub final_value_basis: Option<crate::sim::stepinfo::FinalValueBasis>,
+    /// In the ±2 % band around the final value from the last entry to `t_end`.
+    pub settled: bool,
+    /// 2 % settling time (last entry into the band), `None` unless settled.
     pub settling_time: Option<f64>,
     /// `(t, y, u)` samples.
     #[serde(skip)]
@@ -436,6 +441,8 @@ fn empty_step() -> StepCertificate {
         t_end: 0.0,
         peak: f64::NAN,
         final_value: f64::NAN,
+        final_value_basis: None,
+        settled: false,
         settling_time: None,
         samples: vec![],
     }
@@ -578,23 +585,21 @@ fn step_certificate(
     sigma: f64,
 ) -> Result<StepCertificate> {
     let t_end = (8.0 / sigma.abs()).clamp(10.0, 200.0);
-    let samples = step_response(plant, structure, c, filter_n, t_end)?;
+    let run = step_run(plant, structure, c, filter_n, t_end)?;
+    let samples: Vec<(f64, f64, f64)> = run.samples.iter().map(|s| (s.t, s.y, s.u)).collect();
     let peak = samples
         .iter()
         .map(|s| s.1)
         .fold(f64::NEG_INFINITY, f64::max);
-    let final_value = samples.last().map_or(f64::NAN, |s| s.1);
-    let band = 0.02 * final_value.abs().max(1e-12);
-    let settling_time = samples
-        .iter()
-        .rposition(|s| (s.1 - final_value).abs() > band)
-        .and_then(|i| samples.get(i + 1))
-        .map(|s| s.0);
+    let info = run.summary.events.first();
+    let settled = info.is_some_and(|e| e.settled) && sigma < 0.0;
     Ok(StepCertificate {
         t_end,
         peak,
-        final_value,
-        settling_time,
+        final_value: info.map_or(f64::NAN, |e| e.final_value),
+        final_value_basis: info.map(|e| e.final_value_basis),
+        settled,
+        settling_time: info.and_then(|e| e.settling_time).filter(|_| settled),
         samples,
     })
 }
@@ -612,6 +617,18 @@ pub fn step_response(
     filter_n: Option<f64>,
     t_end: f64,
 ) -> Result<Vec<(f64, f64, f64)>> {
+    let res = step_run(plant, structure, c, filter_n, t_end)?;
+    Ok(res.samples.iter().map(|s| (s.t, s.y, s.u)).collect())
+}
+
+/// The simulated unit reference step of [`step_response`], with its figures of merit.
+fn step_run(
+    plant: &Plant,
+    structure: &Structure,
+    c: &Tuned,
+    filter_n: Option<f64>,
+    t_end: f64,
+) -> Result<crate::sim::run::SimulationResult> {
     use crate::sim::model::{Controller, Input, Loop, Predictor, ReferenceGain, SimOptions};
     let pid = |kp: f64, ki: f64, kd: f64| -> Result<crate::design::pid::Pid> {
         let p = crate::design::pid::Pid::new(kp, ki, kd)?;
@@ -655,6 +672,5 @@ pub fn step_response(
             o.atol = 1e-11;
             o
         });
-    let res = lp.simulate()?;
-    Ok(res.samples.iter().map(|s| (s.t, s.y, s.u)).collect())
+    lp.simulate()
 }
