@@ -350,8 +350,24 @@ impl Equilibrium {
         let delayed: Vec<&[f64]> = (0..self.unsat.delays().len()).map(|_| &zero[..]).collect();
         let mut b = vec![0.0; m];
         self.unsat.rhs(at, &zero, &delayed, &mut b);
-        let neg: Vec<f64> = b.iter().map(|v| -v).collect();
-        let z = crate::lti::ss::solve(&self.a_sum, &neg)?;
+        // A state that feeds neither the dynamics nor y nor u (the integrator of a PID with
+        // ki = 0) has no equilibrium of its own: it is dropped from the solve (set to 0).
+        let base = self.unsat.signals(at, &zero, &zero, &zero);
+        let keep: Vec<usize> = (0..m)
+            .filter(|&j| {
+                let mut e = zero.clone();
+                e[j] = 1.0;
+                let sj = self.unsat.signals(at, &e, &e, &e);
+                (0..m).any(|i| self.a_sum[(i, j)] != 0.0) || sj.y != base.y || sj.u != base.u
+            })
+            .collect();
+        let a = faer::Mat::from_fn(keep.len(), keep.len(), |i, j| self.a_sum[(keep[i], keep[j])]);
+        let neg: Vec<f64> = keep.iter().map(|&i| -b[i]).collect();
+        let zk = crate::lti::ss::solve(&a, &neg)?;
+        let mut z = zero.clone();
+        for (&i, v) in keep.iter().zip(zk) {
+            z[i] = v;
+        }
         if !z.iter().all(|v| v.is_finite()) {
             return None;
         }
