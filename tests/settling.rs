@@ -23,7 +23,10 @@ fn p_loop_settles_at_the_closed_form_whatever_the_next_event() {
     let k = 3.0;
     let (yf, ts) = (k / (1.0 + k), 50f64.ln() / (1.0 + k));
     for next in [1.2, 2.0, 3.5, 6.0] {
-        let s = first_order(&format!("kp = {k}"), next, 8.0).simulate().unwrap().summary;
+        let s = first_order(&format!("kp = {k}"), next, 8.0)
+            .simulate()
+            .unwrap()
+            .summary;
         let e = &s.events[0];
         assert_eq!(e.final_value_basis, FinalValueBasis::Equilibrium);
         assert!((e.final_value - yf).abs() < 1e-14, "{}", e.final_value);
@@ -123,7 +126,9 @@ fn tune_certificate_final_value_is_the_equilibrium() {
     assert_eq!(st.final_value_basis, Some(FinalValueBasis::Equilibrium));
     assert!((st.final_value - 1.0).abs() < 1e-12, "{}", st.final_value);
     assert_eq!(st.settled, st.settling_time.is_some());
-    let ts = st.settling_time.expect("a Ms ≤ 2 PI loop settles within 8/|σ|");
+    let ts = st
+        .settling_time
+        .expect("a Ms ≤ 2 PI loop settles within 8/|σ|");
     assert!(ts < st.t_end);
     // Sample-level recount against the exact equilibrium 1 (to one output step).
     let last_out = st

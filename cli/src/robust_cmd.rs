@@ -55,6 +55,10 @@ pub struct RobustArgs {
     /// Print JSON instead of the text report.
     #[arg(long)]
     pub json: bool,
+    /// Exit with status 0 even when some grid points are undecided (default: status 3; the
+    /// report and its first-line warning are printed either way).
+    #[arg(long)]
+    pub allow_undecided: bool,
 }
 
 /// Runs the analysis, writes the charts and the CSV, and returns the text to print.
@@ -85,6 +89,9 @@ pub fn run(args: &RobustArgs) -> Result<String> {
     }
     if let Some(dir) = &args.out {
         write_outputs(&rep, dir)?;
+    }
+    if sections(&rep).iter().any(|p| !p.undecided.is_empty()) {
+        crate::cli::undecided(args.allow_undecided);
     }
     if args.json {
         if let Some(dir) = &args.out {
@@ -165,6 +172,14 @@ fn write_outputs(rep: &RobustnessReport, dir: &Path) -> Result<()> {
 
 fn text(rep: &RobustnessReport, dir: Option<&Path>) -> Result<String> {
     let mut o = String::new();
+    let undecided: usize = sections(rep).iter().map(|p| p.undecided.len()).sum();
+    if undecided > 0 {
+        writeln!(
+            o,
+            "warning: {undecided} grid point(s) undecided (listed below): no stable interval \
+             is claimed across them"
+        )?;
+    }
     writeln!(
         o,
         "Robustness of the loop: true delay τ = {}, model delay τ̂ = {}",
@@ -205,8 +220,17 @@ fn text(rep: &RobustnessReport, dir: Option<&Path>) -> Result<String> {
                 )?,
                 None => writeln!(o, "  around the nominal {n}: −{down:.2} % … (end of range)")?,
             }
-        } else {
+        } else if p.undecided.is_empty() {
             writeln!(o, "  the nominal value {} is not stable", p.nominal)?;
+        } else {
+            writeln!(
+                o,
+                "  the nominal value {} is not shown stable (undecided points)",
+                p.nominal
+            )?;
+        }
+        for u in &p.undecided {
+            writeln!(o, "  undecided at {sym} = {}: {}", u.value, u.error)?;
         }
         if let Some(t) = p.unstable_beyond {
             writeln!(

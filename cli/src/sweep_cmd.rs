@@ -203,7 +203,11 @@ fn text(r: &SweepReport, custom: bool) -> Result<String> {
     )?;
     for u in &r.undecided_reasons {
         let ix: Vec<String> = u.indices.iter().map(|i| i.to_string()).collect();
-        let more = if u.count as usize > u.indices.len() { ", …" } else { "" };
+        let more = if u.count as usize > u.indices.len() {
+            ", …"
+        } else {
+            ""
+        };
         writeln!(
             o,
             "  undecided ({}): {} (samples {}{more}); e.g. sample {}: {}",

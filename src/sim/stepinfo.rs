@@ -361,7 +361,9 @@ impl Equilibrium {
                 (0..m).any(|i| self.a_sum[(i, j)] != 0.0) || sj.y != base.y || sj.u != base.u
             })
             .collect();
-        let a = faer::Mat::from_fn(keep.len(), keep.len(), |i, j| self.a_sum[(keep[i], keep[j])]);
+        let a = faer::Mat::from_fn(keep.len(), keep.len(), |i, j| {
+            self.a_sum[(keep[i], keep[j])]
+        });
         let neg: Vec<f64> = keep.iter().map(|&i| -b[i]).collect();
         let zk = crate::lti::ss::solve(&a, &neg)?;
         let mut z = zero.clone();

@@ -2,7 +2,7 @@
 //! stable intervals between them (module docs of [`super`], Method).
 
 use super::family::Family;
-use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval};
+use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval, UndecidedPoint};
 use crate::error::{Error, Result};
 use crate::lti::DelayEquation;
 use crate::num::{ComplexLu as Lu, bracketed_root};
@@ -245,7 +245,10 @@ pub(super) fn refine_boundary(fam: &Family, a: GridPoint, b: GridPoint) -> Resul
     })
 }
 
-/// Grid, crossings and intervals of a family over `range`.
+/// Grid, crossings and intervals of a family over `range`. A grid point whose σ cannot be
+/// computed (or a cell whose crossing cannot be refined) is undecided: it is reported, and no
+/// stable interval is claimed across it (an interval next to it ends, or starts, at the last
+/// decided stable grid point, without a crossing frequency).
 pub(super) fn analyze(
     fam: &Family,
     parameter: Mismatch,
@@ -256,43 +259,60 @@ pub(super) fn analyze(
     let grid: Vec<f64> = (0..points)
         .map(|i| range.0 + (range.1 - range.0) * i as f64 / (points - 1) as f64)
         .collect();
-    let samples: Vec<GridPoint> = grid
+    let samples: Vec<std::result::Result<GridPoint, Error>> = grid
         .par_iter()
         .map(|&p| sigma_at(fam, p).map(|(sigma, root)| GridPoint { p, sigma, root }))
-        .collect::<Result<_>>()?;
-    let cells: Vec<usize> = (0..points - 1)
-        .filter(|&i| (samples[i].sigma < 0.0) != (samples[i + 1].sigma < 0.0))
         .collect();
-    let boundaries: Vec<Boundary> = cells
+    let mut undecided: Vec<UndecidedPoint> = samples
+        .iter()
+        .zip(&grid)
+        .filter_map(|(g, &p)| {
+            g.as_ref().err().map(|e| UndecidedPoint {
+                value: p,
+                reason: e.kind(),
+                error: e.to_string(),
+            })
+        })
+        .collect();
+    let ok = |i: usize| samples[i].as_ref().ok().copied();
+    let cells: Vec<(usize, GridPoint, GridPoint)> = (0..points - 1)
+        .filter_map(|i| match (ok(i), ok(i + 1)) {
+            (Some(a), Some(b)) if (a.sigma < 0.0) != (b.sigma < 0.0) => Some((i, a, b)),
+            _ => None,
+        })
+        .collect();
+    let refined: Vec<(usize, std::result::Result<Boundary, Error>)> = cells
         .par_iter()
-        .map(|&i| refine_boundary(fam, samples[i], samples[i + 1]))
-        .collect::<Result<_>>()?;
-    let mut intervals = Vec::new();
-    let mut start = (samples[0].sigma < 0.0).then_some((range.0, None));
-    for b in &boundaries {
-        match b.direction {
-            Direction::Destabilizing => {
-                if let Some((lo, lo_omega)) = start.take() {
-                    intervals.push(RobustInterval {
-                        lo,
-                        hi: Some(b.value),
-                        lo_omega,
-                        hi_omega: Some(b.omega),
-                    });
-                }
+        .map(|&(i, a, b)| (i, refine_boundary(fam, a, b)))
+        .collect();
+    let mut boundaries = Vec::new();
+    // Per cell i (between grid i and i + 1): a refined boundary, or undecided.
+    let mut cell_boundary: Vec<Option<Boundary>> = vec![None; points - 1];
+    let mut cell_undecided = vec![false; points - 1];
+    for (i, r) in refined {
+        match r {
+            Ok(b) => {
+                cell_boundary[i] = Some(b);
+                boundaries.push(b);
             }
-            Direction::Stabilizing => start = Some((b.value, Some(b.omega))),
+            Err(e) => {
+                cell_undecided[i] = true;
+                undecided.push(UndecidedPoint {
+                    value: 0.5 * (grid[i] + grid[i + 1]),
+                    reason: e.kind(),
+                    error: e.to_string(),
+                });
+            }
         }
     }
-    if let Some((lo, lo_omega)) = start {
-        intervals.push(RobustInterval {
-            lo,
-            hi: None,
-            lo_omega,
-            hi_omega: None,
-        });
-    }
-    let mut curve: Vec<(f64, f64)> = samples.iter().map(|g| (g.p, g.sigma)).collect();
+    undecided.sort_by(|a, b| a.value.total_cmp(&b.value));
+    let decided: Vec<Option<(f64, f64)>> =
+        (0..points).map(|i| ok(i).map(|g| (g.p, g.sigma))).collect();
+    let intervals = stable_runs(&decided, &cell_boundary, &cell_undecided);
+    let mut curve: Vec<(f64, f64)> = samples
+        .iter()
+        .filter_map(|g| g.as_ref().ok().map(|g| (g.p, g.sigma)))
+        .collect();
     curve.extend(boundaries.iter().map(|b| (b.value, 0.0)));
     curve.sort_by(|x, y| x.0.total_cmp(&y.0));
     let nominal_interval = intervals.iter().copied().find(|iv| iv.contains(nominal));
@@ -306,7 +326,89 @@ pub(super) fn analyze(
         nominal_interval,
         curve,
         unstable_beyond: None,
+        undecided,
     })
+}
+
+/// The stable intervals from the grid's decided points `(p, σ)` (`None`: undecided) and, per
+/// cell between neighbours, its refined boundary or whether it is undecided: runs between
+/// crossings, cut at every undecided point or cell.
+fn stable_runs(
+    pts: &[Option<(f64, f64)>],
+    cell_boundary: &[Option<Boundary>],
+    cell_undecided: &[bool],
+) -> Vec<RobustInterval> {
+    let mut intervals = Vec::new();
+    // The open stable run: its start and the crossing frequency there (None: range start or
+    // after an undecided point).
+    let mut start: Option<(f64, Option<f64>)> = None;
+    let mut last_stable: Option<f64> = None;
+    let points = pts.len();
+    for i in 0..points {
+        match pts[i] {
+            None => {
+                if let (Some((lo, lo_omega)), Some(hi)) = (start.take(), last_stable) {
+                    intervals.push(RobustInterval {
+                        lo,
+                        hi: Some(hi),
+                        lo_omega,
+                        hi_omega: None,
+                    });
+                }
+                last_stable = None;
+            }
+            Some((p, sigma)) => {
+                if sigma < 0.0 {
+                    if start.is_none() && (i == 0 || pts[i - 1].is_none()) {
+                        start = Some((p, None));
+                    }
+                    last_stable = Some(p);
+                }
+            }
+        }
+        if i + 1 == points {
+            break;
+        }
+        if cell_undecided[i] {
+            if let (Some((lo, lo_omega)), Some(hi)) = (start.take(), last_stable) {
+                intervals.push(RobustInterval {
+                    lo,
+                    hi: Some(hi),
+                    lo_omega,
+                    hi_omega: None,
+                });
+            }
+            // The next grid point, if stable, starts a run without a crossing.
+            if let Some((p, sigma)) = pts[i + 1]
+                && sigma < 0.0
+            {
+                start = Some((p, None));
+            }
+        } else if let Some(b) = cell_boundary[i] {
+            match b.direction {
+                Direction::Destabilizing => {
+                    if let Some((lo, lo_omega)) = start.take() {
+                        intervals.push(RobustInterval {
+                            lo,
+                            hi: Some(b.value),
+                            lo_omega,
+                            hi_omega: Some(b.omega),
+                        });
+                    }
+                }
+                Direction::Stabilizing => start = Some((b.value, Some(b.omega))),
+            }
+        }
+    }
+    if let Some((lo, lo_omega)) = start {
+        intervals.push(RobustInterval {
+            lo,
+            hi: None,
+            lo_omega,
+            hi_omega: None,
+        });
+    }
+    intervals
 }
 
 /// Most grid points per mismatch parameter of a robustness analysis (each point is one exact
@@ -321,4 +423,57 @@ pub(super) fn check_points(points: usize) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn crossing(value: f64, direction: Direction) -> Option<Boundary> {
+        Some(Boundary {
+            value,
+            omega: 1.0,
+            direction,
+            crossing_speed: 0.0,
+            residual: 0.0,
+            refined: true,
+        })
+    }
+
+    /// Grid 0..=9: stable 0–2, a crossing at 2.5, unstable 3, stabilising crossing at 3.5,
+    /// stable 4–5, undecided 6, stable 7–9. Expected by hand: [0, 2.5], [3.5, 5], [7, end):
+    /// the stable run is cut at the undecided point, never bridged over it.
+    #[test]
+    fn no_interval_is_claimed_across_an_undecided_point() {
+        let sig = [
+            -1.0,
+            -1.0,
+            -1.0,
+            1.0,
+            -1.0,
+            -1.0,
+            f64::NAN,
+            -1.0,
+            -1.0,
+            -1.0,
+        ];
+        let pts: Vec<Option<(f64, f64)>> = sig
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (!s.is_nan()).then_some((i as f64, s)))
+            .collect();
+        let mut cells = vec![None; 9];
+        cells[2] = crossing(2.5, Direction::Destabilizing);
+        cells[3] = crossing(3.5, Direction::Stabilizing);
+        let iv = stable_runs(&pts, &cells, &[false; 9]);
+        let got: Vec<(f64, Option<f64>)> = iv.iter().map(|i| (i.lo, i.hi)).collect();
+        assert_eq!(got, vec![(0.0, Some(2.5)), (3.5, Some(5.0)), (7.0, None)]);
+        assert_eq!(iv[1].hi_omega, None);
+        assert_eq!(iv[2].lo_omega, None);
+        // An undecided cell (its crossing not refined) cuts the same way.
+        let pts: Vec<Option<(f64, f64)>> = (0..4).map(|i| Some((i as f64, -1.0))).collect();
+        let iv = stable_runs(&pts, &[None; 3], &[false, true, false]);
+        let got: Vec<(f64, Option<f64>)> = iv.iter().map(|i| (i.lo, i.hi)).collect();
+        assert_eq!(got, vec![(0.0, Some(1.0)), (2.0, None)]);
+    }
 }

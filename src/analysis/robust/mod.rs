@@ -126,9 +126,11 @@ pub struct RobustInterval {
     pub lo: f64,
     /// Upper end; `None` when the loop is still stable at the end of the searched range.
     pub hi: Option<f64>,
-    /// Crossing frequency at `lo` (`None` at the start of the range).
+    /// Crossing frequency at `lo` (`None` at the start of the range, or when `lo` is the first
+    /// decided grid point after an undecided one).
     pub lo_omega: Option<f64>,
-    /// Crossing frequency at `hi`.
+    /// Crossing frequency at `hi` (`None` when `hi` is the last decided grid point before an
+    /// undecided one).
     pub hi_omega: Option<f64>,
 }
 
@@ -189,6 +191,20 @@ pub struct ParameterRobustness {
     pub curve: Vec<(f64, f64)>,
     /// Delay only: the loop is provably unstable for every τ ≥ this (module docs).
     pub unstable_beyond: Option<f64>,
+    /// Grid points (or cells, at their midpoint) whose stability could not be decided, with
+    /// the reason; no stable interval is claimed across one.
+    pub undecided: Vec<UndecidedPoint>,
+}
+
+/// A parameter value whose stability could not be decided.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct UndecidedPoint {
+    /// The parameter value.
+    pub value: f64,
+    /// The kind of failure (without its detail).
+    pub reason: String,
+    /// The full message.
+    pub error: String,
 }
 
 /// The robustness of a design against delay, pole and gain mismatch.
