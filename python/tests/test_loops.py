@@ -127,3 +127,58 @@ def test_reproduce_writes_the_report(tmp_path):
     assert (tmp_path / "out" / "index.html").exists()
     assert (tmp_path / "out" / "summary.json").exists()
     assert s.to_dict() == json.loads((tmp_path / "out" / "summary.json").read_text())
+
+
+PID_FILTERED = """
+[plant]
+transfer = "(s+0.5)/((s-1)*(s+2)*(s+3))"
+delay = 0.3
+[controller]
+type = "pid"
+[controller.pid]
+kp = 12.0
+ki = 7.0
+kd = 1.0
+filter = 10.0
+[[input]]
+kind = "reference"
+at = 0.0
+value = 1.0
+[simulation]
+t_end = 40.0
+"""
+
+
+def test_sweep_counts_every_sample_stable_unstable_or_undecided():
+    """Accounting invariant: stable + unstable + undecided = samples, fractions over all
+    samples, and every undecided sample counted under a reason."""
+    s = ds.sweep(PID_FILTERED, samples=24, spread=0.16, seed=1, simulate=False)
+    n = s.samples
+    assert s.stable + s.unstable + s.undecided == n
+    assert s.fraction_stable == s.stable / n
+    assert s.fraction_undecided == s.undecided / n
+    assert sum(r["count"] for r in s.undecided_reasons) == s.undecided
+    for r in s.undecided_reasons:
+        assert r["reason"] and r["indices"] and all(0 <= i < n for i in r["indices"])
+
+
+def _first_order_pi(t_end):
+    return (
+        '[plant]\ntransfer = "1/(s+1)"\ndelay = 0.0\n[controller]\ntype = "pid"\n'
+        "[controller.pid]\nkp = 1.0\nki = 1.0\n[[input]]\nkind = \"reference\"\nat = 0.0\n"
+        f"value = 1.0\n[simulation]\nt_end = {t_end}\noutput_step = 0.001\n"
+        "rtol = 1e-10\natol = 1e-13\n"
+    )
+
+
+def test_settling_against_the_exact_equilibrium():
+    """Source: closed form. PI kp = ki = 1 on 1/(s+1): y = 1 − e^(−t), equilibrium exactly 1,
+    2 % settling time ln 50; on a horizon of 3 < ln 50 nothing is earned (null)."""
+    run = ds.simulate(_first_order_pi(10.0))
+    ev = run.events[0]
+    assert ev["final_value_basis"] == "equilibrium"
+    assert abs(ev["final_value"] - 1.0) < 1e-15
+    assert abs(run.settling_time - math.log(50.0)) < 1e-5
+    short = ds.simulate(_first_order_pi(3.0))
+    assert short.settled is False
+    assert short.settling_time is None and short.steady_state_error is None

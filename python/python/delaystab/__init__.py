@@ -372,13 +372,18 @@ class Robustness(Result):
 
 
 class Sweep(Result):
-    """`sweep`: Monte Carlo over parameter spreads (seeded, thread-count independent)."""
+    """`sweep`: Monte Carlo over parameter spreads (seeded, thread-count independent).
+    ``stable + unstable + undecided == samples``; ``undecided_reasons`` lists each kind of
+    failure with its ``count``, lowest ``indices`` and an ``example`` message."""
 
     __slots__ = ()
 
     def __repr__(self) -> str:
         d = self._data
-        return f"Sweep(samples={d.get('samples')}, fraction_stable={d.get('fraction_stable')})"
+        return (
+            f"Sweep(samples={d.get('samples')}, stable={d.get('stable')}, "
+            f"unstable={d.get('unstable')}, undecided={d.get('undecided')})"
+        )
 
 
 class Region(Result):
