@@ -1,0 +1,531 @@
+//! The families of generated problems, the pointwise checks they run, and shrinking.
+
+use crate::generate::{self, Case, log_uniform, uniform};
+use crate::oracle::{self, Verdict};
+use crate::{Failure, Tally};
+use delaystab::lti::Plant;
+use delaystab::num::rng::SplitMix64;
+use delaystab::poly::Poly;
+use delaystab::stability::gains::{GainSet, stabilizing_gains};
+use rayon::prelude::*;
+
+pub struct Family {
+    pub name: &'static str,
+    pub run: fn(u64, u64) -> Tally,
+}
+
+pub const ALL: &[Family] = &[
+    Family { name: "delay_free", run: delay_free },
+    Family { name: "small_delay", run: small_delay },
+    Family { name: "any_delay", run: any_delay },
+    Family { name: "first_order", run: first_order },
+    Family { name: "integrator", run: integrator },
+    Family { name: "scaling", run: scaling },
+];
+
+/// The result of one check.
+pub enum Outcome {
+    Pass,
+    Fail { expected: String, got: String },
+    OracleUndecided,
+    Refused,
+}
+
+pub fn plant(num: &[f64], den: &[f64], tau: f64) -> delaystab::Result<Plant> {
+    Plant::new(Poly::new(num.to_vec()), Poly::new(den.to_vec()), tau)
+}
+
+/// The oracle of the loop `u = −k y`: Routh at τ = 0, the argument principle otherwise.
+pub fn oracle_verdict(num: &[f64], den: &[f64], tau: f64, k: f64) -> Verdict {
+    if tau == 0.0 {
+        oracle::routh(&oracle::closed_poly(den, num, k))
+    } else {
+        oracle::rhp_count(den, num, k, tau)
+    }
+}
+
+fn describe(v: Verdict) -> String {
+    match v {
+        Verdict::Stable => "stable (0 roots in Re s > 0)".into(),
+        Verdict::Unstable(n) => format!("unstable ({n} roots in Re s > 0)"),
+        Verdict::Undecided => "undecided".into(),
+    }
+}
+
+fn lib_error(e: &delaystab::Error) -> Outcome {
+    if e.is_input_error() {
+        Outcome::Refused
+    } else {
+        Outcome::Fail {
+            expected: "an answer".into(),
+            got: format!("error: {e}"),
+        }
+    }
+}
+
+/// The set's verdict at `k` against the oracle; `None` beyond the set's gain limit.
+fn set_at(set: &GainSet, k: f64) -> Option<bool> {
+    if set.gain_limit.is_some_and(|l| k.abs() >= l) {
+        return None;
+    }
+    Some(set.contains(k))
+}
+
+fn show_set(set: &GainSet) -> String {
+    if set.intervals.is_empty() {
+        return "no stabilising gain".into();
+    }
+    set.intervals
+        .iter()
+        .map(|i| {
+            format!(
+                "({}, {})",
+                i.lo.map_or("-inf".into(), |x| format!("{x:.6e}")),
+                i.hi.map_or("inf".into(), |x| format!("{x:.6e}"))
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(" ∪ ")
+}
+
+/// Pointwise: the exact set's verdict at k against the oracle.
+fn compare_set(set: &GainSet, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outcome {
+    let Some(lib) = set_at(set, k) else {
+        return Outcome::Refused;
+    };
+    match oracle_verdict(num, den, tau, k) {
+        Verdict::Undecided => Outcome::OracleUndecided,
+        v if v.stable() == Some(lib) => Outcome::Pass,
+        v => Outcome::Fail {
+            expected: describe(v),
+            got: format!("set {} says {}", show_set(set), if lib { "stable" } else { "unstable" }),
+        },
+    }
+}
+
+/// Pointwise: the sign of `spectral_abscissa` against the oracle.
+fn compare_abscissa(p: &Plant, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outcome {
+    if p.check_loop_gain(k).is_err() {
+        return Outcome::Refused;
+    }
+    let v = oracle_verdict(num, den, tau, k);
+    if v == Verdict::Undecided {
+        return Outcome::OracleUndecided;
+    }
+    match delaystab::stability::roots::spectral_abscissa(p, k) {
+        Ok(a) if a.is_finite() && (a < 0.0) == (v == Verdict::Stable) => Outcome::Pass,
+        Ok(a) => Outcome::Fail {
+            expected: describe(v),
+            got: format!("spectral abscissa {a:e}"),
+        },
+        Err(e) => lib_error(&e),
+    }
+}
+
+/// Pointwise: `margins`' verdict against the oracle.
+fn compare_margins(p: &Plant, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outcome {
+    if p.check_loop_gain(k).is_err() {
+        return Outcome::Refused;
+    }
+    let v = oracle_verdict(num, den, tau, k);
+    if v == Verdict::Undecided {
+        return Outcome::OracleUndecided;
+    }
+    match delaystab::freq::margins::margins(p, k) {
+        Ok(m) if m.stable == (v == Verdict::Stable) => Outcome::Pass,
+        Ok(m) => Outcome::Fail {
+            expected: describe(v),
+            got: format!("margins says stable = {}", m.stable),
+        },
+        Err(e) => lib_error(&e),
+    }
+}
+
+/// Re-runs one check from its numbers alone (shrinking, regression replay). For the scaling
+/// checks `k` is the scale factor c; for `ends_converge` the delay-free end.
+pub fn recheck(check: &str, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outcome {
+    let p = match plant(num, den, tau) {
+        Ok(p) => p,
+        Err(e) => return lib_error(&e),
+    };
+    match check {
+        "set_vs_routh" | "set_vs_count" => match stabilizing_gains(&p) {
+            Ok(set) => compare_set(&set, num, den, tau, k),
+            Err(e) => lib_error(&e),
+        },
+        "abscissa_vs_count" => compare_abscissa(&p, num, den, tau, k),
+        "margins_vs_count" => compare_margins(&p, num, den, tau, k),
+        "ends_converge" => match stabilizing_gains(&p) {
+            Ok(set) => ends_converge(&set, k),
+            Err(e) => lib_error(&e),
+        },
+        "first_order_closed_form" => first_order_check(&p, num[0], -den[0], tau),
+        "integrator_closed_form" => integrator_check(&p, num[0], tau),
+        "time_scaling" => time_scaling(num, den, tau, k),
+        "gain_scaling" => gain_scaling(num, den, tau, k),
+        other => panic!("unknown check {other:?}"),
+    }
+}
+
+/// Gains to probe: each finite end of `sets` just inside and outside (relative 10⁻³), each
+/// interval's interior point, and a log grid of both signs about the plant's gain scale.
+fn probe_gains(sets: &[&GainSet], scale: f64) -> Vec<f64> {
+    let mut ks = Vec::new();
+    for set in sets {
+        for i in &set.intervals {
+            for e in [i.lo, i.hi].into_iter().flatten() {
+                let d = 1e-3 * e.abs().max(1e-6 * scale);
+                ks.extend([e - d, e + d]);
+            }
+            ks.push(i.interior_point(scale));
+        }
+    }
+    for j in -3..=3 {
+        let g = scale * 10f64.powi(j);
+        ks.extend([g, -g]);
+    }
+    ks.retain(|k| k.is_finite() && *k != 0.0);
+    ks
+}
+
+fn tally(t: &mut Tally, fam: &'static str, check: &'static str, seed: u64, index: u64, c: &Case, k: f64, o: Outcome) {
+    t.checks += 1;
+    match o {
+        Outcome::Pass => {}
+        Outcome::OracleUndecided => t.oracle_undecided += 1,
+        Outcome::Refused => t.refused += 1,
+        Outcome::Fail { expected, got } => t.failures.push(Failure {
+            family: fam,
+            check,
+            seed,
+            index,
+            expr: c.expr.clone(),
+            num: c.num.clone(),
+            den: c.den.clone(),
+            tau: c.tau,
+            k,
+            expected,
+            got,
+        }),
+    }
+}
+
+fn par_cases(seed: u64, cases: u64, salt: u64, f: impl Fn(u64, &mut SplitMix64, &mut Tally) + Sync) -> Tally {
+    (0..cases)
+        .into_par_iter()
+        .map(|i| {
+            let mut r = SplitMix64::for_sample(seed ^ salt, i);
+            let mut t = Tally { cases: 1, ..Tally::default() };
+            f(i, &mut r, &mut t);
+            t
+        })
+        .reduce(Tally::default, |mut a, b| {
+            a.merge(b);
+            a
+        })
+}
+
+fn gain_scale(c: &Case) -> f64 {
+    let lead = c.num.last().copied().unwrap_or(1.0).abs();
+    let rel = (c.den.len() - c.num.len()) as i32;
+    c.rho.max(0.1).powi(rel) / lead
+}
+
+/// τ = 0: the exact set against Routh–Hurwitz on D + kN.
+fn delay_free(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x01, |i, r, t| {
+        let c = generate::plant(r, 8, 0.0);
+        let p = match plant(&c.num, &c.den, 0.0) {
+            Ok(p) => p,
+            Err(e) => return tally(t, "delay_free", "set_vs_routh", seed, i, &c, f64::NAN, lib_error(&e)),
+        };
+        match stabilizing_gains(&p) {
+            Ok(set) => {
+                for k in probe_gains(&[&set], gain_scale(&c)) {
+                    let o = compare_set(&set, &c.num, &c.den, 0.0, k);
+                    tally(t, "delay_free", "set_vs_routh", seed, i, &c, k, o);
+                }
+            }
+            Err(e) => tally(t, "delay_free", "set_vs_routh", seed, i, &c, f64::NAN, lib_error(&e)),
+        }
+    })
+}
+
+/// An end of the delay-free set is approached by an end of the delayed set.
+fn ends_converge(set: &GainSet, e: f64) -> Outcome {
+    if set.gain_limit.is_some_and(|l| e.abs() >= l) {
+        return Outcome::Refused;
+    }
+    let near = set
+        .intervals
+        .iter()
+        .flat_map(|i| [i.lo, i.hi])
+        .flatten()
+        .map(|x| ((x - e) / e).abs())
+        .fold(f64::INFINITY, f64::min);
+    if near <= 1e-2 {
+        Outcome::Pass
+    } else {
+        Outcome::Fail {
+            expected: format!("an end within 1 % of the delay-free end {e:.6e}"),
+            got: format!("set {}", show_set(set)),
+        }
+    }
+}
+
+/// τ·ρ ∈ [10⁻⁹, 10⁻⁴]: the delayed set converges to the delay-free one; pointwise against the
+/// argument principle at the gains of both sets.
+fn small_delay(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x02, |i, r, t| {
+        let tau_rel = log_uniform(r, -9.0, -4.0);
+        let c = generate::plant(r, 8, tau_rel);
+        let (Ok(p0), Ok(p)) = (plant(&c.num, &c.den, 0.0), plant(&c.num, &c.den, c.tau)) else {
+            t.refused += 1;
+            return;
+        };
+        let (set0, set) = match (stabilizing_gains(&p0), stabilizing_gains(&p)) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(e), _) | (_, Err(e)) => {
+                return tally(t, "small_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e));
+            }
+        };
+        for iv in &set0.intervals {
+            for e in [iv.lo, iv.hi].into_iter().flatten() {
+                if e != 0.0 && oracle::routh(&oracle::closed_poly(&c.den, &c.num, e * (1.0 - 1e-3 * e.signum()))) != Verdict::Undecided {
+                    tally(t, "small_delay", "ends_converge", seed, i, &c, e, ends_converge(&set, e));
+                }
+            }
+        }
+        for k in probe_gains(&[&set0, &set], gain_scale(&c)) {
+            let o = compare_set(&set, &c.num, &c.den, c.tau, k);
+            tally(t, "small_delay", "set_vs_count", seed, i, &c, k, o);
+        }
+    })
+}
+
+/// τ·ρ ∈ [10⁻³, 10³]: the exact set, the spectral abscissa and `margins` against the argument
+/// principle.
+fn any_delay(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x03, |i, r, t| {
+        let tau_rel = log_uniform(r, -3.0, 3.0);
+        let c = generate::plant(r, 6, tau_rel);
+        let p = match plant(&c.num, &c.den, c.tau) {
+            Ok(p) => p,
+            Err(e) => return tally(t, "any_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e)),
+        };
+        let set = match stabilizing_gains(&p) {
+            Ok(s) => s,
+            Err(e) => return tally(t, "any_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e)),
+        };
+        let ks = probe_gains(&[&set], gain_scale(&c));
+        for &k in &ks {
+            let o = compare_set(&set, &c.num, &c.den, c.tau, k);
+            tally(t, "any_delay", "set_vs_count", seed, i, &c, k, o);
+        }
+        // Roots and margins at a few of the same gains (the ends' neighbours first).
+        for &k in ks.iter().take(6) {
+            let o = compare_abscissa(&p, &c.num, &c.den, c.tau, k);
+            tally(t, "any_delay", "abscissa_vs_count", seed, i, &c, k, o);
+            let o = compare_margins(&p, &c.num, &c.den, c.tau, k);
+            tally(t, "any_delay", "margins_vs_count", seed, i, &c, k, o);
+        }
+    })
+}
+
+fn close(a: Option<f64>, b: f64, rel: f64) -> bool {
+    match a {
+        Some(x) => (x - b).abs() <= rel * b.abs(),
+        None => b.is_infinite(),
+    }
+}
+
+/// Lemma 1 against the exact set of α/(s − a)·e^(−τs).
+fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
+    let set = match stabilizing_gains(p) {
+        Ok(s) => s,
+        Err(e) => return lib_error(&e),
+    };
+    let want = oracle::first_order_set(alpha, a, tau);
+    let ok = match want {
+        None => set.intervals.is_empty(),
+        Some((lo, hi)) => set.intervals.len() == 1 && close(set.intervals[0].lo, lo, 1e-8) && close(set.intervals[0].hi, hi, 1e-8),
+    };
+    if ok {
+        Outcome::Pass
+    } else {
+        Outcome::Fail {
+            expected: match want {
+                None => "empty (aτ ≥ 1)".into(),
+                Some((lo, hi)) => format!("({lo:.10e}, {hi:.10e})"),
+            },
+            got: show_set(&set),
+        }
+    }
+}
+
+fn first_order_case(alpha: f64, a: f64, tau: f64) -> Case {
+    Case {
+        num: vec![alpha],
+        den: vec![-a, 1.0],
+        tau,
+        expr: format!("{alpha}/(s-{a})*exp(-{tau}*s)"),
+        rho: a,
+    }
+}
+
+/// α/(s − a)·e^(−τs), aτ from 10⁻⁹ to 1.5 (both sides of the existence bound aτ < 1).
+fn first_order(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x04, |i, r, t| {
+        let alpha = log_uniform(r, -2.0, 2.0);
+        let a = log_uniform(r, -2.0, 2.0);
+        let at = if r.next_f64() < 0.2 { uniform(r, 0.5, 1.5) } else { log_uniform(r, -9.0, 0.0) };
+        let c = first_order_case(alpha, a, at / a);
+        let o = match plant(&c.num, &c.den, c.tau) {
+            Ok(p) => first_order_check(&p, alpha, a, c.tau),
+            Err(e) => lib_error(&e),
+        };
+        tally(t, "first_order", "first_order_closed_form", seed, i, &c, f64::NAN, o);
+    })
+}
+
+/// α/s·e^(−τs): 0 < k < π/(2τα).
+fn integrator_check(p: &Plant, alpha: f64, tau: f64) -> Outcome {
+    let set = match stabilizing_gains(p) {
+        Ok(s) => s,
+        Err(e) => return lib_error(&e),
+    };
+    let hi = std::f64::consts::FRAC_PI_2 / (tau * alpha);
+    let ok = set.intervals.len() == 1
+        && set.intervals[0].lo.is_some_and(|l| l.abs() <= 1e-12 * hi)
+        && close(set.intervals[0].hi, hi, 1e-8);
+    if ok {
+        Outcome::Pass
+    } else {
+        Outcome::Fail {
+            expected: format!("(0, {hi:.10e})"),
+            got: show_set(&set),
+        }
+    }
+}
+
+fn integrator(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x05, |i, r, t| {
+        let alpha = log_uniform(r, -3.0, 3.0);
+        let tau = log_uniform(r, -6.0, 3.0);
+        let c = Case {
+            num: vec![alpha],
+            den: vec![0.0, 1.0],
+            tau,
+            expr: format!("{alpha}/s*exp(-{tau}*s)"),
+            rho: 1.0,
+        };
+        let o = match plant(&c.num, &c.den, tau) {
+            Ok(p) => integrator_check(&p, alpha, tau),
+            Err(e) => lib_error(&e),
+        };
+        tally(t, "integrator", "integrator_closed_form", seed, i, &c, f64::NAN, o);
+    })
+}
+
+fn same_sets(a: &GainSet, b: &GainSet, scale: f64) -> bool {
+    let end = |x: Option<f64>, y: Option<f64>| match (x, y) {
+        (Some(x), Some(y)) => (x - y * scale).abs() <= 1e-6 * (x.abs() + (y * scale).abs()) + 1e-300,
+        (None, None) => true,
+        _ => false,
+    };
+    a.intervals.len() == b.intervals.len()
+        && a.intervals.iter().zip(&b.intervals).all(|(x, y)| end(x.lo, y.lo) && end(x.hi, y.hi))
+}
+
+/// G(s) → G(c s), τ → τ/c (c the factor): the same set.
+fn time_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
+    let scale = |p: &[f64]| -> Vec<f64> { p.iter().enumerate().map(|(i, x)| x * c.powi(i as i32)).collect() };
+    let (num2, den2) = (scale(num), scale(den));
+    let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, &den2, tau / c)) else {
+        return Outcome::Refused;
+    };
+    match (stabilizing_gains(&p1), stabilizing_gains(&p2)) {
+        (Ok(a), Ok(b)) if same_sets(&b, &a, 1.0) => Outcome::Pass,
+        (Ok(a), Ok(b)) => Outcome::Fail {
+            expected: format!("the set of G(s): {}", show_set(&a)),
+            got: format!("G(cs), τ/c: {}", show_set(&b)),
+        },
+        (Err(e), _) | (_, Err(e)) => lib_error(&e),
+    }
+}
+
+/// G → c·G: the set divided by c.
+fn gain_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
+    let num2: Vec<f64> = num.iter().map(|x| x * c).collect();
+    let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, den, tau)) else {
+        return Outcome::Refused;
+    };
+    match (stabilizing_gains(&p1), stabilizing_gains(&p2)) {
+        (Ok(a), Ok(b)) => {
+            // (lo, hi) of G ↦ (lo/c, hi/c) of cG, reversed when c < 0 — c > 0 here.
+            if same_sets(&b, &a, 1.0 / c) {
+                Outcome::Pass
+            } else {
+                Outcome::Fail {
+                    expected: format!("the set of G divided by c: {}", show_set(&a)),
+                    got: format!("c·G: {}", show_set(&b)),
+                }
+            }
+        }
+        (Err(e), _) | (_, Err(e)) => lib_error(&e),
+    }
+}
+
+fn scaling(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x06, |i, r, t| {
+        let tau_rel = if r.next_f64() < 0.2 { 0.0 } else { log_uniform(r, -6.0, 1.0) };
+        let c = generate::plant(r, 5, tau_rel);
+        let f = log_uniform(r, -1.0, 1.0);
+        tally(t, "scaling", "time_scaling", seed, i, &c, f, time_scaling(&c.num, &c.den, c.tau, f));
+        let g = log_uniform(r, -2.0, 2.0);
+        tally(t, "scaling", "gain_scaling", seed, i, &c, g, gain_scaling(&c.num, &c.den, c.tau, g));
+    })
+}
+
+/// Rounded to `d` significant digits.
+fn sig(x: f64, d: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let e = x.abs().log10().floor() as i32 - (d - 1);
+    let m = 10f64.powi(-e);
+    (x * m).round() / m
+}
+
+/// The simplest delay, then gain, that still fail the same check (a few tries each).
+pub fn shrink(f: &Failure) -> Failure {
+    let mut best = f.clone();
+    let fails = |tau: f64, k: f64| matches!(recheck(f.check, &f.num, &f.den, tau, k), Outcome::Fail { .. });
+    if f.tau > 0.0 {
+        for tau in [10f64.powf(f.tau.log10().round()), sig(f.tau, 1), sig(f.tau, 2)] {
+            if tau != best.tau && tau > 0.0 && fails(tau, best.k) {
+                best.tau = tau;
+                break;
+            }
+        }
+    }
+    let pointwise = matches!(f.check, "set_vs_routh" | "set_vs_count" | "abscissa_vs_count" | "margins_vs_count");
+    if pointwise {
+        for d in 1..=4 {
+            let k = sig(best.k, d);
+            if k != best.k && fails(best.tau, k) {
+                best.k = k;
+                break;
+            }
+        }
+    }
+    if let Outcome::Fail { expected, got } = recheck(f.check, &best.num, &best.den, best.tau, best.k) {
+        best.expected = expected;
+        best.got = got;
+    }
+    // The expression carries the delay it was generated with; restate it.
+    if let Some(pos) = best.expr.rfind("*exp(") {
+        best.expr = format!("{}*exp(-{}*s)", &best.expr[..pos], best.tau);
+    }
+    best
+}

@@ -1,0 +1,92 @@
+//! Replay of `regressions.toml`: each case is re-run through the check that found it; a case
+//! marked `known_defect` (a defect found on a branch where it is not yet fixed) is reported
+//! but fails only under `DELAYSTAB_VERIFY_STRICT=1`.
+
+use crate::Failure;
+use crate::families::{Outcome, recheck};
+
+#[derive(serde::Deserialize)]
+struct File {
+    #[serde(default)]
+    known: Vec<Known>,
+    #[serde(default)]
+    case: Vec<Case>,
+}
+
+/// A family/check whose random failures are a recorded, not yet fixed defect.
+#[derive(serde::Deserialize, Clone)]
+pub struct Known {
+    pub defect: String,
+    pub family: String,
+    pub check: String,
+}
+
+#[derive(serde::Deserialize)]
+struct Case {
+    check: String,
+    plant: String,
+    num: Vec<f64>,
+    den: Vec<f64>,
+    tau: f64,
+    k: f64,
+    oracle: String,
+    #[serde(default)]
+    known_defect: Option<String>,
+}
+
+fn load() -> File {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/differential/regressions.toml");
+    let text = std::fs::read_to_string(path).expect("regressions.toml");
+    toml::from_str(&text).expect("regressions.toml parses")
+}
+
+pub fn known_defects() -> Vec<Known> {
+    load().known
+}
+
+pub struct Replay {
+    pub cases: usize,
+    /// Failing cases with their `known_defect` mark.
+    pub results: Vec<(Failure, Option<String>)>,
+    /// Marked cases that pass now.
+    pub fixed: Vec<String>,
+}
+
+pub fn replay() -> Replay {
+    let file = load();
+    let mut out = Replay {
+        cases: file.case.len(),
+        results: Vec::new(),
+        fixed: Vec::new(),
+    };
+    for c in &file.case {
+        let check: &'static str = Box::leak(c.check.clone().into_boxed_str());
+        let fail = |expected: String, got: String| Failure {
+            family: "regression",
+            check,
+            seed: 0,
+            index: 0,
+            expr: c.plant.clone(),
+            num: c.num.clone(),
+            den: c.den.clone(),
+            tau: c.tau,
+            k: c.k,
+            expected,
+            got,
+        };
+        match recheck(&c.check, &c.num, &c.den, c.tau, c.k) {
+            Outcome::Pass => {
+                if let Some(d) = &c.known_defect {
+                    out.fixed.push(format!("{d}: {} (τ = {:e}, k = {:e})", c.plant, c.tau, c.k));
+                }
+            }
+            Outcome::Fail { got, .. } => out.results.push((fail(c.oracle.clone(), got), c.known_defect.clone())),
+            Outcome::OracleUndecided => out.results.push((
+                fail(c.oracle.clone(), "the oracle is undecided on a committed case".into()),
+                None,
+            )),
+            Outcome::Refused => out.results.push((fail(c.oracle.clone(), "refused as an input error".into()), c.known_defect.clone())),
+        }
+    }
+    out
+}
