@@ -160,6 +160,7 @@ pub fn recheck(check: &str, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outco
             Err(e) => lib_error(&e),
         },
         "first_order_closed_form" => first_order_check(&p, num[0], -den[0], tau),
+        "analyze_answers" => analyze_answers(&p),
         "integrator_closed_form" => integrator_check(&p, num[0], tau),
         "time_scaling" => time_scaling(num, den, tau, k),
         "gain_scaling" => gain_scaling(num, den, tau, k),
@@ -216,7 +217,13 @@ fn par_cases(seed: u64, cases: u64, salt: u64, f: impl Fn(u64, &mut SplitMix64, 
         .map(|i| {
             let mut r = SplitMix64::for_sample(seed ^ salt, i);
             let mut t = Tally { cases: 1, ..Tally::default() };
+            let t0 = std::time::Instant::now();
             f(i, &mut r, &mut t);
+            let secs = t0.elapsed().as_secs_f64();
+            if secs > 20.0 {
+                eprintln!("slow case: seed {seed} salt {salt} index {i}: {secs:.1} s");
+            }
+            t.slowest = Some((secs, i));
             t
         })
         .reduce(Tally::default, |mut a, b| {
@@ -363,6 +370,14 @@ fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
     }
 }
 
+/// `analyze` (the exact set with the paper's conditions beside it) answers every valid plant.
+fn analyze_answers(p: &Plant) -> Outcome {
+    match delaystab::stability::gains::analyze(p) {
+        Ok(_) => Outcome::Pass,
+        Err(e) => lib_error(&e),
+    }
+}
+
 fn first_order_case(alpha: f64, a: f64, tau: f64) -> Case {
     Case {
         num: vec![alpha],
@@ -385,6 +400,11 @@ fn first_order(seed: u64, cases: u64) -> Tally {
             Err(e) => lib_error(&e),
         };
         tally(t, "first_order", "first_order_closed_form", seed, i, &c, f64::NAN, o);
+        let o = match plant(&c.num, &c.den, c.tau) {
+            Ok(p) => analyze_answers(&p),
+            Err(e) => lib_error(&e),
+        };
+        tally(t, "first_order", "analyze_answers", seed, i, &c, f64::NAN, o);
     })
 }
 
@@ -437,18 +457,19 @@ fn same_sets(a: &GainSet, b: &GainSet, scale: f64) -> bool {
         && a.intervals.iter().zip(&b.intervals).all(|(x, y)| end(x.lo, y.lo) && end(x.hi, y.hi))
 }
 
-/// G(s) → G(c s), τ → τ/c (c the factor): the same set.
+/// s → c·s: `D(cs) + k N(cs) e^(−τcs)` has the roots of the original divided by c, so the
+/// plant G(cs) with delay τ·c has the same set.
 fn time_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
     let scale = |p: &[f64]| -> Vec<f64> { p.iter().enumerate().map(|(i, x)| x * c.powi(i as i32)).collect() };
     let (num2, den2) = (scale(num), scale(den));
-    let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, &den2, tau / c)) else {
+    let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, &den2, tau * c)) else {
         return Outcome::Refused;
     };
     match (stabilizing_gains(&p1), stabilizing_gains(&p2)) {
         (Ok(a), Ok(b)) if same_sets(&b, &a, 1.0) => Outcome::Pass,
         (Ok(a), Ok(b)) => Outcome::Fail {
             expected: format!("the set of G(s): {}", show_set(&a)),
-            got: format!("G(cs), τ/c: {}", show_set(&b)),
+            got: format!("G(cs), τc: {}", show_set(&b)),
         },
         (Err(e), _) | (_, Err(e)) => lib_error(&e),
     }

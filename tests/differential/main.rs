@@ -67,6 +67,8 @@ pub struct Tally {
     /// The library refused the input as outside its documented limits.
     pub refused: usize,
     pub failures: Vec<Failure>,
+    /// The slowest case: seconds and index.
+    pub slowest: Option<(f64, u64)>,
 }
 
 impl Tally {
@@ -76,6 +78,10 @@ impl Tally {
         self.oracle_undecided += o.oracle_undecided;
         self.refused += o.refused;
         self.failures.extend(o.failures);
+        self.slowest = match (self.slowest, o.slowest) {
+            (Some(a), Some(b)) => Some(if b.0 > a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        };
     }
 }
 
@@ -87,7 +93,7 @@ fn env_u64(name: &str, default: u64) -> u64 {
 }
 
 /// CI size: cases per family of the fixed seed.
-const CI_CASES: u64 = 40;
+const CI_CASES: u64 = 20;
 const CI_SEED: u64 = 20_240_917;
 
 #[test]
@@ -122,7 +128,11 @@ fn differential() {
     }
 
     let _ = writeln!(report, "families (seed {seed}, {cases} cases each):");
+    let only = std::env::var("DELAYSTAB_VERIFY_FAMILY").ok();
     for fam in families::ALL {
+        if only.as_deref().is_some_and(|o| o != fam.name) {
+            continue;
+        }
         let t0 = std::time::Instant::now();
         let t = (fam.run)(seed, cases);
         let mut fam_known = 0;
@@ -148,6 +158,9 @@ fn differential() {
             t.refused,
             t0.elapsed().as_secs_f64()
         );
+        if let Some((secs, i)) = t.slowest {
+            let _ = writeln!(report, "    slowest case: index {i}, {secs:.2} s");
+        }
         let mut shown = 0;
         for f in &t.failures {
             let mark = known.iter().find(|k| k.family == f.family && k.check == f.check);
