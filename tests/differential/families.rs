@@ -15,12 +15,30 @@ pub struct Family {
 }
 
 pub const ALL: &[Family] = &[
-    Family { name: "delay_free", run: delay_free },
-    Family { name: "small_delay", run: small_delay },
-    Family { name: "any_delay", run: any_delay },
-    Family { name: "first_order", run: first_order },
-    Family { name: "integrator", run: integrator },
-    Family { name: "scaling", run: scaling },
+    Family {
+        name: "delay_free",
+        run: delay_free,
+    },
+    Family {
+        name: "small_delay",
+        run: small_delay,
+    },
+    Family {
+        name: "any_delay",
+        run: any_delay,
+    },
+    Family {
+        name: "first_order",
+        run: first_order,
+    },
+    Family {
+        name: "integrator",
+        run: integrator,
+    },
+    Family {
+        name: "scaling",
+        run: scaling,
+    },
 ];
 
 /// The result of one check.
@@ -98,7 +116,11 @@ fn compare_set(set: &GainSet, num: &[f64], den: &[f64], tau: f64, k: f64) -> Out
         v if v.stable() == Some(lib) => Outcome::Pass,
         v => Outcome::Fail {
             expected: describe(v),
-            got: format!("set {} says {}", show_set(set), if lib { "stable" } else { "unstable" }),
+            got: format!(
+                "set {} says {}",
+                show_set(set),
+                if lib { "stable" } else { "unstable" }
+            ),
         },
     }
 }
@@ -189,7 +211,16 @@ fn probe_gains(sets: &[&GainSet], scale: f64) -> Vec<f64> {
     ks
 }
 
-fn tally(t: &mut Tally, fam: &'static str, check: &'static str, seed: u64, index: u64, c: &Case, k: f64, o: Outcome) {
+fn tally(
+    t: &mut Tally,
+    fam: &'static str,
+    check: &'static str,
+    seed: u64,
+    index: u64,
+    c: &Case,
+    k: f64,
+    o: Outcome,
+) {
     t.checks += 1;
     match o {
         Outcome::Pass => {}
@@ -211,12 +242,20 @@ fn tally(t: &mut Tally, fam: &'static str, check: &'static str, seed: u64, index
     }
 }
 
-fn par_cases(seed: u64, cases: u64, salt: u64, f: impl Fn(u64, &mut SplitMix64, &mut Tally) + Sync) -> Tally {
+fn par_cases(
+    seed: u64,
+    cases: u64,
+    salt: u64,
+    f: impl Fn(u64, &mut SplitMix64, &mut Tally) + Sync,
+) -> Tally {
     (0..cases)
         .into_par_iter()
         .map(|i| {
             let mut r = SplitMix64::for_sample(seed ^ salt, i);
-            let mut t = Tally { cases: 1, ..Tally::default() };
+            let mut t = Tally {
+                cases: 1,
+                ..Tally::default()
+            };
             let t0 = std::time::Instant::now();
             f(i, &mut r, &mut t);
             let secs = t0.elapsed().as_secs_f64();
@@ -244,7 +283,18 @@ fn delay_free(seed: u64, cases: u64) -> Tally {
         let c = generate::plant(r, 8, 0.0);
         let p = match plant(&c.num, &c.den, 0.0) {
             Ok(p) => p,
-            Err(e) => return tally(t, "delay_free", "set_vs_routh", seed, i, &c, f64::NAN, lib_error(&e)),
+            Err(e) => {
+                return tally(
+                    t,
+                    "delay_free",
+                    "set_vs_routh",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
+            }
         };
         match stabilizing_gains(&p) {
             Ok(set) => {
@@ -253,7 +303,16 @@ fn delay_free(seed: u64, cases: u64) -> Tally {
                     tally(t, "delay_free", "set_vs_routh", seed, i, &c, k, o);
                 }
             }
-            Err(e) => tally(t, "delay_free", "set_vs_routh", seed, i, &c, f64::NAN, lib_error(&e)),
+            Err(e) => tally(
+                t,
+                "delay_free",
+                "set_vs_routh",
+                seed,
+                i,
+                &c,
+                f64::NAN,
+                lib_error(&e),
+            ),
         }
     })
 }
@@ -293,13 +352,37 @@ fn small_delay(seed: u64, cases: u64) -> Tally {
         let (set0, set) = match (stabilizing_gains(&p0), stabilizing_gains(&p)) {
             (Ok(a), Ok(b)) => (a, b),
             (Err(e), _) | (_, Err(e)) => {
-                return tally(t, "small_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e));
+                return tally(
+                    t,
+                    "small_delay",
+                    "set_vs_count",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
             }
         };
         for iv in &set0.intervals {
             for e in [iv.lo, iv.hi].into_iter().flatten() {
-                if e != 0.0 && oracle::routh(&oracle::closed_poly(&c.den, &c.num, e * (1.0 - 1e-3 * e.signum()))) != Verdict::Undecided {
-                    tally(t, "small_delay", "ends_converge", seed, i, &c, e, ends_converge(&set, e));
+                if e != 0.0
+                    && oracle::routh(&oracle::closed_poly(
+                        &c.den,
+                        &c.num,
+                        e * (1.0 - 1e-3 * e.signum()),
+                    )) != Verdict::Undecided
+                {
+                    tally(
+                        t,
+                        "small_delay",
+                        "ends_converge",
+                        seed,
+                        i,
+                        &c,
+                        e,
+                        ends_converge(&set, e),
+                    );
                 }
             }
         }
@@ -318,11 +401,33 @@ fn any_delay(seed: u64, cases: u64) -> Tally {
         let c = generate::plant(r, 6, tau_rel);
         let p = match plant(&c.num, &c.den, c.tau) {
             Ok(p) => p,
-            Err(e) => return tally(t, "any_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e)),
+            Err(e) => {
+                return tally(
+                    t,
+                    "any_delay",
+                    "set_vs_count",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
+            }
         };
         let set = match stabilizing_gains(&p) {
             Ok(s) => s,
-            Err(e) => return tally(t, "any_delay", "set_vs_count", seed, i, &c, f64::NAN, lib_error(&e)),
+            Err(e) => {
+                return tally(
+                    t,
+                    "any_delay",
+                    "set_vs_count",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
+            }
         };
         let ks = probe_gains(&[&set], gain_scale(&c));
         for &k in &ks {
@@ -355,7 +460,11 @@ fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
     let want = oracle::first_order_set(alpha, a, tau);
     let ok = match want {
         None => set.intervals.is_empty(),
-        Some((lo, hi)) => set.intervals.len() == 1 && close(set.intervals[0].lo, lo, 1e-8) && close(set.intervals[0].hi, hi, 1e-8),
+        Some((lo, hi)) => {
+            set.intervals.len() == 1
+                && close(set.intervals[0].lo, lo, 1e-8)
+                && close(set.intervals[0].hi, hi, 1e-8)
+        }
     };
     if ok {
         Outcome::Pass
@@ -393,18 +502,40 @@ fn first_order(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x04, |i, r, t| {
         let alpha = log_uniform(r, -2.0, 2.0);
         let a = log_uniform(r, -2.0, 2.0);
-        let at = if r.next_f64() < 0.2 { uniform(r, 0.5, 1.5) } else { log_uniform(r, -9.0, 0.0) };
+        let at = if r.next_f64() < 0.2 {
+            uniform(r, 0.5, 1.5)
+        } else {
+            log_uniform(r, -9.0, 0.0)
+        };
         let c = first_order_case(alpha, a, at / a);
         let o = match plant(&c.num, &c.den, c.tau) {
             Ok(p) => first_order_check(&p, alpha, a, c.tau),
             Err(e) => lib_error(&e),
         };
-        tally(t, "first_order", "first_order_closed_form", seed, i, &c, f64::NAN, o);
+        tally(
+            t,
+            "first_order",
+            "first_order_closed_form",
+            seed,
+            i,
+            &c,
+            f64::NAN,
+            o,
+        );
         let o = match plant(&c.num, &c.den, c.tau) {
             Ok(p) => analyze_answers(&p),
             Err(e) => lib_error(&e),
         };
-        tally(t, "first_order", "analyze_answers", seed, i, &c, f64::NAN, o);
+        tally(
+            t,
+            "first_order",
+            "analyze_answers",
+            seed,
+            i,
+            &c,
+            f64::NAN,
+            o,
+        );
     })
 }
 
@@ -443,24 +574,43 @@ fn integrator(seed: u64, cases: u64) -> Tally {
             Ok(p) => integrator_check(&p, alpha, tau),
             Err(e) => lib_error(&e),
         };
-        tally(t, "integrator", "integrator_closed_form", seed, i, &c, f64::NAN, o);
+        tally(
+            t,
+            "integrator",
+            "integrator_closed_form",
+            seed,
+            i,
+            &c,
+            f64::NAN,
+            o,
+        );
     })
 }
 
 fn same_sets(a: &GainSet, b: &GainSet, scale: f64) -> bool {
     let end = |x: Option<f64>, y: Option<f64>| match (x, y) {
-        (Some(x), Some(y)) => (x - y * scale).abs() <= 1e-6 * (x.abs() + (y * scale).abs()) + 1e-300,
+        (Some(x), Some(y)) => {
+            (x - y * scale).abs() <= 1e-6 * (x.abs() + (y * scale).abs()) + 1e-300
+        }
         (None, None) => true,
         _ => false,
     };
     a.intervals.len() == b.intervals.len()
-        && a.intervals.iter().zip(&b.intervals).all(|(x, y)| end(x.lo, y.lo) && end(x.hi, y.hi))
+        && a.intervals
+            .iter()
+            .zip(&b.intervals)
+            .all(|(x, y)| end(x.lo, y.lo) && end(x.hi, y.hi))
 }
 
 /// s → c·s: `D(cs) + k N(cs) e^(−τcs)` has the roots of the original divided by c, so the
 /// plant G(cs) with delay τ·c has the same set.
 fn time_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
-    let scale = |p: &[f64]| -> Vec<f64> { p.iter().enumerate().map(|(i, x)| x * c.powi(i as i32)).collect() };
+    let scale = |p: &[f64]| -> Vec<f64> {
+        p.iter()
+            .enumerate()
+            .map(|(i, x)| x * c.powi(i as i32))
+            .collect()
+    };
     let (num2, den2) = (scale(num), scale(den));
     let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, &den2, tau * c)) else {
         return Outcome::Refused;
@@ -499,12 +649,34 @@ fn gain_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
 
 fn scaling(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x06, |i, r, t| {
-        let tau_rel = if r.next_f64() < 0.2 { 0.0 } else { log_uniform(r, -6.0, 1.0) };
+        let tau_rel = if r.next_f64() < 0.2 {
+            0.0
+        } else {
+            log_uniform(r, -6.0, 1.0)
+        };
         let c = generate::plant(r, 5, tau_rel);
         let f = log_uniform(r, -1.0, 1.0);
-        tally(t, "scaling", "time_scaling", seed, i, &c, f, time_scaling(&c.num, &c.den, c.tau, f));
+        tally(
+            t,
+            "scaling",
+            "time_scaling",
+            seed,
+            i,
+            &c,
+            f,
+            time_scaling(&c.num, &c.den, c.tau, f),
+        );
         let g = log_uniform(r, -2.0, 2.0);
-        tally(t, "scaling", "gain_scaling", seed, i, &c, g, gain_scaling(&c.num, &c.den, c.tau, g));
+        tally(
+            t,
+            "scaling",
+            "gain_scaling",
+            seed,
+            i,
+            &c,
+            g,
+            gain_scaling(&c.num, &c.den, c.tau, g),
+        );
     })
 }
 
@@ -521,16 +693,28 @@ fn sig(x: f64, d: i32) -> f64 {
 /// The simplest delay, then gain, that still fail the same check (a few tries each).
 pub fn shrink(f: &Failure) -> Failure {
     let mut best = f.clone();
-    let fails = |tau: f64, k: f64| matches!(recheck(f.check, &f.num, &f.den, tau, k), Outcome::Fail { .. });
+    let fails = |tau: f64, k: f64| {
+        matches!(
+            recheck(f.check, &f.num, &f.den, tau, k),
+            Outcome::Fail { .. }
+        )
+    };
     if f.tau > 0.0 {
-        for tau in [10f64.powf(f.tau.log10().round()), sig(f.tau, 1), sig(f.tau, 2)] {
+        for tau in [
+            10f64.powf(f.tau.log10().round()),
+            sig(f.tau, 1),
+            sig(f.tau, 2),
+        ] {
             if tau != best.tau && tau > 0.0 && fails(tau, best.k) {
                 best.tau = tau;
                 break;
             }
         }
     }
-    let pointwise = matches!(f.check, "set_vs_routh" | "set_vs_count" | "abscissa_vs_count" | "margins_vs_count");
+    let pointwise = matches!(
+        f.check,
+        "set_vs_routh" | "set_vs_count" | "abscissa_vs_count" | "margins_vs_count"
+    );
     if pointwise {
         for d in 1..=4 {
             let k = sig(best.k, d);
@@ -540,7 +724,9 @@ pub fn shrink(f: &Failure) -> Failure {
             }
         }
     }
-    if let Outcome::Fail { expected, got } = recheck(f.check, &best.num, &best.den, best.tau, best.k) {
+    if let Outcome::Fail { expected, got } =
+        recheck(f.check, &best.num, &best.den, best.tau, best.k)
+    {
         best.expected = expected;
         best.got = got;
     }

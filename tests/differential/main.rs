@@ -7,6 +7,9 @@
 //! shrunk to the simplest delay and gain that still fail, as a `[[case]]` block for
 //! `tests/differential/regressions.toml`, which is replayed first.
 
+// `!(x > 0.0)` is meant: it is true for NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
+
 mod families;
 mod generate;
 mod oracle;
@@ -52,7 +55,15 @@ impl std::fmt::Display for Failure {
         write!(
             f,
             "[{}/{}] seed {} index {}: plant {} (τ = {:e}), k = {:e}: oracle {}, library {}",
-            self.family, self.check, self.seed, self.index, self.expr, self.tau, self.k, self.expected, self.got
+            self.family,
+            self.check,
+            self.seed,
+            self.index,
+            self.expr,
+            self.tau,
+            self.k,
+            self.expected,
+            self.got
         )
     }
 }
@@ -87,7 +98,10 @@ impl Tally {
 
 fn env_u64(name: &str, default: u64) -> u64 {
     match std::env::var(name) {
-        Ok(v) => v.trim().parse().unwrap_or_else(|_| panic!("{name} = {v:?} is not a number")),
+        Ok(v) => v
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("{name} = {v:?} is not a number")),
         Err(_) => default,
     }
 }
@@ -138,7 +152,10 @@ fn differential() {
         let mut fam_known = 0;
         let mut fam_fail = Vec::new();
         for f in &t.failures {
-            match known.iter().find(|k| k.family == f.family && k.check == f.check) {
+            match known
+                .iter()
+                .find(|k| k.family == f.family && k.check == f.check)
+            {
                 Some(k) if !strict => {
                     fam_known += 1;
                     let _ = k;
@@ -163,7 +180,9 @@ fn differential() {
         }
         let mut shown = 0;
         for f in &t.failures {
-            let mark = known.iter().find(|k| k.family == f.family && k.check == f.check);
+            let mark = known
+                .iter()
+                .find(|k| k.family == f.family && k.check == f.check);
             if shown < 12 {
                 let tag = match mark {
                     Some(k) if !strict => format!("KNOWN {}", k.defect),

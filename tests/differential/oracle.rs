@@ -32,11 +32,18 @@ pub fn routh(p: &[f64]) -> Verdict {
     // Descending, leading coefficient positive.
     let a: Vec<f64> = p.iter().rev().map(|c| c / lead).collect();
     let cols = n / 2 + 1;
-    let mut r0: Vec<f64> = (0..cols).map(|j| a.get(2 * j).copied().unwrap_or(0.0)).collect();
-    let mut r1: Vec<f64> = (0..cols).map(|j| a.get(2 * j + 1).copied().unwrap_or(0.0)).collect();
+    let mut r0: Vec<f64> = (0..cols)
+        .map(|j| a.get(2 * j).copied().unwrap_or(0.0))
+        .collect();
+    let mut r1: Vec<f64> = (0..cols)
+        .map(|j| a.get(2 * j + 1).copied().unwrap_or(0.0))
+        .collect();
     let mut first = vec![r0[0]];
     for _ in 0..n {
-        let scale = r1.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
+        let scale = r1
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
         let pivot = r1[0];
         if pivot.abs() <= 1e-10 * scale || scale < 1e-300 {
             return Verdict::Undecided;
@@ -53,7 +60,10 @@ pub fn routh(p: &[f64]) -> Verdict {
         r1 = next;
     }
     first.truncate(n + 1);
-    let changes = first.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count();
+    let changes = first
+        .windows(2)
+        .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
+        .count();
     if changes == 0 {
         Verdict::Stable
     } else {
@@ -71,7 +81,9 @@ pub fn closed_poly(den: &[f64], num: &[f64], k: f64) -> Vec<f64> {
 }
 
 fn horner(c: &[f64], s: Complex64) -> Complex64 {
-    c.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, &x| acc * s + x)
+    c.iter()
+        .rev()
+        .fold(Complex64::new(0.0, 0.0), |acc, &x| acc * s + x)
 }
 
 /// `Q(s) = D(s) + k N(s) e^(−τs)`.
@@ -86,8 +98,17 @@ fn root_radius(den: &[f64], num: &[f64], k: f64) -> f64 {
     let mut r = 1e-3f64;
     loop {
         let lower = den[n].abs() * r.powi(n as i32)
-            - den[..n].iter().enumerate().map(|(i, c)| c.abs() * r.powi(i as i32)).sum::<f64>();
-        let upper = k.abs() * num.iter().enumerate().map(|(i, c)| c.abs() * r.powi(i as i32)).sum::<f64>();
+            - den[..n]
+                .iter()
+                .enumerate()
+                .map(|(i, c)| c.abs() * r.powi(i as i32))
+                .sum::<f64>();
+        let upper = k.abs()
+            * num
+                .iter()
+                .enumerate()
+                .map(|(i, c)| c.abs() * r.powi(i as i32))
+                .sum::<f64>();
         if lower > 1.01 * upper && lower > 0.0 {
             return 1.5 * r;
         }
@@ -106,8 +127,22 @@ fn darg(a: Complex64, b: Complex64) -> f64 {
 /// Phase change of `f` along `z(t)`, t from 0 to 1, by recursive bisection until each piece
 /// turns by less than 0.3 rad and agrees with its halves. `None`: a zero on the path (or the
 /// budget spent).
-fn phase_change(f: &dyn Fn(Complex64) -> Complex64, z: &dyn Fn(f64) -> Complex64, pieces: usize, budget: &mut usize) -> Option<f64> {
-    fn piece(f: &dyn Fn(Complex64) -> Complex64, z: &dyn Fn(f64) -> Complex64, t0: f64, t1: f64, f0: Complex64, f1: Complex64, depth: u32, budget: &mut usize) -> Option<f64> {
+fn phase_change(
+    f: &dyn Fn(Complex64) -> Complex64,
+    z: &dyn Fn(f64) -> Complex64,
+    pieces: usize,
+    budget: &mut usize,
+) -> Option<f64> {
+    fn piece(
+        f: &dyn Fn(Complex64) -> Complex64,
+        z: &dyn Fn(f64) -> Complex64,
+        t0: f64,
+        t1: f64,
+        f0: Complex64,
+        f1: Complex64,
+        depth: u32,
+        budget: &mut usize,
+    ) -> Option<f64> {
         if *budget == 0 || depth > 48 {
             return None;
         }
@@ -121,7 +156,10 @@ fn phase_change(f: &dyn Fn(Complex64) -> Complex64, z: &dyn Fn(f64) -> Complex64
         if d.abs() < 0.3 && (d1 + d2 - d).abs() < 1e-9 {
             return Some(d);
         }
-        Some(piece(f, z, t0, tm, f0, fm, depth + 1, budget)? + piece(f, z, tm, t1, fm, f1, depth + 1, budget)?)
+        Some(
+            piece(f, z, t0, tm, f0, fm, depth + 1, budget)?
+                + piece(f, z, tm, t1, fm, f1, depth + 1, budget)?,
+        )
     }
     let mut total = 0.0;
     let mut fa = f(z(0.0));
@@ -165,7 +203,11 @@ pub fn rhp_count(den: &[f64], num: &[f64], k: f64, tau: f64) -> Verdict {
     if (w - c).abs() > 1e-3 || c < 0.0 {
         return Verdict::Undecided;
     }
-    if c == 0.0 { Verdict::Stable } else { Verdict::Unstable(c as usize) }
+    if c == 0.0 {
+        Verdict::Stable
+    } else {
+        Verdict::Unstable(c as usize)
+    }
 }
 
 /// Lemma 1: `α/(s − a)·e^(−τs)`, a > 0, α > 0, is stabilised exactly by

@@ -35,7 +35,10 @@ struct Case {
 }
 
 fn load() -> File {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/differential/regressions.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/differential/regressions.toml"
+    );
     let text = std::fs::read_to_string(path).expect("regressions.toml");
     toml::from_str(&text).expect("regressions.toml parses")
 }
@@ -77,15 +80,24 @@ pub fn replay() -> Replay {
         match recheck(&c.check, &c.num, &c.den, c.tau, c.k) {
             Outcome::Pass => {
                 if let Some(d) = &c.known_defect {
-                    out.fixed.push(format!("{d}: {} (τ = {:e}, k = {:e})", c.plant, c.tau, c.k));
+                    out.fixed
+                        .push(format!("{d}: {} (τ = {:e}, k = {:e})", c.plant, c.tau, c.k));
                 }
             }
-            Outcome::Fail { got, .. } => out.results.push((fail(c.oracle.clone(), got), c.known_defect.clone())),
+            Outcome::Fail { got, .. } => out
+                .results
+                .push((fail(c.oracle.clone(), got), c.known_defect.clone())),
             Outcome::OracleUndecided => out.results.push((
-                fail(c.oracle.clone(), "the oracle is undecided on a committed case".into()),
+                fail(
+                    c.oracle.clone(),
+                    "the oracle is undecided on a committed case".into(),
+                ),
                 None,
             )),
-            Outcome::Refused => out.results.push((fail(c.oracle.clone(), "refused as an input error".into()), c.known_defect.clone())),
+            Outcome::Refused => out.results.push((
+                fail(c.oracle.clone(), "refused as an input error".into()),
+                c.known_defect.clone(),
+            )),
         }
     }
     out
