@@ -9,7 +9,7 @@ use crate::sim::dde::{
 use crate::sim::model::Loop;
 use crate::sim::stepinfo::{Event, StepInfo, events, step_info};
 use crate::sim::verdict::{SpectrumBasis, Verdict};
-use crate::stability::roots::{CharRoot, RightmostRoots, RootsOptions, rightmost_roots};
+use crate::stability::roots::{CharRoot, RightmostRoots, RootsOptions, rightmost_roots_available};
 
 /// One row of the output table.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -119,12 +119,13 @@ impl Loop {
     }
 }
 
-/// The `count` rightmost roots of an assembled loop.
+/// The `count` rightmost roots of an assembled loop, or fewer when only fewer can be certified
+/// (small delays; [`rightmost_roots_available`]): the verdict needs the rightmost one.
 ///
 /// # Errors
-/// The spectral method.
+/// The spectral method, when not even the rightmost root can be certified.
 pub fn spectrum_of(lp: &ClosedLoop, count: usize) -> Result<RightmostRoots> {
-    rightmost_roots(&lp.delay_equation()?, &RootsOptions { count, nodes: None })
+    rightmost_roots_available(&lp.delay_equation()?, &RootsOptions { count, nodes: None })
 }
 
 /// Integrates an assembled loop on the grid of `lp_def.options` (the loop it was assembled
