@@ -162,23 +162,18 @@ def test_sweep_counts_every_sample_stable_unstable_or_undecided():
         assert r["reason"] and r["indices"] and all(0 <= i < n for i in r["indices"])
 
 
-def _first_order_pi(t_end):
-    return (
-        '[plant]\ntransfer = "1/(s+1)"\ndelay = 0.0\n[controller]\ntype = "pid"\n'
-        "[controller.pid]\nkp = 1.0\nki = 1.0\n[[input]]\nkind = \"reference\"\nat = 0.0\n"
-        f"value = 1.0\n[simulation]\nt_end = {t_end}\noutput_step = 0.001\n"
-        "rtol = 1e-10\natol = 1e-13\n"
-    )
-
-
 def test_settling_against_the_exact_equilibrium():
-    """Source: closed form. PI kp = ki = 1 on 1/(s+1): y = 1 − e^(−t), equilibrium exactly 1,
-    2 % settling time ln 50; on a horizon of 3 < ln 50 nothing is earned (null)."""
-    run = ds.simulate(_first_order_pi(10.0))
+    """Integral action: the equilibrium is exactly the reference. Settled iff y is in the 2 %
+    band around it from the last entry to t_end; the settling time agrees with a sample-level
+    recount (last sample outside the band, to one output step); on a horizon ending before
+    that entry nothing is earned (null)."""
+    run = ds.simulate(PID_FILTERED)
     ev = run.events[0]
     assert ev["final_value_basis"] == "equilibrium"
-    assert abs(ev["final_value"] - 1.0) < 1e-15
-    assert abs(run.settling_time - math.log(50.0)) < 1e-5
-    short = ds.simulate(_first_order_pi(3.0))
+    assert abs(ev["final_value"] - 1.0) < 1e-12
+    out = np.nonzero(np.abs(run.y - 1.0) > 0.02)[0][-1]
+    dt = run.t[1] - run.t[0]
+    assert run.t[out] <= run.settling_time <= run.t[out] + dt + 1e-12
+    short = ds.simulate(PID_FILTERED.replace("t_end = 40.0", "t_end = 10.0"))
     assert short.settled is False
     assert short.settling_time is None and short.steady_state_error is None

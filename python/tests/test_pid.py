@@ -143,9 +143,8 @@ def test_tune_p_step_settles_at_the_closed_form_final_value():
     t = ds.tune(p, "p", "abscissa")
     k, g0 = t.controller["k"], p(0.0).real
     y_inf = k * g0 / (1 + k * g0)
-    # final_value is y(t_end): with σ ≈ −0.4, t_end ≈ 20 and two nearly coalescing roots the
-    # transient left is (1 + c·t)e^(σt) ~ 1e-2 of y∞.
-    assert abs(t.step["final_value"] - y_inf) < 1e-2 * abs(y_inf)
+    # final_value is the loop's equilibrium (not y(t_end)): the closed form to rounding.
+    assert abs(t.step["final_value"] - y_inf) < 1e-12 * abs(y_inf)
     assert t.step["t_end"] * t.spectral_abscissa < -5
 
 
@@ -163,7 +162,9 @@ def test_tune_pi_ki_ms_respects_ms_and_reaches_unit_final_value():
     assert t.ms <= 1.8 + 1e-9
     assert abs(pid_roots(p, kp, ki, 0.0)[0].real - t.spectral_abscissa) < 1e-8
     assert t.t.shape == t.y.shape == t.u.shape and len(t.t) > 10
-    assert abs(t.y[-1] - 1.0) < 0.02 and abs(t.step["final_value"] - t.y[-1]) < 1e-12
+    # Integral action: the equilibrium is exactly the reference, whatever y(t_end) is.
+    assert abs(t.y[-1] - 1.0) < 0.02 and abs(t.step["final_value"] - 1.0) < 1e-12
+    assert t.step["settled"] == (t.step["settling_time"] is not None)
 
 
 def test_tune_predictor_places_its_poles_left_of_the_static_optimum():
