@@ -100,3 +100,20 @@ fn static_loop_simulates_at_small_delays() {
         assert!(run.stable());
     }
 }
+
+/// Source: closed form — the PI loop kp = ki = 1 on 1/(s + 1) without delay has the
+/// characteristic polynomial s(s + 1) + (s + 1) = (s + 1)²: a double root at −1, which the
+/// delay-free path must return (counted twice), not refuse as "1 of 6 converged".
+#[test]
+fn delay_free_double_root_is_counted_twice() {
+    let lp = delaystab::sim::model::Loop::from_toml_str(
+        "[plant]\ntransfer = \"1/(s+1)\"\ndelay = 0.0\n[controller]\ntype = \"pid\"\n\
+         [controller.pid]\nkp = 1.0\nki = 1.0\n[[input]]\nkind = \"reference\"\nat = 0.0\n\
+         value = 1.0\n[simulation]\nt_end = 10.0\n",
+    )
+    .unwrap();
+    let r = lp.spectrum().unwrap();
+    let total: usize = r.roots.iter().map(|c| c.multiplicity).sum();
+    assert_eq!(total, 2);
+    assert!((r.spectral_abscissa + 1.0).abs() < 1e-6, "{}", r.spectral_abscissa);
+}

@@ -121,15 +121,46 @@ def test_region_at_and_contains_agree_with_collocation_on_a_grid():
             assert s.contains(x, y) == (sa < 0), (x, y, sa)
 
 
+def double_root_centre(num, den, k, tau, s):
+    """The root of q′(s) = D′ + k(N′ − τN)e^(−τs) near s (real): the centre of a nearly double
+    root of q = D + kNe^(−τs), a simple root of q′, found by Newton with q″ (numpy.polyval)."""
+    num = np.atleast_1d(np.asarray(num, float))
+    den = np.asarray(den, float)
+    n1 = np.polyder(num) if len(num) > 1 else np.zeros(1)
+    n2 = np.polyder(n1) if len(n1) > 1 else np.zeros(1)
+    d1, d2 = np.polyder(den), np.polyder(den, 2)
+
+    def dq(s):
+        e = np.exp(-tau * s)
+        return np.polyval(d1, s) + k * (np.polyval(n1, s) - tau * np.polyval(num, s)) * e
+
+    def d2q(s):
+        e = np.exp(-tau * s)
+        return np.polyval(d2, s) + k * (
+            np.polyval(n2, s) - 2 * tau * np.polyval(n1, s) + tau**2 * np.polyval(num, s)
+        ) * e
+
+    for _ in range(60):
+        step = dq(s) / d2q(s)
+        s -= step
+        if abs(step) < 1e-16 * (1 + abs(s)):
+            break
+    return s
+
+
 def test_tune_p_is_the_best_static_gain_by_collocation():
     """Source: collocation minimised over a grid of the exact gain set (a second optimiser)."""
     p = ds.Plant(PAPER)
     t = ds.tune(p, "p", "abscissa", step=False)
     k = t.controller["k"]
     roots = collocation_roots(p.num, p.den, k, p.delay)
-    # At the minimum of the abscissa two roots nearly coalesce: a double root is found to
-    # about √ε by Newton, hence 1e-6 here (not 1e-10).
-    assert abs(roots[0].real - t.spectral_abscissa) < 1e-6
+    # At the minimum of the abscissa two roots nearly coalesce (a V-shaped minimum), and Newton
+    # on q finds a double root only to about √ε. The pair's centre is a simple root of q′, which
+    # Newton on q′ finds to rounding: that is the oracle's value of the abscissa there.
+    ref = roots[0].real
+    if abs(roots[0] - roots[1]) < 1e-3:
+        ref = double_root_centre(p.num, p.den, k, p.delay, roots[0].real)
+    assert abs(ref - t.spectral_abscissa) < 1e-6
     (iv,) = ds.stabilizing_gains(p).intervals
     lo, hi = lo_hi(iv)
     grid = np.linspace(lo, hi, 41)[1:-1]

@@ -366,8 +366,15 @@ fn solve<F: CharFn>(
     if tau == 0.0 {
         let ev = eigenvalues(eq.a0().clone())?;
         let found = refine(f, &ev, usize::MAX);
-        let missing = ev.len().saturating_sub(found.iter().map(|r| r.1).sum());
-        if found.is_empty() || missing > 0 && found.len() < count {
+        // Counted with multiplicity (a double root, e.g. (s + 1)² of a PI loop, is one start
+        // and two eigenvalues).
+        let all: Vec<CharRoot> = found.iter().map(|r| r.0).collect();
+        let counted: usize = with_multiplicity(f, &found, all, f64::NEG_INFINITY, 0.0)
+            .iter()
+            .map(|r| r.multiplicity)
+            .sum();
+        let missing = ev.len().saturating_sub(counted);
+        if found.is_empty() || missing > 0 && counted < count {
             return Err(Error::NoConvergence {
                 method: "Newton",
                 detail: format!(
@@ -377,13 +384,15 @@ fn solve<F: CharFn>(
             });
         }
         let (sel, sigma) = select(&found, count, 0.0);
-        if sel.len() < count.min(ev.len()) {
+        let sel = with_multiplicity(f, &found, sel, sigma, 0.0);
+        let got: usize = sel.iter().map(|r| r.multiplicity).sum();
+        if got < count.min(ev.len()) {
             return Err(Error::NoConvergence {
                 method: "Newton",
-                detail: format!("only {} of the {count} roots asked converged", sel.len()),
+                detail: format!("only {got} of the {count} roots asked converged"),
             });
         }
-        return Ok(finish(with_multiplicity(f, &found, sel, sigma, 0.0), 0));
+        return Ok(finish(sel, 0));
     }
     let r_dim = history_basis(eq).ncols();
     let mut n = match opts.nodes {
