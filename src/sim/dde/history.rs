@@ -29,6 +29,17 @@ impl std::fmt::Debug for History {
     }
 }
 
+/// Evaluates components `r` of one interleaved coefficient block (`r1..r5` per component) at
+/// `θ`: `r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))`.
+#[inline]
+pub(super) fn eval_block(block: &[f64], th: f64, r: std::ops::Range<usize>, out: &mut [f64]) {
+    let th1 = 1.0 - th;
+    let c = &block[5 * r.start..5 * r.end];
+    for (o, q) in out.iter_mut().zip(c.chunks_exact(5)) {
+        *o = q[0] + th * (q[1] + th1 * (q[2] + th * (q[3] + th1 * q[4])));
+    }
+}
+
 /// Ring buffer of dense-output segments `[t_start, t_start + h]`: 5 coefficients per component,
 /// interleaved (`r1..r5` of component `i` at `[5i, 5i + 5)` of the segment's block), so a
 /// lookup of a few components touches one contiguous run of memory.
@@ -122,17 +133,14 @@ impl Segments {
         self.eval_range(i, s, 0..self.n, out);
     }
 
-    /// Evaluates components `r` of segment `i` at time `s` into `out` (length `r.len()`).
+    /// Evaluates components `r` of segment `i` at time `s` into `out` (length `r.len()`);
+    /// `s` past the segment's end extrapolates its polynomial.
     #[inline]
     pub(super) fn eval_range(&self, i: usize, s: f64, r: std::ops::Range<usize>, out: &mut [f64]) {
         let k = self.slot(i);
         let th = (s - self.start[k]) * self.inv_h[k];
-        let th1 = 1.0 - th;
         let base = k * 5 * self.n;
-        let c = &self.coef[base + 5 * r.start..base + 5 * r.end];
-        for (o, q) in out.iter_mut().zip(c.chunks_exact(5)) {
-            *o = q[0] + th * (q[1] + th1 * (q[2] + th * (q[3] + th1 * q[4])));
-        }
+        eval_block(&self.coef[base..base + 5 * self.n], th, r, out);
     }
 
     /// Index of the segment containing `s`, searched from `cursor` (moved there).

@@ -147,6 +147,8 @@ pub struct SolverStats {
     pub max_history: usize,
     /// Breaking points that were step endpoints.
     pub breaking_points_hit: usize,
+    /// Accepted steps longer than a delay (stages iterated on the step's own extension).
+    pub overlapping: usize,
 }
 
 /// Outcome of one call to [`DdeSolver::step`].

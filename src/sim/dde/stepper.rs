@@ -1,12 +1,35 @@
 //! One Dormand–Prince step of a DDE: stages with delayed lookups, error estimate, PI step
 //! control, landing on breaking points, and the dense-output segment of an accepted step.
+//!
+//! A step longer than a delay ("overlapping", Bellen & Zennaro 2003, §4.3; Hairer, Nørsett &
+//! Wanner, §II.17) reads `x(t_n + c_i h − τ_j) `, `> t_n`, from a provisional continuous
+//! extension of the step itself: first the previous step's extension extrapolated (or
+//! `x_n + (s − t_n) f_n` at the start and after an input step), then the extension built
+//! from the stages just computed, until two passes agree to [`ITER_TOL`] of the local
+//! tolerance at `θ = 1/3, 2/3, 1`; after [`MAX_PASSES`] the step is rejected and halved.
 
 use super::breaks::breaking_points;
-use super::history::{History, Segments};
+use super::history::{History, Segments, eval_block};
 use super::tableau::*;
 use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
 use crate::error::{Error, Result};
 use std::ops::Range;
+
+/// Fixed-point passes of an overlapping step before it is rejected.
+pub(super) const MAX_PASSES: usize = 7;
+/// Agreement of two passes' extensions, in units of the local tolerance (scaled RMS norm).
+pub(super) const ITER_TOL: f64 = 1e-2;
+
+/// Where lookups `s > t_n` inside the current step come from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ext {
+    /// `x_n + (s − t_n) k_0`.
+    Linear,
+    /// The last stored segment, extrapolated.
+    Extrap,
+    /// The coefficient block `ext` over `[t_n, t_n + h]`.
+    Own,
+}
 
 /// One delay's lookup state.
 struct Lag {
@@ -53,6 +76,14 @@ pub struct DdeSolver<'a> {
     last_rejected: bool,
     nonfinite: usize,
     tol_t: f64,
+    /// Provisional extension of the current step (interleaved `r1..r5`, as in `Segments`).
+    ext_mode: Ext,
+    ext: Vec<f64>,
+    ext_new: Vec<f64>,
+    ext_inv_h: f64,
+    tmp: Vec<f64>,
+    /// A lookup fell inside the current step during this pass.
+    hits: bool,
     stats: SolverStats,
 }
 
@@ -136,11 +167,8 @@ impl<'a> DdeSolver<'a> {
         let m = delays.len();
         let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
         let tau_max = delays.iter().copied().fold(0.0, f64::max);
-        let h_cap = opts
-            .h_max
-            .unwrap_or(f64::INFINITY)
-            .min(tau_min)
-            .min(t_end - t0);
+        let _ = tau_min;
+        let h_cap = opts.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
         let scale = t0.abs().max(t_end.abs()).max(1.0);
         let tol_t = 1e3 * f64::EPSILON * scale;
 
@@ -207,6 +235,12 @@ impl<'a> DdeSolver<'a> {
             last_rejected: false,
             nonfinite: 0,
             tol_t,
+            ext_mode: Ext::Linear,
+            ext: vec![0.0; 5 * n],
+            ext_new: vec![0.0; 5 * n],
+            ext_inv_h: 0.0,
+            tmp: vec![0.0; n],
+            hits: false,
             stats: SolverStats::default(),
         };
         s.first_stage()?;
@@ -316,9 +350,30 @@ impl<'a> DdeSolver<'a> {
     /// Evaluates `f` at `(t, xs)` into `k[idx]`, looking delayed values up at `td − τ_j`.
     fn rhs(&mut self, t: f64, td: f64, from_state: bool, idx: usize) {
         let n = self.n;
+        let t_n = self.t;
         for (lag, out) in self.lags.iter_mut().zip(self.delayed.chunks_exact_mut(n)) {
             let s = td - lag.tau;
-            if s <= self.t0 || self.segs.len == 0 {
+            if s > t_n {
+                // Inside the current step: its provisional extension.
+                self.hits = true;
+                let r = lag.range.clone();
+                match self.ext_mode {
+                    Ext::Linear => {
+                        let k0 = &self.k[0];
+                        for i in r {
+                            out[i] = self.x[i] + (s - t_n) * k0[i];
+                        }
+                    }
+                    Ext::Extrap => {
+                        let last = self.segs.len - 1;
+                        self.segs.eval_range(last, s, r.clone(), &mut out[r]);
+                    }
+                    Ext::Own => {
+                        let th = (s - t_n) * self.ext_inv_h;
+                        eval_block(&self.ext, th, r.clone(), &mut out[r]);
+                    }
+                }
+            } else if s <= self.t0 || self.segs.len == 0 {
                 self.history.eval(s, out);
             } else {
                 let i = self.segs.locate(&mut lag.cursor, s);
@@ -378,6 +433,7 @@ impl<'a> DdeSolver<'a> {
             self.xs[i] = self.x[i] + h * self.k[0][i];
         }
         let t = self.t0 + h;
+        self.ext_mode = Ext::Linear;
         self.rhs(t, t, false, 1);
         let mut der2 = 0.0;
         for i in 0..n {
@@ -413,6 +469,13 @@ impl<'a> DdeSolver<'a> {
             });
         }
         let t = self.t;
+        // Initial guess for lookups inside the step: extrapolate the previous step unless
+        // there is none or the right-hand side just jumped.
+        self.ext_mode = if self.restart || self.segs.len == 0 {
+            Ext::Linear
+        } else {
+            Ext::Extrap
+        };
         if self.restart {
             self.first_stage()?;
             self.restart = false;
@@ -461,24 +524,50 @@ impl<'a> DdeSolver<'a> {
                 self.rhs($tc, t + $c * h, false, $idx);
             }};
         }
-        stage!(1, C2, t + C2 * h, [A21 => 0]);
-        stage!(2, C3, t + C3 * h, [A31 => 0, A32 => 1]);
-        stage!(3, C4, t + C4 * h, [A41 => 0, A42 => 1, A43 => 2]);
-        stage!(4, C5, t + C5 * h, [A51 => 0, A52 => 1, A53 => 2, A54 => 3]);
-        stage!(5, 1.0, t_c1, [A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4]);
-        {
-            let x = &self.x[..n];
-            let x1 = &mut self.x_new[..n];
-            let [k0, _, k2, k3, k4, k5, _] = &self.k;
-            let (k0, k2, k3, k4, k5) = (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n]);
-            for i in 0..n {
-                x1[i] = x[i]
-                    + h * (A71 * k0[i] + A73 * k2[i] + A74 * k3[i] + A75 * k4[i] + A76 * k5[i]);
+        let mut passes = 0;
+        loop {
+            self.hits = false;
+            stage!(1, C2, t + C2 * h, [A21 => 0]);
+            stage!(2, C3, t + C3 * h, [A31 => 0, A32 => 1]);
+            stage!(3, C4, t + C4 * h, [A41 => 0, A42 => 1, A43 => 2]);
+            stage!(4, C5, t + C5 * h, [A51 => 0, A52 => 1, A53 => 2, A54 => 3]);
+            stage!(5, 1.0, t_c1, [A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4]);
+            {
+                let x = &self.x[..n];
+                let x1 = &mut self.x_new[..n];
+                let [k0, _, k2, k3, k4, k5, _] = &self.k;
+                let (k0, k2, k3, k4, k5) = (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n]);
+                for i in 0..n {
+                    x1[i] = x[i]
+                        + h * (A71 * k0[i] + A73 * k2[i] + A74 * k3[i] + A75 * k4[i] + A76 * k5[i]);
+                }
+            }
+            std::mem::swap(&mut self.xs, &mut self.x_new);
+            self.rhs(t_c1, t + h, false, 6);
+            std::mem::swap(&mut self.xs, &mut self.x_new);
+            if !self.hits {
+                break; // every delayed argument was in stored history: explicit
+            }
+            // Overlapping step: compare this pass's extension with the one it used.
+            {
+                let (x, x1, k) = (&self.x[..n], &self.x_new[..n], &self.k);
+                dense_block(x, x1, k, h, &mut self.ext_new);
+            }
+            let change = self.ext_change(t, h);
+            std::mem::swap(&mut self.ext, &mut self.ext_new);
+            self.ext_mode = Ext::Own;
+            self.ext_inv_h = 1.0 / h;
+            passes += 1;
+            if change <= ITER_TOL || !change.is_finite() {
+                break; // converged (a non-finite state is handled below)
+            }
+            if passes >= MAX_PASSES {
+                self.h = 0.5 * h;
+                self.stats.rejected += 1;
+                self.last_rejected = true;
+                return Ok(StepOutcome::Rejected);
             }
         }
-        std::mem::swap(&mut self.xs, &mut self.x_new);
-        self.rhs(t_c1, t + h, false, 6);
-        std::mem::swap(&mut self.xs, &mut self.x_new);
 
         let mut err = 0.0;
         {
@@ -525,6 +614,9 @@ impl<'a> DdeSolver<'a> {
                 h_new = h_new.max(h_prop);
             }
             self.last_rejected = false;
+            if passes > 0 {
+                self.stats.overlapping += 1;
+            }
             self.accept(t, h, t_new);
             self.h = h_new;
             if lands {
@@ -546,20 +638,7 @@ impl<'a> DdeSolver<'a> {
         {
             let (x, x1, k) = (&self.x, &self.x_new, &self.k);
             let c = self.segs.push(t, t_new - t);
-            let (x, x1) = (&x[..n], &x1[..n]);
-            let [k0, _, k2, k3, k4, k5, k6] = k;
-            let (k0, k2, k3, k4, k5, k6) =
-                (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
-            for (i, r) in c.chunks_exact_mut(5).enumerate().take(n) {
-                let ydiff = x1[i] - x[i];
-                let bspl = h * k0[i] - ydiff;
-                r[0] = x[i];
-                r[1] = ydiff;
-                r[2] = bspl;
-                r[3] = ydiff - h * k6[i] - bspl;
-                r[4] = h
-                    * (D1 * k0[i] + D3 * k2[i] + D4 * k3[i] + D5 * k4[i] + D6 * k5[i] + D7 * k6[i]);
-            }
+            dense_block(&x[..n], &x1[..n], k, h, c);
         }
         std::mem::swap(&mut self.x, &mut self.x_new);
         self.k.swap(0, 6); // FSAL
@@ -582,6 +661,31 @@ impl<'a> DdeSolver<'a> {
         self.stats.max_history = self.stats.max_history.max(self.segs.len);
     }
 
+    /// Scaled RMS difference, at `θ = 1/3, 2/3, 1` of the step `[t, t + h]`, between the
+    /// extension `ext_new` of this pass and the one the pass read (`ext_mode`).
+    fn ext_change(&mut self, t: f64, h: f64) -> f64 {
+        let n = self.n;
+        let mut sum = 0.0;
+        for th in [1.0 / 3.0, 2.0 / 3.0, 1.0] {
+            let s = t + th * h;
+            match self.ext_mode {
+                Ext::Linear => {
+                    for i in 0..n {
+                        self.xs[i] = self.x[i] + (s - t) * self.k[0][i];
+                    }
+                }
+                Ext::Extrap => self.segs.eval(self.segs.len - 1, s, &mut self.xs),
+                Ext::Own => eval_block(&self.ext, th, 0..n, &mut self.xs),
+            }
+            eval_block(&self.ext_new, th, 0..n, &mut self.tmp);
+            for i in 0..n {
+                let q = (self.tmp[i] - self.xs[i]) / self.sk(self.x[i], self.x_new[i]);
+                sum += q * q;
+            }
+        }
+        (sum / (3 * n) as f64).sqrt()
+    }
+
     /// Evaluates the last accepted step's dense output at `s ∈ [t_prev, t]` (no search: the
     /// cheap path for observers sampling the step just taken; `out` must have length `n`).
     pub fn eval_last(&self, s: f64, out: &mut [f64]) {
@@ -590,6 +694,22 @@ impl<'a> DdeSolver<'a> {
         } else {
             self.segs.eval(self.segs.len - 1, s, out);
         }
+    }
+}
+
+/// The `CONTD5` coefficients `r1..r5` of a step (interleaved per component) into `c`.
+fn dense_block(x: &[f64], x1: &[f64], k: &[Vec<f64>; 7], h: f64, c: &mut [f64]) {
+    let n = x.len();
+    let [k0, _, k2, k3, k4, k5, k6] = k;
+    let (k0, k2, k3, k4, k5, k6) = (&k0[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+    for (i, r) in c.chunks_exact_mut(5).enumerate().take(n) {
+        let ydiff = x1[i] - x[i];
+        let bspl = h * k0[i] - ydiff;
+        r[0] = x[i];
+        r[1] = ydiff;
+        r[2] = bspl;
+        r[3] = ydiff - h * k6[i] - bspl;
+        r[4] = h * (D1 * k0[i] + D3 * k2[i] + D4 * k3[i] + D5 * k4[i] + D6 * k5[i] + D7 * k6[i]);
     }
 }
 
