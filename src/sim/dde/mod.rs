@@ -18,10 +18,15 @@
 //!   `DOPRI5`): `x(t_n + θh) = r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))`. Delayed values
 //!   `x(s)`, `s < t`, come from these segments, or from the initial history `φ` for
 //!   `s ≤ t0`. The same interpolant fills the fixed output grid.
-//! - **Steps versus delays**: the step is capped, `h ≤ τ_min` (the smallest delay), so every
-//!   delayed argument `t_n + c_i h − τ_j ≤ t_n` lies in already computed history and the
-//!   method stays explicit (no iteration). With loop delays of the order of the plant's
-//!   time constants this cap rarely binds at the tolerances of interest.
+//! - **Steps versus delays**: the step is not capped by the delays. While every delayed
+//!   argument `t_n + c_i h − τ_j ≤ t_n` lies in computed history the method is explicit.
+//!   A step longer than a delay ("overlapping", Bellen & Zennaro 2003, §4.3; Hairer,
+//!   Nørsett & Wanner §II.17) reads the arguments inside `(t_n, t_n + h]` from its own
+//!   continuous extension, by fixed-point passes over the stages: the first pass
+//!   extrapolates the previous step's extension, each next one uses the extension of the
+//!   stages just computed, until two agree to 1 % of the local tolerance (scaled norm at
+//!   `θ = 1/3, 2/3, 1`); a step that has not converged in 7 passes is rejected and halved.
+//!   So a delay far below the step costs about the delay-free ODE's step count.
 //! - **Lookup**: segments live in a ring buffer; each delay keeps a moving cursor, so a
 //!   lookup is O(1) amortised. Segments that end before `t_prev − τ_max` (start of the last
 //!   step) are dropped, so memory is bounded by about `τ_max / h + 2` segments on any horizon (see [`SolverStats::max_history`]).
@@ -113,7 +118,7 @@ pub struct SolverOptions {
     pub atol: f64,
     /// Initial step; `None`: Hairer's estimate.
     pub h_init: Option<f64>,
-    /// Largest step; `None`: no limit besides `τ_min`.
+    /// Largest step; `None`: no limit.
     pub h_max: Option<f64>,
     /// Maximum number of step attempts (accepted + rejected).
     pub max_steps: usize,

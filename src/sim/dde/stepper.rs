@@ -165,9 +165,7 @@ impl<'a> DdeSolver<'a> {
             ));
         }
         let m = delays.len();
-        let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
         let tau_max = delays.iter().copied().fold(0.0, f64::max);
-        let _ = tau_min;
         let h_cap = opts.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
         let scale = t0.abs().max(t_end.abs()).max(1.0);
         let tol_t = 1e3 * f64::EPSILON * scale;
@@ -414,7 +412,7 @@ impl<'a> DdeSolver<'a> {
         self.atol + self.rtol * a.abs().max(b.abs())
     }
 
-    /// Hairer's initial step estimate (HINIT), capped by `τ_min` and `h_max`.
+    /// Hairer's initial step estimate (HINIT), capped by `h_max` and the span.
     fn initial_step(&mut self) -> f64 {
         let n = self.n;
         let (mut dnf, mut dny) = (0.0, 0.0);
