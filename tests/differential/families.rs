@@ -3,6 +3,7 @@
 use crate::generate::{self, Case, log_uniform, uniform};
 use crate::oracle::{self, Verdict};
 use crate::{Failure, Tally};
+use delaystab::design::pid_region::PidLoop;
 use delaystab::lti::Plant;
 use delaystab::num::rng::SplitMix64;
 use delaystab::poly::Poly;
@@ -39,6 +40,10 @@ pub const ALL: &[Family] = &[
         name: "scaling",
         run: scaling,
     },
+    Family {
+        name: "pid",
+        run: pid,
+    },
 ];
 
 /// The result of one check.
@@ -47,6 +52,24 @@ pub enum Outcome {
     Fail { expected: String, got: String },
     OracleUndecided,
     Refused,
+}
+
+/// A plant's numbers, for a report.
+pub fn p_desc(num: &[f64], den: &[f64], tau: f64) -> String {
+    format!("num {num:?}, den {den:?}, τ = {tau:e}")
+}
+
+/// `stabilizing_gains`, timed.
+pub fn gains_of(p: &Plant) -> delaystab::Result<GainSet> {
+    timed(
+        || {
+            format!(
+                "stabilizing_gains({})",
+                p_desc(p.num().coeffs(), p.den().coeffs(), p.delay())
+            )
+        },
+        || stabilizing_gains(p),
+    )
 }
 
 pub fn plant(num: &[f64], den: &[f64], tau: f64) -> delaystab::Result<Plant> {
@@ -134,7 +157,10 @@ fn compare_abscissa(p: &Plant, num: &[f64], den: &[f64], tau: f64, k: f64) -> Ou
     if v == Verdict::Undecided {
         return Outcome::OracleUndecided;
     }
-    match delaystab::stability::roots::spectral_abscissa(p, k) {
+    match timed(
+        || format!("spectral_abscissa({}, k = {k:e})", p_desc(num, den, tau)),
+        || delaystab::stability::roots::spectral_abscissa(p, k),
+    ) {
         Ok(a) if a.is_finite() && (a < 0.0) == (v == Verdict::Stable) => Outcome::Pass,
         Ok(a) => Outcome::Fail {
             expected: describe(v),
@@ -153,7 +179,10 @@ fn compare_margins(p: &Plant, num: &[f64], den: &[f64], tau: f64, k: f64) -> Out
     if v == Verdict::Undecided {
         return Outcome::OracleUndecided;
     }
-    match delaystab::freq::margins::margins(p, k) {
+    match timed(
+        || format!("margins({}, k = {k:e})", p_desc(num, den, tau)),
+        || delaystab::freq::margins::margins(p, k),
+    ) {
         Ok(m) if m.stable == (v == Verdict::Stable) => Outcome::Pass,
         Ok(m) => Outcome::Fail {
             expected: describe(v),
@@ -171,13 +200,13 @@ pub fn recheck(check: &str, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outco
         Err(e) => return lib_error(&e),
     };
     match check {
-        "set_vs_routh" | "set_vs_count" => match stabilizing_gains(&p) {
+        "set_vs_routh" | "set_vs_count" => match gains_of(&p) {
             Ok(set) => compare_set(&set, num, den, tau, k),
             Err(e) => lib_error(&e),
         },
         "abscissa_vs_count" => compare_abscissa(&p, num, den, tau, k),
         "margins_vs_count" => compare_margins(&p, num, den, tau, k),
-        "ends_converge" => match stabilizing_gains(&p) {
+        "ends_converge" => match gains_of(&p) {
             Ok(set) => ends_converge(&set, k),
             Err(e) => lib_error(&e),
         },
@@ -242,14 +271,39 @@ fn tally(
     }
 }
 
+/// The long run (`scripts/verify`): no case is bounded for cost.
+pub fn full_run() -> bool {
+    std::env::var("DELAYSTAB_VERIFY_FULL").is_ok_and(|v| v == "1")
+}
+
+thread_local! {
+    static SLOW: std::cell::RefCell<Vec<(f64, String)>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Runs one library call, recording it when it takes over [`crate::SLOW_CALL`] seconds.
+pub fn timed<T>(what: impl FnOnce() -> String, f: impl FnOnce() -> T) -> T {
+    let t0 = std::time::Instant::now();
+    let out = f();
+    let secs = t0.elapsed().as_secs_f64();
+    if secs > crate::SLOW_CALL {
+        SLOW.with(|v| v.borrow_mut().push((secs, what())));
+    }
+    out
+}
+
 fn par_cases(
     seed: u64,
     cases: u64,
     salt: u64,
     f: impl Fn(u64, &mut SplitMix64, &mut Tally) + Sync,
 ) -> Tally {
+    // DELAYSTAB_VERIFY_INDEX: that one case alone (a failure's or a slow case's rerun).
+    let only: Option<u64> = std::env::var("DELAYSTAB_VERIFY_INDEX")
+        .ok()
+        .and_then(|v| v.trim().parse().ok());
     (0..cases)
         .into_par_iter()
+        .filter(|i| only.is_none_or(|o| o == *i))
         .map(|i| {
             let mut r = SplitMix64::for_sample(seed ^ salt, i);
             let mut t = Tally {
@@ -259,6 +313,10 @@ fn par_cases(
             let t0 = std::time::Instant::now();
             f(i, &mut r, &mut t);
             let secs = t0.elapsed().as_secs_f64();
+            SLOW.with(|v| {
+                t.slow_calls
+                    .extend(v.borrow_mut().drain(..).map(|(s, w)| (s, i, w)));
+            });
             if secs > 20.0 {
                 eprintln!("slow case: seed {seed} salt {salt} index {i}: {secs:.1} s");
             }
@@ -296,7 +354,7 @@ fn delay_free(seed: u64, cases: u64) -> Tally {
                 );
             }
         };
-        match stabilizing_gains(&p) {
+        match gains_of(&p) {
             Ok(set) => {
                 for k in probe_gains(&[&set], gain_scale(&c)) {
                     let o = compare_set(&set, &c.num, &c.den, 0.0, k);
@@ -349,7 +407,7 @@ fn small_delay(seed: u64, cases: u64) -> Tally {
             t.refused += 1;
             return;
         };
-        let (set0, set) = match (stabilizing_gains(&p0), stabilizing_gains(&p)) {
+        let (set0, set) = match (gains_of(&p0), gains_of(&p)) {
             (Ok(a), Ok(b)) => (a, b),
             (Err(e), _) | (_, Err(e)) => {
                 return tally(
@@ -399,6 +457,12 @@ fn any_delay(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x03, |i, r, t| {
         let tau_rel = log_uniform(r, -3.0, 3.0);
         let c = generate::plant(r, 6, tau_rel);
+        // CI bound: τρ > 100 costs the library tens of seconds a call (docs/verification.md,
+        // P1); such cases run in the long run (DELAYSTAB_VERIFY_FULL=1) and are counted here.
+        if !full_run() && c.tau * c.rho > 100.0 {
+            t.bounded += 1;
+            return;
+        }
         let p = match plant(&c.num, &c.den, c.tau) {
             Ok(p) => p,
             Err(e) => {
@@ -414,7 +478,7 @@ fn any_delay(seed: u64, cases: u64) -> Tally {
                 );
             }
         };
-        let set = match stabilizing_gains(&p) {
+        let set = match gains_of(&p) {
             Ok(s) => s,
             Err(e) => {
                 return tally(
@@ -453,7 +517,7 @@ fn close(a: Option<f64>, b: f64, rel: f64) -> bool {
 
 /// Lemma 1 against the exact set of α/(s − a)·e^(−τs).
 fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
-    let set = match stabilizing_gains(p) {
+    let set = match gains_of(p) {
         Ok(s) => s,
         Err(e) => return lib_error(&e),
     };
@@ -481,7 +545,10 @@ fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
 
 /// `analyze` (the exact set with the paper's conditions beside it) answers every valid plant.
 fn analyze_answers(p: &Plant) -> Outcome {
-    match delaystab::stability::gains::analyze(p) {
+    match timed(
+        || format!("analyze({})", p_desc(p.num().coeffs(), p.den().coeffs(), p.delay())),
+        || delaystab::stability::gains::analyze(p),
+    ) {
         Ok(_) => Outcome::Pass,
         Err(e) => lib_error(&e),
     }
@@ -541,7 +608,7 @@ fn first_order(seed: u64, cases: u64) -> Tally {
 
 /// α/s·e^(−τs): 0 < k < π/(2τα).
 fn integrator_check(p: &Plant, alpha: f64, tau: f64) -> Outcome {
-    let set = match stabilizing_gains(p) {
+    let set = match gains_of(p) {
         Ok(s) => s,
         Err(e) => return lib_error(&e),
     };
@@ -615,7 +682,7 @@ fn time_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
     let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, &den2, tau * c)) else {
         return Outcome::Refused;
     };
-    match (stabilizing_gains(&p1), stabilizing_gains(&p2)) {
+    match (gains_of(&p1), gains_of(&p2)) {
         (Ok(a), Ok(b)) if same_sets(&b, &a, 1.0) => Outcome::Pass,
         (Ok(a), Ok(b)) => Outcome::Fail {
             expected: format!("the set of G(s): {}", show_set(&a)),
@@ -631,7 +698,7 @@ fn gain_scaling(num: &[f64], den: &[f64], tau: f64, c: f64) -> Outcome {
     let (Ok(p1), Ok(p2)) = (plant(num, den, tau), plant(&num2, den, tau)) else {
         return Outcome::Refused;
     };
-    match (stabilizing_gains(&p1), stabilizing_gains(&p2)) {
+    match (gains_of(&p1), gains_of(&p2)) {
         (Ok(a), Ok(b)) => {
             // (lo, hi) of G ↦ (lo/c, hi/c) of cG, reversed when c < 0 — c > 0 here.
             if same_sets(&b, &a, 1.0 / c) {
@@ -656,6 +723,12 @@ fn scaling(seed: u64, cases: u64) -> Tally {
         };
         let c = generate::plant(r, 5, tau_rel);
         let f = log_uniform(r, -1.0, 1.0);
+        // CI bound: a double pole at 0 costs `stabilizing_gains` 5–15 s a call (P1); such cases
+        // run in the long run (DELAYSTAB_VERIFY_FULL=1) and are counted here.
+        if !full_run() && c.den[0] == 0.0 && c.den[1] == 0.0 {
+            t.bounded += 1;
+            return;
+        }
         tally(
             t,
             "scaling",
@@ -693,6 +766,10 @@ fn sig(x: f64, d: i32) -> f64 {
 /// The simplest delay, then gain, that still fail the same check (a few tries each).
 pub fn shrink(f: &Failure) -> Failure {
     let mut best = f.clone();
+    // The PID and CLI checks carry their gains in the case text: reported as found.
+    if f.family == "pid" || f.family == "pid_planes" || f.family == "cli" {
+        return best;
+    }
     let fails = |tau: f64, k: f64| {
         matches!(
             recheck(f.check, &f.num, &f.den, tau, k),
@@ -735,4 +812,130 @@ pub fn shrink(f: &Failure) -> Failure {
         best.expr = format!("{}*exp(-{}*s)", &best.expr[..pos], best.tau);
     }
     best
+}
+
+/// A plant of order 1–`max_order` without a pole at 0 (the PID sets refuse an integrator in
+/// the plant): redrawn from the same stream until one comes, at most 20 times.
+fn pid_plant(r: &mut SplitMix64, max_order: usize, tau_rel: f64) -> Case {
+    let mut c = generate::plant(r, max_order, tau_rel);
+    for _ in 0..20 {
+        if c.den[0] != 0.0 {
+            break;
+        }
+        c = generate::plant(r, max_order, tau_rel);
+    }
+    c
+}
+
+/// `1/|G(0)|`, the PID's gain scale (1 when G(0) is 0 or infinite).
+fn pid_scale(c: &Case) -> f64 {
+    let g = (c.num[0] / c.den[0]).abs();
+    if g.is_finite() && g > 0.0 { 1.0 / g } else { 1.0 }
+}
+
+fn pid_describe(v: Verdict) -> String {
+    describe(v)
+}
+
+/// The oracle's count of the PID loop at (kp, ki, kd) with filter divisor `n` (argument
+/// principle on its characteristic quasi-polynomial; Routh at τ = 0).
+pub fn pid_oracle(c: &Case, kp: f64, ki: f64, kd: f64, n: Option<f64>) -> Verdict {
+    let tf = match n {
+        Some(n) if kd != 0.0 && kp != 0.0 => kd / (n * kp),
+        _ => 0.0,
+    };
+    let (p, q) = oracle::pid_quasi_poly(&c.den, &c.num, kp, ki, kd, tf);
+    if q.len() >= p.len() {
+        return Verdict::Undecided; // neutral: not a retarded quasi-polynomial
+    }
+    if c.tau == 0.0 {
+        let mut s = p.clone();
+        for (i, x) in q.iter().enumerate() {
+            s[i] += x;
+        }
+        oracle::routh(&s)
+    } else {
+        oracle::rhp_count_qp(&p, &q, c.tau)
+    }
+}
+
+/// The PID loop's spectral count at one point against the oracle's.
+fn pid_point(lp: &PidLoop, c: &Case, kp: f64, ki: f64, kd: f64, n: Option<f64>) -> Outcome {
+    let lib = timed(
+        || {
+            format!(
+                "spectral_count({}, kp = {kp:e}, ki = {ki:e}, kd = {kd:e}, N = {n:?})",
+                p_desc(&c.num, &c.den, c.tau)
+            )
+        },
+        || lp.spectral_count(kp, ki, kd),
+    );
+    let (count, sa) = match lib {
+        Ok(x) => x,
+        Err(e) => return lib_error(&e),
+    };
+    let v = pid_oracle(c, kp, ki, kd, n);
+    let want = match v {
+        Verdict::Undecided => return Outcome::OracleUndecided,
+        Verdict::Stable => 0,
+        Verdict::Unstable(m) => m,
+    };
+    if want == count && (count == 0) == (sa < 0.0) {
+        Outcome::Pass
+    } else {
+        Outcome::Fail {
+            expected: pid_describe(v),
+            got: format!("spectral_count: {count} roots in Re s > 0, abscissa {sa:e}"),
+        }
+    }
+}
+
+fn pid_loop_of(c: &Case, n: Option<f64>) -> delaystab::Result<PidLoop> {
+    let p = plant(&c.num, &c.den, c.tau)?;
+    let lp = PidLoop::alone(&p)?;
+    match n {
+        Some(n) => lp.with_filter(n),
+        None => Ok(lp),
+    }
+}
+
+/// P / PI / PID with and without the derivative filter on random plants (order 1–4,
+/// τρ ∈ [10⁻², 3]): `PidLoop::spectral_count` against the argument-principle count of
+/// `s(1 + T_f s)D + [kp s(1 + T_f s) + ki(1 + T_f s) + kd s²]N e^(−τs)` at six points.
+fn pid(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x07, |i, r, t| {
+        let tau_rel = log_uniform(r, -2.0, 0.5);
+        let c = pid_plant(r, 4, tau_rel);
+        let n = (r.next_f64() < 0.5).then(|| sig(log_uniform(r, 0.5, 2.0), 3));
+        let rel = c.den.len() - c.num.len();
+        let lp = match pid_loop_of(&c, n) {
+            Ok(lp) => lp,
+            Err(e) => return tally(t, "pid", "pid_count", seed, i, &c, f64::NAN, lib_error(&e)),
+        };
+        let g = pid_scale(&c);
+        for _ in 0..6 {
+            let kind = r.next_u64() % 3; // P, PI, PID
+            let mut kp = sig(g * log_uniform(r, -1.0, 1.0), 4);
+            if r.next_f64() < 0.2 {
+                kp = -kp;
+            }
+            let ki = if kind >= 1 {
+                let s = if r.next_f64() < 0.85 { 1.0 } else { -1.0 };
+                sig(s * kp.abs() * c.rho.max(0.1) * log_uniform(r, -2.0, 0.5), 4)
+            } else {
+                0.0
+            };
+            let kd = if kind == 2 && !(rel == 1 && n.is_none()) {
+                let s = if r.next_f64() < 0.85 { 1.0 } else { -1.0 };
+                sig(s * kp.abs() / c.rho.max(0.1) * log_uniform(r, -2.0, 0.0), 4)
+            } else {
+                0.0
+            };
+            let kp = if n.is_some() && kd != 0.0 { kp.abs() } else { kp };
+            let o = pid_point(&lp, &c, kp, ki, kd, n);
+            let mut cc = c.clone();
+            cc.expr = format!("{} with PID ({kp}, {ki}, {kd}), N = {n:?}", c.expr);
+            tally(t, "pid", "pid_count", seed, i, &cc, kp, o);
+        }
+    })
 }

@@ -80,7 +80,14 @@ pub struct Tally {
     pub failures: Vec<Failure>,
     /// The slowest case: seconds and index.
     pub slowest: Option<(f64, u64)>,
+    /// Library calls that took over [`SLOW_CALL`] seconds: seconds, index, call and case.
+    pub slow_calls: Vec<(f64, u64, String)>,
+    /// Probes a family bounded (not run) to keep a case's cost down, counted.
+    pub bounded: usize,
 }
+
+/// A single library call slower than this (seconds) is reported as a performance defect.
+pub const SLOW_CALL: f64 = 1.0;
 
 impl Tally {
     pub fn merge(&mut self, o: Tally) {
@@ -89,6 +96,8 @@ impl Tally {
         self.oracle_undecided += o.oracle_undecided;
         self.refused += o.refused;
         self.failures.extend(o.failures);
+        self.slow_calls.extend(o.slow_calls);
+        self.bounded += o.bounded;
         self.slowest = match (self.slowest, o.slowest) {
             (Some(a), Some(b)) => Some(if b.0 > a.0 { b } else { a }),
             (a, b) => a.or(b),
@@ -144,7 +153,10 @@ fn differential() {
     let _ = writeln!(report, "families (seed {seed}, {cases} cases each):");
     let only = std::env::var("DELAYSTAB_VERIFY_FAMILY").ok();
     for fam in families::ALL {
-        if only.as_deref().is_some_and(|o| o != fam.name) {
+        if only
+            .as_deref()
+            .is_some_and(|o| !o.split(',').any(|n| n.trim() == fam.name))
+        {
             continue;
         }
         let t0 = std::time::Instant::now();
@@ -165,7 +177,7 @@ fn differential() {
         }
         let _ = writeln!(
             report,
-            "  {:<14} {:>6} cases {:>7} checks  {:>4} failed  {:>4} known-defect  {:>4} oracle-undecided  {:>4} refused  {:.1} s",
+            "  {:<14} {:>6} cases {:>7} checks  {:>4} failed  {:>4} known-defect  {:>4} oracle-undecided  {:>4} refused  {:>4} bounded  {:.1} s",
             fam.name,
             t.cases,
             t.checks,
@@ -173,8 +185,21 @@ fn differential() {
             fam_known,
             t.oracle_undecided,
             t.refused,
+            t.bounded,
             t0.elapsed().as_secs_f64()
         );
+        let mut slow = t.slow_calls.clone();
+        slow.sort_by(|a, b| b.0.total_cmp(&a.0));
+        if !slow.is_empty() {
+            let _ = writeln!(
+                report,
+                "    {} library calls over {SLOW_CALL} s; slowest:",
+                slow.len()
+            );
+        }
+        for (secs, i, what) in slow.iter().take(5) {
+            let _ = writeln!(report, "      {secs:.2} s  index {i}: {what}");
+        }
         if let Some((secs, i)) = t.slowest {
             let _ = writeln!(report, "    slowest case: index {i}, {secs:.2} s");
         }
@@ -219,3 +244,4 @@ fn indent(s: &str, n: usize) -> String {
     let pad = " ".repeat(n);
     s.lines().map(|l| format!("{pad}{l}\n")).collect()
 }
+

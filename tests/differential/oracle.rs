@@ -86,29 +86,25 @@ fn horner(c: &[f64], s: Complex64) -> Complex64 {
         .fold(Complex64::new(0.0, 0.0), |acc, &x| acc * s + x)
 }
 
-/// `Q(s) = D(s) + k N(s) e^(−τs)`.
-fn q(den: &[f64], num: &[f64], k: f64, tau: f64, s: Complex64) -> Complex64 {
-    horner(den, s) + k * horner(num, s) * (-tau * s).exp()
-}
-
-/// A radius beyond which `|D(s)| > |k N(s)|` everywhere in Re s ≥ 0 (so no root there):
-/// `|D| ≥ |d_n|R^n − Σ|d_i|R^i` against `|kN| ≤ |k| Σ|n_i|R^i`.
-fn root_radius(den: &[f64], num: &[f64], k: f64) -> f64 {
-    let n = den.len() - 1;
+/// A radius beyond which `|P(s)| > |Q(s)|` everywhere in Re s ≥ 0 (so no root of
+/// `P + Q e^(−τs)` there, as `|e^(−τs)| ≤ 1`): `|P| ≥ |p_n|R^n − Σ|p_i|R^i` against
+/// `|Q| ≤ Σ|q_i|R^i`; with deg Q < deg P their difference over R^n grows with R, so the first
+/// R where it is positive bounds every root.
+fn root_radius(p: &[f64], q: &[f64]) -> f64 {
+    let n = p.len() - 1;
     let mut r = 1e-3f64;
     loop {
-        let lower = den[n].abs() * r.powi(n as i32)
-            - den[..n]
+        let lower = p[n].abs() * r.powi(n as i32)
+            - p[..n]
                 .iter()
                 .enumerate()
                 .map(|(i, c)| c.abs() * r.powi(i as i32))
                 .sum::<f64>();
-        let upper = k.abs()
-            * num
-                .iter()
-                .enumerate()
-                .map(|(i, c)| c.abs() * r.powi(i as i32))
-                .sum::<f64>();
+        let upper = q
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.abs() * r.powi(i as i32))
+            .sum::<f64>();
         if lower > 1.01 * upper && lower > 0.0 {
             return 1.5 * r;
         }
@@ -153,7 +149,9 @@ fn phase_change(
             return None;
         }
         let (d, d1, d2) = (darg(f0, f1), darg(f0, fm), darg(fm, f1));
-        if d.abs() < 0.3 && (d1 + d2 - d).abs() < 1e-9 {
+        // Both halves small too: a half turning by more than π would alias (its principal
+        // value off by 2π while the sum still agrees).
+        if d.abs() < 0.3 && d1.abs() < 0.3 && d2.abs() < 0.3 && (d1 + d2 - d).abs() < 1e-9 {
             return Some(d);
         }
         Some(
@@ -178,19 +176,28 @@ fn phase_change(
     Some(total)
 }
 
-/// The number of roots of `D(s) + k N(s) e^(−τs)` in Re s > 0 (strictly proper plant), by the
-/// argument principle on the half-disc of [`root_radius`]; by conjugate symmetry its upper
-/// half: the axis from jR down to 0 and the quarter circle from R to jR.
+/// The number of roots of `D(s) + k N(s) e^(−τs)` in Re s > 0 (strictly proper plant).
 pub fn rhp_count(den: &[f64], num: &[f64], k: f64, tau: f64) -> Verdict {
-    let big_r = root_radius(den, num, k);
+    let q: Vec<f64> = num.iter().map(|c| k * c).collect();
+    rhp_count_qp(den, &q, tau)
+}
+
+/// The number of roots of the retarded quasi-polynomial `P(s) + Q(s) e^(−τs)` (real
+/// coefficients, ascending, deg Q < deg P) in Re s > 0, by the argument principle on the
+/// half-disc of [`root_radius`]; by conjugate symmetry its upper half: the axis from jR down
+/// to 0 and the quarter circle from R to jR.
+pub fn rhp_count_qp(p: &[f64], q: &[f64], tau: f64) -> Verdict {
+    let big_r = root_radius(p, q);
     if !big_r.is_finite() {
         return Verdict::Undecided;
     }
-    let f = |s: Complex64| q(den, num, k, tau, s);
-    let n = den.len() - 1;
+    let f = |s: Complex64| horner(p, s) + horner(q, s) * (-tau * s).exp();
+    let n = p.len() - 1;
     let mut budget = 4_000_000usize;
-    let axis_pieces = (64.0 + 8.0 * n as f64 + 4.0 * big_r * tau).min(2e6) as usize;
-    let axis = |t: f64| Complex64::new(0.0, big_r * (1.0 - t));
+    let axis_pieces = (128.0 + 16.0 * n as f64 + 8.0 * big_r * tau).min(2e6) as usize;
+    // ω = R(1 − t)³: pieces dense near ω = 0, where the roots of the plant's scale sit (R
+    // can be far beyond it, e.g. past a fast derivative-filter pole).
+    let axis = |t: f64| Complex64::new(0.0, big_r * (1.0 - t).powi(3));
     let arc = |t: f64| Complex64::from_polar(big_r, 0.5 * std::f64::consts::PI * t);
     let Some(a1) = phase_change(&f, &axis, axis_pieces, &mut budget) else {
         return Verdict::Undecided;
@@ -207,6 +214,53 @@ pub fn rhp_count(den: &[f64], num: &[f64], k: f64, tau: f64) -> Verdict {
         Verdict::Stable
     } else {
         Verdict::Unstable(c as usize)
+    }
+}
+
+/// Ascending product of two polynomials.
+pub fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut c = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            c[i + j] += x * y;
+        }
+    }
+    c
+}
+
+/// The PID loop's characteristic quasi-polynomial `(P, Q)` for `C = kp + ki/s + kd s/(1 +
+/// T_f s)` on `N/D·e^(−τs)`: `P = s(1 + T_f s)D`, `Q = [kp s(1 + T_f s) + ki(1 + T_f s) +
+/// kd s²]N` (T_f = 0: `P = sD`, `Q = (kd s² + kp s + ki)N`). With ki = 0 both carry the
+/// factor s (the integral state feeds nothing): it is divided out.
+pub fn pid_quasi_poly(
+    den: &[f64],
+    num: &[f64],
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    tf: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let lag = [1.0, tf];
+    let s = [0.0, 1.0];
+    let mut c = vec![0.0; 3];
+    // kp s(1 + T_f s) + ki(1 + T_f s) + kd s²
+    c[0] += ki;
+    c[1] += ki * tf + kp;
+    c[2] += kp * tf + kd;
+    let mut p = mul(&mul(&s, &lag), den);
+    let mut q = mul(&c, num);
+    if ki == 0.0 {
+        p.remove(0);
+        q.remove(0);
+    }
+    trim(&mut p);
+    trim(&mut q);
+    (p, q)
+}
+
+fn trim(p: &mut Vec<f64>) {
+    while p.len() > 1 && *p.last().unwrap() == 0.0 {
+        p.pop();
     }
 }
 
