@@ -3,7 +3,7 @@
 use crate::generate::{self, Case, log_uniform, uniform};
 use crate::oracle::{self, Verdict};
 use crate::{Failure, Tally};
-use delaystab::design::pid_region::PidLoop;
+use delaystab::design::pid_region::{PidLoop, PidRegion, Plane, RegionOptions, pid_region};
 use delaystab::lti::Plant;
 use delaystab::num::rng::SplitMix64;
 use delaystab::poly::Poly;
@@ -43,6 +43,14 @@ pub const ALL: &[Family] = &[
     Family {
         name: "pid",
         run: pid,
+    },
+    Family {
+        name: "pid_planes",
+        run: pid_planes,
+    },
+    Family {
+        name: "cli",
+        run: cli,
     },
 ];
 
@@ -232,9 +240,20 @@ fn probe_gains(sets: &[&GainSet], scale: f64) -> Vec<f64> {
             ks.push(i.interior_point(scale));
         }
     }
+    let ends: Vec<f64> = sets
+        .iter()
+        .flat_map(|s| s.intervals.iter().flat_map(|i| [i.lo, i.hi]))
+        .flatten()
+        .collect();
     for j in -3..=3 {
         let g = scale * 10f64.powi(j);
-        ks.extend([g, -g]);
+        // A grid gain on an end of the set (e.g. −a/α = −scale for α/(s + a)) is a boundary
+        // point where the loop has a root on the axis: not probed.
+        for k in [g, -g] {
+            if !ends.iter().any(|e| (k - e).abs() <= 1e-9 * e.abs()) {
+                ks.push(k);
+            }
+        }
     }
     ks.retain(|k| k.is_finite() && *k != 0.0);
     ks
@@ -936,6 +955,452 @@ fn pid(seed: u64, cases: u64) -> Tally {
             let mut cc = c.clone();
             cc.expr = format!("{} with PID ({kp}, {ki}, {kd}), N = {n:?}", c.expr);
             tally(t, "pid", "pid_count", seed, i, &cc, kp, o);
+        }
+    })
+}
+
+/// Distance from `pt` to the nearest edge of any region, in units of the window's size.
+fn edge_distance(set: &PidRegion, pt: [f64; 2]) -> f64 {
+    let (wx, wy) = (
+        set.window.x.1 - set.window.x.0,
+        set.window.y.1 - set.window.y.0,
+    );
+    let mut best = f64::INFINITY;
+    for reg in &set.regions {
+        let b = &reg.boundary;
+        for j in 0..b.len() {
+            let (a, c) = (b[j], b[(j + 1) % b.len()]);
+            let (ax, ay, cx, cy) = (a[0] / wx, a[1] / wy, c[0] / wx, c[1] / wy);
+            let (px, py) = (pt[0] / wx, pt[1] / wy);
+            let (dx, dy) = (cx - ax, cy - ay);
+            let l2 = dx * dx + dy * dy;
+            let u = if l2 > 0.0 {
+                (((px - ax) * dx + (py - ay) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let (qx, qy) = (ax + u * dx - px, ay + u * dy - py);
+            best = best.min((qx * qx + qy * qy).sqrt());
+        }
+    }
+    best
+}
+
+/// A plane's count at one of its points against the oracle; `None` when the point is within
+/// 1 % of the window of a region edge (the polygon there approximates a curve) or in no region.
+fn plane_point(
+    lp: &PidLoop,
+    set: &PidRegion,
+    c: &Case,
+    n: Option<f64>,
+    x: f64,
+    y: f64,
+) -> Option<(usize, Outcome)> {
+    if edge_distance(set, [x, y]) < 1e-2 {
+        return None;
+    }
+    let reg = set.region_at(x, y)?;
+    let (kp, ki, kd) = set.plane.gains(x, y);
+    if n.is_some() && kd != 0.0 && kp <= 0.0 {
+        return None;
+    }
+    let v = pid_oracle(c, kp, ki, kd, n);
+    let want = match v {
+        Verdict::Undecided => return Some((reg.rhp_roots, Outcome::OracleUndecided)),
+        Verdict::Stable => 0,
+        Verdict::Unstable(m) => m,
+    };
+    let o = if want == reg.rhp_roots && reg.stable == (want == 0) {
+        Outcome::Pass
+    } else {
+        // The spectral count at the point, as a third opinion in the report.
+        let third = match lp.spectral_count(kp, ki, kd) {
+            Ok((m, sa)) => format!("{m} roots, abscissa {sa:e}"),
+            Err(e) => format!("error {e}"),
+        };
+        Outcome::Fail {
+            expected: pid_describe(v),
+            got: format!(
+                "{:?} at ({x:e}, {y:e}) = (kp, ki, kd) ({kp:e}, {ki:e}, {kd:e}): region with {} roots in Re s > 0, stable = {} (spectral_count: {third})",
+                set.plane, reg.rhp_roots, reg.stable
+            ),
+        }
+    };
+    Some((reg.rhp_roots, o))
+}
+
+/// The (ki, kd) plane at kp₀ and the (kp, ki) plane at kd₀ on random plants (order 1–3):
+/// every region's count at points inside it (random, away from edges, each region's sample)
+/// against the oracle, and the two planes' counts against each other on their common line
+/// kp = kp₀, kd = kd₀.
+fn pid_planes(seed: u64, cases: u64) -> Tally {
+    par_cases(seed, cases, 0x08, |i, r, t| {
+        let tau_rel = log_uniform(r, -1.5, 0.3);
+        let c = pid_plant(r, 3, tau_rel);
+        let rel = c.den.len() - c.num.len();
+        let n = (rel == 1 || r.next_f64() < 0.3).then(|| sig(log_uniform(r, 0.7, 1.5), 3));
+        let lp = match pid_loop_of(&c, n) {
+            Ok(lp) => lp,
+            Err(e) => {
+                return tally(t, "pid_planes", "plane_count", seed, i, &c, f64::NAN, lib_error(&e));
+            }
+        };
+        let c0 = c.clone();
+        let mut c = c;
+        c.expr = format!("{} with N = {n:?}", c0.expr);
+        let opts = RegionOptions::default();
+        let region = |plane: Plane| {
+            timed(
+                || format!("pid_region({}, {plane:?}, N = {n:?})", p_desc(&c.num, &c.den, c.tau)),
+                || pid_region(&lp, plane, &opts),
+            )
+        };
+        // kp₀ from the PI plane's stable region when there is one.
+        let pi = match region(Plane::KpKi { kd: 0.0 }) {
+            Ok(s) => s,
+            Err(e) => {
+                return tally(t, "pid_planes", "plane_count", seed, i, &c, f64::NAN, lib_error(&e));
+            }
+        };
+        let kp0 = pi
+            .regions
+            .iter()
+            .find(|g| g.stable)
+            .map_or(pid_scale(&c) * uniform(r, 0.3, 2.0), |g| sig(g.sample[0], 4));
+        if n.is_some() && kp0 <= 0.0 {
+            t.bounded += 1;
+            return;
+        }
+        let a = match region(Plane::KiKd { kp: kp0 }) {
+            Ok(s) => s,
+            Err(e) => {
+                return tally(t, "pid_planes", "plane_count", seed, i, &c, kp0, lib_error(&e));
+            }
+        };
+        let kd0 = a
+            .regions
+            .iter()
+            .find(|g| g.stable)
+            .map_or(0.5 * (a.window.y.0 + a.window.y.1), |g| sig(g.sample[1], 4));
+        let b = match region(Plane::KpKi { kd: kd0 }) {
+            Ok(s) => s,
+            Err(e) => {
+                return tally(t, "pid_planes", "plane_count", seed, i, &c, kd0, lib_error(&e));
+            }
+        };
+        let mut cc = c.clone();
+        cc.expr = format!("{}, kp0 = {kp0}, kd0 = {kd0}", c.expr);
+        // Points of each plane: random and each region's sample.
+        for set in [&pi, &a, &b] {
+            let mut pts: Vec<[f64; 2]> = set.regions.iter().map(|g| g.sample).collect();
+            for _ in 0..6 {
+                pts.push([
+                    uniform(r, set.window.x.0, set.window.x.1),
+                    uniform(r, set.window.y.0, set.window.y.1),
+                ]);
+            }
+            for [x, y] in pts {
+                match plane_point(&lp, set, &c, n, x, y) {
+                    Some((_, o)) => tally(t, "pid_planes", "plane_count", seed, i, &cc, x, o),
+                    None => t.bounded += 1,
+                }
+            }
+        }
+        // The common line kp = kp₀, kd = kd₀: ki in both windows.
+        let (lo, hi) = (a.window.x.0.max(b.window.y.0), a.window.x.1.min(b.window.y.1));
+        let on_b = (b.window.x.0..=b.window.x.1).contains(&kp0);
+        let on_a = (a.window.y.0..=a.window.y.1).contains(&kd0);
+        if lo < hi && on_a && on_b {
+            for j in 0..5 {
+                let ki = lo + (hi - lo) * (j as f64 + 0.5) / 5.0;
+                let (pa, pb) = (
+                    plane_point(&lp, &a, &c, n, ki, kd0),
+                    plane_point(&lp, &b, &c, n, kp0, ki),
+                );
+                match (pa, pb) {
+                    (Some((na, _)), Some((nb, _))) => {
+                        let o = if na == nb {
+                            Outcome::Pass
+                        } else {
+                            Outcome::Fail {
+                                expected: format!("the (ki, kd) plane's count {na} at ki = {ki:e}"),
+                                got: format!("the (kp, ki) plane's count {nb}"),
+                            }
+                        };
+                        tally(t, "pid_planes", "planes_agree", seed, i, &cc, ki, o);
+                    }
+                    _ => t.bounded += 1,
+                }
+            }
+        } else {
+            t.bounded += 1;
+        }
+    })
+}
+
+/// The CLI binary (`DELAYSTAB_BIN`, else target/release/delaystab of this workspace).
+fn cli_bin() -> Option<std::path::PathBuf> {
+    let p = std::env::var("DELAYSTAB_BIN").map(std::path::PathBuf::from).unwrap_or_else(|_| {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/delaystab")
+    });
+    p.exists().then_some(p)
+}
+
+fn run_cli(bin: &std::path::Path, args: &[&str]) -> (i32, String, String) {
+    let o = std::process::Command::new(bin)
+        .args(args)
+        .output()
+        .expect("run the CLI");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// The numbers printed in `line`, each with half a unit of its last printed digit.
+fn printed_numbers(line: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let b: Vec<char> = line.chars().collect();
+    let mut i = 0;
+    while i < b.len() {
+        let start = i;
+        if (b[i] == '-' && i + 1 < b.len() && b[i + 1].is_ascii_digit()) || b[i].is_ascii_digit() {
+            if start > 0 && (b[start - 1].is_alphanumeric() || b[start - 1] == '^') {
+                // part of a word (`e^(-0.3…`, `x2`): skipped
+                while i < b.len() && (b[i].is_ascii_digit() || b[i] == '.') {
+                    i += 1;
+                }
+                i += 1;
+                continue;
+            }
+            i += 1;
+            while i < b.len() && (b[i].is_ascii_digit() || b[i] == '.') {
+                i += 1;
+            }
+            let mant: String = b[start..i].iter().collect();
+            let mut exp = 0i32;
+            if i + 1 < b.len() && b[i] == 'e' && (b[i + 1].is_ascii_digit() || b[i + 1] == '-') {
+                let es = i + 1;
+                i += 2;
+                while i < b.len() && b[i].is_ascii_digit() {
+                    i += 1;
+                }
+                exp = b[es..i].iter().collect::<String>().parse().unwrap_or(0);
+            }
+            if let Ok(m) = mant.parse::<f64>() {
+                let d = mant.split('.').nth(1).map_or(0, |f| f.len()) as i32;
+                let v = m * 10f64.powi(exp);
+                // Half a unit of the last digit, and a few ulps for the decimal→binary rounding.
+                let half = 0.5 * 10f64.powi(exp - d) * (1.0 + 1e-9);
+                out.push((v, half.max(4.0 * f64::EPSILON * v.abs()) + 1e-300));
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Does the JSON number `x` print as one of `nums` (to its printed digits)?
+fn printed_as(x: f64, nums: &[(f64, f64)]) -> bool {
+    nums.iter().any(|(v, tol)| (x - v).abs() <= *tol)
+}
+
+fn line_with<'a>(text: &'a str, pat: &str) -> Option<&'a str> {
+    text.lines().find(|l| l.contains(pat))
+}
+
+/// One text-vs-JSON comparison: every JSON number listed must be printed in `line`.
+fn cli_agree(what: &str, line: Option<&str>, xs: &[f64]) -> Outcome {
+    let Some(line) = line else {
+        return Outcome::Fail {
+            expected: format!("{what}: a text line"),
+            got: "none".into(),
+        };
+    };
+    let nums = printed_numbers(line);
+    for &x in xs.iter().filter(|x| x.is_finite()) {
+        if !printed_as(x, &nums) {
+            return Outcome::Fail {
+                expected: format!("{what}: JSON {x:e} printed in {line:?}"),
+                got: format!("printed numbers {:?}", nums.iter().map(|n| n.0).collect::<Vec<_>>()),
+            };
+        }
+    }
+    Outcome::Pass
+}
+
+fn jf(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// The CLI: `analyze`, `margins` and `roots` as text and as JSON on random plants (order 1–4,
+/// τρ ∈ [10⁻², 3]) print the same numbers (the JSON to the text's printed digits); bad
+/// inputs exit with status 2 and print nothing on stdout.
+fn cli(seed: u64, cases: u64) -> Tally {
+    let Some(bin) = cli_bin() else {
+        eprintln!("cli family: no CLI binary (cargo build --release -p delaystab-cli); bounded");
+        return Tally {
+            bounded: cases as usize,
+            ..Tally::default()
+        };
+    };
+    par_cases(seed, cases, 0x09, |i, r, t| {
+        let tau_rel = log_uniform(r, -2.0, 0.5);
+        let c = generate::plant(r, 4, tau_rel);
+        let fam = "cli";
+        let (code, text, _) = run_cli(&bin, &["analyze", &c.expr]);
+        let (code_j, json, _) = run_cli(&bin, &["analyze", &c.expr, "--json"]);
+        if code != code_j {
+            let o = Outcome::Fail {
+                expected: format!("the same exit status (text {code})"),
+                got: format!("JSON {code_j}"),
+            };
+            return tally(t, fam, "cli_analyze", seed, i, &c, f64::NAN, o);
+        }
+        if code != 0 {
+            t.refused += 1;
+            return;
+        }
+        let Ok(j) = serde_json::from_str::<serde_json::Value>(&json) else {
+            let o = Outcome::Fail {
+                expected: "JSON".into(),
+                got: json.chars().take(200).collect(),
+            };
+            return tally(t, fam, "cli_analyze", seed, i, &c, f64::NAN, o);
+        };
+        // The exact set: each interval's ends on one line below the section header.
+        let section: String = text
+            .lines()
+            .skip_while(|l| !l.starts_with("Exact stabilising gain set"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let ivs = j["stabilizing_gains"].as_array().cloned().unwrap_or_default();
+        for iv in &ivs {
+            let (lo, hi) = (jf(&iv["lo"]), jf(&iv["hi"]));
+            let line = section
+                .lines()
+                .skip(1)
+                .find(|l| l.contains(" k ") && printed_as(if lo.is_finite() { lo } else { hi }, &printed_numbers(l)));
+            let o = cli_agree("analyze interval", line, &[lo, hi]);
+            tally(t, fam, "cli_analyze", seed, i, &c, lo, o);
+        }
+        let mut k = pid_scale(&c);
+        if let Some(bg) = j.get("best_gain").filter(|b| !b.is_null()) {
+            k = jf(&bg["k"]);
+            let o = cli_agree(
+                "analyze best gain",
+                line_with(&section, "best gain"),
+                &[k, jf(&bg["spectral_abscissa"])],
+            );
+            tally(t, fam, "cli_analyze", seed, i, &c, k, o);
+        }
+        let ks = format!("{k:e}");
+        // margins at the best gain (or the gain scale)
+        let (code, text, _) = run_cli(&bin, &["margins", &c.expr, "--gain", &ks]);
+        let (code_j, json, _) = run_cli(&bin, &["margins", &c.expr, "--gain", &ks, "--json"]);
+        if code == 0 && code_j == 0 {
+            if let Ok(m) = serde_json::from_str::<serde_json::Value>(&json) {
+                let stable = m["stable"].as_bool() == Some(true);
+                let said = text.contains("closed loop stable");
+                let o = if stable == said {
+                    Outcome::Pass
+                } else {
+                    Outcome::Fail {
+                        expected: format!("text says stable = {said}"),
+                        got: format!("JSON stable = {stable}"),
+                    }
+                };
+                tally(t, fam, "cli_margins", seed, i, &c, k, o);
+                if stable {
+                    let gi = &m["gain_margin"]["interval"];
+                    let o = cli_agree(
+                        "margins gain interval",
+                        line_with(&text, "gain margin"),
+                        &[jf(&gi["lo"]), jf(&gi["hi"])],
+                    );
+                    tally(t, fam, "cli_margins", seed, i, &c, k, o);
+                    if let Some(pm) = m["phase_margins"].as_array().and_then(|a| a.first()) {
+                        let o = cli_agree(
+                            "margins phase margin",
+                            line_with(&text, "phase margin"),
+                            &[jf(&pm["phase_margin_deg"]), jf(&pm["omega"])],
+                        );
+                        tally(t, fam, "cli_margins", seed, i, &c, k, o);
+                    }
+                }
+            }
+        } else if code != code_j {
+            let o = Outcome::Fail {
+                expected: format!("the same exit status (text {code})"),
+                got: format!("JSON {code_j}"),
+            };
+            tally(t, fam, "cli_margins", seed, i, &c, k, o);
+        } else {
+            t.refused += 1;
+        }
+        // roots at the same gain: every root row and the abscissa
+        let (code, text, _) = run_cli(&bin, &["roots", &c.expr, "--gain", &ks]);
+        let (code_j, json, _) = run_cli(&bin, &["roots", &c.expr, "--gain", &ks, "--json"]);
+        if code == 0 && code_j == 0 {
+            if let Ok(rt) = serde_json::from_str::<serde_json::Value>(&json) {
+                let rows: Vec<&str> = text
+                    .lines()
+                    .filter(|l| printed_numbers(l).len() == 3 && !l.contains('k'))
+                    .collect();
+                let roots = rt["roots"].as_array().cloned().unwrap_or_default();
+                let o = if rows.len() != roots.len() {
+                    Outcome::Fail {
+                        expected: format!("{} root rows", roots.len()),
+                        got: format!("{} rows", rows.len()),
+                    }
+                } else {
+                    roots
+                        .iter()
+                        .zip(&rows)
+                        .map(|(x, l)| {
+                            cli_agree("roots row", Some(l), &[jf(&x["value"]["re"]), jf(&x["value"]["im"])])
+                        })
+                        .find(|o| !matches!(o, Outcome::Pass))
+                        .unwrap_or(Outcome::Pass)
+                };
+                tally(t, fam, "cli_roots", seed, i, &c, k, o);
+                let o = cli_agree(
+                    "roots abscissa",
+                    line_with(&text, "spectral abscissa"),
+                    &[jf(&rt["spectral_abscissa"])],
+                );
+                tally(t, fam, "cli_roots", seed, i, &c, k, o);
+            }
+        } else if code != code_j {
+            let o = Outcome::Fail {
+                expected: format!("the same exit status (text {code})"),
+                got: format!("JSON {code_j}"),
+            };
+            tally(t, fam, "cli_roots", seed, i, &c, k, o);
+        } else {
+            t.refused += 1;
+        }
+        // Bad inputs: exit 2, nothing on stdout.
+        let cut = &format!("{}*(", c.expr);
+        let bad: [Vec<&str>; 4] = [
+            vec!["analyze", cut],
+            vec!["margins", &c.expr, "--gain", "nan"],
+            vec!["roots", &c.expr, "--gain", "inf"],
+            vec!["analyze", &c.expr, "--json", "--no-such-flag"],
+        ];
+        for args in &bad {
+            let (code, out, _) = run_cli(&bin, args);
+            let o = if code == 2 && out.is_empty() {
+                Outcome::Pass
+            } else {
+                Outcome::Fail {
+                    expected: format!("exit 2, empty stdout for {args:?}"),
+                    got: format!("exit {code}, stdout {:?}", out.chars().take(120).collect::<String>()),
+                }
+            };
+            tally(t, fam, "cli_bad_input", seed, i, &c, f64::NAN, o);
         }
     })
 }
