@@ -565,7 +565,12 @@ fn first_order_check(p: &Plant, alpha: f64, a: f64, tau: f64) -> Outcome {
 /// `analyze` (the exact set with the paper's conditions beside it) answers every valid plant.
 fn analyze_answers(p: &Plant) -> Outcome {
     match timed(
-        || format!("analyze({})", p_desc(p.num().coeffs(), p.den().coeffs(), p.delay())),
+        || {
+            format!(
+                "analyze({})",
+                p_desc(p.num().coeffs(), p.den().coeffs(), p.delay())
+            )
+        },
         || delaystab::stability::gains::analyze(p),
     ) {
         Ok(_) => Outcome::Pass,
@@ -849,7 +854,11 @@ fn pid_plant(r: &mut SplitMix64, max_order: usize, tau_rel: f64) -> Case {
 /// `1/|G(0)|`, the PID's gain scale (1 when G(0) is 0 or infinite).
 fn pid_scale(c: &Case) -> f64 {
     let g = (c.num[0] / c.den[0]).abs();
-    if g.is_finite() && g > 0.0 { 1.0 / g } else { 1.0 }
+    if g.is_finite() && g > 0.0 {
+        1.0 / g
+    } else {
+        1.0
+    }
 }
 
 fn pid_describe(v: Verdict) -> String {
@@ -950,7 +959,11 @@ fn pid(seed: u64, cases: u64) -> Tally {
             } else {
                 0.0
             };
-            let kp = if n.is_some() && kd != 0.0 { kp.abs() } else { kp };
+            let kp = if n.is_some() && kd != 0.0 {
+                kp.abs()
+            } else {
+                kp
+            };
             let o = pid_point(&lp, &c, kp, ki, kd, n);
             let mut cc = c.clone();
             cc.expr = format!("{} with PID ({kp}, {ki}, {kd}), N = {n:?}", c.expr);
@@ -1042,7 +1055,16 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
         let lp = match pid_loop_of(&c, n) {
             Ok(lp) => lp,
             Err(e) => {
-                return tally(t, "pid_planes", "plane_count", seed, i, &c, f64::NAN, lib_error(&e));
+                return tally(
+                    t,
+                    "pid_planes",
+                    "plane_count",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
             }
         };
         let c0 = c.clone();
@@ -1051,7 +1073,12 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
         let opts = RegionOptions::default();
         let region = |plane: Plane| {
             timed(
-                || format!("pid_region({}, {plane:?}, N = {n:?})", p_desc(&c.num, &c.den, c.tau)),
+                || {
+                    format!(
+                        "pid_region({}, {plane:?}, N = {n:?})",
+                        p_desc(&c.num, &c.den, c.tau)
+                    )
+                },
                 || pid_region(&lp, plane, &opts),
             )
         };
@@ -1059,14 +1086,25 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
         let pi = match region(Plane::KpKi { kd: 0.0 }) {
             Ok(s) => s,
             Err(e) => {
-                return tally(t, "pid_planes", "plane_count", seed, i, &c, f64::NAN, lib_error(&e));
+                return tally(
+                    t,
+                    "pid_planes",
+                    "plane_count",
+                    seed,
+                    i,
+                    &c,
+                    f64::NAN,
+                    lib_error(&e),
+                );
             }
         };
         let kp0 = pi
             .regions
             .iter()
             .find(|g| g.stable)
-            .map_or(pid_scale(&c) * uniform(r, 0.3, 2.0), |g| sig(g.sample[0], 4));
+            .map_or(pid_scale(&c) * uniform(r, 0.3, 2.0), |g| {
+                sig(g.sample[0], 4)
+            });
         if n.is_some() && kp0 <= 0.0 {
             t.bounded += 1;
             return;
@@ -1074,7 +1112,16 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
         let a = match region(Plane::KiKd { kp: kp0 }) {
             Ok(s) => s,
             Err(e) => {
-                return tally(t, "pid_planes", "plane_count", seed, i, &c, kp0, lib_error(&e));
+                return tally(
+                    t,
+                    "pid_planes",
+                    "plane_count",
+                    seed,
+                    i,
+                    &c,
+                    kp0,
+                    lib_error(&e),
+                );
             }
         };
         let kd0 = a
@@ -1085,7 +1132,16 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
         let b = match region(Plane::KpKi { kd: kd0 }) {
             Ok(s) => s,
             Err(e) => {
-                return tally(t, "pid_planes", "plane_count", seed, i, &c, kd0, lib_error(&e));
+                return tally(
+                    t,
+                    "pid_planes",
+                    "plane_count",
+                    seed,
+                    i,
+                    &c,
+                    kd0,
+                    lib_error(&e),
+                );
             }
         };
         let mut cc = c.clone();
@@ -1107,7 +1163,10 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
             }
         }
         // The common line kp = kp₀, kd = kd₀: ki in both windows.
-        let (lo, hi) = (a.window.x.0.max(b.window.y.0), a.window.x.1.min(b.window.y.1));
+        let (lo, hi) = (
+            a.window.x.0.max(b.window.y.0),
+            a.window.x.1.min(b.window.y.1),
+        );
         let on_b = (b.window.x.0..=b.window.x.1).contains(&kp0);
         let on_a = (a.window.y.0..=a.window.y.1).contains(&kd0);
         if lo < hi && on_a && on_b {
@@ -1140,9 +1199,11 @@ fn pid_planes(seed: u64, cases: u64) -> Tally {
 
 /// The CLI binary (`DELAYSTAB_BIN`, else target/release/delaystab of this workspace).
 fn cli_bin() -> Option<std::path::PathBuf> {
-    let p = std::env::var("DELAYSTAB_BIN").map(std::path::PathBuf::from).unwrap_or_else(|_| {
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/delaystab")
-    });
+    let p = std::env::var("DELAYSTAB_BIN")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|_| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/delaystab")
+        });
     p.exists().then_some(p)
 }
 
@@ -1224,7 +1285,10 @@ fn cli_agree(what: &str, line: Option<&str>, xs: &[f64]) -> Outcome {
         if !printed_as(x, &nums) {
             return Outcome::Fail {
                 expected: format!("{what}: JSON {x:e} printed in {line:?}"),
-                got: format!("printed numbers {:?}", nums.iter().map(|n| n.0).collect::<Vec<_>>()),
+                got: format!(
+                    "printed numbers {:?}",
+                    nums.iter().map(|n| n.0).collect::<Vec<_>>()
+                ),
             };
         }
     }
@@ -1276,13 +1340,16 @@ fn cli(seed: u64, cases: u64) -> Tally {
             .skip_while(|l| !l.starts_with("Exact stabilising gain set"))
             .collect::<Vec<_>>()
             .join("\n");
-        let ivs = j["stabilizing_gains"].as_array().cloned().unwrap_or_default();
+        let ivs = j["stabilizing_gains"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
         for iv in &ivs {
             let (lo, hi) = (jf(&iv["lo"]), jf(&iv["hi"]));
-            let line = section
-                .lines()
-                .skip(1)
-                .find(|l| l.contains(" k ") && printed_as(if lo.is_finite() { lo } else { hi }, &printed_numbers(l)));
+            let line = section.lines().skip(1).find(|l| {
+                l.contains(" k ")
+                    && printed_as(if lo.is_finite() { lo } else { hi }, &printed_numbers(l))
+            });
             let o = cli_agree("analyze interval", line, &[lo, hi]);
             tally(t, fam, "cli_analyze", seed, i, &c, lo, o);
         }
@@ -1360,7 +1427,11 @@ fn cli(seed: u64, cases: u64) -> Tally {
                         .iter()
                         .zip(&rows)
                         .map(|(x, l)| {
-                            cli_agree("roots row", Some(l), &[jf(&x["value"]["re"]), jf(&x["value"]["im"])])
+                            cli_agree(
+                                "roots row",
+                                Some(l),
+                                &[jf(&x["value"]["re"]), jf(&x["value"]["im"])],
+                            )
                         })
                         .find(|o| !matches!(o, Outcome::Pass))
                         .unwrap_or(Outcome::Pass)
@@ -1397,7 +1468,10 @@ fn cli(seed: u64, cases: u64) -> Tally {
             } else {
                 Outcome::Fail {
                     expected: format!("exit 2, empty stdout for {args:?}"),
-                    got: format!("exit {code}, stdout {:?}", out.chars().take(120).collect::<String>()),
+                    got: format!(
+                        "exit {code}, stdout {:?}",
+                        out.chars().take(120).collect::<String>()
+                    ),
                 }
             };
             tally(t, fam, "cli_bad_input", seed, i, &c, f64::NAN, o);
