@@ -267,7 +267,10 @@ fn paper_loop_tends_to_delay_free_matrix_exponential() {
                 "τ = {tau:e}, t = {t}: {yt} vs {y} (bound {bound:e})"
             );
         }
-        assert!(times.contains(&T_JUMP), "τ = {tau:e}: no step ends at the input step");
+        assert!(
+            times.contains(&T_JUMP),
+            "τ = {tau:e}: no step ends at the input step"
+        );
         assert!(
             steps <= 10 * ode_steps,
             "τ = {tau:e}: {steps} steps, delay-free {ode_steps}"

@@ -115,5 +115,9 @@ fn delay_free_double_root_is_counted_twice() {
     let r = lp.spectrum().unwrap();
     let total: usize = r.roots.iter().map(|c| c.multiplicity).sum();
     assert_eq!(total, 2);
-    assert!((r.spectral_abscissa + 1.0).abs() < 1e-6, "{}", r.spectral_abscissa);
+    assert!(
+        (r.spectral_abscissa + 1.0).abs() < 1e-6,
+        "{}",
+        r.spectral_abscissa
+    );
 }

@@ -243,14 +243,7 @@ const RESIDUAL_OK: f64 = tol::ROOT_RESIDUAL;
 /// assert!((r.roots[0].s.im - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
 /// ```
 pub fn rightmost_roots(eq: &DelayEquation, opts: &RootsOptions) -> Result<RightmostRoots> {
-    let f = DetFn::new(eq);
-    solve(
-        eq,
-        &f,
-        |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)),
-        opts,
-        false,
-    )
+    general_roots(eq, opts, false)
 }
 
 /// [`rightmost_roots`] that settles for fewer roots than `opts.count` when the discretisation
@@ -275,14 +268,14 @@ pub fn rightmost_roots_available(
     eq: &DelayEquation,
     opts: &RootsOptions,
 ) -> Result<RightmostRoots> {
+    general_roots(eq, opts, true)
+}
+
+/// The general path: Newton on `det Δ`, the σ-balanced modulus bound.
+fn general_roots(eq: &DelayEquation, opts: &RootsOptions, partial: bool) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
-    solve(
-        eq,
-        &f,
-        |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma)),
-        opts,
-        true,
-    )
+    let bound = |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma));
+    solve(eq, &f, bound, opts, partial)
 }
 
 /// Roots of the scalar quasi-polynomial `D(s) + k N(s) e^(−τs)` of the static loop
