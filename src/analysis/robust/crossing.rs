@@ -338,6 +338,21 @@ fn stable_runs(
     cell_boundary: &[Option<Boundary>],
     cell_undecided: &[bool],
 ) -> Vec<RobustInterval> {
+    // Ends the open run at its last decided stable point (an undecided point or cell follows).
+    fn cut(
+        start: &mut Option<(f64, Option<f64>)>,
+        last_stable: Option<f64>,
+        intervals: &mut Vec<RobustInterval>,
+    ) {
+        if let (Some((lo, lo_omega)), Some(hi)) = (start.take(), last_stable) {
+            intervals.push(RobustInterval {
+                lo,
+                hi: Some(hi),
+                lo_omega,
+                hi_omega: None,
+            });
+        }
+    }
     let mut intervals = Vec::new();
     // The open stable run: its start and the crossing frequency there (None: range start or
     // after an undecided point).
@@ -347,14 +362,7 @@ fn stable_runs(
     for i in 0..points {
         match pts[i] {
             None => {
-                if let (Some((lo, lo_omega)), Some(hi)) = (start.take(), last_stable) {
-                    intervals.push(RobustInterval {
-                        lo,
-                        hi: Some(hi),
-                        lo_omega,
-                        hi_omega: None,
-                    });
-                }
+                cut(&mut start, last_stable, &mut intervals);
                 last_stable = None;
             }
             Some((p, sigma)) => {
@@ -370,14 +378,7 @@ fn stable_runs(
             break;
         }
         if cell_undecided[i] {
-            if let (Some((lo, lo_omega)), Some(hi)) = (start.take(), last_stable) {
-                intervals.push(RobustInterval {
-                    lo,
-                    hi: Some(hi),
-                    lo_omega,
-                    hi_omega: None,
-                });
-            }
+            cut(&mut start, last_stable, &mut intervals);
             // The next grid point, if stable, starts a run without a crossing.
             if let Some((p, sigma)) = pts[i + 1]
                 && sigma < 0.0
