@@ -464,12 +464,46 @@ pub fn eigenvalues(a: &Mat<f64>) -> Result<Vec<Complex64>> {
     Ok(v)
 }
 
-/// Characteristic polynomial `det(sI − A)` from the eigenvalues of `A` (monic).
+/// Characteristic polynomial `det(sI − A)` (monic): La Budde's recurrence on `A` or `Aᵀ` when
+/// one of them is already upper Hessenberg (every canonical form, so their coefficients come
+/// back exactly — a pole at 0 stays at 0), else after a Hessenberg reduction
+/// ([`crate::num::eig::hessenberg_char_poly`]). Not from the eigenvalues: a multiple
+/// eigenvalue is computed only to `ε^(1/m)`, which splits a double pole at 0 into `±√ε`.
 ///
 /// # Errors
-/// [`Error::NoConvergence`] if the eigenvalue solver fails.
+/// [`Error::InvalidParameter`] (`A`) for a non-finite or non-square matrix.
 pub fn char_poly(a: &Mat<f64>) -> Result<Poly> {
-    Ok(Poly::from_roots(&eigenvalues(a)?))
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(Error::invalid(
+            "A",
+            format!("{n} × {} is not square", a.ncols()),
+        ));
+    }
+    let below = |t: bool| {
+        (0..n)
+            .flat_map(|i| (0..i.saturating_sub(1)).map(move |j| (i, j)))
+            .filter(|&(i, j)| {
+                if t {
+                    a[(j, i)] != 0.0
+                } else {
+                    a[(i, j)] != 0.0
+                }
+            })
+            .count()
+    };
+    let transpose = below(true) < below(false);
+    let mut h: Vec<f64> = (0..n * n)
+        .map(|k| {
+            let (i, j) = (k / n, k % n);
+            if transpose { a[(j, i)] } else { a[(i, j)] }
+        })
+        .collect();
+    if h.iter().any(|x| !x.is_finite()) {
+        return Err(Error::invalid("A", "has a non-finite entry"));
+    }
+    crate::num::eig::hessenberg(&mut h, n);
+    Ok(Poly::new(crate::num::eig::hessenberg_char_poly(&h, n)))
 }
 
 /// `A x` for a dense matrix and a vector.
@@ -532,6 +566,54 @@ mod tests {
         for r in Realization::ALL {
             let ss = StateSpace::from_plant(&p, r).unwrap();
             assert!((ss.transfer_at(s).unwrap() - want).norm() < 1e-14, "{r}");
+        }
+    }
+
+    /// Source: the realisations are built from the coefficients, so the round trip is exact
+    /// in exact arithmetic; a double pole at 0 must stay at 0 (an eigenvalue route splits it
+    /// into ±1.5e-8 and the plant becomes unstable).
+    #[test]
+    fn canonical_forms_round_trip_exactly() {
+        let num = vec![0.548];
+        let den = vec![0.0, 0.0, 1.5650009999999996, -0.09815346, 1.0];
+        let p = Plant::new(Poly::new(num.clone()), Poly::new(den.clone()), 0.1).unwrap();
+        for r in [
+            Realization::Controllable,
+            Realization::Observable,
+            Realization::MatlabTf2ss,
+        ] {
+            let back = StateSpace::from_plant(&p, r)
+                .unwrap()
+                .to_plant(0.1)
+                .unwrap();
+            assert_eq!(back.den().coeffs(), &den[..], "{r}");
+            let lead = back.num().coeffs()[0];
+            assert!((lead - 0.548).abs() <= 4.0 * f64::EPSILON, "{r}: {lead}");
+        }
+    }
+
+    /// Source: a second algorithm — `det(sI − A)` at 12 points by LU (`lu`), against the
+    /// polynomial from La Budde's recurrence, for seeded dense random matrices n = 1…8.
+    #[test]
+    fn char_poly_matches_determinants() {
+        let mut r = crate::num::rng::SplitMix64::new(7);
+        for n in 1..=8 {
+            let a = Mat::<f64>::from_fn(n, n, |_, _| 2.0 * r.next_f64() - 1.0);
+            let p = char_poly(&a).unwrap();
+            for k in 0..12 {
+                let s = Complex64::from_polar(0.5 + 0.25 * k as f64, 0.7 * k as f64);
+                let m = cmat(n, |i, j| {
+                    let d = if i == j { s } else { Complex64::new(0.0, 0.0) };
+                    d - a[(i, j)]
+                });
+                let det = lu(n, m).map(|f| f.det()).unwrap();
+                let got = p.eval_c(s);
+                assert!(
+                    (got - det).norm()
+                        <= 1e-12 * (1.0 + det.norm()) * (1.0 + s.norm()).powi(n as i32),
+                    "n = {n}, s = {s}: {got} vs {det}"
+                );
+            }
         }
     }
 }

@@ -8,25 +8,11 @@
 
 use num_complex::Complex64;
 
-/// Eigenvalues of a small real matrix (row-major `a`, n × n): reduction to Hessenberg form by
-/// stabilised elementary similarity transformations, then the Francis double-shift QR
-/// iteration (`elmhes` + `hqr` of Wilkinson & Reinsch, *Handbook for Automatic Computation
-/// II*, 1971; as in Press et al., *Numerical Recipes*, 3rd ed., §11.6). `None` when the QR
-/// iteration does not converge (the caller then uses a general solver).
-///
-/// # Example
-/// ```
-/// use delaystab::num::eig::small_eigenvalues;
-/// let mut ev = small_eigenvalues(vec![0.0, 1.0, -2.0, -3.0], 2).unwrap(); // s² + 3s + 2
-/// ev.sort_by(|a, b| a.re.total_cmp(&b.re));
-/// assert!((ev[0].re + 2.0).abs() < 1e-14 && (ev[1].re + 1.0).abs() < 1e-14);
-/// ```
-///
-/// ## References
-/// Wilkinson & Reinsch (1971); Press et al. (2007), §11.6.
-pub fn small_eigenvalues(mut a: Vec<f64>, n: usize) -> Option<Vec<Complex64>> {
+/// Reduces a real matrix (row-major, n × n) to upper Hessenberg form in place by stabilised
+/// elementary similarity transformations (`elmhes` of Wilkinson & Reinsch, 1971); entries
+/// below the subdiagonal are set to 0. An upper Hessenberg input is left unchanged.
+pub fn hessenberg(a: &mut [f64], n: usize) {
     let idx = |i: usize, j: usize| i * n + j;
-    // elmhes
     for m in 1..n.saturating_sub(1) {
         let mut x = 0.0f64;
         let mut i = m;
@@ -65,6 +51,70 @@ pub fn small_eigenvalues(mut a: Vec<f64>, n: usize) -> Option<Vec<Complex64>> {
             a[idx(i, j)] = 0.0;
         }
     }
+}
+
+/// The characteristic polynomial `det(sI − H)` of an upper Hessenberg matrix (row-major,
+/// n × n; entries below the subdiagonal are ignored), ascending and monic, by La Budde's
+/// recurrence on the leading principal submatrices:
+/// `p_i = (s − h_ii)p_{i−1} − Σ_{m=1}^{i−1} (h_{i,i−1}⋯h_{i−m+1,i−m}) h_{i−m,i} p_{i−m−1}`.
+/// Companion forms come out exactly (their products are of ones).
+///
+/// # Example
+/// ```
+/// use delaystab::num::eig::hessenberg_char_poly;
+/// // Observable companion form of s³ + 2s² + 0s + 0 (a double pole at 0).
+/// let h = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -2.0];
+/// assert_eq!(hessenberg_char_poly(&h, 3), vec![0.0, 0.0, 2.0, 1.0]);
+/// ```
+///
+/// ## References
+/// R. Rehman, I. C. F. Ipsen, *La Budde's method for computing characteristic polynomials*,
+/// arXiv:1104.3769 (2011).
+pub fn hessenberg_char_poly(h: &[f64], n: usize) -> Vec<f64> {
+    let at = |i: usize, j: usize| h[i * n + j];
+    // p[i]: ascending coefficients of det(sI − H[..i, ..i]).
+    let mut p: Vec<Vec<f64>> = vec![vec![1.0]];
+    for i in 0..n {
+        let prev = &p[i];
+        let mut next = vec![0.0; i + 2];
+        for (d, c) in prev.iter().enumerate() {
+            next[d + 1] += c;
+            next[d] -= at(i, i) * c;
+        }
+        let mut beta = 1.0;
+        for m in 1..=i {
+            beta *= at(i - m + 1, i - m);
+            let w = beta * at(i - m, i);
+            if w != 0.0 {
+                for (d, c) in p[i - m].iter().enumerate() {
+                    next[d] -= w * c;
+                }
+            }
+        }
+        p.push(next);
+    }
+    p.pop().unwrap_or_else(|| vec![1.0])
+}
+
+/// Eigenvalues of a small real matrix (row-major `a`, n × n): reduction to Hessenberg form by
+/// stabilised elementary similarity transformations, then the Francis double-shift QR
+/// iteration (`elmhes` + `hqr` of Wilkinson & Reinsch, *Handbook for Automatic Computation
+/// II*, 1971; as in Press et al., *Numerical Recipes*, 3rd ed., §11.6). `None` when the QR
+/// iteration does not converge (the caller then uses a general solver).
+///
+/// # Example
+/// ```
+/// use delaystab::num::eig::small_eigenvalues;
+/// let mut ev = small_eigenvalues(vec![0.0, 1.0, -2.0, -3.0], 2).unwrap(); // s² + 3s + 2
+/// ev.sort_by(|a, b| a.re.total_cmp(&b.re));
+/// assert!((ev[0].re + 2.0).abs() < 1e-14 && (ev[1].re + 1.0).abs() < 1e-14);
+/// ```
+///
+/// ## References
+/// Wilkinson & Reinsch (1971); Press et al. (2007), §11.6.
+pub fn small_eigenvalues(mut a: Vec<f64>, n: usize) -> Option<Vec<Complex64>> {
+    let idx = |i: usize, j: usize| i * n + j;
+    hessenberg(&mut a, n);
     // hqr
     let mut wr = vec![Complex64::new(0.0, 0.0); n];
     let eps = f64::EPSILON;

@@ -52,6 +52,10 @@ pub const ALL: &[Family] = &[
         name: "cli",
         run: cli,
     },
+    Family {
+        name: "predictor",
+        run: crate::predictor::predictor,
+    },
 ];
 
 /// The result of one check.
@@ -93,7 +97,7 @@ pub fn oracle_verdict(num: &[f64], den: &[f64], tau: f64, k: f64) -> Verdict {
     }
 }
 
-fn describe(v: Verdict) -> String {
+pub(crate) fn describe(v: Verdict) -> String {
     match v {
         Verdict::Stable => "stable (0 roots in Re s > 0)".into(),
         Verdict::Unstable(n) => format!("unstable ({n} roots in Re s > 0)"),
@@ -101,7 +105,7 @@ fn describe(v: Verdict) -> String {
     }
 }
 
-fn lib_error(e: &delaystab::Error) -> Outcome {
+pub(crate) fn lib_error(e: &delaystab::Error) -> Outcome {
     if e.is_input_error() {
         Outcome::Refused
     } else {
@@ -259,7 +263,7 @@ fn probe_gains(sets: &[&GainSet], scale: f64) -> Vec<f64> {
     ks
 }
 
-fn tally(
+pub(crate) fn tally(
     t: &mut Tally,
     fam: &'static str,
     check: &'static str,
@@ -310,7 +314,7 @@ pub fn timed<T>(what: impl FnOnce() -> String, f: impl FnOnce() -> T) -> T {
     out
 }
 
-fn par_cases(
+pub(crate) fn par_cases(
     seed: u64,
     cases: u64,
     salt: u64,
@@ -778,7 +782,7 @@ fn scaling(seed: u64, cases: u64) -> Tally {
 }
 
 /// Rounded to `d` significant digits.
-fn sig(x: f64, d: i32) -> f64 {
+pub(crate) fn sig(x: f64, d: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -791,7 +795,7 @@ fn sig(x: f64, d: i32) -> f64 {
 pub fn shrink(f: &Failure) -> Failure {
     let mut best = f.clone();
     // The PID and CLI checks carry their gains in the case text: reported as found.
-    if f.family == "pid" || f.family == "pid_planes" || f.family == "cli" {
+    if matches!(f.family, "pid" | "pid_planes" | "cli" | "predictor") {
         return best;
     }
     let fails = |tau: f64, k: f64| {

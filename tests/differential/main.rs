@@ -13,6 +13,7 @@
 mod families;
 mod generate;
 mod oracle;
+mod predictor;
 mod regressions;
 
 use std::fmt::Write as _;

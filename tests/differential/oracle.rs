@@ -89,7 +89,8 @@ fn horner(c: &[f64], s: Complex64) -> Complex64 {
 /// A radius beyond which `|P(s)| > |Q(s)|` everywhere in Re s ≥ 0 (so no root of
 /// `P + Q e^(−τs)` there, as `|e^(−τs)| ≤ 1`): `|P| ≥ |p_n|R^n − Σ|p_i|R^i` against
 /// `|Q| ≤ Σ|q_i|R^i`; with deg Q < deg P their difference over R^n grows with R, so the first
-/// R where it is positive bounds every root.
+/// R where it is positive bounds every root. For several delayed terms `q` holds the sums of
+/// their coefficients' moduli.
 fn root_radius(p: &[f64], q: &[f64]) -> f64 {
     let n = p.len() - 1;
     let mut r = 1e-3f64;
@@ -187,14 +188,32 @@ pub fn rhp_count(den: &[f64], num: &[f64], k: f64, tau: f64) -> Verdict {
 /// half-disc of [`root_radius`]; by conjugate symmetry its upper half: the axis from jR down
 /// to 0 and the quarter circle from R to jR.
 pub fn rhp_count_qp(p: &[f64], q: &[f64], tau: f64) -> Verdict {
-    let big_r = root_radius(p, q);
+    rhp_count_delays(p, &[(q.to_vec(), tau)])
+}
+
+/// The number of roots of `P(s) + Σ_j Q_j(s) e^(−τ_j s)` (real coefficients, ascending, every
+/// deg Q_j < deg P, τ_j ≥ 0) in Re s > 0, as [`rhp_count_qp`].
+pub fn rhp_count_delays(p: &[f64], terms: &[(Vec<f64>, f64)]) -> Verdict {
+    let width = terms.iter().map(|(q, _)| q.len()).max().unwrap_or(0);
+    let mut q_abs = vec![0.0; width];
+    for (q, _) in terms {
+        for (i, c) in q.iter().enumerate() {
+            q_abs[i] += c.abs();
+        }
+    }
+    let big_r = root_radius(p, &q_abs);
     if !big_r.is_finite() {
         return Verdict::Undecided;
     }
-    let f = |s: Complex64| horner(p, s) + horner(q, s) * (-tau * s).exp();
+    let tau_max = terms.iter().map(|t| t.1).fold(0.0f64, f64::max);
+    let f = |s: Complex64| {
+        terms.iter().fold(horner(p, s), |acc, (q, tau)| {
+            acc + horner(q, s) * (-tau * s).exp()
+        })
+    };
     let n = p.len() - 1;
     let mut budget = 4_000_000usize;
-    let axis_pieces = (128.0 + 16.0 * n as f64 + 8.0 * big_r * tau).min(2e6) as usize;
+    let axis_pieces = (128.0 + 16.0 * n as f64 + 8.0 * big_r * tau_max).min(2e6) as usize;
     // ω = R(1 − t)³: pieces dense near ω = 0, where the roots of the plant's scale sit (R
     // can be far beyond it, e.g. past a fast derivative-filter pole).
     let axis = |t: f64| Complex64::new(0.0, big_r * (1.0 - t).powi(3));
