@@ -56,6 +56,14 @@ pub const ALL: &[Family] = &[
         name: "predictor",
         run: crate::predictor::predictor,
     },
+    Family {
+        name: "sweep",
+        run: crate::sweep::sweep_family,
+    },
+    Family {
+        name: "robust",
+        run: crate::robust::robust_family,
+    },
 ];
 
 /// The result of one check.
@@ -794,8 +802,11 @@ pub(crate) fn sig(x: f64, d: i32) -> f64 {
 /// The simplest delay, then gain, that still fail the same check (a few tries each).
 pub fn shrink(f: &Failure) -> Failure {
     let mut best = f.clone();
-    // The PID and CLI checks carry their gains in the case text: reported as found.
-    if matches!(f.family, "pid" | "pid_planes" | "cli" | "predictor") {
+    // Checks whose controller lives in the case text: reported as found.
+    if matches!(
+        f.family,
+        "pid" | "pid_planes" | "cli" | "predictor" | "sweep" | "robust"
+    ) {
         return best;
     }
     let fails = |tau: f64, k: f64| {

@@ -15,6 +15,8 @@ mod generate;
 mod oracle;
 mod predictor;
 mod regressions;
+mod robust;
+mod sweep;
 
 use std::fmt::Write as _;
 

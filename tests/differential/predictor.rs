@@ -61,7 +61,7 @@ fn placed_poles(r: &mut SplitMix64, n: usize, rho: f64) -> (Vec<Complex64>, Vec<
 }
 
 /// The oracle: roots of χ in Re s > 0 (see the module docs).
-fn oracle_count(
+pub(crate) fn oracle_count(
     model: (&[f64], &[f64]),
     true_plant: (&[f64], &[f64]),
     pc: &[f64],
