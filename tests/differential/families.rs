@@ -64,6 +64,10 @@ pub const ALL: &[Family] = &[
         name: "robust",
         run: crate::robust::robust_family,
     },
+    Family {
+        name: "region",
+        run: crate::region::region_family,
+    },
 ];
 
 /// The result of one check.
@@ -805,7 +809,7 @@ pub fn shrink(f: &Failure) -> Failure {
     // Checks whose controller lives in the case text: reported as found.
     if matches!(
         f.family,
-        "pid" | "pid_planes" | "cli" | "predictor" | "sweep" | "robust"
+        "pid" | "pid_planes" | "cli" | "predictor" | "sweep" | "robust" | "region"
     ) {
         return best;
     }

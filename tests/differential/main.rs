@@ -14,6 +14,7 @@ mod families;
 mod generate;
 mod oracle;
 mod predictor;
+mod region;
 mod regressions;
 mod robust;
 mod sweep;
