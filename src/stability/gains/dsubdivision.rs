@@ -156,6 +156,61 @@ pub(super) fn crossing_direction(
     Some(if dsdk.re > 0.0 { (0, mult) } else { (mult, 0) })
 }
 
+/// A pole of multiplicity `m ≥ 2` at the origin (`D = sᵐD₁`, the trailing coefficients of D
+/// exactly zero, `D₁(0) ≠ 0`): the RHP counts before/after k = 0 of the cluster of m roots leaving `s = 0`
+/// as k passes 0, or `None` when D has no such pole (or the computed poles disagree).
+///
+/// Near `k = 0` the roots solve `sᵐ = −k·a(s)`, `a = N e^(−τs)/D₁ = a₀ + a₁s + …` real on the
+/// real axis, so `s ≈ z₀ + δ`: `z₀` the m-th roots of `−k a₀` (angles `π q/m`, `q = c + 2j`,
+/// `c = 0` for `−k a₀ > 0`, else 1), in the RHP iff `|angle| < π/2` (integer test, exact).
+/// A tangent root (`angle = ±π/2`, m even) is decided by the next term
+/// `δ = −k a₁ z₀^(2−m)/m` (real there: `Re δ = −k a₁ |z₀|^(2−m) (−1)^t/m`, `t = q(2−m)/m`).
+/// `a₀ = 0` or a tangent root with `a₁ ≈ 0` is degenerate (`Some(None)`).
+fn origin_cluster(
+    plant: &Plant,
+    poles: &[Complex64],
+    axis_tol: f64,
+) -> Option<Option<(i64, i64)>> {
+    let d = plant.den().coeffs();
+    let m = d.iter().take_while(|&&c| c == 0.0).count();
+    if m < 2 || poles.iter().filter(|p| p.norm() <= axis_tol).count() != m {
+        return None;
+    }
+    let (n, tau) = (plant.num(), plant.delay());
+    let (d1_0, d1_1) = (plant.den().coeff(m), plant.den().coeff(m + 1));
+    let (n0, n1) = (n.coeff(0), n.coeff(1));
+    let a0 = n0 / d1_0;
+    let a1 = (n1 - tau * n0) / d1_0 - n0 * d1_1 / (d1_0 * d1_0);
+    let scale = (n1.abs() + tau * n0.abs()) / d1_0.abs() + (n0 * d1_1 / (d1_0 * d1_0)).abs();
+    if a0 == 0.0 || !a0.is_finite() || !a1.is_finite() {
+        return Some(None);
+    }
+    let mi = m as i64;
+    // RHP roots of the cluster for k of sign `ks`.
+    let rhp = |ks: f64| -> Option<i64> {
+        let c = if -ks * a0 > 0.0 { 0 } else { 1 };
+        let mut count = 0;
+        for j in 0..mi {
+            let q = (c + 2 * j) % (2 * mi);
+            if 2 * q < mi || 2 * q > 3 * mi {
+                count += 1;
+            } else if 2 * q == mi || 2 * q == 3 * mi {
+                if a1.abs() <= 1e-9 * scale {
+                    return None;
+                }
+                // t = q(2 − m)/m with 2q ∈ {m, 3m}: t = (2 − m)/2 or 3(2 − m)/2.
+                let t = (2 * q / mi) * (2 - mi) / 2;
+                let sign = if t.rem_euclid(2) == 0 { 1.0 } else { -1.0 };
+                if -ks * a1 * sign > 0.0 {
+                    count += 1;
+                }
+            }
+        }
+        Some(count)
+    };
+    Some(rhp(-1.0).zip(rhp(1.0)))
+}
+
 pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     let n = plant.order();
     if n == 0 {
@@ -226,11 +281,20 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     };
 
     let mut roots: Vec<CrossRoot> = Vec::new();
-    // k = 0: open-loop poles on the axis (one root each, conjugates separately for ω ≠ 0).
-    for p in poles
-        .iter()
-        .filter(|p| p.re.abs() <= axis_tol && p.im >= 0.0)
-    {
+    // k = 0: a multiple pole at the origin (D = sᵐD₁, m ≥ 2) is one cluster of m roots, its
+    // directions from the Puiseux expansion; other axis poles one root each (conjugates
+    // together for ω ≠ 0).
+    let origin = origin_cluster(plant, &poles, axis_tol);
+    if let Some(ba) = origin {
+        roots.push(CrossRoot {
+            omega: 0.0,
+            gain: 0.0,
+            before_after: ba,
+        });
+    }
+    for p in poles.iter().filter(|p| {
+        p.re.abs() <= axis_tol && p.im >= 0.0 && !(origin.is_some() && p.norm() <= axis_tol)
+    }) {
         let mult = if p.im > axis_tol { 2 } else { 1 };
         let s0 = Complex64::new(0.0, p.im);
         roots.push(CrossRoot {
