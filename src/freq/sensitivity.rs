@@ -42,7 +42,9 @@
 
 use crate::error::{Error, Result};
 use crate::lti::Plant;
+use crate::lti::phase::PlantPhase;
 use num_complex::Complex64;
+use std::f64::consts::PI;
 use std::collections::BinaryHeap;
 
 /// Relative tolerance of the certificate: the search stops when every bound is below
@@ -193,6 +195,8 @@ struct Factors {
     zeros: Vec<Complex64>,
     poles: Vec<Complex64>,
     tau: f64,
+    /// The loop phase's off-axis roots, for `sup |d arg L/dω|` (axis roots: Re q = 0 exactly).
+    phase: PlantPhase,
     evals: usize,
 }
 
@@ -229,15 +233,85 @@ impl Ord for Pending {
 
 impl Factors {
     fn new(plant: &Plant, k: f64) -> Result<Factors> {
+        let (zeros, poles) = (plant.zeros()?, plant.poles()?);
+        let phase = PlantPhase::from_roots(&poles, &zeros, false, plant.delay(), 0.0);
         Ok(Factors {
             plant: plant.clone(),
             k,
             kc: (k * plant.num().leading()).abs(),
-            zeros: plant.zeros()?,
-            poles: plant.poles()?,
+            zeros,
+            poles,
             tau: plant.delay(),
+            phase,
             evals: 0,
         })
+    }
+
+    /// `[min, max]` of `cos arg L(jω)` on `[a, b]`: the phase lies within `θ'·(ω − ω_end)` of
+    /// each finite nonzero end value (`θ' = sup |d arg L/dω|`, [`PlantPhase::derivative_bounds`]),
+    /// the two ends' phases tied by the principal difference when `θ'·(b − a) < π`. An axis
+    /// root inside `(a, b)` (a phase jump of π) gives `[−1, 1]`.
+    fn cos_range(&self, a: &Sample, b: &Sample) -> (f64, f64) {
+        let (wa, wb) = (a.w, b.w);
+        let none = (-1.0, 1.0);
+        if self.phase.axis.iter().any(|&(q, _)| q > wa && q < wb) {
+            return none;
+        }
+        let l1 = self.phase.derivative_bounds(wa, wb).0;
+        let w = wb - wa;
+        let ok = |z: Complex64| z.re.is_finite() && z.im.is_finite() && z.norm() > 0.0;
+        let (lo, hi) = match (ok(a.l), ok(b.l)) {
+            (true, true) if l1 * w < PI => {
+                let pa = a.l.arg();
+                let mut dp = b.l.arg() - pa;
+                dp -= 2.0 * PI * (dp / (2.0 * PI)).round();
+                let pb = pa + dp;
+                (0.5 * (pa + pb - l1 * w), 0.5 * (pa + pb + l1 * w))
+            }
+            (true, _) => (a.l.arg() - l1 * w, a.l.arg() + l1 * w),
+            (_, true) => (b.l.arg() - l1 * w, b.l.arg() + l1 * w),
+            _ => return none,
+        };
+        if !(hi - lo < 2.0 * PI) {
+            return none;
+        }
+        // Extremes of cos on [lo, hi]: the ends, or a multiple of π inside.
+        let (ca, cb) = (lo.cos(), hi.cos());
+        let mut cmin = ca.min(cb);
+        let mut cmax = ca.max(cb);
+        if (hi / (2.0 * PI)).floor() >= (lo / (2.0 * PI)).ceil() {
+            cmax = 1.0;
+        }
+        if ((hi - PI) / (2.0 * PI)).floor() >= ((lo - PI) / (2.0 * PI)).ceil() {
+            cmin = -1.0;
+        }
+        (cmin, cmax)
+    }
+
+    /// Upper bound of `|1 − L|/|1 + L|` on `[a, b]` from the box `|L| ∈ [l_min, l_max]`,
+    /// `cos arg L ∈ [c_min, c_max]`: with `x = 2|L|/(1 + |L|²)` and `y = x·cos arg L`,
+    /// `(|1 − L|/|1 + L|)² = (1 − y)/(1 + y)`, decreasing in y; `x` rises to 1 at `|L| = 1` and
+    /// falls beyond. Tight where `|L|` is far from 1 and the loop's phase is slow (small loop
+    /// gains), where the Lipschitz bound on `|1 ± L|` separately is not.
+    fn disk_box(&self, a: &Sample, b: &Sample, lmin: f64, lmax: f64) -> f64 {
+        let (cmin, _) = self.cos_range(a, b);
+        let x = |r: f64| {
+            if r.is_infinite() {
+                0.0
+            } else if r > 1.0 {
+                2.0 / (r + 1.0 / r)
+            } else {
+                2.0 * r / (1.0 + r * r)
+            }
+        };
+        let (xa, xb) = (x(lmin), x(lmax));
+        let ymin = if cmin < 0.0 {
+            let xmax = if lmin <= 1.0 && lmax >= 1.0 { 1.0 } else { xa.max(xb) };
+            xmax * cmin
+        } else {
+            xa.min(xb) * cmin
+        };
+        div(1.0 - ymin, 1.0 + ymin).sqrt()
     }
 
     fn sample(&mut self, w: f64) -> Sample {
@@ -330,7 +404,9 @@ impl Factors {
         match obj {
             Objective::S => div(1.0, lb1p),
             Objective::T => div(lmax, lb1p).min(div(1.0, lbinv)),
-            Objective::Disk => div(ub1m, lb1p).min(div(ub1m_inv, lbinv)),
+            Objective::Disk => div(ub1m, lb1p)
+                .min(div(ub1m_inv, lbinv))
+                .min(self.disk_box(a, b, lmin, lmax)),
         }
     }
 
