@@ -15,8 +15,11 @@
 //! crossing by the crossing direction: at a simple root `s₀ = jω`,
 //! `ds/dk = −N e^(−τs₀) / ∂F/∂s`, and the count changes by `+1` (ω = 0) or `+2` (ω > 0) per
 //! root with `Re ds/dk > 0` as `k` increases. Axis poles at `k = 0` are treated the same way,
-//! so `k = 0` is then itself a boundary. Degenerate crossings (double roots, `Re ds/dk = 0`)
-//! are not resolved by the derivative: the counts are then taken from the spectral method.
+//! so `k = 0` is then itself a boundary. A pole of multiplicity `m ≥ 2` at the origin
+//! (`D = sᵐD₁`) is one cluster, carried across `k = 0` by its Puiseux expansion
+//! `sᵐ ≈ −k N(0)/D₁(0)` (and the next term for a root leaving along the axis). Other degenerate
+//! crossings (double roots, `Re ds/dk = 0`) are not resolved by the derivative: the counts are
+//! then taken from the spectral method.
 //!
 //! # Finding the crossing frequencies
 //! `G(jω)e^(−jωτ)` is real iff its phase `θ(ω) = arg N(jω) − arg D(jω) − ωτ ∈ πℤ`, the same
