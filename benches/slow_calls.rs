@@ -33,9 +33,21 @@ fn bench(c: &mut Criterion) {
         b.iter(|| stabilizing_gains(black_box(&origin2_large)).unwrap())
     });
     let cases = [
-        ("margins/double_origin_tau_110_k_0.1232", origin2_large.clone(), 0.1232),
-        ("margins/0.6_s_tau_7721_k_1.7e-10", plant(&[0.6], &[0.0, 1.0], 7721.0), 1.667e-10),
-        ("margins/26.66_s_tau_0.0818_k_3.8e-6", plant(&[26.66], &[0.0, 1.0], 0.08181), 3.751e-6),
+        (
+            "margins/double_origin_tau_110_k_0.1232",
+            origin2_large.clone(),
+            0.1232,
+        ),
+        (
+            "margins/0.6_s_tau_7721_k_1.7e-10",
+            plant(&[0.6], &[0.0, 1.0], 7721.0),
+            1.667e-10,
+        ),
+        (
+            "margins/26.66_s_tau_0.0818_k_3.8e-6",
+            plant(&[26.66], &[0.0, 1.0], 0.08181),
+            3.751e-6,
+        ),
         (
             "margins/second_order_tau_1706_k_-2.6e-5",
             plant(&[5.423], &[0.05408, -0.5199, 1.0], 1706.0),

@@ -42,7 +42,11 @@ fn main() {
     }
     cases.push(("margins 0.6/s tau=7721", &p3, Some(1.667e-10)));
     cases.push(("margins 26.66/s tau=0.08181", &p4, Some(3.751e-6)));
-    cases.push(("margins 5.423/(s2-.52s+.054) tau=1706", &p5, Some(-2.608e-5)));
+    cases.push((
+        "margins 5.423/(s2-.52s+.054) tau=1706",
+        &p5,
+        Some(-2.608e-5),
+    ));
     for (i, (name, p, k)) in cases.iter().enumerate() {
         if only.is_some_and(|o| o != i) {
             continue;
@@ -65,10 +69,19 @@ fn main() {
                 let m = margins(p, *k).unwrap();
                 format!(
                     "k {k:e} stable {} gm {:?} dm {:?} ms {:?} mt {:?} disk {:?} pm {:?}",
-                    m.stable, m.gain_margin, m.delay_margin, m.ms, m.mt, m.disk_margin, m.phase_margins
+                    m.stable,
+                    m.gain_margin,
+                    m.delay_margin,
+                    m.ms,
+                    m.mt,
+                    m.disk_margin,
+                    m.phase_margins
                 )
             }
         };
-        println!("[{i}] {name}: {:.3} s\n    {ans}", t.elapsed().as_secs_f64());
+        println!(
+            "[{i}] {name}: {:.3} s\n    {ans}",
+            t.elapsed().as_secs_f64()
+        );
     }
 }

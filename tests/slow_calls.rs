@@ -42,7 +42,7 @@ fn counts_match_argument_principle(
     segs.sort_by(|a, b| a.sample.abs().total_cmp(&b.sample.abs()));
     let mut checked = 0;
     for (i, s) in segs.iter().enumerate() {
-        if i >= near && (i - near) % step != 0 {
+        if i >= near && !(i - near).is_multiple_of(step) {
             continue;
         }
         let want = match rhp_count(den, num, s.sample, tau) {
@@ -53,7 +53,10 @@ fn counts_match_argument_principle(
         assert_eq!(s.rhp_roots, want, "segment {:?}", s.interval);
         checked += 1;
     }
-    assert!(checked >= near.min(segs.len()) / 2, "only {checked} segments decided");
+    assert!(
+        checked >= near.min(segs.len()) / 2,
+        "only {checked} segments decided"
+    );
 }
 
 /// `sup_ω |1 − L|/|1 + L|` of `L = c e^(−jωτ)/(jω)` by a dense log grid refined by golden
@@ -113,7 +116,12 @@ fn integrators_at_tiny_gains_closed_form() {
         // Disk margin: α = 2/sup|1 − L|/|1 + L|, certified below by α_lower_bound.
         let sup = disk_sup_integrator(wc, tau);
         let d = m.disk_margin.unwrap();
-        assert!((d.alpha - 2.0 / sup).abs() <= 1e-6 * d.alpha, "α {} vs {}", d.alpha, 2.0 / sup);
+        assert!(
+            (d.alpha - 2.0 / sup).abs() <= 1e-6 * d.alpha,
+            "α {} vs {}",
+            d.alpha,
+            2.0 / sup
+        );
         assert!(d.alpha_lower_bound <= 2.0 / sup * (1.0 + 1e-12));
         // The certificate is resolved (not cut by the evaluation budget).
         assert!(d.alpha_lower_bound >= d.alpha * (1.0 - 1e-5));
@@ -129,7 +137,10 @@ fn unstable_plant_large_delay_has_no_margins() {
     let (num, den, tau, k) = ([5.423], [0.05408, -0.5199, 1.0], 1706.0, -2.608e-5);
     let m = margins(&plant(&num, &den, tau), k).unwrap();
     assert!(!m.stable && m.delay_margin.is_none() && m.disk_margin.is_none());
-    assert!(matches!(rhp_count(&den, &num, k, tau), Verdict::Unstable(_)));
+    assert!(matches!(
+        rhp_count(&den, &num, k, tau),
+        Verdict::Unstable(_)
+    ));
 }
 
 /// Source: the argument principle (harness oracle) on the segments near k = 0, and
@@ -164,7 +175,10 @@ fn double_pole_at_origin_large_delay() {
     for k in [0.1232, -0.1232, 1.232, -1.232] {
         let m = margins(&p, k).unwrap();
         assert!(!m.stable && m.gain_margin.is_none());
-        assert!(matches!(rhp_count(&den, &num, k, tau), Verdict::Unstable(_)));
+        assert!(matches!(
+            rhp_count(&den, &num, k, tau),
+            Verdict::Unstable(_)
+        ));
     }
 }
 

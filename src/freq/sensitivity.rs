@@ -44,8 +44,8 @@ use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
 use num_complex::Complex64;
-use std::f64::consts::PI;
 use std::collections::BinaryHeap;
+use std::f64::consts::PI;
 
 /// Relative tolerance of the certificate: the search stops when every bound is below
 /// `best·(1 + RTOL)`.
@@ -272,7 +272,8 @@ impl Factors {
             (_, true) => (b.l.arg() - l1 * w, b.l.arg() + l1 * w),
             _ => return none,
         };
-        if !(hi - lo < 2.0 * PI) {
+        // Also rejects NaN.
+        if (hi - lo).partial_cmp(&(2.0 * PI)) != Some(std::cmp::Ordering::Less) {
             return none;
         }
         // Extremes of cos on [lo, hi]: the ends, or a multiple of π inside.
@@ -306,7 +307,11 @@ impl Factors {
         };
         let (xa, xb) = (x(lmin), x(lmax));
         let ymin = if cmin < 0.0 {
-            let xmax = if lmin <= 1.0 && lmax >= 1.0 { 1.0 } else { xa.max(xb) };
+            let xmax = if lmin <= 1.0 && lmax >= 1.0 {
+                1.0
+            } else {
+                xa.max(xb)
+            };
             xmax * cmin
         } else {
             xa.min(xb) * cmin

@@ -166,11 +166,7 @@ pub(super) fn crossing_direction(
 /// A tangent root (`angle = ±π/2`, m even) is decided by the next term
 /// `δ = −k a₁ z₀^(2−m)/m` (real there: `Re δ = −k a₁ |z₀|^(2−m) (−1)^t/m`, `t = q(2−m)/m`).
 /// `a₀ = 0` or a tangent root with `a₁ ≈ 0` is degenerate (`Some(None)`).
-fn origin_cluster(
-    plant: &Plant,
-    poles: &[Complex64],
-    axis_tol: f64,
-) -> Option<Option<(i64, i64)>> {
+fn origin_cluster(plant: &Plant, poles: &[Complex64], axis_tol: f64) -> Option<Option<(i64, i64)>> {
     let d = plant.den().coeffs();
     let m = d.iter().take_while(|&&c| c == 0.0).count();
     if m < 2 || poles.iter().filter(|p| p.norm() <= axis_tol).count() != m {
