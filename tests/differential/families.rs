@@ -492,9 +492,10 @@ fn any_delay(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x03, |i, r, t| {
         let tau_rel = log_uniform(r, -3.0, 3.0);
         let c = generate::plant(r, 6, tau_rel);
-        // CI bound: τρ > 100 costs the library tens of seconds a call (docs/verification.md,
-        // P1); such cases run in the long run (DELAYSTAB_VERIFY_FULL=1) and are counted here.
-        if !full_run() && c.tau * c.rho > 100.0 {
+        // CI bound: at τρ > 1000 each spectral check is an N = 512 eigenproblem (0.1–0.25 s,
+        // several per call); such cases run in the long run (DELAYSTAB_VERIFY_FULL=1) and are
+        // counted here.
+        if !full_run() && c.tau * c.rho > 1000.0 {
             t.bounded += 1;
             return;
         }
@@ -763,12 +764,6 @@ fn scaling(seed: u64, cases: u64) -> Tally {
         };
         let c = generate::plant(r, 5, tau_rel);
         let f = log_uniform(r, -1.0, 1.0);
-        // CI bound: a double pole at 0 costs `stabilizing_gains` 5–15 s a call (P1); such cases
-        // run in the long run (DELAYSTAB_VERIFY_FULL=1) and are counted here.
-        if !full_run() && c.den[0] == 0.0 && c.den[1] == 0.0 {
-            t.bounded += 1;
-            return;
-        }
         tally(
             t,
             "scaling",
