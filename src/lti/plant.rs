@@ -189,6 +189,29 @@ impl Plant {
         self
     }
 
+    /// The loop transfer `C(s)·G(s)·e^(−τs)` of a controller `C = N_c/D_c` in series with the
+    /// plant, as one plant: `N_c·N / (D_c·D)` with the plant's delay, the products taken
+    /// exactly and **nothing cancelled** (a controller zero on a plant pole stays a closed-loop
+    /// mode: the characteristic function `D_c D + N_c N e^(−τs)` keeps every root).
+    ///
+    /// # Errors
+    /// [`Error::NotStrictlyProper`] when `deg N_c + deg N ≥ deg D_c + deg D` (e.g. an ideal
+    /// derivative on a plant of relative degree 1: the loop would be a neutral equation);
+    /// otherwise as [`Plant::new`].
+    ///
+    /// # Example
+    /// ```
+    /// use delaystab::{poly::Poly, lti::Plant};
+    /// // PI 2 + 1/s on 1/(s − 1): L = (2s + 1)/(s(s − 1)).
+    /// let g = Plant::first_order(1.0, 1.0, 0.1)?;
+    /// let l = g.series(&Poly::new(vec![1.0, 2.0]), &Poly::new(vec![0.0, 1.0]))?;
+    /// assert_eq!((l.num().coeffs(), l.den().coeffs()), (&[1.0, 2.0][..], &[0.0, -1.0, 1.0][..]));
+    /// # Ok::<(), delaystab::Error>(())
+    /// ```
+    pub fn series(&self, c_num: &Poly, c_den: &Poly) -> Result<Plant> {
+        Plant::new(c_num * &self.num, c_den * &self.den, self.delay)
+    }
+
     /// The factored form the plant was written in, when known (see [`Plant`]).
     pub fn factored(&self) -> Option<&Factored> {
         self.factored.as_ref()

@@ -109,6 +109,51 @@ const MAX_CONST_EXPONENT: f64 = 10_000.0;
 /// assert!(matches!(e, delaystab::Error::Parse { position: 12, .. }));
 /// ```
 pub fn parse_plant(input: &str) -> Result<Plant> {
+    let v = parse_expression(input)?;
+    let plant = Plant::new(v.num, v.den, v.delay.map_or(0.0, |d| d.tau))?;
+    Ok(plant.with_factored(v.fac))
+}
+
+/// Parses a controller's transfer function `C(s) = N_c(s)/D_c(s)` (the same grammar, no
+/// delay factor, `deg N_c ≤ deg D_c + 1` so that a PD or lead term is accepted; whether the
+/// loop `C·G` is strictly proper is checked where it is built,
+/// [`crate::lti::Plant::series`]). Returns `(N_c, D_c)`, `D_c` monic, nothing cancelled.
+///
+/// # Errors
+/// [`Error::Parse`] as [`parse_plant`], and for a delay factor (pointing at it) or a degree
+/// of `N_c` above `deg D_c + 1`.
+///
+/// # Example
+/// ```
+/// use delaystab::lti::parse::parse_controller;
+/// let (n, d) = parse_controller("2*(s+1)/(0.1*s+1)").unwrap();
+/// assert_eq!((n.coeffs(), d.coeffs()), (&[20.0, 20.0][..], &[10.0, 1.0][..]));
+/// assert!(parse_controller("exp(-s)/(s+1)").is_err());
+/// ```
+pub fn parse_controller(input: &str) -> Result<(crate::poly::Poly, crate::poly::Poly)> {
+    let v = parse_expression(input)?;
+    if let Some(d) = v.delay {
+        return Err(perr(
+            d.pos,
+            "a controller has no delay factor (the loop's delay is the plant's)",
+        ));
+    }
+    if v.num.degree() > v.den.degree() + 1 {
+        return Err(perr(
+            0,
+            format!(
+                "C(s) has numerator degree {} over denominator degree {}: at most one more",
+                v.num.degree(),
+                v.den.degree()
+            ),
+        ));
+    }
+    let lead = v.den.leading();
+    Ok((v.num.scale(1.0 / lead), v.den.scale(1.0 / lead)))
+}
+
+/// The expression's value: `N/D` expanded, its delay and factors.
+fn parse_expression(input: &str) -> Result<value::Value> {
     let toks = lex(input)?;
     if toks.len() == 1 {
         return Err(perr(
@@ -152,8 +197,7 @@ pub fn parse_plant(input: &str) -> Result<Plant> {
             "coefficients overflow: the expanded N(s)/D(s) has non-finite coefficients",
         ));
     }
-    let plant = Plant::new(v.num, v.den, v.delay.map_or(0.0, |d| d.tau))?;
-    Ok(plant.with_factored(v.fac))
+    Ok(v)
 }
 
 /// Parses the command line's first-order form `"ALPHA,A,TAU"`: `α/(s − a)·e^(−τs)`, eq. (5).
