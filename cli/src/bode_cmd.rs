@@ -13,9 +13,9 @@ use crate::paths::{FIGURE_EXTS, check_output, write_file};
 pub struct BodeArgs {
     #[command(flatten)]
     pub plant: crate::cli::PlantArg,
-    /// Static gain k of the loop L = k·G(s)e^(−τs).
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub gain: f64,
+    /// The loop's controller: --gain K (default 1: L = G(s)e^(−τs)), a PID or any C(s).
+    #[command(flatten)]
+    pub controller: crate::loop_args::LoopArgs,
     /// Lowest frequency (default: 10⁻² × the smallest pole/zero modulus or 1/τ).
     #[arg(long, allow_hyphen_values = true)]
     pub w_min: Option<f64>,
@@ -44,34 +44,48 @@ pub fn run(a: &BodeArgs) -> Result<String> {
     if let Some(o) = &a.out {
         check_output("--out", o, &FIGURE_EXTS)?;
     }
-    let (lo, hi) = default_band(&p)?;
+    let (fb, lt) = a.controller.loop_transfer(&p, Some(1.0))?;
+    let (lo, hi) = default_band(&lt.plant)?;
     let (w_min, w_max) = (a.w_min.unwrap_or(lo), a.w_max.unwrap_or(hi));
-    let b = bode(&p, a.gain, w_min, w_max, a.points)?;
+    let b = bode(&lt.plant, lt.gain, w_min, w_max, a.points)?;
+    let what = crate::loop_args::describe(&fb);
     if let Some(c) = &a.csv {
         write_file("--csv", c, &b.csv())?;
     }
     if let Some(o) = &a.out {
         let fig = delaystab::plot::BodeFigure::new(
-            format!(
-                "Bode diagram of k·G(jω)e^(−jωτ), k = {}, τ = {}",
-                a.gain,
-                p.delay()
-            ),
+            match fb {
+                delaystab::design::feedback::Feedback::Gain(k) => format!(
+                    "Bode diagram of k·G(jω)e^(−jωτ), k = {k}, τ = {}",
+                    p.delay()
+                ),
+                _ => format!(
+                    "Bode diagram of C(jω)G(jω)e^(−jωτ), {what}, τ = {}",
+                    p.delay()
+                ),
+            },
             &b,
         );
         delaystab::plot::bode_plot(&fig, o)?;
     }
     let mut out = String::new();
     if a.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&b)?)?;
+        let text = serde_json::to_string_pretty(&b)?;
+        writeln!(out, "{}", crate::loop_args::with_controller(text, &fb)?)?;
         return Ok(out);
     }
-    writeln!(
-        out,
-        "Bode data of L(jω) = k·G(jω)e^(−jωτ), k = {}, plant {p}: {} frequencies from {w_min:.4e} to {w_max:.4e}",
-        a.gain,
-        b.points.len()
-    )?;
+    match fb {
+        delaystab::design::feedback::Feedback::Gain(k) => writeln!(
+            out,
+            "Bode data of L(jω) = k·G(jω)e^(−jωτ), k = {k}, plant {p}: {} frequencies from {w_min:.4e} to {w_max:.4e}",
+            b.points.len()
+        )?,
+        _ => writeln!(
+            out,
+            "Bode data of L(jω) = C(jω)G(jω)e^(−jωτ), {what}, plant {p}: {} frequencies from {w_min:.4e} to {w_max:.4e}",
+            b.points.len()
+        )?,
+    }
     writeln!(out, "  {:>14} {:>14} {:>14}", "ω", "|L| [dB]", "arg L [°]")?;
     let step = (b.points.len() / 12).max(1);
     for (i, pt) in b.points.iter().enumerate() {

@@ -23,13 +23,13 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The N rightmost characteristic roots of the static loop u = r − k·y.
+    /// The N rightmost characteristic roots of the loop: a static gain u = r − k·y, a PID or
+    /// any rational C(s) (every mode of C·G kept).
     Roots {
         #[command(flatten)]
         plant: PlantArg,
-        /// Static feedback gain k.
-        #[arg(long, allow_hyphen_values = true)]
-        gain: f64,
+        #[command(flatten)]
+        controller: crate::loop_args::LoopArgs,
         /// Number of roots; conjugates are both listed and a pair is never split, so one more
         /// root than asked may be printed.
         #[arg(long, default_value_t = 6)]
@@ -41,13 +41,13 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Gain, phase and delay margins of the static loop at gain k.
+    /// Gain, phase, delay and disk margins, Ms and Mt of the loop: a static gain, a PID or any
+    /// rational C(s).
     Margins {
         #[command(flatten)]
         plant: PlantArg,
-        /// Static feedback gain k.
-        #[arg(long, allow_hyphen_values = true)]
-        gain: f64,
+        #[command(flatten)]
+        controller: crate::loop_args::LoopArgs,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -495,33 +495,41 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
         }
         Command::Roots {
             plant,
-            gain,
+            controller,
             count,
             nodes,
             json,
         } => {
             let p = plant.plant()?;
-            check_gain(&p, *gain)?;
+            let (fb, lt) = controller.loop_transfer(&p, None)?;
             let opts = delaystab::stability::roots::RootsOptions {
                 count: *count,
                 nodes: *nodes,
             };
-            let r = delaystab::stability::roots::closed_loop_roots(&p, *gain, &opts)?;
+            let r = delaystab::stability::roots::closed_loop_roots(&lt.plant, lt.gain, &opts)?;
             warn(r.conditioning.as_ref().and_then(|c| c.warning.as_deref()));
             if *json {
-                writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
+                let text = serde_json::to_string_pretty(&r)?;
+                writeln!(out, "{}", crate::loop_args::with_controller(text, &fb)?)?;
             } else {
-                crate::text::roots(out, &p, *gain, &r)?;
+                let what = crate::loop_args::describe(&fb);
+                crate::text::roots(out, &p, &fb, &what, &r)?;
             }
         }
-        Command::Margins { plant, gain, json } => {
+        Command::Margins {
+            plant,
+            controller,
+            json,
+        } => {
             let p = plant.plant()?;
-            check_gain(&p, *gain)?;
-            let m = delaystab::freq::margins::margins(&p, *gain)?;
+            let (fb, lt) = controller.loop_transfer(&p, None)?;
+            let m = delaystab::freq::margins::margins(&lt.plant, lt.gain)?;
             if *json {
-                writeln!(out, "{}", serde_json::to_string_pretty(&m)?)?;
+                let text = serde_json::to_string_pretty(&m)?;
+                writeln!(out, "{}", crate::loop_args::with_controller(text, &fb)?)?;
             } else {
-                crate::text::margins(out, &p, &m)?;
+                let what = crate::loop_args::describe(&fb);
+                crate::text::margins(out, &p, &what, &fb, &m)?;
             }
         }
         Command::Design {

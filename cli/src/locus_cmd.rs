@@ -23,6 +23,10 @@ pub struct LocusArgs {
     /// Rightmost roots traced per gain.
     #[arg(long, default_value_t = 6)]
     pub count: usize,
+    /// The loop's structure: k times a PID (--kp/--ki/--kd [--filter]) or any C(s)
+    /// (--controller); default a static gain. The locus varies the factor k on the loop.
+    #[command(flatten)]
+    pub controller: crate::loop_args::LoopArgs,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     pub json: bool,
@@ -32,7 +36,16 @@ pub struct LocusArgs {
 }
 
 pub fn run(a: &LocusArgs) -> Result<String> {
-    let p = a.plant.plant()?;
+    let g = a.plant.plant()?;
+    if a.controller.gain.is_some() {
+        anyhow::bail!(delaystab::Error::invalid(
+            "--gain",
+            "the locus varies the gain (use --k-min/--k-max); --kp/--ki/--kd or --controller set \
+             the loop's structure"
+        ));
+    }
+    let (fb, lt) = a.controller.loop_transfer(&g, Some(1.0))?;
+    let p = lt.plant;
     if let Some(o) = &a.out {
         crate::paths::check_output("--out", o, &crate::paths::FIGURE_EXTS)?;
     }
@@ -82,15 +95,26 @@ pub fn run(a: &LocusArgs) -> Result<String> {
     }
     let mut out = String::new();
     if a.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&l)?)?;
+        let text = serde_json::to_string_pretty(&l)?;
+        writeln!(out, "{}", crate::loop_args::with_controller(text, &fb)?)?;
         return Ok(out);
     }
-    writeln!(
-        out,
-        "Root locus of D(s) + k·N(s)e^(−τs), plant {p}: {} gains from {k_min:.6} to {k_max:.6}, {} branches",
-        l.samples.len(),
-        l.branches.len()
-    )?;
+    if matches!(fb, delaystab::design::feedback::Feedback::Gain(_)) {
+        writeln!(
+            out,
+            "Root locus of D(s) + k·N(s)e^(−τs), plant {p}: {} gains from {k_min:.6} to {k_max:.6}, {} branches",
+            l.samples.len(),
+            l.branches.len()
+        )?;
+    } else {
+        writeln!(
+            out,
+            "Root locus of D_c(s)D(s) + k·N_c(s)N(s)e^(−τs), k times {}, plant {g}: {} gains from {k_min:.6} to {k_max:.6}, {} branches",
+            crate::loop_args::describe(&fb).trim_start_matches("the "),
+            l.samples.len(),
+            l.branches.len()
+        )?;
+    }
     let fmt_end = |x: f64| {
         if x.is_finite() {
             format!("{x:.6}")

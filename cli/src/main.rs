@@ -5,6 +5,7 @@ mod bode_cmd;
 mod cli;
 mod designer_cmd;
 mod locus_cmd;
+mod loop_args;
 mod paths;
 mod pid_cmd;
 mod plot_cmd;

@@ -26,9 +26,9 @@ pub enum PlotKind {
     Nyquist {
         #[command(flatten)]
         plant: crate::cli::PlantArg,
-        /// Static gain k of u = r − k·y.
-        #[arg(long, allow_hyphen_values = true)]
-        gain: f64,
+        /// The loop's controller: --gain K (u = r − k·y), a PID or any C(s).
+        #[command(flatten)]
+        controller: crate::loop_args::LoopArgs,
         /// Lowest frequency (default: 10⁻³ × the smallest pole modulus).
         #[arg(long, allow_hyphen_values = true)]
         w_min: Option<f64>,
@@ -113,22 +113,22 @@ pub fn run(cmd: &PlotCommand) -> Result<String> {
     let (fig, out): (Figure, &PathBuf) = match &cmd.kind {
         PlotKind::Nyquist {
             plant,
-            gain,
+            controller,
             w_min,
             w_max,
             out,
         } => {
             let p = plant.plant()?;
-            crate::cli::check_gain(&p, *gain)?;
+            let (_, lt) = controller.loop_transfer(&p, None)?;
             let band = match (w_min, w_max) {
                 (None, None) => None,
                 (lo, hi) => {
-                    let auto = delaystab::freq::nyquist::default_band(&p)?;
+                    let auto = delaystab::freq::nyquist::default_band(&lt.plant)?;
                     Some((lo.unwrap_or(auto.0), hi.unwrap_or(auto.1)))
                 }
             };
             (
-                nyquist_figure(&NyquistData::compute(&p, *gain, band)?)?,
+                nyquist_figure(&NyquistData::compute(&lt.plant, lt.gain, band)?)?,
                 out,
             )
         }

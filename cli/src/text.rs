@@ -155,12 +155,25 @@ pub fn analysis(out: &mut String, p: &Plant, a: &Analysis) -> Result<()> {
     Ok(())
 }
 
-pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<()> {
-    writeln!(
-        out,
-        "Rightmost roots of D(s) + k·N(s)·e^(−τs), k = {}, plant {p}",
-        fmt_real(k)
-    )?;
+pub fn roots(
+    out: &mut String,
+    p: &Plant,
+    fb: &delaystab::design::feedback::Feedback,
+    what: &str,
+    r: &RightmostRoots,
+) -> Result<()> {
+    match fb {
+        delaystab::design::feedback::Feedback::Gain(k) => writeln!(
+            out,
+            "Rightmost roots of D(s) + k·N(s)·e^(−τs), k = {}, plant {p}",
+            fmt_real(*k)
+        )?,
+        _ => writeln!(
+            out,
+            "Rightmost roots of {what}: D_c(s)·D(s) + N_c(s)·N(s)·e^(−τs) (C = N_c/D_c, \
+             nothing cancelled), plant {p}"
+        )?,
+    }
     writeln!(out, "  {:>22} {:>22} {:>10}", "Re s", "Im s", "residual")?;
     for c in &r.roots {
         let mult = if c.multiplicity > 1 {
@@ -188,14 +201,24 @@ pub fn roots(out: &mut String, p: &Plant, k: f64, r: &RightmostRoots) -> Result<
     Ok(())
 }
 
-pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margins) -> Result<()> {
+/// `what` names the loop ("the static loop, k = 600", "the PID loop, kp = …").
+pub fn margins(
+    out: &mut String,
+    p: &Plant,
+    what: &str,
+    fb: &delaystab::design::feedback::Feedback,
+    m: &delaystab::freq::margins::Margins,
+) -> Result<()> {
+    let at = match fb {
+        delaystab::design::feedback::Feedback::Gain(k) => format!("at k = {}", fmt_real(*k)),
+        _ => format!("with {}", what.trim_start_matches("the ")),
+    };
     if !m.stable {
         // An unstable loop has no margins: say so first, then show the crossovers as data.
         writeln!(
             out,
-            "UNSTABLE: the closed loop is unstable at k = {} (exact gain set), so it has no gain, \
-             phase, delay or disk margin",
-            fmt_real(m.k)
+            "UNSTABLE: the closed loop is unstable {at} (exact gain set), so it has no gain, \
+             phase, delay or disk margin"
         )?;
         writeln!(out, "  plant {p}")?;
         for c in &m.gain_crossovers {
@@ -208,20 +231,23 @@ pub fn margins(out: &mut String, p: &Plant, m: &delaystab::freq::margins::Margin
         }
         return Ok(());
     }
-    writeln!(
-        out,
-        "Margins of the static loop, k = {}, plant {p}",
-        fmt_real(m.k)
-    )?;
+    writeln!(out, "Margins of {what}, plant {p}")?;
     writeln!(out, "  closed loop stable")?;
     if let Some(g) = &m.gain_margin {
         let lo = g.lower_factor.map_or("−∞".into(), |x| num(x, 6));
         let hi = g.upper_factor.map_or("+∞".into(), |x| num(x, 6));
-        writeln!(
-            out,
-            "  gain margin: factors {lo} < f < {hi} keep it stable (interval {})",
-            interval(&g.interval)
-        )?;
+        if matches!(fb, delaystab::design::feedback::Feedback::Gain(_)) {
+            writeln!(
+                out,
+                "  gain margin: factors {lo} < f < {hi} keep it stable (interval {})",
+                interval(&g.interval)
+            )?;
+        } else {
+            writeln!(
+                out,
+                "  gain margin: factors {lo} < f < {hi} on the whole loop gain keep it stable"
+            )?;
+        }
     }
     for pm in &m.phase_margins {
         writeln!(
