@@ -44,8 +44,8 @@ fn pi_margins_match_the_integrator_closed_form() {
     assert!(
         roots
             .iter()
-            .any(|z| (z["re"].as_f64().unwrap() + 1.0).abs() < 1e-8
-                && z["im"].as_f64().unwrap().abs() < 1e-8),
+            .any(|z| (z["value"]["re"].as_f64().unwrap() + 1.0).abs() < 1e-8
+                && z["value"]["im"].as_f64().unwrap().abs() < 1e-8),
         "{roots:?}"
     );
 }
