@@ -277,28 +277,56 @@ pub fn run_tune(a: &TuneArgs) -> Result<String> {
 
 fn tune_text(t: &Tuning) -> Result<String> {
     let mut o = String::new();
+    for w in &t.warnings {
+        writeln!(o, "warning: {w}")?;
+    }
     writeln!(
         o,
         "tuned controller: {}",
         serde_json::to_string(&t.controller)?
     )?;
-    writeln!(o, "  objective {}: {:.6}", t.objective, t.value)?;
+    writeln!(
+        o,
+        "  objective {}: {:.6}{}",
+        t.objective,
+        t.value,
+        if t.attained {
+            ""
+        } else {
+            " (not attained: on the stability boundary)"
+        }
+    )?;
     writeln!(o, "certificate")?;
     writeln!(o, "  spectral abscissa  {:.6}", t.spectral_abscissa)?;
-    writeln!(o, "  Ms (exact, delay)  {:.4}", t.ms)?;
     let f = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v:.4}"));
     writeln!(
         o,
-        "  gain margin        factors ({}, {})",
-        f(t.margins.gain_margin.0),
-        f(t.margins.gain_margin.1)
+        "  Ms (exact, delay)  {}",
+        f(t.margins.ms.map(|p| p.value))
     )?;
+    let gm = t.margins.gain_margin.as_ref();
     writeln!(
         o,
-        "  phase margin       {} deg",
-        f(t.margins.phase_margin_deg)
+        "  gain margin        factors ({}, {})",
+        f(gm.and_then(|g| g.lower_factor)),
+        f(gm.and_then(|g| g.upper_factor))
     )?;
-    writeln!(o, "  delay margin       {}", f(t.margins.delay_margin))?;
+    let pm = t
+        .margins
+        .phase_margins
+        .iter()
+        .min_by(|a, b| a.degrees.abs().total_cmp(&b.degrees.abs()));
+    writeln!(o, "  phase margin       {} deg", f(pm.map(|p| p.degrees)))?;
+    let dm = t.margins.delay_margin.as_ref().map(|d| d.delay);
+    writeln!(
+        o,
+        "  delay margin       {}",
+        match dm {
+            Some(Some(d)) => format!("{d:.4}"),
+            Some(None) => "∞".into(),
+            None => "none".into(),
+        }
+    )?;
     if let Some(d) = t.delay_tolerated {
         writeln!(o, "  true delay tolerated up to {d:.4}")?;
     }

@@ -417,6 +417,14 @@ impl Factors {
 
     /// `sup_{ω ≥ 0} obj(L(jω))` with its certificate (module docs).
     fn peak(&mut self, obj: Objective) -> Peak {
+        self.search(obj, None).0
+    }
+
+    /// The same branch and bound, and with `stop = Some(M)` the decision `sup ≤ M`: it ends
+    /// as soon as a sample exceeds M (`Some(false)`) or every bound is at most M
+    /// (`Some(true)`); `None` when the budget ran out undecided.
+    fn search(&mut self, obj: Objective, stop: Option<f64>) -> (Peak, Option<bool>) {
+        let exceeded = |best: f64| stop.is_some_and(|m| best > m);
         self.evals = 0;
         let rmax = self
             .poles
@@ -433,13 +441,18 @@ impl Factors {
         let lo = omega * 1e-6;
         let mut grid = vec![0.0];
         grid.extend((0..n).map(|i| lo * (omega / lo).powf(i as f64 / (n - 1) as f64)));
-        let mut samples: Vec<Sample> = grid.iter().map(|&w| self.sample(w)).collect();
+        let mut samples: Vec<Sample> = Vec::with_capacity(grid.len());
         let mut best = (obj.limit(), f64::INFINITY, 0.0f64); // (value, ω, bracket half-width)
-        for (i, s) in samples.iter().enumerate() {
+        for &w in &grid {
+            let s = self.sample(w);
             let v = obj.of(s.l);
             if v > best.0 {
-                let h = samples[i.saturating_sub(1)].w.max(0.0);
+                let h = samples.last().map_or(0.0, |p: &Sample| p.w.max(0.0));
                 best = (v, s.w, (s.w - h).max(1e-300));
+            }
+            samples.push(s);
+            if exceeded(best.0) {
+                return (self.found(best), Some(false));
             }
         }
         let mut heap = BinaryHeap::new();
@@ -454,8 +467,11 @@ impl Factors {
         samples.clear();
         let mut bound;
         loop {
+            if exceeded(best.0) {
+                return (self.found(best), Some(false));
+            }
             let tail = obj.tail(self.tail_bound(omega));
-            let target = best.0 * (1.0 + RTOL) + 1e-300;
+            let target = stop.unwrap_or(best.0 * (1.0 + RTOL) + 1e-300);
             match heap.peek() {
                 Some(top) if top.ub > target && self.evals < MAX_EVALS => {
                     let p = heap.pop().expect("peeked");
@@ -493,6 +509,14 @@ impl Factors {
             }
         }
         bound = bound.max(best.0);
+        if let Some(m) = stop
+            && m.is_finite()
+        {
+            let decided = (bound <= m).then_some(true);
+            let mut p = self.found(best);
+            p.upper_bound = bound;
+            return (p, decided);
+        }
         // Polish the best sample by golden-section search on its bracket.
         let (mut value, mut at) = (best.0, best.1);
         if at.is_finite() {
@@ -522,12 +546,66 @@ impl Factors {
                 }
             }
         }
+        (
+            Peak {
+                value,
+                omega: at,
+                upper_bound: bound.max(value),
+            },
+            None,
+        )
+    }
+
+    /// The best sample as a peak without a bound (the search ended early).
+    fn found(&self, best: (f64, f64, f64)) -> Peak {
         Peak {
-            value,
-            omega: at,
-            upper_bound: bound.max(value),
+            value: best.0,
+            omega: best.1,
+            upper_bound: f64::INFINITY,
         }
     }
+}
+
+/// The largest `|1/(1 + L(jω))|` on the certified search's initial grid, polished by golden
+/// section: a lower bound on Ms without a certificate, for ranking candidates in a search
+/// (decide with [`ms_at_most`]).
+///
+/// # Errors
+/// As [`sensitivity_peaks`].
+pub fn ms_sampled(plant: &Plant, k: f64) -> Result<f64> {
+    check_k(k)?;
+    if k == 0.0 {
+        return Ok(1.0);
+    }
+    let mut f = Factors::new(plant, k)?;
+    Ok(f.search(Objective::S, Some(f64::INFINITY)).0.value)
+}
+
+/// Decides `Ms = sup |1/(1 + L(jω))| ≤ bound` for `L = k·G(jω)e^(−jωτ)` by the certified search
+/// of [`sensitivity_peaks`], ended as soon as the answer is known: `Some(false)` when a sample
+/// exceeds the bound, `Some(true)` when the certified upper bound is at most it, `None` when
+/// the evaluation budget ran out first (undecided; never counted as either).
+///
+/// # Errors
+/// As [`sensitivity_peaks`].
+///
+/// # Example
+/// ```
+/// use delaystab::{freq::sensitivity::ms_at_most, lti::parse_plant};
+/// // L = 1/(s(s + 1)): |S(jω)|² = ω²(1 + ω²)/((1 − ω²)² + ω²), whose maximum is
+/// // Ms = 1.46789 at ω = 1.1688 (and |S(j)| = √2 already exceeds 1.4).
+/// let p = parse_plant("1/(s*(s+1))")?;
+/// assert_eq!(ms_at_most(&p, 1.0, 1.47)?, Some(true));
+/// assert_eq!(ms_at_most(&p, 1.0, 1.4)?, Some(false));
+/// # Ok::<(), delaystab::Error>(())
+/// ```
+pub fn ms_at_most(plant: &Plant, k: f64, bound: f64) -> Result<Option<bool>> {
+    check_k(k)?;
+    if k == 0.0 {
+        return Ok(Some(1.0 <= bound));
+    }
+    let mut f = Factors::new(plant, k)?;
+    Ok(f.search(Objective::S, Some(bound)).1)
 }
 
 fn check_k(k: f64) -> Result<()> {

@@ -29,11 +29,10 @@
 mod freq;
 mod search;
 
-pub use freq::LoopMargins;
-
 use crate::design::pid_region::{PidLoop, Plane, RegionOptions, Structure, kp_range, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
 use crate::error::{DesignError, Error, Result};
+use crate::freq::margins::Margins;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
 use num_complex::Complex64;
@@ -173,16 +172,32 @@ pub struct Tuning {
     pub value: f64,
     /// Spectral abscissa of the closed loop (spectral method).
     pub spectral_abscissa: f64,
-    /// Maximum sensitivity, exact with the delay (for the predictor: of its k-loop).
-    pub ms: f64,
-    /// Margins (for the predictor: of its k-loop `1 + kG e^(−τs)`).
-    pub margins: LoopMargins,
+    /// Margins of the tuned loop exactly as `margins --json` gives them (Ms, Mt and the disk
+    /// margin inside; for the predictor: of its k-loop `1 + kG e^(−τs)`).
+    pub margins: Margins,
+    /// False when the objective's optimum lies on the boundary of the stabilising set (a
+    /// supremum approached by barely stable loops, never attained): the result is then the
+    /// last stable point, not an optimum, and `warnings` says how to bound the search.
+    pub attained: bool,
+    /// Ms above [`FRAGILE_MS`] or a gain-margin factor within [`FRAGILE_GAIN`] of 1.
+    pub fragile: bool,
+    /// What the first line of a report must say (not attained, fragile), with the
+    /// robustness-constrained alternative.
+    pub warnings: Vec<String>,
     /// The largest true delay tolerated with the model delay fixed (predictor only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delay_tolerated: Option<f64>,
     /// Step response.
     pub step: StepCertificate,
 }
+
+/// A tuning with Ms above this is fragile.
+pub const FRAGILE_MS: f64 = 2.5;
+/// A tuning whose gain-margin factor lies within this fraction of 1 is fragile.
+pub const FRAGILE_GAIN: f64 = 0.1;
+/// The optimum counts as on the stability boundary when its spectral abscissa is above
+/// `−BOUNDARY_ABSCISSA·ρ` (ρ = max(1/τ, largest pole modulus)).
+pub const BOUNDARY_ABSCISSA: f64 = 1e-4;
 
 /// Options of [`tune`].
 #[derive(Debug, Clone, PartialEq)]
@@ -255,7 +270,11 @@ pub fn tune(
         scored.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut feasible: Vec<Vec<f64>> = scored
             .iter()
-            .filter(|s| s.0.is_finite() && ms_of(&lp, controller, &s.1) <= ms_max)
+            .filter(|s| s.0.is_finite() && s.0 <= ms_max)
+            .filter(|s| {
+                let (kp, ki, kd) = gains_of(controller, &s.1);
+                freq::ms_within(&lp, kp, ki, kd, ms_max).unwrap_or(false)
+            })
             .map(|s| s.1.clone())
             .collect();
         if feasible.is_empty() {
@@ -265,8 +284,9 @@ pub fn tune(
                 0.05,
                 300,
             );
-            let m = ms_of(&lp, controller, &x);
-            if m > ms_max {
+            let (kp, ki, kd) = gains_of(controller, &x);
+            if !freq::ms_within(&lp, kp, ki, kd, ms_max).unwrap_or(false) {
+                let m = freq::max_sensitivity(&lp, kp, ki, kd).unwrap_or(f64::INFINITY);
                 return Err(DesignError::SensitivityBoundUnreachable {
                     ms_max,
                     smallest: m,
@@ -304,11 +324,12 @@ fn gains_of(c: ControllerKind, g: &[f64]) -> (f64, f64, f64) {
     }
 }
 
-/// Ms of a stable point, +∞ when unstable.
+/// Ms of a stable point sampled for the search's ranking (decisions are certified by
+/// `freq::ms_within`), +∞ when unstable.
 fn ms_of(lp: &PidLoop, c: ControllerKind, g: &[f64]) -> f64 {
     let (kp, ki, kd) = gains_of(c, g);
     if cost_of(lp, c, Objective::Abscissa, g).is_finite() {
-        freq::max_sensitivity(lp, kp, ki, kd)
+        freq::ms_estimate(lp, kp, ki, kd).unwrap_or(f64::INFINITY)
     } else {
         f64::INFINITY
     }
@@ -332,13 +353,18 @@ fn cost_of(lp: &PidLoop, c: ControllerKind, obj: Objective, g: &[f64]) -> f64 {
     match obj {
         Objective::Abscissa => sa,
         Objective::KiMs(ms_max) => {
-            if freq::max_sensitivity(lp, kp, ki, kd) <= ms_max {
+            // Sampled during the search; the optimum's Ms is certified in `certify_pid`.
+            if freq::ms_estimate(lp, kp, ki, kd).is_ok_and(|m| m <= ms_max) {
                 -ki
             } else {
                 f64::INFINITY
             }
         }
-        Objective::DelayMargin => match freq::margins(lp, kp, ki, kd).delay_margin {
+        Objective::DelayMargin => match freq::margins(lp, kp, ki, kd)
+            .ok()
+            .and_then(|m| m.delay_margin)
+            .and_then(|d| d.delay)
+        {
             Some(d) => -d,
             None => f64::INFINITY,
         },
@@ -409,8 +435,13 @@ fn certify_pid(
     opts: &TuneOptions,
 ) -> Result<Tuning> {
     let (_, sa) = lp.spectral_count(kp, ki, kd)?;
-    let ms = freq::max_sensitivity(lp, kp, ki, kd);
-    let margins = freq::margins(lp, kp, ki, kd);
+    let margins = freq::margins(lp, kp, ki, kd)?;
+    let mut violated = None;
+    if let (Objective::KiMs(ms_max), Some(ms)) = (obj, margins.ms)
+        && ms.value > ms_max
+    {
+        violated = Some((ms_max, ms));
+    }
     let value = match obj {
         Objective::Abscissa => fx,
         _ => -fx,
@@ -424,16 +455,81 @@ fn certify_pid(
     } else {
         empty_step()
     };
-    Ok(Tuning {
-        controller,
-        objective: obj.name(),
-        value,
-        spectral_abscissa: sa,
-        ms,
-        margins,
-        delay_tolerated: None,
-        step,
-    })
+    let mut t = judged(
+        Tuning {
+            controller,
+            objective: obj.name(),
+            value,
+            spectral_abscissa: sa,
+            margins,
+            attained: true,
+            fragile: false,
+            warnings: Vec::new(),
+            delay_tolerated: None,
+            step,
+        },
+        lp.plant(),
+        obj,
+    );
+    if let Some((ms_max, ms)) = violated {
+        t.warnings.insert(
+            0,
+            format!(
+                "the certified Ms of the result, {:.6} (bound {:.6}), exceeds the constraint \
+                 Ms ≤ {ms_max}: the search's sampled Ms missed a peak",
+                ms.value, ms.upper_bound
+            ),
+        );
+    }
+    Ok(t)
+}
+
+/// Sets `attained`, `fragile` and the warnings (see [`Tuning`]).
+fn judged(mut t: Tuning, plant: &Plant, obj: Objective) -> Tuning {
+    let rho = plant
+        .poles()
+        .unwrap_or_default()
+        .iter()
+        .map(|p| p.norm())
+        .fold(
+            if plant.delay() > 0.0 {
+                1.0 / plant.delay()
+            } else {
+                0.0
+            },
+            f64::max,
+        )
+        .max(1e-3);
+    let ms = t.margins.ms.map(|p| p.value);
+    if obj != Objective::Abscissa && t.spectral_abscissa > -BOUNDARY_ABSCISSA * rho {
+        t.attained = false;
+        t.warnings.push(format!(
+            "the {} objective has no optimum inside the stabilising set: it improves toward \
+             the boundary, where the loop is barely stable (spectral abscissa {:.3e}, Ms {}); \
+             this is the last stable point found, not an optimum — bound the robustness \
+             instead: --objective ki-ms --ms 2",
+            obj.name(),
+            t.spectral_abscissa,
+            ms.map_or("unknown".into(), |m| format!("{m:.4}"))
+        ));
+    }
+    let gm = t.margins.gain_margin.as_ref();
+    let near_one = gm.is_some_and(|g| {
+        g.lower_factor.is_some_and(|l| l > 1.0 - FRAGILE_GAIN)
+            || g.upper_factor.is_some_and(|u| u < 1.0 + FRAGILE_GAIN)
+    });
+    if ms.is_some_and(|m| m > FRAGILE_MS) || near_one {
+        t.fragile = true;
+        let f = |x: Option<f64>| x.map_or("∞".into(), |v| format!("{v:.4}"));
+        t.warnings.push(format!(
+            "fragile: Ms = {}, gain factors ({}, {}) — a small change in the plant destabilises \
+             it; the robustness-constrained alternative: --objective ki-ms --ms 1.6",
+            ms.map_or("unknown".into(), |m| format!("{m:.4}")),
+            f(gm.and_then(|g| g.lower_factor)),
+            f(gm.and_then(|g| g.upper_factor))
+        ));
+    }
+    t
 }
 
 fn empty_step() -> StepCertificate {
@@ -554,9 +650,7 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
     let pc = predictor(plant, k, &poles)?;
     let ss = StateSpace::from_plant(plant, Realization::Controllable)?;
     let sa = predictor_abscissa(&pc, &ss, plant.delay())?;
-    let kloop = PidLoop::alone(plant)?;
-    let ms = freq::max_sensitivity(&kloop, k, 0.0, 0.0);
-    let margins = freq::margins(&kloop, k, 0.0, 0.0);
+    let margins = crate::freq::margins::margins(plant, k)?;
     let tol = delay_tolerated(&pc, plant)?;
     let controller = Tuned::Predictor { k, poles };
     let step = if opts.step {
@@ -564,16 +658,22 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
     } else {
         empty_step()
     };
-    Ok(Tuning {
-        controller,
-        objective: obj.name(),
-        value,
-        spectral_abscissa: sa,
-        ms,
-        margins,
-        delay_tolerated: Some(tol),
-        step,
-    })
+    Ok(judged(
+        Tuning {
+            controller,
+            objective: obj.name(),
+            value,
+            spectral_abscissa: sa,
+            margins,
+            attained: true,
+            fragile: false,
+            warnings: Vec::new(),
+            delay_tolerated: Some(tol),
+            step,
+        },
+        plant,
+        obj,
+    ))
 }
 
 /// Step-response certificate: horizon `8/|σ|` clamped to [10, 200].

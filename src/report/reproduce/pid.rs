@@ -72,7 +72,7 @@ pub(super) fn pid(b: &mut Builder) -> Result<()> {
             "spectral abscissa {} (paper's {}), Ms {}",
             g(sec.tuned_pid.spectral_abscissa),
             g(sec.paper_pid_abscissa),
-            g(sec.tuned_pid.ms)
+            g(sec.tuned_pid.margins.ms.map_or(f64::NAN, |p| p.value))
         ),
         Verdict::Beyond,
         "analysis::tune, objective abscissa; the optimum is checked against a brute-force grid \
