@@ -27,6 +27,9 @@ let robustPending = 0;
 let seq = 0; // last request sent
 let applied = 0; // last answer drawn
 let plantSeq = 0;
+let nyqCurve = null; // the unit-gain Nyquist curve {key, points} (sent once per plant and delay)
+let nyqZoom = false; // the Nyquist window: the whole curve, or around −1
+let fromUrlK = false; // k came with a shared link: kept on the first plant load
 let timer = null;
 let ptimer = null;
 
@@ -105,6 +108,7 @@ function designBody() {
     horizon: state.horizon,
     disturbance: state.dist,
     seq: ++seq,
+    nyquist_key: nyqCurve ? nyqCurve.key : null,
   };
 }
 
@@ -130,6 +134,8 @@ async function evaluate() {
   }
   showParamError(null);
   evaluation = r.data;
+  const n = evaluation.nyquist;
+  if (n && n.unit_points) nyqCurve = { key: n.key, points: n.unit_points };
   robust = null;
   drawAll();
   document.body.dataset.applied = String(mine);
@@ -171,7 +177,9 @@ async function loadPlantInner(mine) {
   }
   showPlantError(null);
   const first = !view || view.summary.order !== r.data.summary.order;
+  const initial = !view && fromUrlK;
   view = r.data;
+  reseedGain(initial);
   if (first && state.poles.length !== view.summary.order) state.poles = view.default_poles.map((p) => ({ ...p }));
   const gs = view.stabilizing_gains.map((i) => `${fmt(i.lo, 7)} < k < ${fmt(i.hi, 7)}`).join(" ∪ ");
   $("plant-info").textContent = `G(s) = ${view.pretty}   ·   exact stabilising gains: ${gs || "none"}` +
@@ -179,6 +187,27 @@ async function loadPlantInner(mine) {
   buildParams();
   drawChart();
   schedule(0);
+}
+
+// A new plant whose stabilising set leaves k outside: k goes to the plant's best gain (the
+// library's, in the plant view), said inline; an unstabilisable plant keeps k.
+function reseedGain(initial) {
+  const note = $("plant-note");
+  note.textContent = "";
+  note.hidden = true;
+  const inside = view.stabilizing_gains.some((i) => num(i.lo) < state.k && state.k < num(i.hi));
+  if (initial || inside) return;
+  note.hidden = false;
+  if (!view.stabilizable || !view.best_gain) {
+    note.dataset.kind = "unstabilisable";
+    note.textContent = `no static gain stabilises this plant (k kept at ${fmt(state.k, 6)})`;
+    return;
+  }
+  const old = state.k;
+  state.k = view.best_gain.k;
+  note.dataset.kind = "reseeded";
+  note.textContent = `k = ${fmt(old, 6)} is outside this plant's stabilising set: k set to its best gain ` +
+    `${fmt(state.k, 6)} (spectral abscissa ${fmt(view.best_gain.spectral_abscissa, 4)})`;
 }
 
 // ---- errors -------------------------------------------------------------------------------
@@ -377,31 +406,56 @@ function extent(vals, pad = 0.08) {
   return [a - p, b + p];
 }
 
+// The Nyquist window: the whole curve (both ω signs) with −1 and 0 in view, or a zoom
+// around −1. A curve running off to infinity (an integrator) is fitted on its finite part:
+// points beyond 10³ times the median modulus are left out of the fit.
+function nyquistWindow(re, im) {
+  if (nyqZoom) return [[-3, 1], [-2, 2]];
+  const mods = re.map((x, i) => Math.hypot(x, im[i])).filter(isFinite).sort((a, b) => a - b);
+  const cap = 1e3 * Math.max(1, mods.length ? mods[Math.floor(mods.length / 2)] : 1);
+  const keep = (i) => Math.hypot(re[i], im[i]) <= cap;
+  const rs = re.filter((x, i) => keep(i)).concat([-1, 0]);
+  const is = im.filter((x, i) => keep(i)).flatMap((v) => [v, -v]).concat([0]);
+  let xr = extent(rs, 0.06), yr = extent(is, 0.06);
+  // Keep −1 visibly inside: at least a tenth of the window around it.
+  const span = Math.max(xr[1] - xr[0], yr[1] - yr[0]);
+  xr = [Math.min(xr[0], -1 - 0.05 * span), Math.max(xr[1], -1 + 0.05 * span)];
+  return [xr, yr];
+}
+
 function drawNyquist() {
   const svg = $("nyquist");
   const n = evaluation.nyquist;
-  if (!n) {
+  $("nyquist-zoom").hidden = !n;
+  if (!n || !nyqCurve || nyqCurve.key !== n.key) {
     svg.textContent = "";
-    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent =
-      "Nyquist: loops with a static gain k only (the PID's L(jω) is not in the library)";
+    delete svg.dataset.window;
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent = n ?
+      "Nyquist: curve missing" : "Nyquist: loops with a static gain k only (the PID's L(jω) is not in the library)";
     return;
   }
-  const re = n.points.map((p) => p.re), im = n.points.map((p) => p.im);
-  // Window: the curve where |L| ≤ 4 max(1, |crossings|), with −1 and 0 inside.
-  const lim = 6;
-  const rs = re.filter((x, i) => Math.hypot(x, im[i]) < lim).concat([-1.2, 0.2]);
-  const is = im.filter((x, i) => Math.hypot(re[i], x) < lim).concat([0.5, -0.5]);
-  const xr = extent(rs), yr0 = extent(is.concat(is.map((v) => -v)));
-  const f = frame(svg, xr, yr0, "Re L(jω)", "Im L(jω)");
+  // The loop's curve is k times the plant's unit-gain curve.
+  const re = nyqCurve.points.map((p) => n.k * p[0]), im = nyqCurve.points.map((p) => n.k * p[1]);
+  const [xr, yr] = nyquistWindow(re, im);
+  const f = frame(svg, xr, yr, "Re L(jω)", "Im L(jω)");
   polyline(f, re, im.map((v) => -v), "mirror");
-  polyline(f, re, im, "curve");
-  el("circle", { cx: f.X(-1), cy: f.Y(0), r: 4, class: "critical" }, f.g);
+  polyline(f, re, im, "curve").id = "nyquist-curve";
+  el("circle", { cx: f.X(-1), cy: f.Y(0), r: 4, class: "critical", id: "nyquist-critical" }, f.g);
   legend(svg, f, [["curve", n.basis === "injection" ? `k·G e^(−τ̂s), k=${fmt(n.k)}` : `k·G e^(−τs), k=${fmt(n.k)}`], ["mirror", "ω < 0"]]);
+  svg.dataset.window = JSON.stringify({ x: xr, y: yr });
+  svg.dataset.zoom = String(nyqZoom);
+  $("nyquist-zoom").textContent = nyqZoom ? "whole curve" : "zoom around −1";
 }
 
 function drawRoots() {
   const svg = $("roots");
   const rs = evaluation.roots;
+  if (!rs.length) {
+    svg.textContent = "";
+    svg.dataset.rightmost = "";
+    el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent = "no certified roots";
+    return;
+  }
   const xr = extent(rs.map((r) => r.re).concat([0, 0.5]), 0.15);
   const yr = extent(rs.map((r) => r.im).concat(rs.map((r) => -r.im)), 0.15);
   const f = frame(svg, xr, yr, "Re s", "Im s");
@@ -484,7 +538,8 @@ function drawChartPoint() {
   g.textContent = "";
   const p = evaluation.chart_point;
   if (!p) return;
-  el("circle", { cx: chartFrame.X(p[0]), cy: chartFrame.Y(p[1]), r: 5, class: evaluation.verdict.stable ? "point" : "point bad" }, g);
+  const ok = evaluation.verdict && evaluation.verdict.stable;
+  el("circle", { cx: chartFrame.X(p[0]), cy: chartFrame.Y(p[1]), r: 5, class: ok ? "point" : "point bad" }, g);
 }
 
 // The exact (ki, kd) set at the design's kp (server: design::pid_region) and the current point.
@@ -512,24 +567,36 @@ function drawPidRegion() {
 
 function drawVerdict() {
   const v = evaluation.verdict;
-  const m = evaluation.margins || (robust && robust.margins) ||
-    { gain_margin: null, gain_margin_db: null, phase_margin_deg: null, delay_margin: null, basis: "pending" };
+  const box = $("verdict");
+  if (!v) {
+    // Undecided: the reason in place of a verdict.
+    box.textContent = "UNDECIDED  ·  " + evaluation.undecided.map((u) => `${u.part.replace("_", " ")}: ${u.reason}`).join("  ·  ");
+    box.dataset.stable = "undecided";
+    box.dataset.abscissa = "";
+    box.className = "undecided";
+    return;
+  }
+  const m = (robust && robust.margins) ||
+    { gain_margin: null, gain_margin_db: null, phase_margin_deg: null, delay_margin: null, ms: null, basis: "pending" };
   const parts = [
     v.stable ? "STABLE" : "UNSTABLE",
     `spectral abscissa ${fmt(v.spectral_abscissa, 5)}`,
   ];
-  if (m.gain_margin) parts.push(`gain margin ×${fmt(m.gain_margin.lo)} … ×${fmt(m.gain_margin.hi)}` +
+  if (m.basis === "pending") parts.push("margins …");
+  else if (m.gain_margin) parts.push(`gain margin ×${fmt(m.gain_margin.lo)} … ×${fmt(m.gain_margin.hi)}` +
     (m.gain_margin_db ? ` (${fmt(m.gain_margin_db.lo, 3)} … ${fmt(m.gain_margin_db.hi, 3)} dB)` : ""));
   else parts.push("gain margin —");
-  if (m.phase_margin_deg !== null) parts.push(`phase margin ${fmt(m.phase_margin_deg, 3)}° at ω = ${fmt(m.omega, 3)}`);
-  else if (m.basis !== "static_loop") parts.push("phase margin — (static loops)");
-  parts.push(m.delay_margin === null ? "delay margin —" : `delay margin ${fmt(m.delay_margin)}`);
+  if (m.basis !== "pending") {
+    if (m.phase_margin_deg !== null) parts.push(`phase margin ${fmt(m.phase_margin_deg, 3)}° at ω = ${fmt(m.omega, 3)}`);
+    else if (m.basis !== "static_loop") parts.push("phase margin — (static loops)");
+    parts.push(m.delay_margin === null ? "delay margin —" : `delay margin ${fmt(m.delay_margin)}`);
+    if (m.ms !== null && m.ms !== undefined) parts.push(`Ms ${fmt(m.ms, 4)}`);
+  }
   if (robust) {
     const dr = robust.delay_range;
     parts.push(dr ? `true delay tolerated: ${fmt(dr.lo)} ≤ τ ≤ ${fmt(dr.hi)}` : "unstable at this true delay");
   }
   if (evaluation.feedback_gain) parts.push(`F = [${evaluation.feedback_gain.map((x) => fmt(x, 5)).join(", ")}], N̄ = ${fmt(evaluation.reference_gain, 5)}`);
-  const box = $("verdict");
   box.textContent = parts.join("  ·  ");
   box.dataset.stable = String(v.stable);
   box.dataset.abscissa = String(v.spectral_abscissa);
@@ -623,6 +690,7 @@ function syncInputs() {
 
 async function start() {
   const fromUrl = readUrl();
+  fromUrlK = fromUrl && new URLSearchParams(location.search).has("k");
   if (!fromUrl) {
     try {
       const c = await (await fetch("/api/config")).json();
@@ -653,6 +721,7 @@ async function start() {
   $("copy").addEventListener("click", onCopy);
   $("download").addEventListener("click", onDownload);
   $("tune").addEventListener("click", onTune);
+  $("nyquist-zoom").addEventListener("click", () => { nyqZoom = !nyqZoom; if (evaluation) drawNyquist(); });
   loadPlant();
 }
 

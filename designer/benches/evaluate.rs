@@ -54,6 +54,7 @@ fn input(kind: ControllerKind, k: f64) -> DesignInput {
         horizon: None,
         disturbance: Some(-2.0),
         seq: Some(1),
+        nyquist_key: None,
     }
 }
 

@@ -1,7 +1,7 @@
 //! A design request validated and turned into the library's typed loop
 //! ([`delaystab::sim::model::Loop`], built in code, not from TOML text).
 
-use crate::engine::{LIVE_TOLERANCES, RESPONSE_SAMPLES, Rejection, parse_plant};
+use crate::engine::{LIVE_TOLERANCES, RESPONSE_SAMPLES, Rejection};
 use crate::input::{ControllerInput, DesignInput, MAX_HORIZON, MAX_MAGNITUDE};
 use delaystab::design::pid::Pid;
 use delaystab::lti::Plant;
@@ -23,6 +23,8 @@ pub struct Design {
     pub tau: f64,
     /// Model delay τ̂ (predictor) or τ.
     pub tau_hat: f64,
+    /// The unit-gain Nyquist curve the page holds (its key).
+    pub nyquist_key: Option<String>,
 }
 
 fn finite(field: &str, x: f64) -> Res<f64> {
@@ -63,7 +65,15 @@ pub(crate) fn default_horizon(plant: &Plant) -> Res<f64> {
 /// # Errors
 /// The first invalid parameter, with the library's message.
 pub fn design(input: &DesignInput) -> Res<Design> {
-    let plant = parse_plant(&input.plant)?;
+    design_with(input, &crate::engine::Uncached)
+}
+
+/// [`design`] with the plant parsed through `cache` (the server's: parsed once per text).
+///
+/// # Errors
+/// As [`design`].
+pub fn design_with(input: &DesignInput, cache: &dyn crate::engine::GainSets) -> Res<Design> {
+    let plant = cache.plant(&input.plant)?;
     let c = &input.controller;
     let tau = match input.delay {
         Some(t) => nonneg("delay", t)?,
@@ -165,5 +175,6 @@ pub fn design(input: &DesignInput) -> Res<Design> {
         controller: c.clone(),
         tau,
         tau_hat,
+        nyquist_key: input.nyquist_key.clone(),
     })
 }

@@ -9,19 +9,20 @@ use crate::input::{
     ControllerKind, MAX_MAGNITUDE, MAX_ORDER, MAX_PLANT_TEXT, PlantForm, PlantInput, Pole,
 };
 use crate::json::{Complex, Interval, factor_interval, gain_interval, robust_interval};
+use delaystab::freq::nyquist::{default_band, nyquist_points};
 use delaystab::Error;
 use delaystab::analysis::robust::{RobustOptions, delay_robustness, gain_robustness};
 use delaystab::design::pid_region::PidRegion;
 use delaystab::lti::Plant;
 use delaystab::sim::model::Signal;
 use delaystab::sim::run::{LoopRun, ResponseSummary, simulate_loop};
-use delaystab::stability::gains::{GainSet, stabilizing_gains};
+use delaystab::stability::gains::{GainSet, best_gain, stabilizing_gains};
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
 use serde::Serialize;
 use std::sync::Arc;
 
 use crate::build::default_horizon;
-pub use crate::build::{Design, design};
+pub use crate::build::{Design, design, design_with};
 pub use crate::view::*;
 
 /// Rightmost roots shown on the root map of the static loop (scalar quasi-polynomial: cheap).
@@ -127,13 +128,24 @@ pub fn parse_plant(input: &PlantInput) -> Res<Plant> {
     Ok(plant)
 }
 
-/// The plant's view: gain set, windows and the (τ, k) chart.
+/// The plant's view: gain set, best gain, windows and the (τ, k) chart.
 ///
 /// # Errors
 /// Errors of the gain-set and chart computations.
 pub fn plant_view(plant: &Plant) -> Res<PlantView> {
+    plant_view_with(plant, &Uncached)
+}
+
+/// [`plant_view`] with the gain set from `cache` (the server's: the set is then computed once
+/// for the plant view and every slider move).
+///
+/// # Errors
+/// As [`plant_view`].
+pub fn plant_view_with(plant: &Plant, cache: &dyn GainSets) -> Res<PlantView> {
     let err = |e| Rejection::from_error("plant", e);
-    let set = stabilizing_gains(plant).map_err(err)?;
+    let set = cache.gains(plant).map_err(err)?;
+    // The library's best gain (minimal spectral abscissa over the exact set, as `analyze`).
+    let best = best_gain(plant, &set).map_err(err)?;
     let ((t0, t1), (k0, k1)) = delaystab::stability::chart::default_window(plant).map_err(err)?;
     let t1 = t1.max(1.5 * plant.delay());
     let opts = delaystab::stability::chart::ChartOptions::new((t0, t1), (k0, k1))
@@ -178,12 +190,31 @@ pub fn plant_view(plant: &Plant) -> Res<PlantView> {
             })
             .collect(),
         suggested_gain,
+        best_gain: best,
         default_horizon: default_horizon(plant)?,
     })
 }
 
-/// A source of exact gain sets (the server caches them per plant and delay).
+/// What depends on the plant alone, computed once per plant (the server caches it, bounded):
+/// the parsed plant, its exact gain set per delay, the unit-gain Nyquist curve per delay, the
+/// (ki, kd) region per plant and kp.
 pub trait GainSets {
+    /// The plant field parsed and checked ([`parse_plant`]).
+    ///
+    /// # Errors
+    /// As [`parse_plant`].
+    fn plant(&self, input: &PlantInput) -> Res<Plant> {
+        parse_plant(input)
+    }
+
+    /// The unit-gain Nyquist curve `G(jω)e^(−jωτ)` of `plant` ([`unit_curve`]).
+    ///
+    /// # Errors
+    /// As [`unit_curve`].
+    fn nyquist_curve(&self, plant: &Plant) -> Result<Arc<UnitCurve>, Error> {
+        unit_curve(plant).map(Arc::new)
+    }
+
     /// The exact stabilising gain set of `plant` (with its delay).
     ///
     /// # Errors
@@ -197,6 +228,30 @@ pub trait GainSets {
     fn pid_region(&self, d: &Design) -> Result<Arc<PidRegion>, Error> {
         crate::pid::compute_region(d).map(Arc::new)
     }
+}
+
+/// The unit-gain Nyquist curve: `G(jω)e^(−jωτ)` on the library's default band
+/// ([`default_band`], as `delaystab plot nyquist`), [`NYQUIST_SAMPLES`] log-spaced frequencies.
+/// The loop's curve at gain k is `k` times it, which the page draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitCurve {
+    /// Identifies the plant and delay (the plant's expression).
+    pub key: String,
+    /// Points `[Re, Im]`.
+    pub points: Vec<[f64; 2]>,
+}
+
+/// Computes the [`UnitCurve`] of `plant` (with its delay).
+///
+/// # Errors
+/// Errors of the library's band and frequency response.
+pub fn unit_curve(plant: &Plant) -> Result<UnitCurve, Error> {
+    let (lo, hi) = default_band(plant)?;
+    let pts = nyquist_points(plant, 1.0, lo, hi, NYQUIST_SAMPLES)?;
+    Ok(UnitCurve {
+        key: plant.to_string(),
+        points: pts.iter().map(|x| [x.1.re, x.1.im]).collect(),
+    })
 }
 
 /// No cache: every call computes.
@@ -236,75 +291,98 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     // Spectrum: the scalar quasi-polynomial for the static loop, the probed delay equation of
     // exactly the simulated loop otherwise.
     let lp = d.lp.assemble().map_err(err("design"))?;
+    // A numerical method that cannot decide (not certified, no convergence) is not a bad
+    // input: the answer says what is undecided instead of giving a verdict.
+    let mut undecided = Vec::new();
     let spectrum = if kind == ControllerKind::Static {
         let opts = RootsOptions {
             count: ROOT_COUNT,
             nodes: None,
         };
-        closed_loop_roots(&true_plant, k, &opts).map_err(err("gain"))?
+        closed_loop_roots(&true_plant, k, &opts)
     } else {
         let opts = RootsOptions {
             count: LOOP_ROOT_COUNT,
             nodes: None,
         };
         let eq = lp.delay_equation().map_err(err("design"))?;
-        rightmost_roots(&eq, &opts).map_err(err("design"))?
+        rightmost_roots(&eq, &opts)
+    };
+    let spectrum = match spectrum {
+        Ok(s) => Some(s),
+        Err(e) if !e.is_input_error() => {
+            undecided.push(Undecided::new("spectrum", &e));
+            None
+        }
+        Err(e) => {
+            let field = if kind == ControllerKind::Static {
+                "gain"
+            } else {
+                "design"
+            };
+            return Err(Rejection::from_error(field, e));
+        }
     };
     lap("roots", &mut timings);
-    let verdict = Verdict {
-        stable: spectrum.spectral_abscissa < 0.0,
-        spectral_abscissa: spectrum.spectral_abscissa,
-        rhp_roots: spectrum.roots.iter().filter(|r| r.s.re > 0.0).count(),
-        basis: "exact_spectrum",
+    let set = match &gain_loop {
+        Some((p, _)) => match cache.gains(p) {
+            Ok(set) => {
+                if !set.confirmed {
+                    undecided.push(Undecided {
+                        part: "gain_set",
+                        reason: "the exact gain set is not confirmed by the spectral method"
+                            .into(),
+                    });
+                }
+                Some(set)
+            }
+            Err(e) if !e.is_input_error() => {
+                undecided.push(Undecided::new("gain_set", &e));
+                None
+            }
+            Err(e) => return Err(Rejection::from_error("gain", e)),
+        },
+        None => None,
     };
-    let (gain_set, gain_set_delay) = match &gain_loop {
-        Some((p, _)) => (
-            cache
-                .gains(p)
-                .map_err(err("gain"))?
-                .intervals
-                .iter()
-                .map(gain_interval)
-                .collect(),
-            Some(p.delay()),
-        ),
-        None => (Vec::new(), None),
-    };
+    // The static loop's two exact answers must agree: k in the set iff the abscissa is < 0.
+    if let (ControllerKind::Static, Some(sp), Some(set)) = (kind, &spectrum, &set)
+        && set.confirmed
+        && set.contains(k) != (sp.spectral_abscissa < 0.0)
+    {
+        undecided.push(Undecided {
+            part: "agreement",
+            reason: format!(
+                "the exact gain set and the spectrum disagree at k = {k} (spectral abscissa {:e})",
+                sp.spectral_abscissa
+            ),
+        });
+    }
+    let verdict = spectrum
+        .as_ref()
+        .filter(|_| undecided.is_empty())
+        .map(|sp| Verdict {
+            stable: sp.spectral_abscissa < 0.0,
+            spectral_abscissa: sp.spectral_abscissa,
+            rhp_roots: sp.roots.iter().filter(|r| r.s.re > 0.0).count(),
+            basis: "exact_spectrum",
+        });
+    let stable = verdict.as_ref().is_some_and(|v| v.stable);
+    let gain_set = set
+        .as_ref()
+        .map(|s| s.intervals.iter().map(gain_interval).collect())
+        .unwrap_or_default();
+    let gain_set_delay = gain_loop.as_ref().map(|(p, _)| p.delay());
     lap("gain_set", &mut timings);
-    let margins = if kind == ControllerKind::Static {
-        let m = delaystab::freq::margins::margins(&true_plant, k).map_err(err("gain"))?;
-        let pm = m
-            .phase_margins
-            .iter()
-            .min_by(|a, b| a.degrees.total_cmp(&b.degrees));
-        Some(MarginsView {
-            gain_margin: m
-                .gain_margin
-                .map(|g| factor_interval(g.lower_factor, g.upper_factor)),
-            gain_margin_db: m.gain_margin.map(|g| db_interval(g.lower_db, g.upper_db)),
-            phase_margin_deg: m.stable.then(|| pm.map(|p| p.degrees)).flatten(),
-            omega: m.stable.then(|| pm.map(|p| p.omega)).flatten(),
-            delay_margin: m.delay_margin.map(|dm| match dm.delay {
-                Some(x) => serde_json::json!(x),
-                None => serde_json::json!("inf"),
-            }),
-            basis: "static_loop",
-        })
-    } else {
-        None
-    };
-    lap("margins", &mut timings);
     let nyquist = match &gain_loop {
         Some((p, basis)) if k != 0.0 => {
-            let (lo, hi) = nyquist_band(p).map_err(err("plant"))?;
-            let pts = delaystab::freq::nyquist::nyquist_points(p, k, lo, hi, NYQUIST_SAMPLES)
-                .map_err(err("gain"))?;
+            let curve = cache.nyquist_curve(p).map_err(err("plant"))?;
+            let known = d.nyquist_key.as_deref() == Some(curve.key.as_str());
             Some(NyquistView {
                 basis,
                 k,
                 delay: p.delay(),
-                omega: pts.iter().map(|x| x.0).collect(),
-                points: pts.iter().map(|x| Complex::from(x.1)).collect(),
+                key: curve.key.clone(),
+                unit_points: (!known).then(|| curve.points.clone()),
             })
         }
         _ => None,
@@ -319,11 +397,9 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
                 t: s.iter().map(|x| x.t).collect(),
                 r: s.iter().map(|x| x.r).collect(),
                 y: s.iter().map(|x| x.y).collect(),
-                u: s.iter().map(|x| x.u).collect(),
-                d: s.iter().map(|x| x.d).collect(),
                 y_hat: lp.predictor().map(|_| s.iter().map(|x| x.y_hat).collect()),
                 summary: ResponseSummary {
-                    settling_time: sim.summary.settling_time.filter(|_| verdict.stable),
+                    settling_time: sim.summary.settling_time.filter(|_| stable),
                     ..sim.summary
                 },
                 disturbance_at: d
@@ -346,8 +422,11 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
         seq,
         expression: d.plant.to_string(),
         verdict,
-        margins,
-        roots: spectrum.roots.iter().map(|r| Complex::from(r.s)).collect(),
+        undecided,
+        roots: spectrum
+            .as_ref()
+            .map(|sp| sp.roots.iter().map(|r| Complex::from(r.s)).collect())
+            .unwrap_or_default(),
         nyquist,
         response,
         response_error,
@@ -380,8 +459,25 @@ pub fn robustness(d: &Design, seq: Option<u64>) -> Res<Robustness> {
         Some(h) => serde_json::json!(h - d.tau),
         None => serde_json::json!("inf"),
     });
-    let g = gain_robustness(&d.lp, &robust).map_err(err("design"))?;
-    let iv = range.and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
+    let margins = if d.controller.kind == ControllerKind::Static {
+        static_margins(d)?
+    } else {
+        let g = gain_robustness(&d.lp, &robust).map_err(err("design"))?;
+        let iv = range.and_then(|_| g.intervals.iter().find(|i| i.contains(1.0)).copied());
+        MarginsView {
+            gain_margin: iv.map(|i| robust_interval(&i, g.range)),
+            gain_margin_db: iv.map(|i| {
+                let lo = (i.lo > g.range.0).then(|| 20.0 * i.lo.log10());
+                let hi = i.hi.map(|h| 20.0 * h.log10());
+                db_interval(lo, hi)
+            }),
+            phase_margin_deg: None,
+            omega: None,
+            delay_margin,
+            ms: None,
+            basis: "plant_gain_factor",
+        }
+    };
     let t2 = std::time::Instant::now();
     Ok(Robustness {
         seq,
@@ -393,22 +489,42 @@ pub fn robustness(d: &Design, seq: Option<u64>) -> Res<Robustness> {
         delay_range: range.map(|i| robust_interval(&i, delay.range)),
         delay_scan: Interval::finite(delay.range.0, delay.range.1),
         unstable_beyond: delay.unstable_beyond,
-        margins: MarginsView {
-            gain_margin: iv.map(|i| robust_interval(&i, g.range)),
-            gain_margin_db: iv.map(|i| {
-                let lo = (i.lo > g.range.0).then(|| 20.0 * i.lo.log10());
-                let hi = i.hi.map(|h| 20.0 * h.log10());
-                db_interval(lo, hi)
-            }),
-            phase_margin_deg: None,
-            omega: None,
-            delay_margin,
-            basis: "plant_gain_factor",
-        },
+        margins,
         timings_us: vec![
             ("delay_range".into(), (t1 - t0).as_micros() as u64),
-            ("gain_factor_range".into(), (t2 - t1).as_micros() as u64),
+            ("margins".into(), (t2 - t1).as_micros() as u64),
         ],
+    })
+}
+
+/// The static loop's exact margins ([`delaystab::freq::margins::margins`]: gain margin from the
+/// exact set, phase and delay margins at the gain crossovers, certified Ms). In the slow
+/// request: the certified sensitivity peak and disk margin take ~0.1 s.
+fn static_margins(d: &Design) -> Res<MarginsView> {
+    let k = d.controller.gain;
+    let true_plant = d
+        .plant
+        .with_delay(d.tau)
+        .map_err(|e| Rejection::from_error("delay", e))?;
+    let m = delaystab::freq::margins::margins(&true_plant, k)
+        .map_err(|e| Rejection::from_error("gain", e))?;
+    let pm = m
+        .phase_margins
+        .iter()
+        .min_by(|a, b| a.degrees.total_cmp(&b.degrees));
+    Ok(MarginsView {
+        gain_margin: m
+            .gain_margin
+            .map(|g| factor_interval(g.lower_factor, g.upper_factor)),
+        gain_margin_db: m.gain_margin.map(|g| db_interval(g.lower_db, g.upper_db)),
+        phase_margin_deg: m.stable.then(|| pm.map(|p| p.degrees)).flatten(),
+        omega: m.stable.then(|| pm.map(|p| p.omega)).flatten(),
+        delay_margin: m.delay_margin.map(|dm| match dm.delay {
+            Some(x) => serde_json::json!(x),
+            None => serde_json::json!("inf"),
+        }),
+        ms: m.ms.map(|p| p.value),
+        basis: "static_loop",
     })
 }
 
@@ -417,24 +533,6 @@ fn db_interval(lo: Option<f64>, hi: Option<f64>) -> Interval {
         lo: lo.map_or(serde_json::json!("-inf"), |x| serde_json::json!(x)),
         hi: hi.map_or(serde_json::json!("inf"), |x| serde_json::json!(x)),
     }
-}
-
-/// Three decades below the smallest and two above the largest pole modulus (as
-/// `delaystab plot nyquist`).
-fn nyquist_band(p: &Plant) -> Result<(f64, f64), Error> {
-    let mods: Vec<f64> = p
-        .poles()?
-        .iter()
-        .map(|q| q.norm())
-        .filter(|m| *m > 0.0)
-        .collect();
-    let lo = mods.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = mods.iter().copied().fold(0.0, f64::max);
-    Ok(if lo.is_finite() && hi > 0.0 {
-        (1e-3 * lo, 1e2 * hi)
-    } else {
-        (1e-3, 1e2)
-    })
 }
 
 /// The "tune" button ([`crate::pid::tune`]).

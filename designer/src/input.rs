@@ -128,4 +128,8 @@ pub struct DesignInput {
     /// The page's sequence number, echoed back so that stale answers can be dropped.
     #[serde(default)]
     pub seq: Option<u64>,
+    /// The key of the unit-gain Nyquist curve the page already holds
+    /// ([`crate::engine::NyquistView::key`]): the answer then omits the curve's points.
+    #[serde(default)]
+    pub nyquist_key: Option<String>,
 }

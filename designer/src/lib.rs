@@ -23,10 +23,11 @@
 //!     horizon: None,
 //!     disturbance: None,
 //!     seq: Some(1),
+//!     nyquist_key: None,
 //! })
 //! .unwrap();
 //! let e = engine::evaluate(&d, Some(1), &engine::Uncached).unwrap();
-//! assert!(e.verdict.stable); // 533.2 < 600 < 926.7 (README)
+//! assert!(e.verdict.unwrap().stable); // 533.2 < 600 < 926.7 (README)
 //! ```
 
 mod build;

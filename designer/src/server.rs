@@ -59,12 +59,22 @@ impl Default for ServeOptions {
     }
 }
 
-/// Bounded caches of what does not depend on the sliders.
+/// Bounded caches of what does not depend on the sliders: keyed by the plant (its text, or its
+/// expression with the delay in it).
 #[derive(Default)]
 struct Caches {
+    parsed: Mutex<HashMap<String, Plant>>,
     plants: Mutex<HashMap<String, Arc<PlantView>>>,
     gains: Mutex<HashMap<String, Arc<GainSet>>>,
+    curves: Mutex<HashMap<String, Arc<engine::UnitCurve>>>,
     pid_regions: Mutex<HashMap<String, Arc<PidRegion>>>,
+}
+
+fn cached<V: Clone>(map: &Mutex<HashMap<String, V>>, key: &str) -> Option<V> {
+    map.lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .get(key)
+        .cloned()
 }
 
 /// Inserts with a bound: a full map is cleared first (memory stays flat under any load).
@@ -77,6 +87,26 @@ fn bounded_insert<V>(map: &Mutex<HashMap<String, V>>, cap: usize, key: String, v
 }
 
 impl GainSets for Caches {
+    fn plant(&self, input: &PlantInput) -> Result<Plant, Rejection> {
+        let key = format!("{:?}|{}", input.form, input.text);
+        if let Some(p) = cached(&self.parsed, &key) {
+            return Ok(p);
+        }
+        let p = engine::parse_plant(input)?;
+        bounded_insert(&self.parsed, PLANT_CACHE, key, p.clone());
+        Ok(p)
+    }
+
+    fn nyquist_curve(&self, plant: &Plant) -> Result<Arc<engine::UnitCurve>, delaystab::Error> {
+        let key = plant.to_string();
+        if let Some(c) = cached(&self.curves, &key) {
+            return Ok(c);
+        }
+        let c = Arc::new(engine::unit_curve(plant)?);
+        bounded_insert(&self.curves, GAIN_CACHE, key, c.clone());
+        Ok(c)
+    }
+
     fn gains(&self, plant: &Plant) -> Result<Arc<GainSet>, delaystab::Error> {
         let key = plant.to_string();
         if let Some(g) = self
@@ -119,7 +149,7 @@ impl Caches {
         {
             return Ok(v.clone());
         }
-        let v = Arc::new(engine::plant_view(plant)?);
+        let v = Arc::new(engine::plant_view_with(plant, self)?);
         bounded_insert(&self.plants, PLANT_CACHE, key, v.clone());
         Ok(v)
     }
@@ -185,7 +215,12 @@ impl Server {
     /// # Errors
     /// I/O errors of the listener.
     pub async fn run(self) -> std::io::Result<()> {
-        axum::serve(self.listener, self.app).await
+        use axum::serve::ListenerExt;
+        // No Nagle delay: an answer's last segment goes out at once.
+        let listener = self.listener.tap_io(|tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
+        axum::serve(listener, self.app).await
     }
 }
 
@@ -398,8 +433,38 @@ where
         return StatusCode::SERVICE_UNAVAILABLE.into_response();
     };
     let st2 = st.clone();
-    match tokio::task::spawn_blocking(move || f(&st2)).await {
-        Ok(Ok(v)) => axum::Json(v).into_response(),
+    // Computed and serialised on the blocking pool; the times go out as `Server-Timing`
+    // (the browser reads them in its resource timing).
+    let work = move || {
+        let t0 = std::time::Instant::now();
+        let v = f(&st2)?;
+        let t1 = std::time::Instant::now();
+        let body = serde_json::to_vec(&v).map_err(|e| {
+            Rejection::from_error(
+                "design",
+                delaystab::Error::NotCertified {
+                    what: "JSON answer",
+                    detail: e.to_string(),
+                },
+            )
+        })?;
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let timing = format!(
+            "compute;dur={:.3}, json;dur={:.3}",
+            ms(t1 - t0),
+            ms(t1.elapsed())
+        );
+        Ok::<_, Rejection>((body, timing))
+    };
+    match tokio::task::spawn_blocking(work).await {
+        Ok(Ok((body, timing))) => (
+            [
+                (header::CONTENT_TYPE, "application/json".to_string()),
+                (header::HeaderName::from_static("server-timing"), timing),
+            ],
+            body,
+        )
+            .into_response(),
         Ok(Err(r)) => reject(r),
         Err(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal error\n").into_response(),
     }
@@ -419,7 +484,7 @@ async fn plant(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
         Err(r) => return r,
     };
     compute(&st, move |st| {
-        let p = engine::parse_plant(&input)?;
+        let p = st.caches.plant(&input)?;
         st.caches.plant_view(&p)
     })
     .await
@@ -431,7 +496,7 @@ async fn evaluate(State(st): State<Arc<AppState>>, body: Bytes) -> Response {
         Err(r) => return r,
     };
     compute(&st, move |st| {
-        let d = engine::design(&input)?;
+        let d = engine::design_with(&input, &st.caches)?;
         engine::evaluate(&d, input.seq, &st.caches)
     })
     .await

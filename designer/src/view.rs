@@ -29,6 +29,9 @@ pub struct PlantView {
     pub default_poles: Vec<Pole>,
     /// A gain inside the stabilising set (its midpoint), if any.
     pub suggested_gain: Option<f64>,
+    /// The library's best gain (smallest spectral abscissa over the exact set, as
+    /// `delaystab analyze`): the page re-seeds k there when a new plant leaves k outside the set.
+    pub best_gain: Option<delaystab::stability::gains::BestGain>,
     /// The horizon simulated when none is given.
     pub default_horizon: f64,
 }
@@ -78,11 +81,14 @@ pub struct MarginsView {
     pub omega: Option<f64>,
     /// Extra true delay keeping the loop stable (`"inf"` when any).
     pub delay_margin: Option<serde_json::Value>,
+    /// The certified peak sensitivity Ms (static loops; `null` otherwise or when unstable).
+    pub ms: Option<f64>,
     /// Which loop the margins are of.
     pub basis: &'static str,
 }
 
-/// The Nyquist curve of `k·G(jω)e^(−jωτ)`.
+/// The Nyquist curve of `k·G(jω)e^(−jωτ)`, drawn by the page as `k` times the unit-gain
+/// curve, which depends on the plant and delay alone and is sent only when the page lacks it.
 #[derive(Debug, Clone, Serialize)]
 pub struct NyquistView {
     /// Which loop: `static` (u = −k·y) or `injection` (the predictor's error loop, τ̂).
@@ -91,10 +97,30 @@ pub struct NyquistView {
     pub k: f64,
     /// The delay in the curve.
     pub delay: f64,
-    /// Frequencies (log-spaced).
-    pub omega: Vec<f64>,
-    /// `k·G(jω)e^(−jωτ)`.
-    pub points: Vec<Complex>,
+    /// Identifies the unit-gain curve (the page sends it back as `nyquist_key`).
+    pub key: String,
+    /// `G(jω)e^(−jωτ)` as `[Re, Im]` at log-spaced ω (`null` when the request's
+    /// `nyquist_key` is `key`: the page holds it).
+    pub unit_points: Option<Vec<[f64; 2]>>,
+}
+
+/// A part of the answer the numerical methods could not decide (the page shows the reason in
+/// place of a verdict).
+#[derive(Debug, Clone, Serialize)]
+pub struct Undecided {
+    /// `spectrum`, `gain_set` or `agreement` (the gain set and the spectrum disagree).
+    pub part: &'static str,
+    /// The library's message.
+    pub reason: String,
+}
+
+impl Undecided {
+    pub(crate) fn new(part: &'static str, e: &delaystab::Error) -> Undecided {
+        Undecided {
+            part,
+            reason: e.to_string(),
+        }
+    }
 }
 
 /// The sampled response: a unit reference step at t = 0 and the disturbance at half the horizon.
@@ -106,10 +132,6 @@ pub struct ResponseView {
     pub r: Vec<f64>,
     /// Output.
     pub y: Vec<f64>,
-    /// Plant input.
-    pub u: Vec<f64>,
-    /// Disturbance.
-    pub d: Vec<f64>,
     /// Predictor output ŷ (predictor loops only).
     pub y_hat: Option<Vec<f64>>,
     /// Peak, settling time, IAE, ...
@@ -125,11 +147,11 @@ pub struct Evaluation {
     pub seq: Option<u64>,
     /// The plant as evaluated (the page checks it against its cached view).
     pub expression: String,
-    /// Stable or not, from the exact spectrum of exactly the loop simulated.
-    pub verdict: Verdict,
-    /// Margins of the static loop (computed here: cheap); `null` for the other loops, whose
-    /// margins come with [`robustness`].
-    pub margins: Option<MarginsView>,
+    /// Stable or not, from the exact spectrum of exactly the loop simulated; `null` when a
+    /// part is undecided (see `undecided`).
+    pub verdict: Option<Verdict>,
+    /// What the numerical methods could not decide (empty when the verdict stands).
+    pub undecided: Vec<Undecided>,
     /// Rightmost roots of the closed loop.
     pub roots: Vec<Complex>,
     /// Nyquist curve (loops with a static gain k only).

@@ -25,6 +25,7 @@ fn design(form: PlantForm, text: &str, kind: ControllerKind, k: f64) -> DesignIn
         horizon: None,
         disturbance: None,
         seq: None,
+        nyquist_key: None,
     }
 }
 
@@ -54,14 +55,15 @@ fn gain_track_is_lemma_1_for_a_first_order_plant() {
         ControllerKind::Static,
         1.0,
     );
-    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let d = engine::design(&i).unwrap();
+    let e = engine::evaluate(&d, None, &Uncached).unwrap();
     assert_eq!(e.gain_set.len(), 1);
     assert!((num(&e.gain_set[0].lo) - a / alpha).abs() < 1e-9);
     assert!((num(&e.gain_set[0].hi) - k_hi).abs() < 1e-9 * k_hi);
-    // The gain margin is the set over k, as factors.
-    let gm = e.margins.unwrap().gain_margin.unwrap();
+    // The gain margin (second request) is the set over k, as factors.
+    let gm = engine::robustness(&d, None).unwrap().margins.gain_margin.unwrap();
     assert!((num(&gm.hi) - k_hi).abs() < 1e-9 * k_hi);
-    assert!(e.verdict.stable);
+    assert!(e.verdict.unwrap().stable);
 }
 
 /// Source: 1/(s − 1) with u = r − 2y is stable iff τ < arccos(1/2)/√3 = π/(3√3) (the
@@ -82,11 +84,9 @@ fn delay_range_is_the_closed_form_bound() {
     assert!((num(&r.hi) - bound).abs() < 1e-9, "{r:?}");
     assert_eq!(num(&r.lo), 0.0);
     assert_eq!(rb.seq, Some(3));
-    let dm = rb.margins.delay_margin.unwrap().as_f64().unwrap();
-    assert!((dm - (bound - 0.1)).abs() < 1e-9);
     // The verdict line: the frequency-domain delay margin.
-    let e = engine::evaluate(&d, None, &Uncached).unwrap();
-    let dm = e.margins.unwrap().delay_margin.unwrap().as_f64().unwrap();
+    assert_eq!(rb.margins.basis, "static_loop");
+    let dm = rb.margins.delay_margin.unwrap().as_f64().unwrap();
     assert!((dm - (bound - 0.1)).abs() < 1e-9);
 }
 
@@ -109,7 +109,7 @@ fn step_response_matches_the_closed_form() {
             .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
             .fold(0.0, f64::max);
     assert!(worst < 1e-5, "{worst}");
-    assert!((e.verdict.spectral_abscissa + 1.0).abs() < 1e-12);
+    assert!((e.verdict.as_ref().unwrap().spectral_abscissa + 1.0).abs() < 1e-12);
 }
 
 /// Source: the nominal predictor scheme's spectrum is eig(A − BF) ∪ roots of the static loop
@@ -132,9 +132,9 @@ fn predictor_spectrum_separates() {
     let s = delaystab::stability::roots::spectral_abscissa(&p, 600.0).unwrap();
     assert!(s > -1.0);
     assert!(
-        (e.verdict.spectral_abscissa - s).abs() < 1e-7,
+        (e.verdict.as_ref().unwrap().spectral_abscissa - s).abs() < 1e-7,
         "{} vs {s}",
-        e.verdict.spectral_abscissa
+        e.verdict.as_ref().unwrap().spectral_abscissa
     );
     for pole in [-1.0, -3.0, -5.0] {
         assert!(
@@ -158,11 +158,86 @@ fn paper_plant_verdict_flips_at_the_set() {
         engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap()
     };
     let (a, b) = (at(600.0), at(1000.0));
-    assert!(a.verdict.stable && !b.verdict.stable);
-    assert!(b.verdict.spectral_abscissa > a.verdict.spectral_abscissa);
+    let (va, vb) = (a.verdict.unwrap(), b.verdict.unwrap());
+    assert!(va.stable && !vb.stable);
+    assert!(vb.spectral_abscissa > va.spectral_abscissa);
     assert!((num(&a.gain_set[0].lo) - 533.202353).abs() < 1e-5);
     assert!((num(&a.gain_set[0].hi) - 926.697179).abs() < 1e-5);
-    assert!(b.margins.unwrap().gain_margin.is_none());
+    let i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 1000.0);
+    let rb = engine::robustness(&engine::design(&i).unwrap(), None).unwrap();
+    assert!(rb.margins.gain_margin.is_none());
+}
+
+/// Source: Lemma 1 for 2/(3s − 1)e^(−0.8s) = (2/3)/(s − 1/3)e^(−0.8s): the set starts at
+/// a/α = 0.5; the best gain is compared with a 200-point scan of the spectral abscissa over
+/// the set (a second algorithm: no golden section).
+#[test]
+fn plant_view_carries_the_best_gain() {
+    let p = delaystab::lti::parse_plant("2/(3*s-1)*exp(-0.8*s)").unwrap();
+    let v = engine::plant_view(&p).unwrap();
+    let b = v.best_gain.unwrap();
+    assert!((num(&v.stabilizing_gains[0].lo) - 0.5).abs() < 1e-9);
+    let hi = num(&v.stabilizing_gains[0].hi);
+    assert!(b.k > 0.5 && b.k < hi);
+    let sa = |k| delaystab::stability::roots::spectral_abscissa(&p, k).unwrap();
+    let scan = (1..200)
+        .map(|j| sa(0.5 + (hi - 0.5) * j as f64 / 200.0))
+        .fold(f64::INFINITY, f64::min);
+    assert!(b.spectral_abscissa <= scan + 1e-6, "{b:?} vs scan {scan}");
+    assert!((sa(b.k) - b.spectral_abscissa).abs() < 1e-9);
+    // No static gain stabilises 1/(s − 1)e^(−2s) (Lemma 1: τ ≥ 1/a): no best gain.
+    let q = delaystab::lti::parse_plant("1/(s-1)*exp(-2*s)").unwrap();
+    let w = engine::plant_view(&q).unwrap();
+    assert!(!w.stabilizable && w.best_gain.is_none());
+}
+
+/// A gain set the library cannot certify makes the answer undecided (no verdict, the reason
+/// given), not an HTTP error and not a verdict.
+#[test]
+fn an_uncertified_gain_set_is_undecided() {
+    struct Failing;
+    impl engine::GainSets for Failing {
+        fn gains(
+            &self,
+            _: &delaystab::lti::Plant,
+        ) -> Result<std::sync::Arc<delaystab::stability::gains::GainSet>, delaystab::Error> {
+            Err(delaystab::Error::NotCertified {
+                what: "gain set",
+                detail: "test".into(),
+            })
+        }
+    }
+    let i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 600.0);
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Failing).unwrap();
+    assert!(e.verdict.is_none());
+    assert_eq!(e.undecided.len(), 1);
+    assert_eq!(e.undecided[0].part, "gain_set");
+    assert!(e.undecided[0].reason.contains("not certified"));
+    // The roots are still shown.
+    assert!(!e.roots.is_empty());
+}
+
+/// The page draws k times the unit-gain curve: compared with the loop's frequency response
+/// k·G(jω)e^(−jωτ) evaluated directly; a request that names the curve it holds gets no points.
+#[test]
+fn nyquist_curve_is_sent_once_and_scales_with_k() {
+    let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 600.0);
+    let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let n = e.nyquist.unwrap();
+    let pts = n.unit_points.unwrap();
+    assert_eq!(pts.len(), engine::NYQUIST_SAMPLES);
+    let p = delaystab::lti::parse_plant(CSTR).unwrap();
+    let (lo, hi) = delaystab::freq::nyquist::default_band(&p).unwrap();
+    for (j, q) in pts.iter().enumerate().step_by(37) {
+        let w = (lo.ln() + (hi.ln() - lo.ln()) * j as f64 / (pts.len() - 1) as f64).exp();
+        let want = 600.0 * p.freq_response(w);
+        let got = num_complex::Complex64::new(600.0 * q[0], 600.0 * q[1]);
+        assert!((got - want).norm() < 1e-9 * want.norm().max(1.0), "{j}: {got} vs {want}");
+    }
+    i.nyquist_key = Some(n.key.clone());
+    let e2 = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
+    let n2 = e2.nyquist.unwrap();
+    assert!(n2.unit_points.is_none() && n2.key == n.key);
 }
 
 #[test]
@@ -269,7 +344,7 @@ fn pid_alone_is_unstable_as_the_readme_says() {
     });
     let d = engine::design(&i).unwrap();
     let e = engine::evaluate(&d, None, &Uncached).unwrap();
-    assert!(!e.verdict.stable);
+    assert!(!e.verdict.as_ref().unwrap().stable);
     assert!(e.nyquist.is_none() && e.gain_set.is_empty());
     // The exact (ki, kd) set agrees with the spectrum: the point lies in an unstable region.
     let panel = e.pid_region.as_ref().unwrap();
@@ -279,7 +354,7 @@ fn pid_alone_is_unstable_as_the_readme_says() {
     );
     assert!(panel.point_rhp_roots.unwrap() > 0);
     let run = engine::reference_run(&d).unwrap();
-    assert!((run.spectrum.spectral_abscissa - e.verdict.spectral_abscissa).abs() < 1e-9);
+    assert!((run.spectrum.spectral_abscissa - e.verdict.as_ref().unwrap().spectral_abscissa).abs() < 1e-9);
 }
 
 /// An unstable loop whose response overflows before the horizon keeps its verdict (compared
@@ -291,8 +366,8 @@ fn overflowing_response_keeps_the_verdict() {
     let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
     let p = delaystab::lti::parse_plant(CSTR).unwrap();
     let s = delaystab::stability::roots::spectral_abscissa(&p, 5000.0).unwrap();
-    assert!(s > 0.0 && !e.verdict.stable);
-    assert!((e.verdict.spectral_abscissa - s).abs() < 1e-9 * s.abs().max(1.0));
+    assert!(s > 0.0 && !e.verdict.as_ref().unwrap().stable);
+    assert!((e.verdict.as_ref().unwrap().spectral_abscissa - s).abs() < 1e-9 * s.abs().max(1.0));
     assert!(e.response.is_none());
     assert!(e.response_error.unwrap().contains("numerical failure"));
 }
@@ -357,7 +432,7 @@ fn region_panel_holds_the_papers_pid_around_the_predictor() {
     assert!(region.region_at(0.3, 0.8).unwrap().stable);
     let spectrum = d.lp.spectrum().unwrap();
     assert!(spectrum.spectral_abscissa < 0.0);
-    assert!(e.verdict.stable);
+    assert!(e.verdict.as_ref().unwrap().stable);
     // A point of an unstable region of the same panel is unstable by the spectrum too.
     let bad = region.regions.iter().find(|r| !r.stable).unwrap();
     let (_, ki, kd) = region.plane.gains(bad.sample[0], bad.sample[1]);

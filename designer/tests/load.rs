@@ -1,7 +1,7 @@
-//! A bounded load test on loopback: 1 000 requests from 16 concurrent clients, valid and
+//! A bounded load test on loopback: rounds of 500 requests from 16 concurrent clients, valid and
 //! invalid mixed. Every valid answer is compared with a direct library call, every invalid one
 //! must be refused with the right status, the server must survive, and its memory (this
-//! process's VmRSS: the server runs on a thread here) must stay flat.
+//! process's VmRSS: the server runs on a thread here) must not grow round after round.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -179,7 +179,7 @@ fn run_one(addr: SocketAddr, i: usize, expected: &dyn Fn(f64) -> f64) {
 }
 
 #[test]
-fn thousand_requests_sixteen_clients() {
+fn rounds_of_requests_sixteen_clients_no_leak() {
     let addr = delaystab_designer::spawn(delaystab_designer::ServeOptions::default()).unwrap();
     let plant = delaystab::lti::parse_plant(CSTR).unwrap();
     // Direct library calls: the answer every valid request must reproduce.
@@ -212,25 +212,32 @@ fn thousand_requests_sixteen_clients() {
             }
         })
     };
-    // Warm-up with the same concurrency and as many requests as the measured round: caches
-    // filled, the server's worker and blocking threads started, and the allocator's per-thread
-    // arenas grown to their working size (a 160-request warm-up left 8–9 MB of arena growth
-    // inside the measured round). A leak still grows linearly in the second round.
-    round(1000);
-    let before = rss_kib();
-    let total = 1000;
+    // A leak is judged by growth across rounds, not by an absolute size (which depends on the
+    // allocator's arenas): after a warm-up round (caches filled, worker and blocking threads
+    // started, per-thread arenas grown), a leak of even 1 kB per request grows VmRSS by
+    // ≥ ROUND kB in *every* round, whereas arena growth settles. The smallest growth over the
+    // measured rounds must stay below that.
+    const ROUND: usize = 500;
+    const ROUNDS: usize = 4;
+    round(ROUND);
+    let mut rss = vec![rss_kib()];
     let start = std::time::Instant::now();
-    round(total);
+    for _ in 0..ROUNDS {
+        round(ROUND);
+        rss.push(rss_kib());
+    }
     let elapsed = start.elapsed();
-    let after = rss_kib();
     // The server is still up and answers correctly.
     run_one(addr, 0, &expected);
-    let growth = after.saturating_sub(before);
+    let growth: Vec<u64> = rss.windows(2).map(|w| w[1].saturating_sub(w[0])).collect();
     eprintln!(
-        "load: {total} requests, {clients} clients in {:.2} s; VmRSS {before} kB → {after} kB (+{growth} kB)",
+        "load: {} requests, {clients} clients in {:.2} s; VmRSS after each round {rss:?} kB, growth {growth:?} kB",
+        ROUND * ROUNDS,
         elapsed.as_secs_f64()
     );
-    // Under 8 kB per request after the warm-up (a leak of one response body per request
-    // would exceed it).
-    assert!(growth < 8 * 1024, "RSS grew by {growth} kB");
+    let least = growth.iter().copied().min().unwrap_or(0);
+    assert!(
+        least < ROUND as u64,
+        "VmRSS grew in every round (at least {least} kB per {ROUND} requests): a leak; {rss:?}"
+    );
 }
