@@ -218,7 +218,7 @@ fn rounds_of_requests_sixteen_clients_no_leak() {
     // ≥ ROUND kB in *every* round, whereas arena growth settles. The smallest growth over the
     // measured rounds must stay below that.
     const ROUND: usize = 500;
-    const ROUNDS: usize = 4;
+    const ROUNDS: usize = 6;
     round(ROUND);
     let mut rss = vec![rss_kib()];
     let start = std::time::Instant::now();

@@ -5,8 +5,10 @@ Playwright is used through its own CDP connection to the system chromium
 install`) and its auto-waiting keeps the test free of sleeps. scripts/browser-test runs it.
 """
 
+import json
 import os
 import re
+import statistics
 import subprocess
 import tempfile
 from pathlib import Path
@@ -73,6 +75,78 @@ def verdict(page):
 def shot(page, name):
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / f"{name}.png"), full_page=True)
+
+
+def nyquist_geometry(page):
+    """The drawn Nyquist panel: plot rectangle, the curve's bounding box (SVG user units) and
+    the critical point's centre."""
+    return page.evaluate(
+        """() => {
+            const svg = document.getElementById('nyquist');
+            const bg = svg.querySelector('rect.plot-bg');
+            const c = document.getElementById('nyquist-curve').getBBox();
+            const m = document.getElementById('nyquist-critical');
+            return {
+                plot: {x: +bg.getAttribute('x'), y: +bg.getAttribute('y'),
+                       w: +bg.getAttribute('width'), h: +bg.getAttribute('height')},
+                curve: {x: c.x, y: c.y, w: c.width, h: c.height},
+                critical: {x: +m.getAttribute('cx'), y: +m.getAttribute('cy')},
+                window: JSON.parse(svg.dataset.window),
+                d: document.getElementById('nyquist-curve').getAttribute('d').length,
+            };
+        }"""
+    )
+
+
+def assert_curve_in_view(g):
+    p, c, m = g["plot"], g["curve"], g["critical"]
+    eps = 1.0
+    assert g["d"] > 100, g  # a drawn path, not an empty one
+    assert p["x"] - eps <= c["x"] and c["x"] + c["w"] <= p["x"] + p["w"] + eps, g
+    assert p["y"] - eps <= c["y"] and c["y"] + c["h"] <= p["y"] + p["h"] + eps, g
+    # Scaled to the curve: it spans most of the plot in one direction at least.
+    assert c["w"] >= 0.5 * p["w"] or c["h"] >= 0.25 * p["h"], g
+    assert p["x"] < m["x"] < p["x"] + p["w"] and p["y"] < m["y"] < p["y"] + p["h"], g
+
+
+# Latency as the user feels it: performance.now() around fetch (request start to response
+# end, body read), for the paper's static loop; sequential, then one request every 60 ms as a
+# user typing gains does (overlapping when slow). The body is the page's own designBody()
+# (nyquist_key included), so the server sends what the page would get.
+LATENCY_JS = """async ([n, every]) => {
+  const one = async (k) => {
+    state.k = k;
+    const body = designBody();
+    const t0 = performance.now();
+    const r = await fetch('/api/evaluate', {method: 'POST',
+      headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
+    const text = await r.text();
+    const ms = performance.now() - t0;
+    const v = r.ok ? JSON.parse(text) : null;
+    return {ms, bytes: text.length, ok: r.ok && v.verdict !== null, timing: r.headers.get('server-timing')};
+  };
+  const seqv = [];
+  for (let i = 0; i < n; i++) seqv.push(await one(600 + 3 * i));
+  const typing = [], pending = [];
+  for (let i = 0; i < n; i++) {
+    pending.push(one(600 + 3 * i).then((x) => typing.push(x)));
+    await new Promise((ok) => setTimeout(ok, every));
+  }
+  await Promise.all(pending);
+  return {sequential: seqv, typing};
+}"""
+
+
+def summary(xs):
+    ms = sorted(x["ms"] for x in xs)
+    q = lambda p: ms[min(len(ms) - 1, max(0, int(round(p * len(ms))) - 1))]
+    return {"p50": statistics.median(ms), "p95": q(0.95), "max": ms[-1],
+            "bytes": statistics.median(x["bytes"] for x in xs)}
+
+
+def analyze_json(plant):
+    out = subprocess.run([BIN, "analyze", plant, "--json"], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
 
 
 def drag_gain(page, values):
@@ -189,4 +263,100 @@ def test_designer_in_chromium(server, browser_context):
     assert "[controller]" in page.locator("#toml").inner_text()
 
     assert not foreign, f"requests left the designer: {foreign}"
+    page.close()
+
+
+def test_new_plant_reseeds_the_gain_and_nyquist_shows_the_curve(server, browser_context):
+    page = browser_context.new_page()
+    page.goto(server)
+    idle(page)
+    page.fill("#k-num", "700")
+    idle(page)
+    assert page.locator("#plant-note").is_hidden()
+    # 2/(3s − 1)e^(−0.8s): stabilising set 0.5 < k < 2.635 leaves k = 700 outside; k goes to
+    # the best gain `delaystab analyze` reports (the same library, another front end).
+    plant = "2/(3*s-1)*exp(-0.8*s)"
+    best = analyze_json(plant)["best_gain"]["k"]
+    page.fill("#plant", plant)
+    idle(page)
+    note = page.locator("#plant-note")
+    assert note.is_visible() and note.get_attribute("data-kind") == "reseeded"
+    assert "best gain" in note.inner_text() and "700" in note.inner_text()
+    assert abs(float(page.input_value("#k-num")) - best) < 1e-9 * best
+    assert page.locator("#verdict").get_attribute("data-stable") == "true"
+    g = nyquist_geometry(page)
+    assert_curve_in_view(g)
+    assert g["window"]["x"][0] < -1 < g["window"]["x"][1]
+    shot(page, "7-reseeded-nyquist")
+    # The zoom toggle: a window around −1, and back.
+    page.click("#nyquist-zoom")
+    z = nyquist_geometry(page)
+    assert z["window"] == {"x": [-3, 1], "y": [-2, 2]}
+    assert page.locator("#nyquist").get_attribute("data-zoom") == "true"
+    shot(page, "8-nyquist-zoom")
+    page.click("#nyquist-zoom")
+    assert nyquist_geometry(page)["window"] == g["window"]
+
+    # A large gain on the paper's plant (unstable, curve far out): still the whole curve.
+    page.fill("#plant", CSTR)
+    idle(page)
+    # k = 0.9 is outside 533 < k < 927: re-seeded to the paper plant's best gain.
+    assert page.locator("#plant-note").get_attribute("data-kind") == "reseeded"
+    assert abs(float(page.input_value("#k-num")) - analyze_json(CSTR)["best_gain"]["k"]) < 1e-6
+    page.fill("#k-num", "5000")
+    idle(page)
+    assert page.locator("#verdict").get_attribute("data-stable") == "false"
+    assert_curve_in_view(nyquist_geometry(page))
+
+    # No static gain stabilises 1/(s − 1)e^(−2s) (Lemma 1: τ ≥ 1/a): k is kept, and said.
+    page.fill("#plant", "1/(s-1)*exp(-2*s)")
+    idle(page)
+    note = page.locator("#plant-note")
+    assert note.get_attribute("data-kind") == "unstabilisable"
+    assert "no static gain stabilises this plant" in note.inner_text()
+    assert page.input_value("#k-num") == "5000"
+    shot(page, "9-unstabilisable")
+    page.close()
+
+
+def test_undecided_answer_shows_no_verdict(server, browser_context):
+    """An answer with an undecided part (here the server's own answer with its verdict taken
+    away, as the engine returns when the library cannot certify) shows the reason in place of
+    a verdict."""
+    page = browser_context.new_page()
+
+    def undecide(route):
+        resp = route.fetch()
+        body = resp.json()
+        body["verdict"] = None
+        body["undecided"] = [{"part": "spectrum", "reason": "numerical failure: roots not certified: test"}]
+        route.fulfill(response=resp, body=json.dumps(body))
+
+    page.route("**/api/evaluate", undecide)
+    page.goto(server)
+    idle(page)
+    v = page.locator("#verdict")
+    assert v.get_attribute("data-stable") == "undecided"
+    assert "UNDECIDED" in v.inner_text() and "not certified" in v.inner_text()
+    assert "STABLE" not in v.inner_text().replace("UNDECIDED", "")
+    shot(page, "10-undecided")
+    page.close()
+
+
+def test_latency_as_the_user_feels_it(server, browser_context, capsys):
+    """Prints p50/p95 of POST /api/evaluate from the browser (BENCHMARKS.md); fails only on
+    functional errors, never on time."""
+    page = browser_context.new_page()
+    page.goto(server)
+    idle(page)
+    page.evaluate(LATENCY_JS, [10, 60])  # warm-up
+    r = page.evaluate(LATENCY_JS, [100, 60])
+    for name in ("sequential", "typing"):
+        xs = r[name]
+        assert all(x["ok"] for x in xs), [x for x in xs if not x["ok"]][:3]
+        s = summary(xs)
+        with capsys.disabled():
+            print(f"\nlatency {name} (100 requests{', one every 60 ms' if name == 'typing' else ''}): "
+                  f"p50 {s['p50']:.1f} ms, p95 {s['p95']:.1f} ms, max {s['max']:.1f} ms, "
+                  f"answer {s['bytes'] / 1024:.1f} KB; server {xs[len(xs) // 2]['timing']}")
     page.close()
