@@ -28,6 +28,7 @@ let seq = 0; // last request sent
 let applied = 0; // last answer drawn
 let plantSeq = 0;
 let nyqCurve = null; // the unit-gain Nyquist curve {key, points} (sent once per plant and delay)
+let respGrid = null; // the response's time grid and reference {key, t, r} (sent once per horizon)
 let nyqZoom = false; // the Nyquist window: the whole curve, or around −1
 let fromUrlK = false; // k came with a shared link: kept on the first plant load
 let timer = null;
@@ -109,6 +110,7 @@ function designBody() {
     disturbance: state.dist,
     seq: ++seq,
     nyquist_key: nyqCurve ? nyqCurve.key : null,
+    grid_key: respGrid ? respGrid.key : null,
   };
 }
 
@@ -136,6 +138,8 @@ async function evaluate() {
   evaluation = r.data;
   const n = evaluation.nyquist;
   if (n && n.unit_points) nyqCurve = { key: n.key, points: n.unit_points };
+  const rs = evaluation.response;
+  if (rs && rs.t) respGrid = { key: rs.grid_key, t: rs.t, r: rs.r };
   robust = null;
   drawAll();
   document.body.dataset.applied = String(mine);
@@ -469,13 +473,15 @@ function drawRoots() {
 
 function drawResponse() {
   const svg = $("response");
-  const r = evaluation.response;
-  if (!r) {
+  const resp = evaluation.response;
+  const grid = resp && respGrid && respGrid.key === resp.grid_key ? respGrid : null;
+  if (!resp || !grid) {
     svg.textContent = "";
     el("text", { x: 210, y: 160, "text-anchor": "middle", class: "note" }, svg).textContent =
-      "no response: " + (evaluation.response_error || "the integrator failed");
+      "no response: " + (evaluation.response_error || (resp ? "time grid missing" : "the integrator failed"));
     return;
   }
+  const r = { ...resp, t: grid.t, r: grid.r };
   const ys = r.y.concat(r.r).concat(r.y_hat || []);
   let yr = extent(ys);
   // An unstable response grows without bound: keep the window readable.

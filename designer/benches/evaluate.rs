@@ -55,6 +55,7 @@ fn input(kind: ControllerKind, k: f64) -> DesignInput {
         disturbance: Some(-2.0),
         seq: Some(1),
         nyquist_key: None,
+        grid_key: None,
     }
 }
 

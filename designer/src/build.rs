@@ -25,6 +25,8 @@ pub struct Design {
     pub tau_hat: f64,
     /// The unit-gain Nyquist curve the page holds (its key).
     pub nyquist_key: Option<String>,
+    /// The response grid the page holds (its key).
+    pub grid_key: Option<String>,
 }
 
 fn finite(field: &str, x: f64) -> Res<f64> {
@@ -176,5 +178,6 @@ pub fn design_with(input: &DesignInput, cache: &dyn crate::engine::GainSets) -> 
         tau,
         tau_hat,
         nyquist_key: input.nyquist_key.clone(),
+        grid_key: input.grid_key.clone(),
     })
 }

@@ -9,10 +9,10 @@ use crate::input::{
     ControllerKind, MAX_MAGNITUDE, MAX_ORDER, MAX_PLANT_TEXT, PlantForm, PlantInput, Pole,
 };
 use crate::json::{Complex, Interval, factor_interval, gain_interval, robust_interval};
-use delaystab::freq::nyquist::{default_band, nyquist_points};
 use delaystab::Error;
 use delaystab::analysis::robust::{RobustOptions, delay_robustness, gain_robustness};
 use delaystab::design::pid_region::PidRegion;
+use delaystab::freq::nyquist::{default_band, nyquist_points};
 use delaystab::lti::Plant;
 use delaystab::sim::model::Signal;
 use delaystab::sim::run::{LoopRun, ResponseSummary, simulate_loop};
@@ -330,8 +330,7 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
                 if !set.confirmed {
                     undecided.push(Undecided {
                         part: "gain_set",
-                        reason: "the exact gain set is not confirmed by the spectral method"
-                            .into(),
+                        reason: "the exact gain set is not confirmed by the spectral method".into(),
                     });
                 }
                 Some(set)
@@ -393,9 +392,18 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
     let (response, response_error) = match simulate_loop(&lp, &d.lp) {
         Ok(sim) => {
             let s = &sim.samples;
+            // The grid and the reference depend on the horizon and the steps alone.
+            let grid_key = format!(
+                "{}|{}|{}",
+                s.len(),
+                s.last().map_or(0.0, |x| x.t),
+                d.lp.options.t_end
+            );
+            let known = d.grid_key.as_deref() == Some(grid_key.as_str());
             let view = ResponseView {
-                t: s.iter().map(|x| x.t).collect(),
-                r: s.iter().map(|x| x.r).collect(),
+                t: (!known).then(|| s.iter().map(|x| x.t).collect()),
+                r: (!known).then(|| s.iter().map(|x| x.r).collect()),
+                grid_key,
                 y: s.iter().map(|x| x.y).collect(),
                 y_hat: lp.predictor().map(|_| s.iter().map(|x| x.y_hat).collect()),
                 summary: ResponseSummary {

@@ -132,4 +132,8 @@ pub struct DesignInput {
     /// ([`crate::engine::NyquistView::key`]): the answer then omits the curve's points.
     #[serde(default)]
     pub nyquist_key: Option<String>,
+    /// The key of the response's time grid and reference the page already holds
+    /// ([`crate::engine::ResponseView::grid_key`]): the answer then omits them.
+    #[serde(default)]
+    pub grid_key: Option<String>,
 }

@@ -24,6 +24,7 @@
 //!     disturbance: None,
 //!     seq: Some(1),
 //!     nyquist_key: None,
+//!     grid_key: None,
 //! })
 //! .unwrap();
 //! let e = engine::evaluate(&d, Some(1), &engine::Uncached).unwrap();

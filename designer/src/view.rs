@@ -126,10 +126,12 @@ impl Undecided {
 /// The sampled response: a unit reference step at t = 0 and the disturbance at half the horizon.
 #[derive(Debug, Clone, Serialize)]
 pub struct ResponseView {
-    /// Time.
-    pub t: Vec<f64>,
-    /// Reference.
-    pub r: Vec<f64>,
+    /// Identifies the time grid and the reference (they do not depend on the gains).
+    pub grid_key: String,
+    /// Time (`null` when the request's `grid_key` is `grid_key`: the page holds it).
+    pub t: Option<Vec<f64>>,
+    /// Reference (`null` as `t`).
+    pub r: Option<Vec<f64>>,
     /// Output.
     pub y: Vec<f64>,
     /// Predictor output ŷ (predictor loops only).

@@ -26,6 +26,7 @@ fn design(form: PlantForm, text: &str, kind: ControllerKind, k: f64) -> DesignIn
         disturbance: None,
         seq: None,
         nyquist_key: None,
+        grid_key: None,
     }
 }
 
@@ -61,7 +62,11 @@ fn gain_track_is_lemma_1_for_a_first_order_plant() {
     assert!((num(&e.gain_set[0].lo) - a / alpha).abs() < 1e-9);
     assert!((num(&e.gain_set[0].hi) - k_hi).abs() < 1e-9 * k_hi);
     // The gain margin (second request) is the set over k, as factors.
-    let gm = engine::robustness(&d, None).unwrap().margins.gain_margin.unwrap();
+    let gm = engine::robustness(&d, None)
+        .unwrap()
+        .margins
+        .gain_margin
+        .unwrap();
     assert!((num(&gm.hi) - k_hi).abs() < 1e-9 * k_hi);
     assert!(e.verdict.unwrap().stable);
 }
@@ -102,12 +107,13 @@ fn step_response_matches_the_closed_form() {
     i.horizon = Some(5.0);
     let e = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
     let r = e.response.as_ref().unwrap();
-    assert_eq!(r.t.len(), engine::RESPONSE_SAMPLES + 1);
-    let worst =
-        r.t.iter()
-            .zip(&r.y)
-            .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
-            .fold(0.0, f64::max);
+    let t = r.t.as_ref().unwrap();
+    assert_eq!(t.len(), engine::RESPONSE_SAMPLES + 1);
+    let worst = t
+        .iter()
+        .zip(&r.y)
+        .map(|(t, y)| (y - (1.0 - (-t).exp())).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-5, "{worst}");
     assert!((e.verdict.as_ref().unwrap().spectral_abscissa + 1.0).abs() < 1e-12);
 }
@@ -200,7 +206,8 @@ fn an_uncertified_gain_set_is_undecided() {
         fn gains(
             &self,
             _: &delaystab::lti::Plant,
-        ) -> Result<std::sync::Arc<delaystab::stability::gains::GainSet>, delaystab::Error> {
+        ) -> Result<std::sync::Arc<delaystab::stability::gains::GainSet>, delaystab::Error>
+        {
             Err(delaystab::Error::NotCertified {
                 what: "gain set",
                 detail: "test".into(),
@@ -218,7 +225,8 @@ fn an_uncertified_gain_set_is_undecided() {
 }
 
 /// The page draws k times the unit-gain curve: compared with the loop's frequency response
-/// k·G(jω)e^(−jωτ) evaluated directly; a request that names the curve it holds gets no points.
+/// k·G(jω)e^(−jωτ) evaluated directly; a request that names the curve (and the response grid)
+/// it holds gets no points (and no grid).
 #[test]
 fn nyquist_curve_is_sent_once_and_scales_with_k() {
     let mut i = design(PlantForm::Expression, CSTR, ControllerKind::Static, 600.0);
@@ -232,12 +240,23 @@ fn nyquist_curve_is_sent_once_and_scales_with_k() {
         let w = (lo.ln() + (hi.ln() - lo.ln()) * j as f64 / (pts.len() - 1) as f64).exp();
         let want = 600.0 * p.freq_response(w);
         let got = num_complex::Complex64::new(600.0 * q[0], 600.0 * q[1]);
-        assert!((got - want).norm() < 1e-9 * want.norm().max(1.0), "{j}: {got} vs {want}");
+        assert!(
+            (got - want).norm() < 1e-9 * want.norm().max(1.0),
+            "{j}: {got} vs {want}"
+        );
     }
     i.nyquist_key = Some(n.key.clone());
+    let r = e.response.unwrap();
+    i.grid_key = Some(r.grid_key.clone());
+    i.controller.gain = 700.0;
     let e2 = engine::evaluate(&engine::design(&i).unwrap(), None, &Uncached).unwrap();
     let n2 = e2.nyquist.unwrap();
-    assert!(n2.unit_points.is_none() && n2.key == n.key);
+    assert!(n2.unit_points.is_none() && n2.key == n.key && n2.k == 700.0);
+    // The time grid and reference do not change with k: not sent again; y does.
+    let r2 = e2.response.unwrap();
+    assert!(r2.t.is_none() && r2.r.is_none() && r2.grid_key == r.grid_key);
+    assert_eq!(r2.y.len(), r.t.unwrap().len());
+    assert_ne!(r2.y, r.y);
 }
 
 #[test]
@@ -354,7 +373,10 @@ fn pid_alone_is_unstable_as_the_readme_says() {
     );
     assert!(panel.point_rhp_roots.unwrap() > 0);
     let run = engine::reference_run(&d).unwrap();
-    assert!((run.spectrum.spectral_abscissa - e.verdict.as_ref().unwrap().spectral_abscissa).abs() < 1e-9);
+    assert!(
+        (run.spectrum.spectral_abscissa - e.verdict.as_ref().unwrap().spectral_abscissa).abs()
+            < 1e-9
+    );
 }
 
 /// An unstable loop whose response overflows before the horizon keeps its verdict (compared
