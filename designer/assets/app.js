@@ -395,7 +395,7 @@ function polyline(f, xs, ys, cls) {
 
 function legend(svg, f, items) {
   items.forEach(([cls, text], i) => {
-    const y = f.T + 14 + 14 * i, x = f.W - f.R - 110;
+    const y = f.T + 14 + 14 * i, x = f.W - f.R - 150;
     el("line", { x1: x, x2: x + 18, y1: y - 4, y2: y - 4, class: cls }, svg);
     el("text", { x: x + 22, y, class: "tick" }, svg).textContent = text;
   });

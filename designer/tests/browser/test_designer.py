@@ -133,7 +133,15 @@ LATENCY_JS = """async ([n, every]) => {
     await new Promise((ok) => setTimeout(ok, every));
   }
   await Promise.all(pending);
-  return {sequential: seqv, typing};
+  // The floor: the same round trip for a 40-byte answer computed by nothing.
+  const floor = [];
+  for (let i = 0; i < n; i++) {
+    const t0 = performance.now();
+    const r = await fetch('/api/config');
+    await r.text();
+    floor.push({ms: performance.now() - t0, bytes: 0, ok: r.ok, timing: null});
+  }
+  return {sequential: seqv, typing, floor};
 }"""
 
 
@@ -351,12 +359,12 @@ def test_latency_as_the_user_feels_it(server, browser_context, capsys):
     idle(page)
     page.evaluate(LATENCY_JS, [10, 60])  # warm-up
     r = page.evaluate(LATENCY_JS, [100, 60])
-    for name in ("sequential", "typing"):
+    for name in ("sequential", "typing", "floor"):
         xs = r[name]
         assert all(x["ok"] for x in xs), [x for x in xs if not x["ok"]][:3]
         s = summary(xs)
         with capsys.disabled():
-            print(f"\nlatency {name} (100 requests{', one every 60 ms' if name == 'typing' else ''}): "
+            print(f"\nlatency {name} (100 requests{', one every 60 ms' if name == 'typing' else ', GET /api/config' if name == 'floor' else ''}): "
                   f"p50 {s['p50']:.1f} ms, p95 {s['p95']:.1f} ms, max {s['max']:.1f} ms, "
                   f"answer {s['bytes'] / 1024:.1f} KB; server {xs[len(xs) // 2]['timing']}")
     page.close()
