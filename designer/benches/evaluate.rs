@@ -15,18 +15,48 @@ use std::sync::{Arc, Mutex};
 
 const CSTR: &str = "0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)";
 
+/// What the server caches per plant (gain set, unit-gain Nyquist curve, (ki, kd) region), and
+/// the keys the page sends back (it holds the curve and the response grid after one answer).
 #[derive(Default)]
-struct Cache(Mutex<HashMap<String, Arc<GainSet>>>);
+struct Cache {
+    gains: Mutex<HashMap<String, Arc<GainSet>>>,
+    curves: Mutex<HashMap<String, Arc<engine::UnitCurve>>>,
+    regions: Mutex<HashMap<String, Arc<delaystab::design::pid_region::PidRegion>>>,
+    keys: Mutex<(Option<String>, Option<String>)>,
+}
 
 impl GainSets for Cache {
     fn gains(&self, p: &Plant) -> Result<Arc<GainSet>, delaystab::Error> {
         let key = p.to_string();
-        if let Some(g) = self.0.lock().unwrap().get(&key) {
+        if let Some(g) = self.gains.lock().unwrap().get(&key) {
             return Ok(g.clone());
         }
         let g = Arc::new(delaystab::stability::gains::stabilizing_gains(p)?);
-        self.0.lock().unwrap().insert(key, g.clone());
+        self.gains.lock().unwrap().insert(key, g.clone());
         Ok(g)
+    }
+
+    fn nyquist_curve(&self, p: &Plant) -> Result<Arc<engine::UnitCurve>, delaystab::Error> {
+        let key = p.to_string();
+        if let Some(c) = self.curves.lock().unwrap().get(&key) {
+            return Ok(c.clone());
+        }
+        let c = Arc::new(engine::unit_curve(p)?);
+        self.curves.lock().unwrap().insert(key, c.clone());
+        Ok(c)
+    }
+
+    fn pid_region(
+        &self,
+        d: &engine::Design,
+    ) -> Result<Arc<delaystab::design::pid_region::PidRegion>, delaystab::Error> {
+        let key = delaystab_designer::pid::region_key(d);
+        if let Some(r) = self.regions.lock().unwrap().get(&key) {
+            return Ok(r.clone());
+        }
+        let r = Arc::new(delaystab_designer::pid::compute_region(d)?);
+        self.regions.lock().unwrap().insert(key, r.clone());
+        Ok(r)
     }
 }
 
@@ -61,8 +91,14 @@ fn input(kind: ControllerKind, k: f64) -> DesignInput {
 
 /// The whole request as the server handles it: parse, validate, evaluate, serialise.
 fn slider_move(i: &DesignInput, cache: &Cache) -> usize {
-    let d = engine::design(i).unwrap();
+    let mut i = i.clone();
+    (i.nyquist_key, i.grid_key) = cache.keys.lock().unwrap().clone();
+    let d = engine::design(&i).unwrap();
     let e = engine::evaluate(&d, i.seq, cache).unwrap();
+    *cache.keys.lock().unwrap() = (
+        e.nyquist.as_ref().map(|n| n.key.clone()),
+        e.response.as_ref().map(|r| r.grid_key.clone()),
+    );
     serde_json::to_vec(&e).unwrap().len()
 }
 
@@ -115,8 +151,10 @@ fn bench(c: &mut Criterion) {
     let e = engine::evaluate(&d, None, &cache).unwrap();
     println!("designer parts (static, k = 600), µs: {:?}", e.timings_us);
     println!(
-        "designer JSON of one answer: {} bytes",
-        serde_json::to_vec(&e).unwrap().len()
+        "designer JSON of one answer: {} bytes the first time, {} bytes once the page holds \
+         the Nyquist curve and the response grid",
+        serde_json::to_vec(&e).unwrap().len(),
+        slider_move(&input(ControllerKind::Static, 600.0), &cache)
     );
     // The alternative: the library's SVG figures for the same move.
     let view = engine::plant_view(&d.plant).unwrap();
