@@ -502,7 +502,19 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     };
     let wmax = sc.omega_max_for(kp_max, q_lo.abs().max(q_hi.abs()), kd_max)?;
     let slab_list = sc.slabs(p_lo, p_hi, q_lo, q_hi, wmax, slabs)?;
-    let clamp = |v: f64| v.clamp(q_lo - span, q_hi + span);
+    // Unbounded cells end on a horizontal line beyond every boundary value and the window
+    // (clipped away). Finite boundary values are never clamped: moving a chord's end moves the
+    // chord inside the window too (a line leaving the window between two slab edges).
+    let (mut b_lo, mut b_hi) = (q_lo, q_hi);
+    for s in &slab_list {
+        for b in s.left.iter().chain(&s.right).chain(&s.mid) {
+            if b.q.is_finite() {
+                b_lo = b_lo.min(b.q);
+                b_hi = b_hi.max(b.q);
+            }
+        }
+    }
+    let clamp = |v: f64| v.clamp(b_lo - span, b_hi + span);
     let bound = |vals: &[f64], j: usize| -> (f64, f64) {
         let lo = if j == 0 {
             f64::NEG_INFINITY
@@ -517,14 +529,17 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         (clamp(lo), clamp(hi))
     };
     // Runs of slabs linked through shared edges share their bottom count; each run is counted
-    // at one reference point, the one nearest the origin (cheapest and best conditioned for
-    // the spectral method).
+    // at one reference point, in the slab nearest the origin (cheapest and best conditioned
+    // for the spectral method) among those at least a quarter as wide as the widest.
     let linked: Vec<bool> = (0..slab_list.len())
         .map(|i| {
             i > 0
                 && slab_list[i - 1].pb == slab_list[i].pa
                 && slab_list[i - 1].mid.len() == slab_list[i].mid.len()
                 && sc.barrier() != Some(slab_list[i].pa)
+                // A crossing direction that flips (a multiple root on the axis at the shared
+                // edge, e.g. s = 0 at kp = −1/H(0)) starts a new run with its own reference.
+                && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
         })
         .collect();
     let mut bottom = vec![0i64; slab_list.len()];
@@ -534,7 +549,13 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         while end < slab_list.len() && linked[end] {
             end += 1;
         }
+        // Not a sliver slab: those sit next to a multiple root on the axis (a fold of a
+        // boundary curve, a flip of a crossing direction), where the spectral count is
+        // ill-conditioned.
+        let width = |i: usize| slab_list[i].pb - slab_list[i].pa;
+        let widest = (start..end).map(width).fold(0.0, f64::max);
         let r = (start..end)
+            .filter(|&i| width(i) >= 0.25 * widest)
             .min_by(|&a, &b| {
                 let pa = 0.5 * (slab_list[a].pa + slab_list[a].pb);
                 let pb = 0.5 * (slab_list[b].pa + slab_list[b].pb);
@@ -609,18 +630,24 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         if clipped.len() < 3 || polygon_area(&clipped) <= 1e-12 * (p_hi - p_lo) * span {
             continue;
         }
-        // Interior sample: the middle of the tallest clipped midline segment.
+        // Interior sample: the middle of the clipped midline segment farthest (relative to the
+        // window) from its cell's edges, so not in a sliver slab next to a multiple root.
         let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
+        let (mut score, mut tallest) = (f64::NEG_INFINITY, 0.0_f64);
         for c in chain {
             let (lo, hi) = (c.mid.0.max(q_lo), c.mid.1.min(q_hi));
-            if hi - lo > best.0 {
-                best = (hi - lo, 0.5 * (c.pa + c.pb), 0.5 * (lo + hi));
+            let (pa, pb) = (c.pa.max(p_lo), c.pb.min(p_hi));
+            let sc = ((hi - lo) / span).min((pb - pa) / (p_hi - p_lo));
+            tallest = tallest.max(hi - lo);
+            if sc > score {
+                score = sc;
+                best = (hi - lo, 0.5 * (pa + pb), 0.5 * (lo + hi));
             }
         }
         // Slivers below the resolution (e.g. at a corner where a boundary emerges from
         // ω = 0) are not reported: their samples sit on a boundary.
         let width: f64 = chain.iter().map(|c| c.pb - c.pa).sum();
-        if best.0 <= 1e-6 * span || width <= 1e-6 * (p_hi - p_lo) {
+        if tallest <= 1e-6 * span || width <= 1e-6 * (p_hi - p_lo) {
             continue;
         }
         let count = chain[0].count.max(0) as usize;
@@ -653,6 +680,13 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         confirmed,
         omega_max: wmax,
     })
+}
+
+/// The crossing directions in order of frequency (a boundary's identity across slabs).
+fn by_frequency(br: &[scan::Branch]) -> Vec<i32> {
+    let mut v: Vec<(f64, i32)> = br.iter().map(|b| (b.omega, b.delta)).collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.into_iter().map(|x| x.1).collect()
 }
 
 /// Bottom-cell count of a slab from a reference point: the spectral count at the midline

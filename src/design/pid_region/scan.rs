@@ -109,8 +109,15 @@ impl<'a> Scanner<'a> {
         })
     }
 
+    /// The frequency grid of the boundary search: from `10⁻⁴ω_s` in steps of 6 % (at most
+    /// `π/(12τ)` and `ω_s/2`), starting with ω = 0 when `1/H(0)` is finite: `φ` is
+    /// even in ω, so a sign change on `[0, 10⁻⁴ω_s]` is the one root of a boundary that leaves
+    /// the corner `(kp, ki) = (−1/H(0), 0)` with `ω → 0` (`kp + 1/H(0) ∝ ω²`, `ki ∝ ω²`).
     fn grid(&self, wmax: f64) -> Grid {
         let mut w = vec![];
+        if (1.0 / self.lp.h(Complex64::new(0.0, 0.0))).is_finite() {
+            w.push(0.0);
+        }
         let mut x = 1e-4 * self.ws;
         let cap = if self.tau > 0.0 {
             std::f64::consts::PI / (12.0 * self.tau)
@@ -158,7 +165,10 @@ impl<'a> Scanner<'a> {
         for i in 1..g.w.len() {
             let (fa, fb) = (vals[i - 1], vals[i]);
             if fa == 0.0 {
-                out.push(g.w[i - 1]);
+                // ω = 0 is the ki = 0 boundary ([`Self::zero_branch`]), not a crossing at jω.
+                if g.w[i - 1] > 0.0 {
+                    out.push(g.w[i - 1]);
+                }
             } else if fa * fb < 0.0 {
                 out.push(illinois(&f, g.w[i - 1], g.w[i], fa, fb));
             }
