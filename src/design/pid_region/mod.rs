@@ -531,14 +531,24 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     // Runs of slabs linked through shared edges share their bottom count; each run is counted
     // at one reference point, in the slab nearest the origin (cheapest and best conditioned
     // for the spectral method) among those at least a quarter as wide as the widest.
-    let linked: Vec<bool> = (0..slab_list.len())
+    // Slabs sharing an edge (or across a refinement gap, where the number of boundaries
+    // changes): their cells join where they overlap one-to-one at the edge with equal counts.
+    let gap = 2e-9 * (p_hi - p_lo);
+    let touching: Vec<bool> = (0..slab_list.len())
         .map(|i| {
             i > 0
-                && slab_list[i - 1].pb == slab_list[i].pa
-                && slab_list[i - 1].mid.len() == slab_list[i].mid.len()
+                && slab_list[i].pa - slab_list[i - 1].pb <= gap
                 && sc.barrier() != Some(slab_list[i].pa)
-                // A crossing direction that flips (a multiple root on the axis at the shared
-                // edge, e.g. s = 0 at kp = −1/H(0)) starts a new run with its own reference.
+                && sc.barrier() != Some(slab_list[i - 1].pb)
+        })
+        .collect();
+    // Runs sharing a bottom count: the same boundaries across an edge. A crossing direction
+    // that flips (a multiple root on the axis at the shared edge, e.g. s = 0 at
+    // kp = −1/H(0)) starts a new run with its own reference.
+    let linked: Vec<bool> = (0..slab_list.len())
+        .map(|i| {
+            touching[i]
+                && slab_list[i - 1].pb == slab_list[i].pa
                 && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
         })
         .collect();
@@ -574,7 +584,6 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         let right: Vec<f64> = slab.right.iter().map(|b| b.q).collect();
         let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
         let ncell = mid.len() + 1;
-        let adjacent = linked[si];
         let c0 = bottom[si];
         let mut counts = Vec::with_capacity(ncell);
         let mut c = c0;
@@ -586,6 +595,23 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 consistent = false;
             }
             counts.push(c);
+        }
+        // Overlaps at the shared edge, previous slab's cells (at its right edge) against this
+        // slab's (at its left edge): both partition the line, so one sweep finds them.
+        let mut pair = vec![(0usize, usize::MAX); ncell]; // (overlaps of j, the last k)
+        let mut of_k = vec![];
+        if let Some((_, _, pc, pr)) = prev.as_ref() {
+            of_k = vec![0usize; pc.len()];
+            let (mut k, mut j) = (0, 0);
+            while k < pc.len() && j < ncell {
+                let (lk, hk) = bound(pr, k);
+                let (lj, hj) = bound(&left, j);
+                if hk.min(hj) - lk.max(lj) > 1e-9 * span {
+                    of_k[k] += 1;
+                    pair[j] = (pair[j].0 + 1, k);
+                }
+                if hk < hj { k += 1 } else { j += 1 }
+            }
         }
         let mut ids = Vec::with_capacity(ncell);
         for j in 0..ncell {
@@ -599,7 +625,10 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 count: counts[j],
             };
             let link = prev.as_ref().and_then(|(_, pids, pc, _)| {
-                (adjacent && pc[j] == counts[j] && ha - la > 1e-9 * span).then(|| pids[j])
+                let (n, k) = pair[j];
+                let one_to_one = n == 1 && of_k[k] == 1;
+                (touching[si] && ha - la > 1e-9 * span && one_to_one && pc[k] == counts[j])
+                    .then(|| pids[k])
             });
             match link {
                 Some(id) => {
@@ -617,15 +646,16 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     let mut regions = Vec::new();
     let mut confirmed = consistent;
     for chain in &chains {
-        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(2 * chain.len() + 2);
-        poly.push([chain[0].pa, chain[0].lo.0]);
+        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(4 * chain.len());
         for c in chain {
+            poly.push([c.pa, c.lo.0]);
             poly.push([c.pb, c.lo.1]);
         }
         for c in chain.iter().rev() {
             poly.push([c.pb, c.hi.1]);
+            poly.push([c.pa, c.hi.0]);
         }
-        poly.push([chain[0].pa, chain[0].hi.0]);
+        poly.dedup();
         let clipped = clip_to_rect(&poly, (p_lo, p_hi), (q_lo, q_hi));
         if clipped.len() < 3 || polygon_area(&clipped) <= 1e-12 * (p_hi - p_lo) * span {
             continue;

@@ -28,8 +28,12 @@
 //!    - static loop ([`closed_loop_roots`]): Newton on the scalar quasi-polynomial
 //!      [`QuasiPoly`] `Q(s) = D(s) + k N(s) e^(−τs)`.
 //!
-//!    A start whose Newton iteration does not reach a residual ≤ 1e-9 is discarded (it never
-//!    reaches the output). Refined roots closer than `1e-6 (1 + |s|)` are merged.
+//!    Approximations `z` with `|z| > 1.5·R(Re z) + 1` (the modulus bound of step 3) are not
+//!    refined: no root lies there, they are spurious eigenvalues of the unresolved part of the
+//!    discretised spectrum. A start whose Newton iteration does not reach a residual ≤ 1e-9 is
+//!    discarded (it never reaches the output); a step that cannot be formed (an overflowing
+//!    `Δ(s)⁻¹` at a root hit to machine precision) ends the iteration, and the residual
+//!    decides. Refined roots closer than `1e-6 (1 + |s|)` are merged.
 //! 3. **Certification by the argument principle.** Every root with `Re s ≥ σ` obeys
 //!    `|s| ≤ R(σ)`: for the static loop `R` is the positive root of the Cauchy-type polynomial
 //!    `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ` (for larger `|s|`, `|D(s)| > |k N(s) e^(−τs)|`);
@@ -404,7 +408,13 @@ fn solve<F: CharFn>(
     // finer N resolves no more.
     let mut fallback: Option<RightmostRoots> = None;
     loop {
-        let ev = eigenvalues(generator_matrix(eq, n))?;
+        // An approximation beyond the modulus bound of its own real part is no root's: a
+        // spurious eigenvalue of the unresolved part of the discretised spectrum (they can
+        // crowd out the resolved roots to the left of the first few).
+        let ev: Vec<Complex64> = eigenvalues(generator_matrix(eq, n))?
+            .into_iter()
+            .filter(|z| !(z.norm() > 1.5 * bound(z.re) + 1.0))
+            .collect();
         let found = refine(f, &ev, count + 3);
         let check = if found.is_empty() {
             Err("no eigenvalue approximation converged under Newton".to_string())

@@ -119,7 +119,9 @@ pub(super) fn newton<F: CharFn>(f: &F, s0: Complex64) -> Option<CharRoot> {
     let lim = 1e3 * (1.0 + s0.norm());
     let mut small = 0;
     for _ in 0..60 {
-        let st = f.newton_step(s)?;
+        // No step (e.g. `Δ(s)⁻¹` overflows at a root hit to machine precision): the residual
+        // below decides.
+        let Some(st) = f.newton_step(s) else { break };
         s -= st;
         if !s.is_finite() || s.norm() > lim {
             return None;
