@@ -1042,6 +1042,65 @@ fn plane_point(
     Some((reg.rhp_roots, o))
 }
 
+/// A committed plane case (`regressions.toml`, check `plane_count`): the region of
+/// `pid_region(plane)` (default options) at `point` against the oracle, or with no point
+/// every region at its sample. `fixed` is kp in the (ki, kd) plane, kd in the (kp, ki) plane.
+#[allow(clippy::too_many_arguments)]
+pub fn plane_recheck(
+    num: &[f64],
+    den: &[f64],
+    tau: f64,
+    n: Option<f64>,
+    plane: &str,
+    fixed: f64,
+    point: Option<[f64; 2]>,
+) -> Outcome {
+    let c = Case {
+        num: num.to_vec(),
+        den: den.to_vec(),
+        tau,
+        expr: String::new(),
+        rho: 1.0,
+    };
+    let lp = match pid_loop_of(&c, n) {
+        Ok(lp) => lp,
+        Err(e) => return lib_error(&e),
+    };
+    let plane = match plane {
+        "ki_kd" => Plane::KiKd { kp: fixed },
+        "kp_ki" => Plane::KpKi { kd: fixed },
+        other => panic!("unknown plane {other:?}"),
+    };
+    let set = match pid_region(&lp, plane, &RegionOptions::default()) {
+        Ok(s) => s,
+        Err(e) => return lib_error(&e),
+    };
+    if set.undecided > 0 {
+        return Outcome::Fail {
+            expected: "every spectral check decided".into(),
+            got: format!("{} undecided", set.undecided),
+        };
+    }
+    let points = match point {
+        Some(p) => vec![p],
+        None => set.regions.iter().map(|r| r.sample).collect(),
+    };
+    for [x, y] in points {
+        match plane_point(&lp, &set, &c, n, x, y) {
+            Some((_, Outcome::Pass)) => {}
+            Some((_, o)) => return o,
+            None if point.is_none() => {} // a sample within 1 % of an edge
+            None => {
+                return Outcome::Fail {
+                    expected: "a region away from the edges at the point".into(),
+                    got: format!("no region, or within 1 % of an edge, at ({x:e}, {y:e})"),
+                };
+            }
+        }
+    }
+    Outcome::Pass
+}
+
 /// The (ki, kd) plane at kp₀ and the (kp, ki) plane at kd₀ on random plants (order 1–3):
 /// every region's count at points inside it (random, away from edges, each region's sample)
 /// against the oracle, and the two planes' counts against each other on their common line

@@ -3,7 +3,7 @@
 //! but fails only under `DELAYSTAB_VERIFY_STRICT=1`.
 
 use crate::Failure;
-use crate::families::{Outcome, recheck};
+use crate::families::{Outcome, plane_recheck, recheck};
 
 #[derive(serde::Deserialize)]
 struct File {
@@ -32,6 +32,16 @@ struct Case {
     oracle: String,
     #[serde(default)]
     known_defect: Option<String>,
+    /// Check `plane_count`: the plane (`ki_kd` or `kp_ki`), its fixed gain, the derivative
+    /// filter's N (absent: unfiltered) and the point `[x, y]` (absent: every region's sample).
+    #[serde(default)]
+    plane: Option<String>,
+    #[serde(default)]
+    fixed: f64,
+    #[serde(default)]
+    filter_n: Option<f64>,
+    #[serde(default)]
+    point: Option<[f64; 2]>,
 }
 
 fn load() -> File {
@@ -77,7 +87,11 @@ pub fn replay() -> Replay {
             expected,
             got,
         };
-        match recheck(&c.check, &c.num, &c.den, c.tau, c.k) {
+        let outcome = match c.plane.as_deref() {
+            Some(plane) => plane_recheck(&c.num, &c.den, c.tau, c.filter_n, plane, c.fixed, c.point),
+            None => recheck(&c.check, &c.num, &c.den, c.tau, c.k),
+        };
+        match outcome {
             Outcome::Pass => {
                 if let Some(d) = &c.known_defect {
                     out.fixed

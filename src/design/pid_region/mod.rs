@@ -30,6 +30,13 @@
 //! is confirmed by the spectral method at an interior point; a region is reported `stable`
 //! only when the count is 0 and the spectral abscissa there is negative.
 //!
+//! A spectral check whose rightmost roots cannot be certified (e.g. a large high-frequency
+//! loop gain `kd·N·G` puts roots far out) falls back to the argument principle alone on the
+//! right half plane ([`PidLoop::spectral_verdict`]): it decides the count (and stability)
+//! without the abscissa. A check that stays undecided never aborts the plane: another
+//! reference point is tried, and what remains is counted in [`PidRegion::undecided`] and
+//! flagged on its region ([`Region::undecided`]).
+//!
 //! Neutral loops (relative degree 1 with an unfiltered derivative) are refused with
 //! [`Error::Design`]: the counting argument needs a retarded equation.
 //!
@@ -51,7 +58,7 @@ mod geometry;
 mod pid_loop;
 mod scan;
 
-pub use pid_loop::{MAX_FILTER_N, PidLoop, Structure};
+pub use pid_loop::{MAX_FILTER_N, PidLoop, SpectralVerdict, Structure};
 
 use crate::error::{Error, Result};
 use geometry::{clip_to_rect, polygon_area};
@@ -183,8 +190,12 @@ pub struct Region {
     /// An interior point (where the spectral check ran).
     pub sample: [f64; 2],
     /// Spectral abscissa at `sample` (checked for every region with count 0; `null` when not
-    /// computed).
+    /// computed, or when only the argument principle decided the point).
     pub spectral_abscissa: Option<f64>,
+    /// A spectral check of this region could not be decided (its reference count, or the
+    /// confirmation at `sample`): `stable` is false and the count unconfirmed (0 and
+    /// meaningless when the reference count itself was undecided).
+    pub undecided: bool,
 }
 
 /// The regions of a PID plane.
@@ -203,6 +214,10 @@ pub struct PidRegion {
     pub confirmed: bool,
     /// Boundary frequencies were searched on `(0, omega_max]`.
     pub omega_max: f64,
+    /// Spectral checks that could not be decided (neither the rightmost roots nor the
+    /// argument-principle count certified): reference points, count changes across degenerate
+    /// boundaries, confirmations. Nonzero makes `confirmed` false; the plane is still returned.
+    pub undecided: usize,
 }
 
 impl PidRegion {
@@ -221,14 +236,14 @@ impl PidRegion {
 
 impl serde::Serialize for PidRegion {
     /// `{"plane": [x, y], "fixed": {name: value}, "kp_range": {lo, hi} | null, "window":
-    /// {"x": {lo, hi}, "y": {lo, hi}}, "regions": [...]}` (the `pid-region --json` contract;
-    /// a region's `boundary` and `sample` are points `[x, y]`).
+    /// {"x": {lo, hi}, "y": {lo, hi}}, "regions": [...], "undecided": n}` (the `pid-region
+    /// --json` contract; a region's `boundary` and `sample` are points `[x, y]`).
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let (name, v) = self.plane.fixed();
         let mut fixed = serde_json::Map::new();
         fixed.insert(name.into(), serde_json::json!(v));
-        let mut st = s.serialize_struct("PidRegion", 5)?;
+        let mut st = s.serialize_struct("PidRegion", 6)?;
         st.serialize_field("plane", &self.plane.axes())?;
         st.serialize_field("fixed", &fixed)?;
         st.serialize_field(
@@ -237,6 +252,7 @@ impl serde::Serialize for PidRegion {
         )?;
         st.serialize_field("window", &self.window)?;
         st.serialize_field("regions", &self.regions)?;
+        st.serialize_field("undecided", &self.undecided)?;
         st.end()
     }
 }
@@ -268,7 +284,8 @@ impl Default for RegionOptions {
 /// # Errors
 /// [`Error::Design`] for a neutral loop (relative degree 1, unfiltered derivative, kd ≠ 0 in
 /// the plane); [`Error::InvalidParameter`] for non-finite gains, a derivative filter with
-/// `kp ≤ 0`; [`Error::NoConvergence`] / [`Error::NotCertified`] when the spectral method fails.
+/// `kp ≤ 0`; [`Error::NoConvergence`] when no frequency bounds the boundary search. An
+/// undecided spectral check is not an error ([`PidRegion::undecided`]).
 ///
 /// # Example
 /// ```
@@ -488,7 +505,8 @@ struct Cell {
     lo: (f64, f64),
     hi: (f64, f64),
     mid: (f64, f64),
-    count: i64,
+    /// `None`: the run's reference count was undecided.
+    count: Option<i64>,
 }
 
 fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Result<PidRegion> {
@@ -552,7 +570,8 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
         })
         .collect();
-    let mut bottom = vec![0i64; slab_list.len()];
+    let mut bottom: Vec<Option<i64>> = vec![None; slab_list.len()];
+    let mut undecided = 0;
     let mut start = 0;
     while start < slab_list.len() {
         let mut end = start + 1;
@@ -564,21 +583,27 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         // ill-conditioned.
         let width = |i: usize| slab_list[i].pb - slab_list[i].pa;
         let widest = (start..end).map(width).fold(0.0, f64::max);
-        let r = (start..end)
+        let mut order: Vec<usize> = (start..end)
             .filter(|&i| width(i) >= 0.25 * widest)
-            .min_by(|&a, &b| {
-                let pa = 0.5 * (slab_list[a].pa + slab_list[a].pb);
-                let pb = 0.5 * (slab_list[b].pa + slab_list[b].pb);
-                pa.abs().total_cmp(&pb.abs())
-            })
-            .unwrap_or(start);
-        let c0 = reference_count(lp, plane, &slab_list[r], q_lo, q_hi)?;
-        bottom[start..end].fill(c0);
+            .collect();
+        let centre = |i: usize| (0.5 * (slab_list[i].pa + slab_list[i].pb)).abs();
+        order.sort_by(|&a, &b| centre(a).total_cmp(&centre(b)));
+        // An undecided reference point: the next slab's (a few tries); none decided leaves the
+        // run's counts undecided.
+        for &r in order.iter().take(4) {
+            match reference_count(lp, plane, &slab_list[r], q_lo, q_hi)? {
+                Some(c0) => {
+                    bottom[start..end].fill(Some(c0));
+                    break;
+                }
+                None => undecided += 1,
+            }
+        }
         start = end;
     }
     let mut consistent = true;
     let mut chains: Vec<Vec<Cell>> = Vec::new();
-    let mut prev: Option<(f64, Vec<usize>, Vec<i64>, Vec<f64>)> = None; // (pb, chain ids, counts, right values)
+    let mut prev: Option<(f64, Vec<usize>, Vec<Option<i64>>, Vec<f64>)> = None; // (pb, chain ids, counts, right values)
     for (si, slab) in slab_list.iter().enumerate() {
         let left: Vec<f64> = slab.left.iter().map(|b| b.q).collect();
         let right: Vec<f64> = slab.right.iter().map(|b| b.q).collect();
@@ -589,9 +614,9 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         let mut c = c0;
         for j in 0..ncell {
             if j > 0 {
-                c += i64::from(slab.mid[j - 1].delta);
+                c = c.map(|c| c + i64::from(slab.mid[j - 1].delta));
             }
-            if c < 0 {
+            if c.is_some_and(|c| c < 0) {
                 consistent = false;
             }
             counts.push(c);
@@ -627,7 +652,8 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
             let link = prev.as_ref().and_then(|(_, pids, pc, _)| {
                 let (n, k) = pair[j];
                 let one_to_one = n == 1 && of_k[k] == 1;
-                (touching[si] && ha - la > 1e-9 * span && one_to_one && pc[k] == counts[j])
+                let same = one_to_one && pc[k].is_some() && pc[k] == counts[j];
+                (touching[si] && ha - la > 1e-9 * span && same)
                     .then(|| pids[k])
             });
             match link {
@@ -680,17 +706,29 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         if tallest <= 1e-6 * span || width <= 1e-6 * (p_hi - p_lo) {
             continue;
         }
-        let count = chain[0].count.max(0) as usize;
         let sample = plane.xy(best.1, best.2);
         let mut abscissa = None;
         let mut stable = false;
-        if count == 0 {
+        let mut region_undecided = chain[0].count.is_none();
+        let count = chain[0].count.unwrap_or(0).max(0) as usize;
+        if region_undecided {
+            confirmed = false;
+        } else if count == 0 {
             let (kp, ki, kd) = plane.gains(sample[0], sample[1]);
-            let (n, a) = lp.spectral_count(kp, ki, kd)?;
-            abscissa = Some(a);
-            stable = a < 0.0;
-            if n != 0 || a >= 0.0 {
-                confirmed = false;
+            let v = lp.spectral_verdict(kp, ki, kd)?;
+            abscissa = v.abscissa();
+            match (v.stable(), v.rhp_roots()) {
+                (Some(st), Some(n)) => {
+                    stable = st;
+                    if n != 0 || !st {
+                        confirmed = false;
+                    }
+                }
+                _ => {
+                    region_undecided = true;
+                    undecided += 1;
+                    confirmed = false;
+                }
             }
         }
         regions.push(Region {
@@ -699,16 +737,19 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
             boundary: clipped.iter().map(|v| plane.xy(v[0], v[1])).collect(),
             sample,
             spectral_abscissa: abscissa,
+            undecided: region_undecided,
         });
     }
-    regions.sort_by_key(|r| r.rhp_roots);
+    regions.sort_by_key(|r| (r.undecided, r.rhp_roots));
+    let undecided = undecided + sc.undecided.get();
     Ok(PidRegion {
         plane,
         window,
         regions,
         kp_range: None,
-        confirmed,
+        confirmed: confirmed && undecided == 0,
         omega_max: wmax,
+        undecided,
     })
 }
 
@@ -720,14 +761,14 @@ fn by_frequency(br: &[scan::Branch]) -> Vec<i32> {
 }
 
 /// Bottom-cell count of a slab from a reference point: the spectral count at the midline
-/// point of the in-window cell whose middle is nearest ki = 0.
+/// point of the in-window cell whose middle is nearest ki = 0 (`None` when undecided).
 fn reference_count(
     lp: &PidLoop,
     plane: Plane,
     slab: &scan::Slab,
     q_lo: f64,
     q_hi: f64,
-) -> Result<i64> {
+) -> Result<Option<i64>> {
     let pm = 0.5 * (slab.pa + slab.pb);
     let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
     let mut best: Option<(f64, usize, f64)> = None;
@@ -748,9 +789,11 @@ fn reference_count(
     }
     let (_, j, q) = best.unwrap_or((0.0, 0, 0.5 * (q_lo + q_hi)));
     let (kp, kd) = plane.pk(pm);
-    let (n, _) = lp.spectral_count(kp, q, kd)?;
+    let Some(n) = lp.spectral_verdict(kp, q, kd)?.rhp_roots() else {
+        return Ok(None);
+    };
     let below: i64 = slab.mid[..j].iter().map(|b| i64::from(b.delta)).sum();
-    Ok(n as i64 - below)
+    Ok(Some(n as i64 - below))
 }
 
 /// Automatic window: a first window from the boundary's low-frequency geometry, then zoomed to

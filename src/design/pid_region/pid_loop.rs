@@ -17,16 +17,64 @@ use crate::lti::DelayEquation;
 use crate::lti::Plant;
 use crate::lti::ss::{Realization, StateSpace};
 use crate::num::ComplexLu;
-use crate::stability::roots::{RootsOptions, rightmost_roots};
+use crate::stability::roots::{RootsOptions, rightmost_roots, roots_right_of};
 use num_complex::Complex64;
-
-/// Where the PID sits.
 
 /// Largest derivative-filter ratio N of `kd·s/(1 + s·kd/(N·kp))` (and 1/it the smallest):
 /// beyond it the filter pole `N·kp/kd` leaves the plant's scale by more than the loop-gain
 /// limit and the loop is numerically neutral; an input error naming this limit.
 pub const MAX_FILTER_N: f64 = 1e8;
 
+/// One spectral check of the PID loop ([`PidLoop::spectral_verdict`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpectralVerdict {
+    /// The rightmost roots certified: the number with `Re s > 0` and the spectral abscissa.
+    Roots {
+        /// Roots with `Re s > 0`.
+        rhp_roots: usize,
+        /// Largest real part.
+        abscissa: f64,
+    },
+    /// The roots with `Re s > 0` counted by the argument principle alone (no abscissa).
+    Count {
+        /// Roots with `Re s > 0`.
+        rhp_roots: usize,
+    },
+    /// Neither the roots nor the count could be certified.
+    Undecided,
+}
+
+impl SpectralVerdict {
+    /// The number of roots with `Re s > 0`, when decided.
+    pub fn rhp_roots(&self) -> Option<usize> {
+        match *self {
+            SpectralVerdict::Roots { rhp_roots, .. } | SpectralVerdict::Count { rhp_roots } => {
+                Some(rhp_roots)
+            }
+            SpectralVerdict::Undecided => None,
+        }
+    }
+
+    /// The spectral abscissa, when the roots were certified.
+    pub fn abscissa(&self) -> Option<f64> {
+        match *self {
+            SpectralVerdict::Roots { abscissa, .. } => Some(abscissa),
+            _ => None,
+        }
+    }
+
+    /// Stable (every root in `Re s < 0`), when decided: a negative abscissa, or a count of 0
+    /// along a contour on the imaginary axis that resolved (no root on it).
+    pub fn stable(&self) -> Option<bool> {
+        match *self {
+            SpectralVerdict::Roots { rhp_roots, abscissa } => Some(rhp_roots == 0 && abscissa < 0.0),
+            SpectralVerdict::Count { rhp_roots } => Some(rhp_roots == 0),
+            SpectralVerdict::Undecided => None,
+        }
+    }
+}
+
+/// Where the PID sits.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Structure {
     /// `u = PID(r − y)` on the plant (structure (a) of Fig. 7).
@@ -255,6 +303,37 @@ impl PidLoop {
                 return Ok((n, sa));
             }
             count = r.roots.len() + 2;
+        }
+    }
+
+    /// [`PidLoop::spectral_count`] that does not fail when the rightmost roots cannot all be
+    /// certified (a large high-frequency loop gain `kd·N·G`, roots far out): the number of
+    /// roots with `Re s > 0` is then counted by the argument principle alone
+    /// ([`roots_right_of`]; a contour just right of s = 0 when ki = 0, whose decoupled integral
+    /// state has the root 0), without the abscissa; [`SpectralVerdict::Undecided`] when that
+    /// contour does not resolve either.
+    ///
+    /// # Errors
+    /// As [`PidLoop::delay_equation`] (input errors, never a numerical failure).
+    pub fn spectral_verdict(&self, kp: f64, ki: f64, kd: f64) -> Result<SpectralVerdict> {
+        match self.spectral_count(kp, ki, kd) {
+            Ok((rhp_roots, abscissa)) => Ok(SpectralVerdict::Roots {
+                rhp_roots,
+                abscissa,
+            }),
+            Err(Error::NoConvergence { .. } | Error::NotCertified { .. }) => {
+                let eq = self.delay_equation(kp, ki, kd)?;
+                let sigma = if ki == 0.0 {
+                    1e-9 * eq.a0().norm_max().max(1.0)
+                } else {
+                    0.0
+                };
+                Ok(match roots_right_of(&eq, sigma) {
+                    Some(rhp_roots) => SpectralVerdict::Count { rhp_roots },
+                    None => SpectralVerdict::Undecided,
+                })
+            }
+            Err(e) => Err(e),
         }
     }
 

@@ -38,6 +38,8 @@ pub(crate) struct Scanner<'a> {
     plane: Plane,
     ws: f64,
     tau: f64,
+    /// Spectral checks that could not be decided (their boundaries keep `delta = 0`).
+    pub undecided: std::cell::Cell<usize>,
 }
 
 /// Largest doubling steps of the frequency bound search.
@@ -54,6 +56,7 @@ impl<'a> Scanner<'a> {
             plane,
             ws: lp.omega_scale(),
             tau,
+            undecided: std::cell::Cell::new(0),
         })
     }
 
@@ -232,7 +235,8 @@ impl<'a> Scanner<'a> {
     /// axis, or a tangential crossing) get their count change measured instead: the spectral
     /// count just above minus just below the boundary (boundaries within `10⁻⁹` of each other
     /// are one crossing, the change put on the first), at points no farther than the
-    /// neighbouring boundaries.
+    /// neighbouring boundaries. A measurement the spectral checks cannot decide leaves the
+    /// change 0 and is counted in [`Scanner::undecided`].
     pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch]) -> Result<()> {
         let (kp, kd) = self.plane.pk(p);
         let scale = br.iter().fold(kp_scale(self.lp)?, |a, b| a.max(b.q.abs()));
@@ -254,12 +258,15 @@ impl<'a> Scanner<'a> {
                     None => qb + d,
                     Some(n) => qb + d.min(0.5 * (n.q - qb)),
                 };
-                let (na, _) = self.lp.spectral_count(kp, below, kd)?;
-                let (nb, _) = self.lp.spectral_count(kp, above, kd)?;
+                let na = self.lp.spectral_verdict(kp, below, kd)?.rhp_roots();
+                let nb = self.lp.spectral_verdict(kp, above, kd)?.rhp_roots();
                 for b in &mut br[i..j] {
                     b.delta = 0;
                 }
-                br[i].delta = nb as i32 - na as i32;
+                match (na, nb) {
+                    (Some(na), Some(nb)) => br[i].delta = nb as i32 - na as i32,
+                    _ => self.undecided.set(self.undecided.get() + 1),
+                }
             }
             i = j;
         }

@@ -275,6 +275,40 @@ pub fn rightmost_roots_available(
     general_roots(eq, opts, true)
 }
 
+/// The number of characteristic roots with `Re s > σ`, by the argument principle alone: the
+/// winding number of `det Δ` along the rectangle `[σ, R'] × [−R', R']`, `R'` above the modulus
+/// bound `R(σ)` (module docs, step 3); no root is computed, so it answers where
+/// [`rightmost_roots`] cannot certify a complete list. `None` when the contour cannot be
+/// resolved (a root on or very near `Re s = σ`, or a bound too large to sample).
+///
+/// # Example
+/// ```
+/// use delaystab::{lti::DelayEquation, stability::roots::roots_right_of};
+/// use faer::Mat;
+/// // x' = −b·x(t − 1) is stable iff 0 < b < π/2 (Hayes); b = 2 has one pair right of the axis.
+/// let eq = |b: f64| DelayEquation::new(Mat::zeros(1, 1), vec![(1.0, Mat::from_fn(1, 1, |_, _| -b))]);
+/// assert_eq!(roots_right_of(&eq(1.0).unwrap(), 0.0), Some(0));
+/// assert_eq!(roots_right_of(&eq(2.0).unwrap(), 0.0), Some(2));
+/// ```
+pub fn roots_right_of(eq: &DelayEquation, sigma: f64) -> Option<usize> {
+    let f = DetFn::new(eq);
+    let rb = balanced_bound(eq, sigma).min(eq.modulus_bound(sigma));
+    if !rb.is_finite() {
+        return None;
+    }
+    let x = rb * 1.05 + 1e-3 * (1.0 + rb) + 0.1;
+    if sigma >= x {
+        return Some(0);
+    }
+    let box_ = [
+        Complex64::new(sigma, -x),
+        Complex64::new(x, -x),
+        Complex64::new(x, x),
+        Complex64::new(sigma, x),
+    ];
+    winding(&f, &box_, eq.max_delay(), &[]).and_then(|w| usize::try_from(w).ok())
+}
+
 /// The general path: Newton on `det Δ`, the σ-balanced modulus bound.
 fn general_roots(eq: &DelayEquation, opts: &RootsOptions, partial: bool) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
