@@ -546,9 +546,6 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         };
         (clamp(lo), clamp(hi))
     };
-    // Runs of slabs linked through shared edges share their bottom count; each run is counted
-    // at one reference point, in the slab nearest the origin (cheapest and best conditioned
-    // for the spectral method) among those at least a quarter as wide as the widest.
     // Slabs sharing an edge (or across a refinement gap, where the number of boundaries
     // changes): their cells join where they overlap one-to-one at the edge with equal counts.
     let gap = 2e-9 * (p_hi - p_lo);
@@ -560,9 +557,11 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 && sc.barrier() != Some(slab_list[i - 1].pb)
         })
         .collect();
-    // Runs sharing a bottom count: the same boundaries across an edge. A crossing direction
-    // that flips (a multiple root on the axis at the shared edge, e.g. s = 0 at
-    // kp = −1/H(0)) starts a new run with its own reference.
+    // Runs of slabs with the same boundaries across shared edges share their bottom count;
+    // each run is counted at one reference point, in the slab nearest the origin (cheapest
+    // and best conditioned for the spectral method) among those at least a quarter as wide as
+    // the widest. A crossing direction that flips (a multiple root on the axis at the shared
+    // edge, e.g. s = 0 at kp = −1/H(0)) starts a new run with its own reference.
     let linked: Vec<bool> = (0..slab_list.len())
         .map(|i| {
             touching[i]
