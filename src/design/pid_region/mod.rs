@@ -818,6 +818,11 @@ fn auto_window(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<Windo
         Plane::KpKi { .. } => &mut y,
     };
     *ki = (ki.0.min(0.0), ki.1.max(0.0));
-    let w = Window::new(x, y)?.expanded(0.25);
+    let mut w = Window::new(x, y)?.expanded(0.25);
+    // A derivative filter kd/(N·kp) needs kp > 0: the (kp, ki) window stays right of 0, as
+    // the first one does.
+    if lp.filter_n().is_some() && matches!(plane, Plane::KpKi { .. }) {
+        w.x.0 = w.x.0.max(w0.x.0);
+    }
     Ok(w)
 }

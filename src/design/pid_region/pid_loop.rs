@@ -275,7 +275,10 @@ impl PidLoop {
     }
 
     /// Spectral verdict at one gain triple: the number of characteristic roots with
-    /// `Re s > 0` and the spectral abscissa (spectral method, [`rightmost_roots`]).
+    /// `Re s > 0` and the spectral abscissa (spectral method, [`rightmost_roots`]). When every
+    /// rightmost root found lies right of the axis, the count is the argument principle's on
+    /// the right half plane ([`roots_right_of`]) rather than more and more rightmost roots
+    /// (those stay the fallback, up to [`crate::stability::roots::MAX_ROOTS`]).
     ///
     /// # Errors
     /// As [`PidLoop::delay_equation`] and [`rightmost_roots`].
@@ -298,12 +301,33 @@ impl PidLoop {
                 }
             }
             let n = roots.iter().filter(|s| s.re > 0.0).count();
-            if (n < roots.len() && !roots.is_empty()) || count >= 64 {
-                let sa = roots.iter().map(|s| s.re).fold(f64::NEG_INFINITY, f64::max);
+            let sa = roots.iter().map(|s| s.re).fold(f64::NEG_INFINITY, f64::max);
+            if n < roots.len() && !roots.is_empty() {
                 return Ok((n, sa));
             }
-            count = r.roots.len() + 2;
+            if let Some(m) = Self::rhp_by_contour(&eq, ki).filter(|&m| m >= n) {
+                return Ok((m, sa));
+            }
+            let max = crate::stability::roots::MAX_ROOTS;
+            if count >= max {
+                return Err(Error::NotCertified {
+                    what: "PID loop's right-half-plane roots",
+                    detail: format!("more than {n} roots right of the axis"),
+                });
+            }
+            count = (r.roots.len() + 2).min(max);
         }
+    }
+
+    /// The roots with `Re s > 0` by the argument principle alone; the contour runs just right
+    /// of s = 0 when ki = 0 (the decoupled integral state's root).
+    fn rhp_by_contour(eq: &DelayEquation, ki: f64) -> Option<usize> {
+        let sigma = if ki == 0.0 {
+            1e-9 * eq.a0().norm_max().max(1.0)
+        } else {
+            0.0
+        };
+        roots_right_of(eq, sigma)
     }
 
     /// [`PidLoop::spectral_count`] that does not fail when the rightmost roots cannot all be
@@ -323,12 +347,7 @@ impl PidLoop {
             }),
             Err(Error::NoConvergence { .. } | Error::NotCertified { .. }) => {
                 let eq = self.delay_equation(kp, ki, kd)?;
-                let sigma = if ki == 0.0 {
-                    1e-9 * eq.a0().norm_max().max(1.0)
-                } else {
-                    0.0
-                };
-                Ok(match roots_right_of(&eq, sigma) {
+                Ok(match Self::rhp_by_contour(&eq, ki) {
                     Some(rhp_roots) => SpectralVerdict::Count { rhp_roots },
                     None => SpectralVerdict::Undecided,
                 })
