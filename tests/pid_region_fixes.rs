@@ -23,8 +23,12 @@ struct Case {
 
 impl Case {
     fn lp(&self) -> PidLoop {
-        let p = Plant::new(Poly::new(self.num.clone()), Poly::new(self.den.clone()), self.tau)
-            .unwrap();
+        let p = Plant::new(
+            Poly::new(self.num.clone()),
+            Poly::new(self.den.clone()),
+            self.tau,
+        )
+        .unwrap();
         let lp = PidLoop::alone(&p).unwrap();
         match self.n {
             Some(n) => lp.with_filter(n).unwrap(),
@@ -145,7 +149,10 @@ fn d4_cases() -> Vec<(Case, f64, f64, f64)> {
     vec![
         (
             c(
-                roots_poly(&[-0.3865, -0.6603]).iter().map(|x| 11.66 * x).collect(),
+                roots_poly(&[-0.3865, -0.6603])
+                    .iter()
+                    .map(|x| 11.66 * x)
+                    .collect(),
                 roots_poly(&[2.264, -3.675, -1.282]),
                 0.01304,
                 5.66,
@@ -167,7 +174,12 @@ fn d4_cases() -> Vec<(Case, f64, f64, f64)> {
             1.9922938617383812e-2,
         ),
         (
-            c(vec![0.1812], vec![12.201049, -0.35370118, 1.0], 0.1485, 13.8),
+            c(
+                vec![0.1812],
+                vec![12.201049, -0.35370118, 1.0],
+                0.1485,
+                13.8,
+            ),
             125.99472553425362,
             -3.2064402951472504e4,
             -3.960696448700993e-1,

@@ -88,7 +88,9 @@ pub fn replay() -> Replay {
             got,
         };
         let outcome = match c.plane.as_deref() {
-            Some(plane) => plane_recheck(&c.num, &c.den, c.tau, c.filter_n, plane, c.fixed, c.point),
+            Some(plane) => {
+                plane_recheck(&c.num, &c.den, c.tau, c.filter_n, plane, c.fixed, c.point)
+            }
             None => recheck(&c.check, &c.num, &c.den, c.tau, c.k),
         };
         match outcome {

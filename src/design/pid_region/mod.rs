@@ -602,7 +602,9 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     }
     let mut consistent = true;
     let mut chains: Vec<Vec<Cell>> = Vec::new();
-    let mut prev: Option<(f64, Vec<usize>, Vec<Option<i64>>, Vec<f64>)> = None; // (pb, chain ids, counts, right values)
+    // The previous slab: (pb, chain ids, counts, right values).
+    type Prev = (f64, Vec<usize>, Vec<Option<i64>>, Vec<f64>);
+    let mut prev: Option<Prev> = None;
     for (si, slab) in slab_list.iter().enumerate() {
         let left: Vec<f64> = slab.left.iter().map(|b| b.q).collect();
         let right: Vec<f64> = slab.right.iter().map(|b| b.q).collect();
@@ -652,8 +654,7 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 let (n, k) = pair[j];
                 let one_to_one = n == 1 && of_k[k] == 1;
                 let same = one_to_one && pc[k].is_some() && pc[k] == counts[j];
-                (touching[si] && ha - la > 1e-9 * span && same)
-                    .then(|| pids[k])
+                (touching[si] && ha - la > 1e-9 * span && same).then(|| pids[k])
             });
             match link {
                 Some(id) => {

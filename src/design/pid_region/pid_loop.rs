@@ -67,7 +67,10 @@ impl SpectralVerdict {
     /// along a contour on the imaginary axis that resolved (no root on it).
     pub fn stable(&self) -> Option<bool> {
         match *self {
-            SpectralVerdict::Roots { rhp_roots, abscissa } => Some(rhp_roots == 0 && abscissa < 0.0),
+            SpectralVerdict::Roots {
+                rhp_roots,
+                abscissa,
+            } => Some(rhp_roots == 0 && abscissa < 0.0),
             SpectralVerdict::Count { rhp_roots } => Some(rhp_roots == 0),
             SpectralVerdict::Undecided => None,
         }

@@ -447,7 +447,10 @@ fn solve<F: CharFn>(
         // crowd out the resolved roots to the left of the first few).
         let ev: Vec<Complex64> = eigenvalues(generator_matrix(eq, n))?
             .into_iter()
-            .filter(|z| !(z.norm() > 1.5 * bound(z.re) + 1.0))
+            .filter(|z| {
+                let r = 1.5 * bound(z.re) + 1.0;
+                r.is_nan() || z.norm() <= r
+            })
             .collect();
         let found = refine(f, &ev, count + 3);
         let check = if found.is_empty() {
