@@ -30,6 +30,13 @@
 //! is confirmed by the spectral method at an interior point; a region is reported `stable`
 //! only when the count is 0 and the spectral abscissa there is negative.
 //!
+//! A spectral check whose rightmost roots cannot be certified (e.g. a large high-frequency
+//! loop gain `kd·N·G` puts roots far out) falls back to the argument principle alone on the
+//! right half plane ([`PidLoop::spectral_verdict`]): it decides the count (and stability)
+//! without the abscissa. A check that stays undecided never aborts the plane: another
+//! reference point is tried, and what remains is counted in [`PidRegion::undecided`] and
+//! flagged on its region ([`Region::undecided`]).
+//!
 //! Neutral loops (relative degree 1 with an unfiltered derivative) are refused with
 //! [`Error::Design`]: the counting argument needs a retarded equation.
 //!
@@ -51,7 +58,7 @@ mod geometry;
 mod pid_loop;
 mod scan;
 
-pub use pid_loop::{MAX_FILTER_N, PidLoop, Structure};
+pub use pid_loop::{MAX_FILTER_N, PidLoop, SpectralVerdict, Structure};
 
 use crate::error::{Error, Result};
 use geometry::{clip_to_rect, polygon_area};
@@ -183,8 +190,12 @@ pub struct Region {
     /// An interior point (where the spectral check ran).
     pub sample: [f64; 2],
     /// Spectral abscissa at `sample` (checked for every region with count 0; `null` when not
-    /// computed).
+    /// computed, or when only the argument principle decided the point).
     pub spectral_abscissa: Option<f64>,
+    /// A spectral check of this region could not be decided (its reference count, or the
+    /// confirmation at `sample`): `stable` is false and the count unconfirmed (0 and
+    /// meaningless when the reference count itself was undecided).
+    pub undecided: bool,
 }
 
 /// The regions of a PID plane.
@@ -203,6 +214,10 @@ pub struct PidRegion {
     pub confirmed: bool,
     /// Boundary frequencies were searched on `(0, omega_max]`.
     pub omega_max: f64,
+    /// Spectral checks that could not be decided (neither the rightmost roots nor the
+    /// argument-principle count certified): reference points, count changes across degenerate
+    /// boundaries, confirmations. Nonzero makes `confirmed` false; the plane is still returned.
+    pub undecided: usize,
 }
 
 impl PidRegion {
@@ -221,14 +236,14 @@ impl PidRegion {
 
 impl serde::Serialize for PidRegion {
     /// `{"plane": [x, y], "fixed": {name: value}, "kp_range": {lo, hi} | null, "window":
-    /// {"x": {lo, hi}, "y": {lo, hi}}, "regions": [...]}` (the `pid-region --json` contract;
-    /// a region's `boundary` and `sample` are points `[x, y]`).
+    /// {"x": {lo, hi}, "y": {lo, hi}}, "regions": [...], "undecided": n}` (the `pid-region
+    /// --json` contract; a region's `boundary` and `sample` are points `[x, y]`).
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let (name, v) = self.plane.fixed();
         let mut fixed = serde_json::Map::new();
         fixed.insert(name.into(), serde_json::json!(v));
-        let mut st = s.serialize_struct("PidRegion", 5)?;
+        let mut st = s.serialize_struct("PidRegion", 6)?;
         st.serialize_field("plane", &self.plane.axes())?;
         st.serialize_field("fixed", &fixed)?;
         st.serialize_field(
@@ -237,6 +252,7 @@ impl serde::Serialize for PidRegion {
         )?;
         st.serialize_field("window", &self.window)?;
         st.serialize_field("regions", &self.regions)?;
+        st.serialize_field("undecided", &self.undecided)?;
         st.end()
     }
 }
@@ -268,7 +284,8 @@ impl Default for RegionOptions {
 /// # Errors
 /// [`Error::Design`] for a neutral loop (relative degree 1, unfiltered derivative, kd ≠ 0 in
 /// the plane); [`Error::InvalidParameter`] for non-finite gains, a derivative filter with
-/// `kp ≤ 0`; [`Error::NoConvergence`] / [`Error::NotCertified`] when the spectral method fails.
+/// `kp ≤ 0`; [`Error::NoConvergence`] when no frequency bounds the boundary search. An
+/// undecided spectral check is not an error ([`PidRegion::undecided`]).
 ///
 /// # Example
 /// ```
@@ -488,7 +505,8 @@ struct Cell {
     lo: (f64, f64),
     hi: (f64, f64),
     mid: (f64, f64),
-    count: i64,
+    /// `None`: the run's reference count was undecided.
+    count: Option<i64>,
 }
 
 fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Result<PidRegion> {
@@ -502,7 +520,19 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     };
     let wmax = sc.omega_max_for(kp_max, q_lo.abs().max(q_hi.abs()), kd_max)?;
     let slab_list = sc.slabs(p_lo, p_hi, q_lo, q_hi, wmax, slabs)?;
-    let clamp = |v: f64| v.clamp(q_lo - span, q_hi + span);
+    // Unbounded cells end on a horizontal line beyond every boundary value and the window
+    // (clipped away). Finite boundary values are never clamped: moving a chord's end moves the
+    // chord inside the window too (a line leaving the window between two slab edges).
+    let (mut b_lo, mut b_hi) = (q_lo, q_hi);
+    for s in &slab_list {
+        for b in s.left.iter().chain(&s.right).chain(&s.mid) {
+            if b.q.is_finite() {
+                b_lo = b_lo.min(b.q);
+                b_hi = b_hi.max(b.q);
+            }
+        }
+    }
+    let clamp = |v: f64| v.clamp(b_lo - span, b_hi + span);
     let bound = |vals: &[f64], j: usize| -> (f64, f64) {
         let lo = if j == 0 {
             f64::NEG_INFINITY
@@ -516,55 +546,98 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
         };
         (clamp(lo), clamp(hi))
     };
-    // Runs of slabs linked through shared edges share their bottom count; each run is counted
-    // at one reference point, the one nearest the origin (cheapest and best conditioned for
-    // the spectral method).
-    let linked: Vec<bool> = (0..slab_list.len())
+    // Slabs sharing an edge (or across a refinement gap, where the number of boundaries
+    // changes): their cells join where they overlap one-to-one at the edge with equal counts.
+    let gap = 2e-9 * (p_hi - p_lo);
+    let touching: Vec<bool> = (0..slab_list.len())
         .map(|i| {
             i > 0
-                && slab_list[i - 1].pb == slab_list[i].pa
-                && slab_list[i - 1].mid.len() == slab_list[i].mid.len()
+                && slab_list[i].pa - slab_list[i - 1].pb <= gap
                 && sc.barrier() != Some(slab_list[i].pa)
+                && sc.barrier() != Some(slab_list[i - 1].pb)
         })
         .collect();
-    let mut bottom = vec![0i64; slab_list.len()];
+    // Runs of slabs with the same boundaries across shared edges share their bottom count;
+    // each run is counted at one reference point, in the slab nearest the origin (cheapest
+    // and best conditioned for the spectral method) among those at least a quarter as wide as
+    // the widest. A crossing direction that flips (a multiple root on the axis at the shared
+    // edge, e.g. s = 0 at kp = −1/H(0)) starts a new run with its own reference.
+    let linked: Vec<bool> = (0..slab_list.len())
+        .map(|i| {
+            touching[i]
+                && slab_list[i - 1].pb == slab_list[i].pa
+                && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
+        })
+        .collect();
+    let mut bottom: Vec<Option<i64>> = vec![None; slab_list.len()];
+    let mut undecided = 0;
     let mut start = 0;
     while start < slab_list.len() {
         let mut end = start + 1;
         while end < slab_list.len() && linked[end] {
             end += 1;
         }
-        let r = (start..end)
-            .min_by(|&a, &b| {
-                let pa = 0.5 * (slab_list[a].pa + slab_list[a].pb);
-                let pb = 0.5 * (slab_list[b].pa + slab_list[b].pb);
-                pa.abs().total_cmp(&pb.abs())
-            })
-            .unwrap_or(start);
-        let c0 = reference_count(lp, plane, &slab_list[r], q_lo, q_hi)?;
-        bottom[start..end].fill(c0);
+        // Not a sliver slab: those sit next to a multiple root on the axis (a fold of a
+        // boundary curve, a flip of a crossing direction), where the spectral count is
+        // ill-conditioned.
+        let width = |i: usize| slab_list[i].pb - slab_list[i].pa;
+        let widest = (start..end).map(width).fold(0.0, f64::max);
+        let mut order: Vec<usize> = (start..end)
+            .filter(|&i| width(i) >= 0.25 * widest)
+            .collect();
+        let centre = |i: usize| (0.5 * (slab_list[i].pa + slab_list[i].pb)).abs();
+        order.sort_by(|&a, &b| centre(a).total_cmp(&centre(b)));
+        // An undecided reference point: the next slab's (a few tries); none decided leaves the
+        // run's counts undecided.
+        for &r in order.iter().take(4) {
+            match reference_count(lp, plane, &slab_list[r], q_lo, q_hi)? {
+                Some(c0) => {
+                    bottom[start..end].fill(Some(c0));
+                    break;
+                }
+                None => undecided += 1,
+            }
+        }
         start = end;
     }
     let mut consistent = true;
     let mut chains: Vec<Vec<Cell>> = Vec::new();
-    let mut prev: Option<(f64, Vec<usize>, Vec<i64>, Vec<f64>)> = None; // (pb, chain ids, counts, right values)
+    // The previous slab: (pb, chain ids, counts, right values).
+    type Prev = (f64, Vec<usize>, Vec<Option<i64>>, Vec<f64>);
+    let mut prev: Option<Prev> = None;
     for (si, slab) in slab_list.iter().enumerate() {
         let left: Vec<f64> = slab.left.iter().map(|b| b.q).collect();
         let right: Vec<f64> = slab.right.iter().map(|b| b.q).collect();
         let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
         let ncell = mid.len() + 1;
-        let adjacent = linked[si];
         let c0 = bottom[si];
         let mut counts = Vec::with_capacity(ncell);
         let mut c = c0;
         for j in 0..ncell {
             if j > 0 {
-                c += i64::from(slab.mid[j - 1].delta);
+                c = c.map(|c| c + i64::from(slab.mid[j - 1].delta));
             }
-            if c < 0 {
+            if c.is_some_and(|c| c < 0) {
                 consistent = false;
             }
             counts.push(c);
+        }
+        // Overlaps at the shared edge, previous slab's cells (at its right edge) against this
+        // slab's (at its left edge): both partition the line, so one sweep finds them.
+        let mut pair = vec![(0usize, usize::MAX); ncell]; // (overlaps of j, the last k)
+        let mut of_k = vec![];
+        if let Some((_, _, pc, pr)) = prev.as_ref() {
+            of_k = vec![0usize; pc.len()];
+            let (mut k, mut j) = (0, 0);
+            while k < pc.len() && j < ncell {
+                let (lk, hk) = bound(pr, k);
+                let (lj, hj) = bound(&left, j);
+                if hk.min(hj) - lk.max(lj) > 1e-9 * span {
+                    of_k[k] += 1;
+                    pair[j] = (pair[j].0 + 1, k);
+                }
+                if hk < hj { k += 1 } else { j += 1 }
+            }
         }
         let mut ids = Vec::with_capacity(ncell);
         for j in 0..ncell {
@@ -578,7 +651,10 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
                 count: counts[j],
             };
             let link = prev.as_ref().and_then(|(_, pids, pc, _)| {
-                (adjacent && pc[j] == counts[j] && ha - la > 1e-9 * span).then(|| pids[j])
+                let (n, k) = pair[j];
+                let one_to_one = n == 1 && of_k[k] == 1;
+                let same = one_to_one && pc[k].is_some() && pc[k] == counts[j];
+                (touching[si] && ha - la > 1e-9 * span && same).then(|| pids[k])
             });
             match link {
                 Some(id) => {
@@ -596,44 +672,63 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     let mut regions = Vec::new();
     let mut confirmed = consistent;
     for chain in &chains {
-        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(2 * chain.len() + 2);
-        poly.push([chain[0].pa, chain[0].lo.0]);
+        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(4 * chain.len());
         for c in chain {
+            poly.push([c.pa, c.lo.0]);
             poly.push([c.pb, c.lo.1]);
         }
         for c in chain.iter().rev() {
             poly.push([c.pb, c.hi.1]);
+            poly.push([c.pa, c.hi.0]);
         }
-        poly.push([chain[0].pa, chain[0].hi.0]);
+        poly.dedup();
         let clipped = clip_to_rect(&poly, (p_lo, p_hi), (q_lo, q_hi));
         if clipped.len() < 3 || polygon_area(&clipped) <= 1e-12 * (p_hi - p_lo) * span {
             continue;
         }
-        // Interior sample: the middle of the tallest clipped midline segment.
+        // Interior sample: the middle of the clipped midline segment farthest (relative to the
+        // window) from its cell's edges, so not in a sliver slab next to a multiple root.
         let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
+        let (mut score, mut tallest) = (f64::NEG_INFINITY, 0.0_f64);
         for c in chain {
             let (lo, hi) = (c.mid.0.max(q_lo), c.mid.1.min(q_hi));
-            if hi - lo > best.0 {
-                best = (hi - lo, 0.5 * (c.pa + c.pb), 0.5 * (lo + hi));
+            let (pa, pb) = (c.pa.max(p_lo), c.pb.min(p_hi));
+            let sc = ((hi - lo) / span).min((pb - pa) / (p_hi - p_lo));
+            tallest = tallest.max(hi - lo);
+            if sc > score {
+                score = sc;
+                best = (hi - lo, 0.5 * (pa + pb), 0.5 * (lo + hi));
             }
         }
         // Slivers below the resolution (e.g. at a corner where a boundary emerges from
         // ω = 0) are not reported: their samples sit on a boundary.
         let width: f64 = chain.iter().map(|c| c.pb - c.pa).sum();
-        if best.0 <= 1e-6 * span || width <= 1e-6 * (p_hi - p_lo) {
+        if tallest <= 1e-6 * span || width <= 1e-6 * (p_hi - p_lo) {
             continue;
         }
-        let count = chain[0].count.max(0) as usize;
         let sample = plane.xy(best.1, best.2);
         let mut abscissa = None;
         let mut stable = false;
-        if count == 0 {
+        let mut region_undecided = chain[0].count.is_none();
+        let count = chain[0].count.unwrap_or(0).max(0) as usize;
+        if region_undecided {
+            confirmed = false;
+        } else if count == 0 {
             let (kp, ki, kd) = plane.gains(sample[0], sample[1]);
-            let (n, a) = lp.spectral_count(kp, ki, kd)?;
-            abscissa = Some(a);
-            stable = a < 0.0;
-            if n != 0 || a >= 0.0 {
-                confirmed = false;
+            let v = lp.spectral_verdict(kp, ki, kd)?;
+            abscissa = v.abscissa();
+            match (v.stable(), v.rhp_roots()) {
+                (Some(st), Some(n)) => {
+                    stable = st;
+                    if n != 0 || !st {
+                        confirmed = false;
+                    }
+                }
+                _ => {
+                    region_undecided = true;
+                    undecided += 1;
+                    confirmed = false;
+                }
             }
         }
         regions.push(Region {
@@ -642,28 +737,38 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
             boundary: clipped.iter().map(|v| plane.xy(v[0], v[1])).collect(),
             sample,
             spectral_abscissa: abscissa,
+            undecided: region_undecided,
         });
     }
-    regions.sort_by_key(|r| r.rhp_roots);
+    regions.sort_by_key(|r| (r.undecided, r.rhp_roots));
+    let undecided = undecided + sc.undecided.get();
     Ok(PidRegion {
         plane,
         window,
         regions,
         kp_range: None,
-        confirmed,
+        confirmed: confirmed && undecided == 0,
         omega_max: wmax,
+        undecided,
     })
 }
 
+/// The crossing directions in order of frequency (a boundary's identity across slabs).
+fn by_frequency(br: &[scan::Branch]) -> Vec<i32> {
+    let mut v: Vec<(f64, i32)> = br.iter().map(|b| (b.omega, b.delta)).collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.into_iter().map(|x| x.1).collect()
+}
+
 /// Bottom-cell count of a slab from a reference point: the spectral count at the midline
-/// point of the in-window cell whose middle is nearest ki = 0.
+/// point of the in-window cell whose middle is nearest ki = 0 (`None` when undecided).
 fn reference_count(
     lp: &PidLoop,
     plane: Plane,
     slab: &scan::Slab,
     q_lo: f64,
     q_hi: f64,
-) -> Result<i64> {
+) -> Result<Option<i64>> {
     let pm = 0.5 * (slab.pa + slab.pb);
     let mid: Vec<f64> = slab.mid.iter().map(|b| b.q).collect();
     let mut best: Option<(f64, usize, f64)> = None;
@@ -684,9 +789,11 @@ fn reference_count(
     }
     let (_, j, q) = best.unwrap_or((0.0, 0, 0.5 * (q_lo + q_hi)));
     let (kp, kd) = plane.pk(pm);
-    let (n, _) = lp.spectral_count(kp, q, kd)?;
+    let Some(n) = lp.spectral_verdict(kp, q, kd)?.rhp_roots() else {
+        return Ok(None);
+    };
     let below: i64 = slab.mid[..j].iter().map(|b| i64::from(b.delta)).sum();
-    Ok(n as i64 - below)
+    Ok(Some(n as i64 - below))
 }
 
 /// Automatic window: a first window from the boundary's low-frequency geometry, then zoomed to
@@ -712,6 +819,11 @@ fn auto_window(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<Windo
         Plane::KpKi { .. } => &mut y,
     };
     *ki = (ki.0.min(0.0), ki.1.max(0.0));
-    let w = Window::new(x, y)?.expanded(0.25);
+    let mut w = Window::new(x, y)?.expanded(0.25);
+    // A derivative filter kd/(N·kp) needs kp > 0: the (kp, ki) window stays right of 0, as
+    // the first one does.
+    if lp.filter_n().is_some() && matches!(plane, Plane::KpKi { .. }) {
+        w.x.0 = w.x.0.max(w0.x.0);
+    }
     Ok(w)
 }

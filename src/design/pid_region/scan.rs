@@ -38,6 +38,8 @@ pub(crate) struct Scanner<'a> {
     plane: Plane,
     ws: f64,
     tau: f64,
+    /// Spectral checks that could not be decided (their boundaries keep `delta = 0`).
+    pub undecided: std::cell::Cell<usize>,
 }
 
 /// Largest doubling steps of the frequency bound search.
@@ -54,6 +56,7 @@ impl<'a> Scanner<'a> {
             plane,
             ws: lp.omega_scale(),
             tau,
+            undecided: std::cell::Cell::new(0),
         })
     }
 
@@ -109,8 +112,15 @@ impl<'a> Scanner<'a> {
         })
     }
 
+    /// The frequency grid of the boundary search: from `10⁻⁴ω_s` in steps of 6 % (at most
+    /// `π/(12τ)` and `ω_s/2`), starting with ω = 0 when `1/H(0)` is finite: `φ` is
+    /// even in ω, so a sign change on `[0, 10⁻⁴ω_s]` is the one root of a boundary that leaves
+    /// the corner `(kp, ki) = (−1/H(0), 0)` with `ω → 0` (`kp + 1/H(0) ∝ ω²`, `ki ∝ ω²`).
     fn grid(&self, wmax: f64) -> Grid {
         let mut w = vec![];
+        if (1.0 / self.lp.h(Complex64::new(0.0, 0.0))).is_finite() {
+            w.push(0.0);
+        }
         let mut x = 1e-4 * self.ws;
         let cap = if self.tau > 0.0 {
             std::f64::consts::PI / (12.0 * self.tau)
@@ -158,7 +168,10 @@ impl<'a> Scanner<'a> {
         for i in 1..g.w.len() {
             let (fa, fb) = (vals[i - 1], vals[i]);
             if fa == 0.0 {
-                out.push(g.w[i - 1]);
+                // ω = 0 is the ki = 0 boundary ([`Self::zero_branch`]), not a crossing at jω.
+                if g.w[i - 1] > 0.0 {
+                    out.push(g.w[i - 1]);
+                }
             } else if fa * fb < 0.0 {
                 out.push(illinois(&f, g.w[i - 1], g.w[i], fa, fb));
             }
@@ -222,7 +235,8 @@ impl<'a> Scanner<'a> {
     /// axis, or a tangential crossing) get their count change measured instead: the spectral
     /// count just above minus just below the boundary (boundaries within `10⁻⁹` of each other
     /// are one crossing, the change put on the first), at points no farther than the
-    /// neighbouring boundaries.
+    /// neighbouring boundaries. A measurement the spectral checks cannot decide leaves the
+    /// change 0 and is counted in [`Scanner::undecided`].
     pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch]) -> Result<()> {
         let (kp, kd) = self.plane.pk(p);
         let scale = br.iter().fold(kp_scale(self.lp)?, |a, b| a.max(b.q.abs()));
@@ -244,12 +258,15 @@ impl<'a> Scanner<'a> {
                     None => qb + d,
                     Some(n) => qb + d.min(0.5 * (n.q - qb)),
                 };
-                let (na, _) = self.lp.spectral_count(kp, below, kd)?;
-                let (nb, _) = self.lp.spectral_count(kp, above, kd)?;
+                let na = self.lp.spectral_verdict(kp, below, kd)?.rhp_roots();
+                let nb = self.lp.spectral_verdict(kp, above, kd)?.rhp_roots();
                 for b in &mut br[i..j] {
                     b.delta = 0;
                 }
-                br[i].delta = nb as i32 - na as i32;
+                match (na, nb) {
+                    (Some(na), Some(nb)) => br[i].delta = nb as i32 - na as i32,
+                    _ => self.undecided.set(self.undecided.get() + 1),
+                }
             }
             i = j;
         }

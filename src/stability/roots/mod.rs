@@ -28,8 +28,12 @@
 //!    - static loop ([`closed_loop_roots`]): Newton on the scalar quasi-polynomial
 //!      [`QuasiPoly`] `Q(s) = D(s) + k N(s) e^(−τs)`.
 //!
-//!    A start whose Newton iteration does not reach a residual ≤ 1e-9 is discarded (it never
-//!    reaches the output). Refined roots closer than `1e-6 (1 + |s|)` are merged.
+//!    Approximations `z` with `|z| > 1.5·R(Re z) + 1` (the modulus bound of step 3) are not
+//!    refined: no root lies there, they are spurious eigenvalues of the unresolved part of the
+//!    discretised spectrum. A start whose Newton iteration does not reach a residual ≤ 1e-9 is
+//!    discarded (it never reaches the output); a step that cannot be formed (an overflowing
+//!    `Δ(s)⁻¹` at a root hit to machine precision) ends the iteration, and the residual
+//!    decides. Refined roots closer than `1e-6 (1 + |s|)` are merged.
 //! 3. **Certification by the argument principle.** Every root with `Re s ≥ σ` obeys
 //!    `|s| ≤ R(σ)`: for the static loop `R` is the positive root of the Cauchy-type polynomial
 //!    `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ` (for larger `|s|`, `|D(s)| > |k N(s) e^(−τs)|`);
@@ -271,6 +275,40 @@ pub fn rightmost_roots_available(
     general_roots(eq, opts, true)
 }
 
+/// The number of characteristic roots with `Re s > σ`, by the argument principle alone: the
+/// winding number of `det Δ` along the rectangle `[σ, R'] × [−R', R']`, `R'` above the modulus
+/// bound `R(σ)` (module docs, step 3); no root is computed, so it answers where
+/// [`rightmost_roots`] cannot certify a complete list. `None` when the contour cannot be
+/// resolved (a root on or very near `Re s = σ`, or a bound too large to sample).
+///
+/// # Example
+/// ```
+/// use delaystab::{lti::DelayEquation, stability::roots::roots_right_of};
+/// use faer::Mat;
+/// // x' = −b·x(t − 1) is stable iff 0 < b < π/2 (Hayes); b = 2 has one pair right of the axis.
+/// let eq = |b: f64| DelayEquation::new(Mat::zeros(1, 1), vec![(1.0, Mat::from_fn(1, 1, |_, _| -b))]);
+/// assert_eq!(roots_right_of(&eq(1.0).unwrap(), 0.0), Some(0));
+/// assert_eq!(roots_right_of(&eq(2.0).unwrap(), 0.0), Some(2));
+/// ```
+pub fn roots_right_of(eq: &DelayEquation, sigma: f64) -> Option<usize> {
+    let f = DetFn::new(eq);
+    let rb = balanced_bound(eq, sigma).min(eq.modulus_bound(sigma));
+    if !rb.is_finite() {
+        return None;
+    }
+    let x = rb * 1.05 + 1e-3 * (1.0 + rb) + 0.1;
+    if sigma >= x {
+        return Some(0);
+    }
+    let box_ = [
+        Complex64::new(sigma, -x),
+        Complex64::new(x, -x),
+        Complex64::new(x, x),
+        Complex64::new(sigma, x),
+    ];
+    winding(&f, &box_, eq.max_delay(), &[]).and_then(|w| usize::try_from(w).ok())
+}
+
 /// The general path: Newton on `det Δ`, the σ-balanced modulus bound.
 fn general_roots(eq: &DelayEquation, opts: &RootsOptions, partial: bool) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
@@ -404,7 +442,16 @@ fn solve<F: CharFn>(
     // finer N resolves no more.
     let mut fallback: Option<RightmostRoots> = None;
     loop {
-        let ev = eigenvalues(generator_matrix(eq, n))?;
+        // An approximation beyond the modulus bound of its own real part is no root's: a
+        // spurious eigenvalue of the unresolved part of the discretised spectrum (they can
+        // crowd out the resolved roots to the left of the first few).
+        let ev: Vec<Complex64> = eigenvalues(generator_matrix(eq, n))?
+            .into_iter()
+            .filter(|z| {
+                let r = 1.5 * bound(z.re) + 1.0;
+                r.is_nan() || z.norm() <= r
+            })
+            .collect();
         let found = refine(f, &ev, count + 3);
         let check = if found.is_empty() {
             Err("no eigenvalue approximation converged under Newton".to_string())
