@@ -165,3 +165,31 @@ fn improper_loops_are_refused() {
     assert!(parse_controller("exp(-0.1*s)*(s+1)").is_err());
     assert!(parse_controller("s^3/(s+1)").is_err());
 }
+
+/// Source: closed form. P control on e^(−0.4s)/(s − 1): s − 1 + k e^(−0.4s) has its real
+/// root at s ≈ −(k − 1)/(1 − 0.4k) near k = 1, and the delay margin arccos(1/k)/√(k² − 1) − 0.4
+/// grows to its supremum 0.6 as k → 1⁺, where the loop is barely stable: `tune` must report
+/// the abscissa of that root (not drop it with the decoupled integral state's root at 0) and
+/// say the supremum is not attained.
+#[test]
+fn delay_margin_supremum_on_the_boundary_is_not_attained() {
+    use delaystab::analysis::tune::{ControllerKind, Objective, TuneOptions, tune};
+    use delaystab::design::pid_region::PidLoop;
+    let g = Plant::new(Poly::constant(1.0), Poly::new(vec![-1.0, 1.0]), 0.4).unwrap();
+    let k = 1.0 + 3.5e-11;
+    let (n, sa) = PidLoop::alone(&g)
+        .unwrap()
+        .spectral_count(k, 0.0, 0.0)
+        .unwrap();
+    let want = -(k - 1.0) / (1.0 - 0.4 * k);
+    assert_eq!(n, 0);
+    assert!((sa - want).abs() < 1e-3 * want.abs(), "{sa} vs {want}");
+    let opts = TuneOptions {
+        step: false,
+        ..Default::default()
+    };
+    let t = tune(&g, ControllerKind::P, Objective::DelayMargin, &opts).unwrap();
+    assert!(!t.attained, "{t:?}");
+    assert!((t.value - 0.6).abs() < 1e-3, "{}", t.value);
+    assert!(t.warnings.iter().any(|w| w.contains("not an optimum")));
+}

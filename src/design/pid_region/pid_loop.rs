@@ -294,7 +294,14 @@ impl PidLoop {
         let mut count = 2;
         loop {
             let r = rightmost_roots(&eq, &RootsOptions { count, nodes: None })?;
-            let mut roots: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
+            // Each root as often as its multiplicity: with ki = 0 a loop root next to the
+            // integral state's s = 0 is merged with it into one double root, and dropping
+            // the pair would hide the loop's own rightmost root.
+            let mut roots: Vec<Complex64> = r
+                .roots
+                .iter()
+                .flat_map(|c| std::iter::repeat_n(c.s, c.multiplicity.max(1)))
+                .collect();
             if ki == 0.0 {
                 if let Some(i) = (0..roots.len())
                     .filter(|&i| roots[i].norm() <= 1e-9 * scale)
