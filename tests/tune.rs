@@ -103,8 +103,12 @@ fn pi_ki_ms_at_least_as_good_as_grid() {
     let t = tune(&plant, ControllerKind::Pi, Objective::KiMs(1.8), &no_step()).unwrap();
     let (kp, ki, _) = pid_of(&t.controller);
     let ms = ms_brute(&plant, kp, ki, 0.0);
-    assert!((ms - t.ms).abs() < 1e-3 * ms, "Ms {ms} vs {}", t.ms);
-    assert!(t.ms <= 1.8 + 1e-9 && t.spectral_abscissa < 0.0);
+    assert!(
+        (ms - t.margins.ms.unwrap().value).abs() < 1e-3 * ms,
+        "Ms {ms} vs {}",
+        t.margins.ms.unwrap().value
+    );
+    assert!(t.margins.ms.unwrap().value <= 1.8 + 1e-9 && t.spectral_abscissa < 0.0);
     let lp = PidLoop::alone(&plant).unwrap();
     let mut grid: f64 = 0.0;
     for i in 0..16 {

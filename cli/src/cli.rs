@@ -388,8 +388,15 @@ pub fn run() -> ExitCode {
         }
         Err(e) => {
             eprintln!("error: {e}");
+            // Each cause once: a wrapper whose message already holds its source's (e.g.
+            // "design: …" around the design error) does not repeat it.
+            let mut said = e.to_string();
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                let c = cause.to_string();
+                if !said.contains(&c) {
+                    eprintln!("  caused by: {c}");
+                }
+                said = c;
             }
             let input = e
                 .chain()

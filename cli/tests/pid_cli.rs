@@ -187,7 +187,7 @@ fn tune_json_contract() {
     assert!(v["spectral_abscissa"].as_f64().unwrap() <= b.spectral_abscissa + 1e-6);
     assert!(v["controller"]["k"].as_f64().is_some());
     assert_eq!(v["objective"], "abscissa");
-    assert!(v["ms"].as_f64().unwrap() > 1.0);
+    assert!(v["margins"]["ms"]["value"].as_f64().unwrap() > 1.0);
     assert!(v["margins"].is_object());
     let (code, out, err) = run(&[
         "tune",
@@ -206,7 +206,7 @@ fn tune_json_contract() {
     for k in ["kp", "ki", "kd"] {
         assert!(v["controller"][k].as_f64().is_some(), "{k}");
     }
-    assert!(v["ms"].as_f64().unwrap() <= 1.8 + 1e-9);
+    assert!(v["margins"]["ms"]["value"].as_f64().unwrap() <= 1.8 + 1e-9);
     let (code, out, err) = run(&[
         "tune",
         PAPER,

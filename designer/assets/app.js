@@ -683,7 +683,7 @@ async function onTune() {
   schedule(0);
   const what = "kp" in c ? `kp = ${fmt(c.kp)}, ki = ${fmt(c.ki)}, kd = ${fmt(c.kd)}` :
     "poles" in c ? `k = ${fmt(c.k)}, poles ${c.poles.map((x) => fmt(x)).join(", ")}` : `k = ${fmt(c.k)}`;
-  say(`tuned (${t.objective} = ${fmt(t.value, 5)}): ${what}; spectral abscissa ${fmt(t.spectral_abscissa, 5)}, Ms ${fmt(t.ms, 4)}`);
+  say(`tuned (${t.objective} = ${fmt(t.value, 5)}): ${what}; spectral abscissa ${fmt(t.spectral_abscissa, 5)}, Ms ${fmt(t.margins && t.margins.ms ? t.margins.ms.value : null, 4)}`);
 }
 
 // ---- start --------------------------------------------------------------------------------

@@ -189,8 +189,8 @@ def test_tune_pi_ki_ms_respects_ms_and_reaches_unit_final_value():
     w = np.concatenate([np.linspace(1e-4, 50.0, 200001), np.geomspace(50.0, 1e4, 2000)])
     c = kp + ki / (1j * w)
     ms_grid = np.max(np.abs(1.0 / (1.0 + c * p.freq_response(w))))
-    assert ms_grid <= t.ms * (1 + 1e-9) and abs(ms_grid - t.ms) < 1e-4 * t.ms
-    assert t.ms <= 1.8 + 1e-9
+    assert ms_grid <= t.margins['ms']['value'] * (1 + 1e-9) and abs(ms_grid - t.margins['ms']['value']) < 1e-4 * t.margins['ms']['value']
+    assert t.margins['ms']['value'] <= 1.8 + 1e-9
     assert abs(pid_roots(p, kp, ki, 0.0)[0].real - t.spectral_abscissa) < 1e-8
     assert t.t.shape == t.y.shape == t.u.shape and len(t.t) > 10
     # Integral action: the equilibrium is exactly the reference, whatever y(t_end) is.

@@ -506,7 +506,7 @@ class Tuning(Result):
         )
         return (
             f"Tuning({c}; {d['objective']} = {d['value']:.6g}, "
-            f"spectral_abscissa={d['spectral_abscissa']:.6g}, Ms={d['ms']:.4g})"
+            f"spectral_abscissa={d['spectral_abscissa']:.6g}, Ms={(d['margins'].get('ms') or {}).get('value', float('nan')):.4g})"
         )
 
 
