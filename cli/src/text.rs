@@ -209,16 +209,17 @@ pub fn margins(
     fb: &delaystab::design::feedback::Feedback,
     m: &delaystab::freq::margins::Margins,
 ) -> Result<()> {
-    let at = match fb {
-        delaystab::design::feedback::Feedback::Gain(k) => format!("at k = {}", fmt_real(*k)),
-        _ => format!("with {}", what.trim_start_matches("the ")),
+    let which = match fb {
+        delaystab::design::feedback::Feedback::Gain(k) => {
+            format!("the closed loop is unstable at k = {}", fmt_real(*k))
+        }
+        _ => format!("{what} is unstable"),
     };
     if !m.stable {
         // An unstable loop has no margins: say so first, then show the crossovers as data.
         writeln!(
             out,
-            "UNSTABLE: the closed loop is unstable {at} (exact gain set), so it has no gain, \
-             phase, delay or disk margin"
+            "UNSTABLE: {which} (exact gain set), so it has no gain, phase, delay or disk margin"
         )?;
         writeln!(out, "  plant {p}")?;
         for c in &m.gain_crossovers {
