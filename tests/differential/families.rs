@@ -1551,3 +1551,32 @@ fn cli(seed: u64, cases: u64) -> Tally {
         }
     })
 }
+
+/// A stabilisable plant of order 1–4 with τρ = 10^U(lo, hi) (redrawn up to 20 times from the
+/// same stream), its plant value and its first stabilising interval (`None` when 21 draws
+/// found none).
+pub(crate) fn stabilisable_case(
+    r: &mut SplitMix64,
+    tau_lo: f64,
+    tau_hi: f64,
+) -> Option<(
+    Case,
+    Plant,
+    Option<delaystab::stability::gains::GainInterval>,
+)> {
+    let mut draw = || {
+        let tau_rel = log_uniform(r, tau_lo, tau_hi);
+        let c = generate::plant(r, 4, tau_rel);
+        let p = plant(&c.num, &c.den, c.tau).ok()?;
+        let iv = gains_of(&p).ok()?.intervals.first().copied();
+        Some((c, p, iv))
+    };
+    let mut picked = draw();
+    for _ in 0..20 {
+        if matches!(picked, Some((_, _, Some(_)))) {
+            break;
+        }
+        picked = draw();
+    }
+    picked
+}

@@ -4,8 +4,8 @@
 //! just outside each end the analysis located as a crossing, and in every gap.
 
 use crate::Tally;
-use crate::families::{Outcome, describe, lib_error, par_cases, plant, sig, tally, timed};
-use crate::generate::{self, log_uniform, uniform};
+use crate::families::{Outcome, describe, lib_error, par_cases, sig, tally, timed};
+use crate::generate::{log_uniform, uniform};
 use crate::oracle::{self, Verdict, mul};
 use crate::predictor::oracle_count;
 use delaystab::analysis::robust::{
@@ -107,24 +107,7 @@ fn check(r: &ParameterRobustness, truth: &Truth, delay: bool, nominal_tau: f64) 
 /// the predictor with real poles: `delay_robustness` and `gain_robustness` (41 points).
 pub fn robust_family(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x0d, |i, r, t| {
-        let mut draw = || {
-            let tau_rel = log_uniform(r, -2.0, 0.3);
-            let c = generate::plant(r, 4, tau_rel);
-            let p = plant(&c.num, &c.den, c.tau).ok()?;
-            let iv = crate::families::gains_of(&p)
-                .ok()?
-                .intervals
-                .first()
-                .copied();
-            Some((c, p, iv))
-        };
-        let mut picked = draw();
-        for _ in 0..20 {
-            if matches!(picked, Some((_, _, Some(_)))) {
-                break;
-            }
-            picked = draw();
-        }
+        let picked = crate::families::stabilisable_case(r, -2.0, 0.3);
         let Some((c, nominal, Some(iv))) = picked else {
             return;
         };

@@ -4,8 +4,8 @@
 //! unstable / undecided counts against its samples.
 
 use crate::Tally;
-use crate::families::{Outcome, describe, lib_error, par_cases, plant, sig, tally, timed};
-use crate::generate::{self, log_uniform, uniform};
+use crate::families::{Outcome, describe, lib_error, par_cases, sig, tally, timed};
+use crate::generate::{log_uniform, uniform};
 use crate::oracle::{self, Verdict, mul};
 use crate::predictor::oracle_count;
 use delaystab::analysis::sweep::{
@@ -47,24 +47,7 @@ pub fn sweep_family(seed: u64, cases: u64) -> Tally {
     par_cases(seed, cases, 0x0c, |i, r, t| {
         // A stabilisable plant (redrawn up to 20 times), k inside its first interval: at the
         // midpoint or within 10 % of an end, so samples fall on both sides of the boundary.
-        let mut draw = || {
-            let tau_rel = log_uniform(r, -2.0, 0.5);
-            let c = generate::plant(r, 4, tau_rel);
-            let p = plant(&c.num, &c.den, c.tau).ok()?;
-            let iv = crate::families::gains_of(&p)
-                .ok()?
-                .intervals
-                .first()
-                .copied();
-            Some((c, p, iv))
-        };
-        let mut picked = draw();
-        for _ in 0..20 {
-            if matches!(picked, Some((_, _, Some(_)))) {
-                break;
-            }
-            picked = draw();
-        }
+        let picked = crate::families::stabilisable_case(r, -2.0, 0.5);
         let Some((c, nominal, iv)) = picked else {
             return;
         };

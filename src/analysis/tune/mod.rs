@@ -456,18 +456,7 @@ fn certify_pid(
         empty_step()
     };
     let mut t = judged(
-        Tuning {
-            controller,
-            objective: obj.name(),
-            value,
-            spectral_abscissa: sa,
-            margins,
-            attained: true,
-            fragile: false,
-            warnings: Vec::new(),
-            delay_tolerated: None,
-            step,
-        },
+        Tuning::unjudged(controller, obj, value, sa, margins, None, step),
         lp.plant(),
         obj,
     );
@@ -482,6 +471,32 @@ fn certify_pid(
         );
     }
     Ok(t)
+}
+
+impl Tuning {
+    /// A result before [`judged`] sets `attained`, `fragile` and the warnings.
+    fn unjudged(
+        controller: Tuned,
+        obj: Objective,
+        value: f64,
+        spectral_abscissa: f64,
+        margins: Margins,
+        delay_tolerated: Option<f64>,
+        step: StepCertificate,
+    ) -> Tuning {
+        Tuning {
+            controller,
+            objective: obj.name(),
+            value,
+            spectral_abscissa,
+            margins,
+            attained: true,
+            fragile: false,
+            warnings: Vec::new(),
+            delay_tolerated,
+            step,
+        }
+    }
 }
 
 /// Sets `attained`, `fragile` and the warnings (see [`Tuning`]).
@@ -659,18 +674,7 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
         empty_step()
     };
     Ok(judged(
-        Tuning {
-            controller,
-            objective: obj.name(),
-            value,
-            spectral_abscissa: sa,
-            margins,
-            attained: true,
-            fragile: false,
-            warnings: Vec::new(),
-            delay_tolerated: Some(tol),
-            step,
-        },
+        Tuning::unjudged(controller, obj, value, sa, margins, Some(tol), step),
         plant,
         obj,
     ))
