@@ -13,10 +13,42 @@ pub(super) struct UnstableClass {
     pub(super) jumps: Vec<f64>,
     /// `κ₁ = |D(0)|`.
     pub(super) k1: f64,
-    /// Beyond this ω, `|D(jω)|` increases.
-    pub(super) omega_mono: f64,
     /// `|D(jω)|² − |D(0)|²` divided by x.
     pub(super) equal_gain_poly: Poly,
+    /// The critical frequencies of `|D(jω)|`, ascending.
+    pub(super) gain_crit: Vec<f64>,
+}
+
+/// A falling piece of φ with at most this many levels has all its crossings computed; a
+/// longer one only those that can bound a stabilising gain interval.
+const FULL_LEVELS: f64 = 64.0;
+
+/// The largest m with `2πm < f` (computed levels, not the rounded quotient).
+fn level_below(f: f64) -> i64 {
+    let mut m = (f / TWO_PI).ceil() as i64;
+    while m as f64 * TWO_PI >= f {
+        m -= 1;
+    }
+    while (m + 1) as f64 * TWO_PI < f {
+        m += 1;
+    }
+    m
+}
+
+/// The smallest m with `2πm > f` (`≥ f` when `closed`).
+fn level_above(f: f64, closed: bool) -> i64 {
+    let above = |m: i64| {
+        let l = m as f64 * TWO_PI;
+        l > f || (closed && l == f)
+    };
+    let mut m = (f / TWO_PI).floor() as i64;
+    while !above(m) {
+        m += 1;
+    }
+    while above(m - 1) {
+        m -= 1;
+    }
+    m
 }
 
 /// One axis crossing of the normalised loop: `L(jω)` on the negative real axis.
@@ -96,27 +128,26 @@ impl UnstableClass {
             })
             .collect();
         let k1 = factors.iter().map(|f| f.mag2(0.0)).product::<f64>().sqrt();
-        let omega_mono = factors
-            .iter()
-            .map(|f| match *f {
-                StableFactor::Real { .. } => 0.0,
-                StableFactor::Pair { w, .. } => w,
-            })
-            .fold(1.0, f64::max);
         let mut full = Poly::new(vec![1.0, 1.0]);
         for f in factors {
             full = &full * &Poly::new(f.mag2_poly());
         }
         // (|D(jω)|² − |D(0)|²)/x: drop the constant term, shift down.
         let equal_gain_poly = Poly::new(full.coeffs()[1..].to_vec());
+        let gain_crit = full
+            .derivative()
+            .positive_roots()
+            .into_iter()
+            .map(f64::sqrt)
+            .collect();
         Ok(UnstableClass {
             factors: factors.to_vec(),
             a_poly,
             b_poly,
             jumps,
             k1,
-            omega_mono,
             equal_gain_poly,
+            gain_crit,
         })
     }
 
@@ -166,6 +197,194 @@ impl UnstableClass {
         out
     }
 
+    /// Every crossing of the levels `2πm` strictly between `fa` and `fb` on the monotone piece
+    /// `[a, b]` (and the level `fb` itself when `close_b`: `b` splits a piece).
+    #[allow(clippy::too_many_arguments)]
+    fn levels(
+        &self,
+        phi: &impl Fn(f64, bool) -> f64,
+        a: f64,
+        fa: f64,
+        b: f64,
+        fb: f64,
+        close_b: bool,
+        cr: &mut Vec<ScaledCrossing>,
+    ) -> Result<()> {
+        let (vmin, vmax) = (fa.min(fb), fa.max(fb));
+        let up = fb > fa;
+        let mut m = (vmin / TWO_PI).floor() as i64;
+        while (m as f64) * TWO_PI <= vmax {
+            let level = m as f64 * TWO_PI;
+            let inside = level > vmin && level < vmax;
+            if inside || (close_b && level == fb && fa != fb) {
+                let r = self.level_root(phi, a, fa, b, fb, level)?;
+                cr.push(ScaledCrossing {
+                    omega: r,
+                    gain: self.gain(r),
+                    level: m,
+                    up,
+                });
+            }
+            m += 1;
+        }
+        Ok(())
+    }
+
+    /// The root of `φ = level` in `[a, b]` (`φ(a) = fa`, `φ(b) = fb` bracket it; `b = ∞`:
+    /// φ falls to −∞).
+    fn level_root(
+        &self,
+        phi: &impl Fn(f64, bool) -> f64,
+        a: f64,
+        fa: f64,
+        b: f64,
+        fb: f64,
+        level: f64,
+    ) -> Result<f64> {
+        let (mut a, mut fa, mut b, mut fb) = (a, fa, b, fb);
+        if b.is_infinite() {
+            b = (2.0 * a).max(a + 1.0);
+            fb = phi(b, true);
+            while fb > level {
+                a = b;
+                fa = fb;
+                b *= 2.0;
+                fb = phi(b, true);
+                if !b.is_finite() {
+                    return Err(Error::NoConvergence {
+                        method: "region crossing search",
+                        detail: "diverged".into(),
+                    });
+                }
+            }
+        }
+        bracketed_root(
+            |x| {
+                if x == a {
+                    fa - level
+                } else if x == b {
+                    fb - level
+                } else {
+                    phi(x, false) - level
+                }
+            },
+            a,
+            b,
+            4.0 * f64::EPSILON * b,
+        )
+    }
+
+    /// `0`, the critical frequencies of `|D(jω)|` and the frequencies where it equals `cap`,
+    /// ascending: between consecutive ones (and beyond the last) `|D(jω)|` is monotone and on
+    /// one side of `cap`.
+    fn gain_splits(&self, cap: f64) -> Result<Vec<f64>> {
+        let mut nodes = Vec::with_capacity(self.gain_crit.len() + 1);
+        nodes.push(0.0);
+        nodes.extend(self.gain_crit.iter().copied());
+        let mut out = nodes.clone();
+        let g = |x: f64| self.gain(x) - cap;
+        for (i, &a) in nodes.iter().enumerate() {
+            let ga = g(a);
+            if let Some(&b) = nodes.get(i + 1) {
+                if ga * g(b) < 0.0 {
+                    out.push(bracketed_root(g, a, b, 4.0 * f64::EPSILON * b)?);
+                }
+            } else if ga < 0.0 {
+                let mut b = (2.0 * a).max(a + 1.0);
+                while g(b) <= 0.0 {
+                    b *= 2.0;
+                    if !b.is_finite() {
+                        return Err(Error::NoConvergence {
+                            method: "region crossing search",
+                            detail: "gain bound search diverged".into(),
+                        });
+                    }
+                }
+                out.push(bracketed_root(g, a, b, 4.0 * f64::EPSILON * b)?);
+            }
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        Ok(out)
+    }
+
+    /// On a falling piece `(lo, φ(lo+), hi, φ(hi−))` (`hi = ∞`: the last piece): every
+    /// crossing with gain ≤ `cap`, and on each stretch where the gain is monotone and above
+    /// `cap` the one nearest its low-gain end (the lowest gain there). Cost: the number of
+    /// crossings below `cap` plus the stretches, not the number of levels.
+    fn capped_levels(
+        &self,
+        phi: &impl Fn(f64, bool) -> f64,
+        (lo, flo, hi, fhi): (f64, f64, f64, f64),
+        gsplit: &[f64],
+        cap: f64,
+        cr: &mut Vec<ScaledCrossing>,
+    ) -> Result<()> {
+        let n = gsplit.len();
+        for i in 0..n {
+            let v = gsplit.get(i + 1).copied().unwrap_or(f64::INFINITY);
+            let (a, b) = (gsplit[i].max(lo), v.min(hi));
+            if b <= a {
+                continue;
+            }
+            let fa = if a == lo { flo } else { phi(a, false) };
+            let mut push = |m: i64, r: f64| {
+                cr.push(ScaledCrossing {
+                    omega: r,
+                    gain: self.gain(r),
+                    level: m,
+                    up: false,
+                })
+            };
+            if b.is_infinite() {
+                // The gain rises to ∞ above cap: the levels below φ(a) until one's gain is
+                // above cap (the first, unless it sits at a).
+                let mut m = level_below(fa);
+                let (mut x, mut fx) = (a, fa);
+                loop {
+                    let level = m as f64 * TWO_PI;
+                    let r = self.level_root(phi, x, fx, b, f64::NEG_INFINITY, level)?;
+                    push(m, r);
+                    if self.gain(r) > cap {
+                        break;
+                    }
+                    (x, fx, m) = (r, level, m - 1);
+                }
+                continue;
+            }
+            let fb = if b == hi { fhi } else { phi(b, false) };
+            let close_b = b < hi;
+            let (ga, gm, gb) = (self.gain(a), self.gain(0.5 * (a + b)), self.gain(b));
+            let monotone = gm >= ga.min(gb) * (1.0 - 1e-12) && gm <= ga.max(gb) * (1.0 + 1e-12);
+            if gm <= cap || !monotone {
+                self.levels(phi, a, fa, b, fb, close_b, cr)?;
+                continue;
+            }
+            // Monotone gain above cap: from the low-gain end, the levels until one's gain is
+            // above cap (the first, unless it sits at that end).
+            let rising = ga <= gb;
+            let mut m = if rising {
+                level_below(fa)
+            } else {
+                level_above(fb, close_b)
+            };
+            loop {
+                let level = m as f64 * TWO_PI;
+                let inside = level < fa && (level > fb || (close_b && level == fb));
+                if !inside {
+                    break;
+                }
+                let r = self.level_root(phi, a, fa, b, fb, level)?;
+                push(m, r);
+                if self.gain(r) > cap {
+                    break;
+                }
+                m += if rising { -1 } else { 1 };
+            }
+        }
+        Ok(())
+    }
+
     /// The exact stabilising κ set at θ.
     pub(super) fn decide(&self, theta: f64) -> Result<ScaledGainSet> {
         let crit = &self.a_poly - &self.b_poly.scale(theta);
@@ -177,43 +396,13 @@ impl UnstableClass {
         splits.dedup();
         let phi = |om: f64, right: bool| self.psi(om, right) - theta * om;
         let mut cr: Vec<ScaledCrossing> = Vec::new();
-        let push_levels = |lo: f64, flo: f64, hi: f64, fhi: f64, cr: &mut Vec<ScaledCrossing>| {
-            let (vmin, vmax) = (flo.min(fhi), flo.max(fhi));
-            let up = fhi > flo;
-            let mut m = (vmin / TWO_PI).floor() as i64 + 1;
-            while (m as f64) * TWO_PI < vmax {
-                let level = m as f64 * TWO_PI;
-                if level > vmin {
-                    let r = bracketed_root(
-                        |x| {
-                            if x == lo {
-                                flo - level
-                            } else if x == hi {
-                                fhi - level
-                            } else {
-                                phi(x, false) - level
-                            }
-                        },
-                        lo,
-                        hi,
-                        4.0 * f64::EPSILON * hi,
-                    )?;
-                    cr.push(ScaledCrossing {
-                        omega: r,
-                        gain: self.gain(r),
-                        level: m,
-                        up,
-                    });
-                }
-                m += 1;
-            }
-            Ok::<(), Error>(())
-        };
+        // Monotone pieces of φ on bounded intervals: (lo, φ(lo+), hi, φ(hi−)).
+        let mut pieces: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(splits.len() + 1);
         let mut lo = 0.0;
         let mut flo = 0.0;
         for &b in &splits {
             let fb = phi(b, false);
-            push_levels(lo, flo, b, fb, &mut cr)?;
+            pieces.push((lo, flo, b, fb));
             let fr = phi(b, true);
             if self.jumps.contains(&b) && fr != fb {
                 // Undamped pair: φ drops by π at ω = w; levels inside cross at gain 0.
@@ -231,7 +420,16 @@ impl UnstableClass {
             lo = b;
             flo = fr;
         }
-        // Last, unbounded piece: monotone.
+        // Every level of the rising pieces and of the short falling ones; a long falling piece
+        // (many levels: a fast lightly damped pair) waits for the gain cap.
+        let mut long: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for &(a, fa, b, fb) in &pieces {
+            if fb > fa || (fa - fb) / TWO_PI <= FULL_LEVELS {
+                self.levels(&phi, a, fa, b, fb, false, &mut cr)?;
+            } else {
+                long.push((a, fa, b, fb));
+            }
+        }
         let k_cap = cr
             .iter()
             .filter(|c| c.up)
@@ -239,60 +437,22 @@ impl UnstableClass {
             .fold(self.k1, f64::max);
         let mut g_stop = None;
         if theta > 0.0 {
-            // Decreasing to −∞: levels below flo, until past ω_mono and above k_cap.
-            let mut m = (flo / TWO_PI).ceil() as i64 - 1;
-            let mut a = lo;
-            let mut fa = flo;
-            for _ in 0..10_000 {
-                let level = m as f64 * TWO_PI;
-                let mut b = (2.0 * a).max(a + 1.0);
-                let mut fb = phi(b, true);
-                while fb > level {
-                    a = b;
-                    fa = fb;
-                    b *= 2.0;
-                    fb = phi(b, true);
-                    if !b.is_finite() {
-                        return Err(Error::NoConvergence {
-                            method: "region crossing search",
-                            detail: "diverged".into(),
-                        });
-                    }
-                }
-                let (aa, faa) = (a, fa);
-                let r = bracketed_root(
-                    |x| {
-                        if x == aa {
-                            faa - level
-                        } else if x == b {
-                            fb - level
-                        } else {
-                            phi(x, true) - level
-                        }
-                    },
-                    aa,
-                    b,
-                    4.0 * f64::EPSILON * b,
-                )?;
-                let g = self.gain(r);
-                cr.push(ScaledCrossing {
-                    omega: r,
-                    gain: g,
-                    level: m,
-                    up: false,
-                });
-                a = r;
-                fa = level;
-                m -= 1;
-                if r > self.omega_mono && g > k_cap {
-                    g_stop = Some(g);
-                    break;
-                }
+            // The last piece falls to −∞. Beyond k_cap, W only decreases: only the crossings
+            // with gain ≤ k_cap and the lowest one above it matter.
+            long.push((lo, flo, f64::INFINITY, f64::NEG_INFINITY));
+            let gsplit = self.gain_splits(k_cap)?;
+            for &(a, fa, b, fb) in &long {
+                self.capped_levels(&phi, (a, fa, b, fb), &gsplit, k_cap, &mut cr)?;
             }
+            g_stop = cr
+                .iter()
+                .map(|c| c.gain)
+                .filter(|&g| g > k_cap)
+                .min_by(f64::total_cmp);
             if g_stop.is_none() {
                 return Err(Error::NoConvergence {
                     method: "region crossing search",
-                    detail: "did not reach the gain bound".into(),
+                    detail: "no crossing above the gain bound".into(),
                 });
             }
         } else {
