@@ -173,11 +173,27 @@ impl UnstableClass {
             .sum::<f64>()
     }
 
+    /// A root of `|D(jω)| = κ₁` from the expanded polynomial, refined on the factored gain
+    /// (the expanded form loses digits for a fast lightly damped pair); unchanged when no
+    /// sign change is found within a relative 1e-6.
+    fn polish_equal_gain(&self, om: f64) -> f64 {
+        let g = |x: f64| self.gain(x) - self.k1;
+        let mut h = 1e-14 * om;
+        while h <= 1e-6 * om {
+            let (a, b) = (om - h, om + h);
+            if g(a) * g(b) < 0.0 {
+                return bracketed_root(g, a, b, 2.0 * f64::EPSILON * b).unwrap_or(om);
+            }
+            h *= 16.0;
+        }
+        om
+    }
+
     /// Closed-form `FiniteFrequency` candidates `(θ, ω)` in `[0, 1)`.
     pub(super) fn finite_frequency_candidates(&self) -> Vec<(f64, f64)> {
         let mut out = Vec::new();
         for x in self.equal_gain_poly.positive_roots() {
-            let om = x.sqrt();
+            let om = self.polish_equal_gain(x.sqrt());
             for right in [false, true] {
                 let p = self.psi(om, right);
                 // θ = (ψ − 2πm)/ω ∈ [0, 1): m from ceil((ψ − ω)/2π) to floor(ψ/2π).

@@ -142,7 +142,9 @@ pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
     let mut specials: Vec<f64> = vec![th_i];
     specials.extend(ff.iter().map(|c| c.0));
     for &t in &specials {
-        for x in [t - delta, t, t + delta] {
+        // A tight pair around the closed form: a boundary there is bisected in a few steps.
+        let eps = 1e-12 * t.abs();
+        for x in [t - delta, t - eps, t + eps, t + delta] {
             if (0.0..1.0).contains(&x) {
                 nodes.push(x);
             }
