@@ -44,6 +44,10 @@ pub struct RegionArgs {
     /// Print one JSON object (the grid, its points and the summary) instead of the report.
     #[arg(long)]
     pub json: bool,
+    /// Exit with status 0 even when some points are undecided (default: status 3; the report
+    /// and its first-line warning are printed either way).
+    #[arg(long)]
+    pub allow_undecided: bool,
 }
 
 /// Runs the sweep, writes the files, and returns the text to print.
@@ -84,6 +88,9 @@ pub fn run(args: &RegionArgs) -> Result<String> {
     };
     let grid = region_sweep_grid(&z, &w, &|d, _| bar.set_position(d as u64))?;
     bar.finish_and_clear();
+    if !grid.undecided.is_empty() {
+        crate::cli::undecided(args.allow_undecided);
+    }
     let mut out = if args.json {
         format!("{}\n", serde_json::to_string_pretty(&grid)?)
     } else {
@@ -121,6 +128,17 @@ fn opt(x: Option<f64>) -> String {
 fn report(g: &RegionGrid) -> Result<String> {
     let s = g.summary();
     let mut o = String::new();
+    if s.undecided > 0 {
+        writeln!(
+            o,
+            "warning: {} of {} points undecided ({:.2} %): their limits are not known and the \
+             counts below are over the {} decided points",
+            s.undecided,
+            s.points,
+            100.0 * s.undecided as f64 / s.points as f64,
+            s.points - s.undecided
+        )?;
+    }
     let per_core = s.points as f64 / (g.seconds * g.threads as f64).max(1e-12);
     writeln!(
         o,
@@ -186,6 +204,16 @@ fn report(g: &RegionGrid) -> Result<String> {
         .map(|(m, n)| format!("{} {n}", m.name()))
         .collect();
     writeln!(o, "  mechanism at the limit: {}", mech.join(", "))?;
+    for u in g.undecided.iter().take(12) {
+        writeln!(
+            o,
+            "  undecided ({}): ζ = {}, w = {}: {}",
+            u.reason, u.zeta, u.w, u.error
+        )?;
+    }
+    if g.undecided.len() > 12 {
+        writeln!(o, "  … {} more undecided points", g.undecided.len() - 12)?;
+    }
     if g.points.len() <= 24 {
         writeln!(
             o,

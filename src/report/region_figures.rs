@@ -18,7 +18,9 @@ pub fn region_set_text(p: &RegionPoint, sep: &str) -> String {
 }
 
 /// `region.csv`: the contract columns, then details.
-/// The region grid as CSV (`zeta, wn_over_a, theta_exact, theta_paper, difference, mechanism, ...`).
+/// The region grid as CSV (`zeta, wn_over_a, theta_exact, theta_paper, difference, mechanism, ...`),
+/// in grid order; an undecided point has the mechanism `undecided`, empty values and its error
+/// as the set.
 pub fn region_csv(g: &RegionGrid) -> String {
     let mut t = crate::report::csv::Table::new(&[
         "zeta",
@@ -31,7 +33,24 @@ pub fn region_csv(g: &RegionGrid) -> String {
         "disagreement",
         "set",
     ]);
-    for p in &g.points {
+    let mut points = g.points.iter();
+    let mut undecided = g.undecided.iter().peekable();
+    for at in 0..g.points.len() + g.undecided.len() {
+        if let Some(u) = undecided.next_if(|u| u.index == at) {
+            t.row([
+                u.zeta.to_string(),
+                u.w.to_string(),
+                String::new(),
+                (1.0 - 2.0 * u.zeta / u.w).to_string(),
+                String::new(),
+                "undecided".into(),
+                String::new(),
+                String::new(),
+                u.error.clone(),
+            ]);
+            continue;
+        }
+        let Some(p) = points.next() else { break };
         t.row([
             p.zeta.to_string(),
             p.w.to_string(),
@@ -175,13 +194,16 @@ pub fn region_map_chart(g: &RegionGrid) -> Result<RegionChart> {
     let (nz, nw) = (g.zeta.len(), g.w.len());
     let xr = cell_range(&g.zeta);
     let yr = cell_range(&g.w);
-    let differs: Vec<bool> = g.points.iter().map(|p| p.disagreement > 1e-9).collect();
-    let never: Vec<bool> = g
-        .points
-        .iter()
-        .map(|p| p.theta_exact.is_none() && p.theta_paper > 0.0)
-        .collect();
-    let sup_low: Vec<bool> = g.points.iter().map(|p| p.difference > 1e-9).collect();
+    // Cell flags in grid order; an undecided point is none of them (drawn grey).
+    let cells = |f: &dyn Fn(&RegionPoint) -> bool| -> Vec<bool> {
+        (0..nw)
+            .flat_map(|iw| (0..nz).map(move |iz| (iz, iw)))
+            .map(|(iz, iw)| g.point(iz, iw).is_some_and(f))
+            .collect()
+    };
+    let differs = cells(&|p| p.disagreement > 1e-9);
+    let never = cells(&|p| p.theta_exact.is_none() && p.theta_paper > 0.0);
+    let sup_low = cells(&|p| p.difference > 1e-9);
     let mut shaded = vec![
         Raster::new("θ sets differ", xr, yr, nz, nw, differs)?.color(Rgb(255, 127, 14)),
         Raster::new("paper claims θ, none stabilisable", xr, yr, nz, nw, never)?.color(Rgb::RED),
@@ -191,6 +213,15 @@ pub fn region_map_chart(g: &RegionGrid) -> Result<RegionChart> {
             .color(Rgb(148, 103, 189));
         r.lighten = 0.3;
         shaded.push(r);
+    }
+    if !g.undecided.is_empty() {
+        let mut und = vec![false; nz * nw];
+        for u in &g.undecided {
+            if let Some(c) = und.get_mut(u.index) {
+                *c = true;
+            }
+        }
+        shaded.push(Raster::new("undecided", xr, yr, nz, nw, und)?.color(Rgb(127, 127, 127)));
     }
     let line: Vec<(f64, f64)> = g.zeta.iter().map(|&z| (z, 2.0 * z)).collect();
     let routh: Vec<(f64, f64)> = g

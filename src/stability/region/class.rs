@@ -23,6 +23,23 @@ pub(super) struct UnstableClass {
 /// longer one only those that can bound a stabilising gain interval.
 const FULL_LEVELS: f64 = 64.0;
 
+/// Most closed-form finite-frequency boundaries `θ = (ψ(ω) − 2πm)/ω` one stabilisability
+/// limit may scan. A pair with `2ζw < 1` has about `w/π` of them (the stabilisable set is a
+/// union of about `w/(2π)` intervals), each costing some 17 exact gain-set decisions: the limit
+/// (`w` up to about 1.25·10⁵, some 6 s on one core) is refused as an input error naming it.
+pub const MAX_THETA_BOUNDARIES: usize = 40_000;
+
+pub(super) fn too_many_boundaries(n: usize) -> Error {
+    Error::invalid(
+        "wn_over_a",
+        format!(
+            "the stabilisable θ set has {n} closed-form finite-frequency boundaries \
+             (about ω_n/(π·a) when 2ζω_n < a), above the limit MAX_THETA_BOUNDARIES = \
+             {MAX_THETA_BOUNDARIES}"
+        ),
+    )
+}
+
 /// The largest m with `2πm < f` (computed levels, not the rounded quotient).
 fn level_below(f: f64) -> i64 {
     let mut m = (f / TWO_PI).ceil() as i64;
@@ -189,28 +206,55 @@ impl UnstableClass {
         om
     }
 
-    /// Closed-form `FiniteFrequency` candidates `(θ, ω)` in `[0, 1)`.
-    pub(super) fn finite_frequency_candidates(&self) -> Vec<(f64, f64)> {
+    /// The equal-gain frequencies with their phases `ψ` and level ranges: `θ = (ψ − 2πm)/ω`
+    /// lies in `[0, 1)` for m from `ceil((ψ − ω)/2π)` to `floor(ψ/2π)`.
+    fn finite_frequency_branches(&self) -> Vec<(f64, f64, i64, i64)> {
         let mut out = Vec::new();
         for x in self.equal_gain_poly.positive_roots() {
             let om = self.polish_equal_gain(x.sqrt());
             for right in [false, true] {
                 let p = self.psi(om, right);
-                // θ = (ψ − 2πm)/ω ∈ [0, 1): m from ceil((ψ − ω)/2π) to floor(ψ/2π).
-                let m_hi = (p / TWO_PI).floor() as i64;
-                let m_lo = ((p - om) / TWO_PI).ceil() as i64;
-                for m in m_lo..=m_hi {
-                    let th = (p - TWO_PI * m as f64) / om;
-                    if (0.0..1.0).contains(&th) {
-                        out.push((th, om));
-                    }
-                }
+                out.push((
+                    om,
+                    p,
+                    ((p - om) / TWO_PI).ceil() as i64,
+                    (p / TWO_PI).floor() as i64,
+                ));
                 if !self.jumps.contains(&om) {
                     break;
                 }
             }
         }
         out
+    }
+
+    /// The number of closed-form `FiniteFrequency` candidates (one per branch and level).
+    pub(super) fn finite_frequency_count(&self) -> usize {
+        self.finite_frequency_branches()
+            .iter()
+            .map(|&(_, _, lo, hi)| (hi - lo + 1).max(0) as usize)
+            .sum()
+    }
+
+    /// Closed-form `FiniteFrequency` candidates `(θ, ω)` in `[0, 1)`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (`wn_over_a`) for more than [`MAX_THETA_BOUNDARIES`].
+    pub(super) fn finite_frequency_candidates(&self) -> Result<Vec<(f64, f64)>> {
+        let n = self.finite_frequency_count();
+        if n > MAX_THETA_BOUNDARIES {
+            return Err(too_many_boundaries(n));
+        }
+        let mut out = Vec::with_capacity(n);
+        for (om, p, m_lo, m_hi) in self.finite_frequency_branches() {
+            for m in m_lo..=m_hi {
+                let th = (p - TWO_PI * m as f64) / om;
+                if (0.0..1.0).contains(&th) {
+                    out.push((th, om));
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// Every crossing of the levels `2πm` strictly between `fa` and `fb` on the monotone piece

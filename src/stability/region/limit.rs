@@ -124,7 +124,8 @@ impl Scanner<'_> {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a factor with `p ≤ 0`, `ζ < 0`, `w ≤ 0` or non-finite
-/// values; [`Error::NoConvergence`] if a crossing search fails (not expected).
+/// values, or a set with more than [`MAX_THETA_BOUNDARIES`] closed-form boundaries;
+/// [`Error::NoConvergence`] if a crossing search fails (not expected).
 ///
 /// # Example
 /// ```
@@ -136,7 +137,7 @@ impl Scanner<'_> {
 pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
     let class = UnstableClass::new(factors)?;
     let th_i = class.interlacing_bound();
-    let ff = class.finite_frequency_candidates();
+    let ff = class.finite_frequency_candidates()?;
     let mut nodes: Vec<f64> = (0..SCAN).map(|j| j as f64 / SCAN as f64).collect();
     let delta = 1e-10 * (1.0 + th_i.abs());
     let mut specials: Vec<f64> = vec![th_i];
@@ -425,8 +426,10 @@ impl RegionPoint {
 /// set, against Lemma 2's `θ < 1 − 2ζ/w` (see the module docs for the method).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for `ζ < 0`, `w ≤ 0` or non-finite values;
-/// [`Error::NoConvergence`] if a crossing search fails.
+/// [`Error::InvalidParameter`] for `ζ < 0`, `w ≤ 0` or non-finite values, or when
+/// `2ζw < 1` and w is so large that the set has more than [`MAX_THETA_BOUNDARIES`]
+/// boundaries (about `w/π`; w up to about 1.25·10⁵ is accepted); [`Error::NoConvergence`] if a
+/// crossing search fails (not expected).
 ///
 /// # Example
 /// ```

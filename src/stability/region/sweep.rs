@@ -30,11 +30,28 @@ pub struct Extreme {
     pub w: f64,
 }
 
+/// A grid point whose limit could not be computed: reported and counted, never dropped.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct UndecidedRegionPoint {
+    /// Damping ratio ζ.
+    pub zeta: f64,
+    /// `w = ω_n/a`.
+    pub w: f64,
+    /// Its place in the grid, w-major (`iw·nz + iz`).
+    pub index: usize,
+    /// The kind of failure (the error without its detail).
+    pub reason: String,
+    /// The full message.
+    pub error: String,
+}
+
 /// Where and by how much Lemma 2 differs from the exact region over a sweep.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RegionSummary {
-    /// Number of points.
+    /// Number of grid points, decided or not (the counts below are over the decided ones).
     pub points: usize,
+    /// Points whose limit could not be computed (listed in [`RegionGrid::undecided`]).
+    pub undecided: usize,
     /// Points where the sup agrees with `max(1 − 2ζ/w, 0)` to 1e-12.
     pub sup_agrees: usize,
     /// Points where the paper's sup is larger (it claims delays no gain stabilises).
@@ -68,17 +85,21 @@ fn ser_by_mechanism<S: serde::Serializer>(
 
 /// A (ζ, w) grid of [`RegionPoint`]s, `points[iw * zeta.len() + iz]`.
 ///
-/// JSON (`region --json`): `{"zeta", "w", "points", "summary", "seconds", "threads"}` with
-/// the [`RegionSummary`] of the grid; it deserialises from the same object (`summary` is
-/// recomputed), so row shards travel as JSON.
+/// JSON (`region --json`): `{"zeta", "w", "points", "undecided", "summary", "seconds",
+/// "threads"}` with the [`RegionSummary`] of the grid; it deserialises from the same object
+/// (`summary` is recomputed; `undecided` may be absent), so row shards travel as JSON.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 pub struct RegionGrid {
     /// ζ nodes.
     pub zeta: Vec<f64>,
     /// `ω_n/a` nodes.
     pub w: Vec<f64>,
-    /// The points, w-major.
+    /// The decided points, w-major; an undecided one is in `undecided` instead (find a
+    /// point by its place with [`RegionGrid::point`]).
     pub points: Vec<RegionPoint>,
+    /// The points whose limit could not be computed, ascending in place.
+    #[serde(default)]
+    pub undecided: Vec<UndecidedRegionPoint>,
     /// Wall-clock time of the sweep in seconds.
     pub seconds: f64,
     /// Worker threads used.
@@ -88,10 +109,11 @@ pub struct RegionGrid {
 impl serde::Serialize for RegionGrid {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let mut st = s.serialize_struct("RegionGrid", 6)?;
+        let mut st = s.serialize_struct("RegionGrid", 7)?;
         st.serialize_field("zeta", &self.zeta)?;
         st.serialize_field("w", &self.w)?;
         st.serialize_field("points", &self.points)?;
+        st.serialize_field("undecided", &self.undecided)?;
         st.serialize_field("summary", &self.summary())?;
         st.serialize_field("seconds", &self.seconds)?;
         st.serialize_field("threads", &self.threads)?;
@@ -100,20 +122,25 @@ impl serde::Serialize for RegionGrid {
 }
 
 impl RegionGrid {
-    /// The point at `(iz, iw)`.
+    /// The point at `(iz, iw)` (`None` outside the grid or where undecided).
     pub fn point(&self, iz: usize, iw: usize) -> Option<&RegionPoint> {
-        if iz < self.zeta.len() {
-            self.points.get(iw * self.zeta.len() + iz)
-        } else {
-            None
+        if iz >= self.zeta.len() || iw >= self.w.len() {
+            return None;
         }
+        let at = iw * self.zeta.len() + iz;
+        let before = self.undecided.partition_point(|u| u.index < at);
+        if self.undecided.get(before).is_some_and(|u| u.index == at) {
+            return None;
+        }
+        self.points.get(at - before)
     }
 
     /// Where and by how much Lemma 2 differs.
     pub fn summary(&self) -> RegionSummary {
         let tol = 1e-12;
         let mut s = RegionSummary {
-            points: self.points.len(),
+            points: self.points.len() + self.undecided.len(),
+            undecided: self.undecided.len(),
             sup_agrees: 0,
             optimistic: 0,
             conservative: 0,
@@ -187,8 +214,9 @@ impl RegionGrid {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty or non-finite range (LO < HI unless N = 1),
-/// N = 0, ζ < 0, w ≤ 0 or more than [`MAX_REGION_POINTS`] points; [`Error::NoConvergence`]
-/// from a point.
+/// N = 0, ζ < 0, w ≤ 0, more than [`MAX_REGION_POINTS`] points or a point beyond
+/// [`MAX_THETA_BOUNDARIES`]. A point whose limit fails otherwise is not an error of the sweep:
+/// it is listed in [`RegionGrid::undecided`] and counted in the summary.
 ///
 /// # Example
 /// ```
@@ -240,8 +268,9 @@ pub fn region_rows(
 /// [`region_sweep`] over any grids of ζ and `w = ω_n/a` ([`Grid`]: ranges or lists).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for ζ < 0, w ≤ 0 or more than [`MAX_REGION_POINTS`] points
-/// (named in the message); [`Error::NoConvergence`] from a point.
+/// [`Error::InvalidParameter`] for ζ < 0, w ≤ 0, more than [`MAX_REGION_POINTS`] points
+/// (named in the message) or a point beyond [`MAX_THETA_BOUNDARIES`]; a point that fails
+/// otherwise is undecided, as in [`region_sweep`].
 ///
 /// # Example
 /// ```
@@ -304,24 +333,68 @@ pub fn region_grid_rows(
     }
     let zs = zeta.nodes().to_vec();
     let ws = w.nodes()[rows].to_vec();
-    let done = AtomicUsize::new(0);
+    // The documented size limit of one point is an input error of the whole grid.
+    for &wv in &ws {
+        if wv / PI + 8.0 > MAX_THETA_BOUNDARIES as f64 {
+            for &z in &zs {
+                let n = UnstableClass::new(&[StableFactor::Pair { zeta: z, w: wv }])?
+                    .finite_frequency_count();
+                if n > MAX_THETA_BOUNDARIES {
+                    return Err(Error::invalid(
+                        "wn_over_a",
+                        format!("at ζ = {z}, ω_n/a = {wv}: {}", too_many_boundaries(n)),
+                    ));
+                }
+            }
+        }
+    }
     let t0 = Instant::now();
-    let points: Result<Vec<RegionPoint>> = (0..total)
+    let (points, undecided) = collect_points(&zs, &ws, stabilizability_limit, progress);
+    Ok(RegionGrid {
+        zeta: zs,
+        w: ws,
+        points,
+        undecided,
+        seconds: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    })
+}
+
+/// `limit` at every point of `zs × ws` (w-major), in parallel: the decided points in order,
+/// and each failing one as an [`UndecidedRegionPoint`] with its place and reason.
+pub(super) fn collect_points(
+    zs: &[f64],
+    ws: &[f64],
+    limit: impl Fn(f64, f64) -> Result<RegionPoint> + Sync,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> (Vec<RegionPoint>, Vec<UndecidedRegionPoint>) {
+    let nz = zs.len();
+    let total = nz * ws.len();
+    let done = AtomicUsize::new(0);
+    let all: Vec<Result<RegionPoint>> = (0..total)
         .into_par_iter()
         .map(|i| {
-            let p = stabilizability_limit(zs[i % nz], ws[i / nz]);
+            let p = limit(zs[i % nz], ws[i / nz]);
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(d, total);
             p
         })
         .collect();
-    Ok(RegionGrid {
-        zeta: zs,
-        w: ws,
-        points: points?,
-        seconds: t0.elapsed().as_secs_f64(),
-        threads: rayon::current_num_threads(),
-    })
+    let mut points = Vec::with_capacity(total);
+    let mut undecided = Vec::new();
+    for (i, p) in all.into_iter().enumerate() {
+        match p {
+            Ok(p) => points.push(p),
+            Err(e) => undecided.push(UndecidedRegionPoint {
+                zeta: zs[i % nz],
+                w: ws[i / nz],
+                index: i,
+                reason: e.kind(),
+                error: e.to_string(),
+            }),
+        }
+    }
+    (points, undecided)
 }
 
 impl RegionGrid {
@@ -345,11 +418,94 @@ impl RegionGrid {
                     "row shards of different ζ grids cannot be joined",
                 ));
             }
+            let offset = g.zeta.len() * g.w.len();
             g.w.extend(p.w);
             g.points.extend(p.points);
+            g.undecided.extend(p.undecided.into_iter().map(|u| UndecidedRegionPoint {
+                index: u.index + offset,
+                ..u
+            }));
             g.seconds += p.seconds;
             g.threads = g.threads.max(p.threads);
         }
         Ok(g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point that fails is undecided: listed with its place and reason, counted, skipped by
+    /// `point`, and the other points are those of the real limit. Source: the injected
+    /// failure (no valid input of eq. 9 is known to fail; the closure stands in for one) and
+    /// `stabilizability_limit` itself for the decided points.
+    #[test]
+    fn a_failing_point_is_undecided_not_an_error_of_the_grid() {
+        let (zs, ws) = (vec![0.1, 0.5, 1.0], vec![2.0, 4.0]);
+        let limit = |z: f64, w: f64| {
+            if z == 0.5 && w == 4.0 {
+                Err(Error::NoConvergence {
+                    method: "region crossing search",
+                    detail: "injected".into(),
+                })
+            } else {
+                stabilizability_limit(z, w)
+            }
+        };
+        let (points, undecided) = collect_points(&zs, &ws, limit, &|_, _| {});
+        assert_eq!(points.len(), 5);
+        assert_eq!(undecided.len(), 1);
+        let u = &undecided[0];
+        assert_eq!((u.zeta, u.w, u.index), (0.5, 4.0, 4));
+        assert!(u.error.contains("injected") && !u.reason.contains("injected"));
+        let g = RegionGrid {
+            zeta: zs.clone(),
+            w: ws.clone(),
+            points,
+            undecided,
+            seconds: 0.0,
+            threads: 1,
+        };
+        for (iw, &w) in ws.iter().enumerate() {
+            for (iz, &z) in zs.iter().enumerate() {
+                match g.point(iz, iw) {
+                    Some(p) => assert_eq!(p, &stabilizability_limit(z, w).unwrap()),
+                    None => assert_eq!((iz, iw), (1, 1)),
+                }
+            }
+        }
+        let s = g.summary();
+        assert_eq!((s.points, s.undecided), (6, 1));
+        assert_eq!(s.sup_agrees + s.optimistic + s.conservative, 5);
+        assert_eq!(s.by_mechanism.iter().map(|m| m.1).sum::<usize>(), 5);
+        // Row shards keep the place of an undecided point in the joined grid.
+        let row = |r: usize| RegionGrid {
+            zeta: zs.clone(),
+            w: vec![ws[r]],
+            points: (0..3).filter_map(|iz| g.point(iz, r).cloned()).collect(),
+            undecided: g
+                .undecided
+                .iter()
+                .filter(|u| u.index / 3 == r)
+                .map(|u| UndecidedRegionPoint {
+                    index: u.index % 3,
+                    ..u.clone()
+                })
+                .collect(),
+            seconds: 0.0,
+            threads: 1,
+        };
+        let joined = RegionGrid::concat(vec![row(0), row(1)]).unwrap();
+        assert_eq!(joined.undecided, g.undecided);
+        assert_eq!(joined.points, g.points);
+        // JSON keeps them (and an older JSON without the field still reads).
+        let v = serde_json::to_value(&g).unwrap();
+        assert_eq!(v["undecided"][0]["index"], 4);
+        assert_eq!(v["summary"]["undecided"], 1);
+        let mut old = v.clone();
+        old.as_object_mut().unwrap().remove("undecided");
+        let back: RegionGrid = serde_json::from_value(old).unwrap();
+        assert!(back.undecided.is_empty());
     }
 }
