@@ -272,3 +272,116 @@ fn sweep_is_deterministic_and_validated() {
         Err(Error::InvalidParameter { .. })
     ));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Off the tabulated range (R1–R3 of docs/verification.md).
+
+/// Roots ω of `|D(jω)| = |D(0)|` for eq. (9) normalised, from the quadratic in x = ω² of the
+/// module docs solved here by the stable formula, and the phase ψ(ω) = arctan ω − arg F(jω)
+/// (left limit), so `θ = (ψ − 2πm)/ω` are the closed-form finite-frequency boundaries
+/// (checked at ζ = 10⁻⁶, w = 10⁴ against 50-digit mpmath: θ = 1.5507745172553511e-4).
+fn equal_gain_branches(z: f64, w: f64) -> Vec<(f64, f64)> {
+    let b = 1.0 + (4.0 * z * z - 2.0) * w * w;
+    let c = w * w * (w * w + 4.0 * z * z - 2.0);
+    // b² − 4c without its cancellation (b² ≈ 4c ≈ 4w⁴ for a fast pair).
+    let disc = 1.0 + (4.0 - 8.0 * z * z) * w * w + 16.0 * z * z * (z * z - 1.0) * w.powi(4);
+    if disc < 0.0 {
+        return vec![];
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    [q, c / q]
+        .into_iter()
+        .filter(|&x| x > 0.0)
+        .map(|x| {
+            let om = x.sqrt();
+            let beta = if z == 0.0 {
+                if om > w { std::f64::consts::PI } else { 0.0 }
+            } else {
+                (2.0 * z * w * om).atan2(w * w - om * om)
+            };
+            (om, om.atan() - beta)
+        })
+        .collect()
+}
+
+/// R1. Source: closed form — with 2ζw = 20 > 1 θ = 0 is stabilisable (Routh) and the set is
+/// Lemma 2's `[0, 1 − 2ζ/w)` (interlacing); on main this point failed ("did not reach the gain
+/// bound": the falling phase crossed more than 10 000 levels before ω = w).
+#[test]
+fn fast_lightly_damped_pair_with_2zw_above_1_is_lemma2() {
+    for (z, w) in [(1e-4, 1e5), (1e-3, 3e4), (0.5, 1e5)] {
+        let p = stabilizability_limit(z, w).unwrap();
+        assert_eq!(p.set.len(), 1, "ζ = {z}, w = {w}");
+        assert_eq!(p.set[0].lo, 0.0);
+        assert!(close(p.set[0].hi, 1.0 - 2.0 * z / w, 1e-13), "{:?}", p.set);
+        assert_eq!(p.mechanism, LimitMechanism::InterlacingAtZero);
+        assert!(p.evaluations < 200, "{} decisions", p.evaluations);
+    }
+}
+
+/// R2–R3. Source: closed form — for 2ζw < 1 every boundary of the set is a finite-frequency
+/// one `θ = (ψ(ω) − 2πm)/ω` at an equal-gain root (computed here independently, above), or
+/// Lemma 2's interlacing bound at the sup; and the decision count is linear in the intervals.
+/// On main ζ = 0, w = 10⁴ took 16 s and ζ = 10⁻⁶, w = 10⁵ did not finish in 60 s.
+#[test]
+fn undamped_and_nearly_undamped_fast_pairs_follow_the_closed_form_pattern() {
+    for (z, w) in [(0.0, 1e4), (1e-6, 1e4), (0.0, 2e3 + 0.5)] {
+        let br = equal_gain_branches(z, w);
+        assert_eq!(br.len(), 2);
+        let p = stabilizability_limit(z, w).unwrap();
+        // About one interval per 2π/w of θ.
+        let per = w / (2.0 * std::f64::consts::PI);
+        assert!((p.set.len() as f64 - per).abs() <= 2.0, "{} intervals", p.set.len());
+        assert!(p.evaluations <= 40 * p.set.len(), "{} decisions", p.evaluations);
+        for b in &p.boundaries {
+            let ff = br.iter().any(|&(om, psi)| {
+                let m = ((psi - b.theta * om) / (2.0 * std::f64::consts::PI)).round();
+                let t = (psi - 2.0 * std::f64::consts::PI * m) / om;
+                close(t, b.theta, 1e-11)
+            });
+            let interlacing = close(b.theta, 1.0 - 2.0 * z / w, 1e-13);
+            assert!(ff || interlacing, "ζ = {z}, w = {w}: boundary {b:?}");
+        }
+    }
+}
+
+/// R3. Source: second algorithm — the general D-subdivision (`stabilizing_gains`) on the
+/// denormalised plant (a = 2, ω_n = 2w, τ = θ/a) at the middle of sampled intervals of an
+/// undamped pair's set and of the gaps between them.
+#[test]
+fn undamped_pair_set_matches_the_general_gain_set() {
+    let (z, w, a) = (0.0, 300.0, 2.0);
+    let p = stabilizability_limit(z, w).unwrap();
+    let n = p.set.len();
+    assert!(n > 40);
+    for k in [0, 1, n / 2, n - 2] {
+        let (i, j) = (p.set[k], p.set[k + 1]);
+        for (theta, want) in [(0.5 * (i.lo + i.hi), true), (0.5 * (i.hi + j.lo), false)] {
+            let pl = Plant::third_order(1.0, a, z, w * a, theta / a).unwrap();
+            let g = stabilizing_gains(&pl).unwrap();
+            assert_eq!(g.stabilizable(), want, "θ = {theta} (interval {k} of {n})");
+        }
+    }
+}
+
+/// The documented limit: a set with more boundaries than `MAX_THETA_BOUNDARIES` is refused at
+/// once as an input error naming it (never a hang), alone or in a sweep.
+#[test]
+fn beyond_the_boundary_limit_is_an_input_error() {
+    use delaystab::stability::region::MAX_THETA_BOUNDARIES;
+    let t0 = std::time::Instant::now();
+    for r in [
+        stabilizability_limit(0.0, 1e6).map(|_| ()),
+        stabilizability_limit(1e-9, 1e8).map(|_| ()),
+        region_sweep(0.0..=0.1, 1e3..=1e6, 2, 2, &|_, _| {}).map(|_| ()),
+    ] {
+        match r {
+            Err(e @ Error::InvalidParameter { .. }) => {
+                assert!(e.to_string().contains("MAX_THETA_BOUNDARIES"), "{e}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    assert!(t0.elapsed().as_secs_f64() < 5.0);
+    assert!((1e5 / std::f64::consts::PI) < MAX_THETA_BOUNDARIES as f64);
+}

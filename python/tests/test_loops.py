@@ -177,3 +177,13 @@ def test_settling_against_the_exact_equilibrium():
     short = ds.simulate(PID_FILTERED.replace("t_end = 40.0", "t_end = 10.0"))
     assert short.settled is False
     assert short.settling_time is None and short.steady_state_error is None
+
+
+def test_region_far_off_the_table_and_its_accounting():
+    """Source: closed form — for 2ζw > 1 the exact set is [0, 1 − 2ζ/w) (Routh at θ = 0 and
+    Lemma 2's interlacing bound); w = 10⁵ with ζ = 10⁻⁴ failed with a NumericalError before."""
+    g = ds.region((1e-4, 1e-4, 1), (1e5, 1e5, 1))
+    assert g.undecided_count == 0 and g.summary["undecided"] == 0
+    assert abs(g.points[0]["theta_exact"] - (1.0 - 2e-4 / 1e5)) < 1e-12
+    with pytest.raises(ds.InputError, match="MAX_THETA_BOUNDARIES"):
+        ds.region((0.0, 0.0, 1), (1e6, 1e6, 1))

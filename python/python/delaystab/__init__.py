@@ -387,9 +387,21 @@ class Sweep(Result):
 
 
 class Region(Result):
-    """`region`: the exact stabilisability limit of the paper's class against Lemma 2."""
+    """`region`: the exact stabilisability limit of the paper's class against Lemma 2.
+    ``points`` holds the decided points; ``undecided`` lists each point whose limit could not
+    be computed (``zeta``, ``w``, ``index`` in the grid, ``reason``, ``error``), counted in
+    ``summary["undecided"]`` (``summary["points"]`` counts both)."""
 
     __slots__ = ()
+
+    @property
+    def undecided_count(self) -> int:
+        """The number of undecided points (0 when every limit was computed)."""
+        return len(self._data.get("undecided", []))
+
+    def __repr__(self) -> str:
+        s = self._data.get("summary", {})
+        return f"Region(points={s.get('points')}, undecided={s.get('undecided')})"
 
 
 def simulate(scenario: Any) -> Simulation:
