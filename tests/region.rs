@@ -331,8 +331,16 @@ fn undamped_and_nearly_undamped_fast_pairs_follow_the_closed_form_pattern() {
         let p = stabilizability_limit(z, w).unwrap();
         // About one interval per 2π/w of θ.
         let per = w / (2.0 * std::f64::consts::PI);
-        assert!((p.set.len() as f64 - per).abs() <= 2.0, "{} intervals", p.set.len());
-        assert!(p.evaluations <= 40 * p.set.len(), "{} decisions", p.evaluations);
+        assert!(
+            (p.set.len() as f64 - per).abs() <= 2.0,
+            "{} intervals",
+            p.set.len()
+        );
+        assert!(
+            p.evaluations <= 40 * p.set.len(),
+            "{} decisions",
+            p.evaluations
+        );
         for b in &p.boundaries {
             let ff = br.iter().any(|&(om, psi)| {
                 let m = ((psi - b.theta * om) / (2.0 * std::f64::consts::PI)).round();

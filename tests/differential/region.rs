@@ -43,12 +43,19 @@ fn theta_probes(set: &[(f64, f64)]) -> Vec<(f64, bool)> {
 }
 
 /// Probes of the intervals `keep` of a large set: inside each and in the gaps next to it.
-fn sampled_probes(set: &[delaystab::stability::region::ThetaInterval], keep: &[usize]) -> Vec<(f64, bool)> {
+fn sampled_probes(
+    set: &[delaystab::stability::region::ThetaInterval],
+    keep: &[usize],
+) -> Vec<(f64, bool)> {
     let mut out = Vec::new();
     for &k in keep {
         let (lo, hi) = (set[k].lo, set[k].hi);
         let w = hi - lo;
-        out.extend([(lo + 0.5 * w, true), (lo + 0.02 * w, true), (hi - 0.02 * w, true)]);
+        out.extend([
+            (lo + 0.5 * w, true),
+            (lo + 0.02 * w, true),
+            (hi - 0.02 * w, true),
+        ]);
         let prev = if k == 0 { 0.0 } else { set[k - 1].hi };
         if lo > prev + 1e-9 {
             out.push((0.5 * (prev + lo), false));
@@ -151,9 +158,15 @@ pub fn region_family(seed: u64, cases: u64) -> Tally {
             };
             (z, sig(log_uniform(r, 1.3, 5.0), 3))
         } else if u < 0.42 {
-            (sig(uniform(r, 0.0, 0.1), 3), sig(log_uniform(r, -0.7, 1.3), 3))
+            (
+                sig(uniform(r, 0.0, 0.1), 3),
+                sig(log_uniform(r, -0.7, 1.3), 3),
+            )
         } else {
-            (sig(uniform(r, 0.0, 2.0), 3), sig(log_uniform(r, -0.7, 1.3), 3))
+            (
+                sig(uniform(r, 0.0, 2.0), 3),
+                sig(log_uniform(r, -0.7, 1.3), 3),
+            )
         };
         if far && !full_run() && w > CI_FAR_W {
             t.bounded += 1;

@@ -30,13 +30,14 @@ const FULL_LEVELS: f64 = 64.0;
 pub const MAX_THETA_BOUNDARIES: usize = 40_000;
 
 pub(super) fn too_many_boundaries(n: usize) -> Error {
-    Error::invalid(
-        "wn_over_a",
-        format!(
-            "the stabilisable θ set has {n} closed-form finite-frequency boundaries \
+    Error::invalid("wn_over_a", too_many_boundaries_text(n))
+}
+
+pub(super) fn too_many_boundaries_text(n: usize) -> String {
+    format!(
+        "the stabilisable θ set has {n} closed-form finite-frequency boundaries \
              (about ω_n/(π·a) when 2ζω_n < a), above the limit MAX_THETA_BOUNDARIES = \
              {MAX_THETA_BOUNDARIES}"
-        ),
     )
 }
 

@@ -342,7 +342,7 @@ pub fn region_grid_rows(
                 if n > MAX_THETA_BOUNDARIES {
                     return Err(Error::invalid(
                         "wn_over_a",
-                        format!("at ζ = {z}, ω_n/a = {wv}: {}", too_many_boundaries(n)),
+                        format!("at ζ = {z}, ω_n/a = {wv}: {}", too_many_boundaries_text(n)),
                     ));
                 }
             }
@@ -421,10 +421,11 @@ impl RegionGrid {
             let offset = g.zeta.len() * g.w.len();
             g.w.extend(p.w);
             g.points.extend(p.points);
-            g.undecided.extend(p.undecided.into_iter().map(|u| UndecidedRegionPoint {
-                index: u.index + offset,
-                ..u
-            }));
+            g.undecided
+                .extend(p.undecided.into_iter().map(|u| UndecidedRegionPoint {
+                    index: u.index + offset,
+                    ..u
+                }));
             g.seconds += p.seconds;
             g.threads = g.threads.max(p.threads);
         }
