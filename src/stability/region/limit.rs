@@ -124,7 +124,8 @@ impl Scanner<'_> {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a factor with `p ≤ 0`, `ζ < 0`, `w ≤ 0` or non-finite
-/// values; [`Error::NoConvergence`] if a crossing search fails (not expected).
+/// values, or a set with more than [`MAX_THETA_BOUNDARIES`] closed-form boundaries;
+/// [`Error::NoConvergence`] if a crossing search fails (not expected).
 ///
 /// # Example
 /// ```
@@ -136,13 +137,15 @@ impl Scanner<'_> {
 pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
     let class = UnstableClass::new(factors)?;
     let th_i = class.interlacing_bound();
-    let ff = class.finite_frequency_candidates();
+    let ff = class.finite_frequency_candidates()?;
     let mut nodes: Vec<f64> = (0..SCAN).map(|j| j as f64 / SCAN as f64).collect();
     let delta = 1e-10 * (1.0 + th_i.abs());
     let mut specials: Vec<f64> = vec![th_i];
     specials.extend(ff.iter().map(|c| c.0));
     for &t in &specials {
-        for x in [t - delta, t, t + delta] {
+        // A tight pair around the closed form: a boundary there is bisected in a few steps.
+        let eps = 1e-12 * t.abs();
+        for x in [t - delta, t - eps, t + eps, t + delta] {
             if (0.0..1.0).contains(&x) {
                 nodes.push(x);
             }
@@ -423,8 +426,10 @@ impl RegionPoint {
 /// set, against Lemma 2's `θ < 1 − 2ζ/w` (see the module docs for the method).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for `ζ < 0`, `w ≤ 0` or non-finite values;
-/// [`Error::NoConvergence`] if a crossing search fails.
+/// [`Error::InvalidParameter`] for `ζ < 0`, `w ≤ 0` or non-finite values, or when
+/// `2ζw < 1` and w is so large that the set has more than [`MAX_THETA_BOUNDARIES`]
+/// boundaries (about `w/π`; w up to about 1.25·10⁵ is accepted); [`Error::NoConvergence`] if a
+/// crossing search fails (not expected).
 ///
 /// # Example
 /// ```
