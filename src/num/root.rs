@@ -7,7 +7,8 @@
 use crate::error::{Error, Result};
 
 /// Root of `f` in a sign-changing bracket `[lo, hi]` by the Illinois variant of regula falsi
-/// (Dowell & Jarratt, 1971), to an absolute tolerance `tol` in the argument.
+/// (Dowell & Jarratt, 1971), to an absolute tolerance `tol` in the argument, or to four ulps
+/// of the bracket's ends when `tol` is below that (no float bracket is narrower).
 ///
 /// Every third step that did not halve the bracket is followed by a bisection, so the bracket
 /// shrinks at least geometrically; the result is within `tol` of a sign change of `f`.
@@ -21,6 +22,9 @@ use crate::error::{Error, Result};
 /// use delaystab::num::bracketed_root;
 /// let r = bracketed_root(|x| x * x - 2.0, 0.0, 2.0, 1e-14).unwrap();
 /// assert!((r - 2f64.sqrt()).abs() < 1e-13);
+/// // A root near 10⁹ with an absolute tolerance of 10⁻¹² (below its ulp, 1.2·10⁻⁷).
+/// let r = bracketed_root(|x| x - 1.234e9, 3e5, 2.4e9, 1e-12).unwrap();
+/// assert!((r - 1.234e9).abs() <= 4.0 * f64::EPSILON * 2.4e9);
 /// ```
 ///
 /// ## References
@@ -48,8 +52,11 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64)
     }
     let mut side = 0i8;
     let mut width = (b - a).abs();
+    // A bracket cannot shrink below a few ulps of its ends: a `tol` under that (an absolute
+    // tolerance meant for a root near 1, used at 10⁹) is met there.
+    let floor = |a: f64, b: f64| 4.0 * f64::EPSILON * a.abs().max(b.abs());
     for it in 0..200 {
-        if (b - a).abs() <= tol {
+        if (b - a).abs() <= tol.max(floor(a, b)) {
             return Ok(0.5 * (a + b));
         }
         // Regula falsi point, safeguarded to the interior (falls back to bisection).
