@@ -1,4 +1,4 @@
-//! A corpus of bad inputs to the library (issue 9, item 7), each with the message (substring)
+//! A corpus of bad inputs to the library, each with the message (substring)
 //! and the position (parse errors) or key (scenario errors) it must be reported with. The
 //! expected messages are the rejections documented in `lti::parse` (module docs), the plant
 //! constructors, `RootsOptions::validate`, `Plant::check_loop_gain` and the scenario format.
@@ -199,7 +199,7 @@ fn bad_parametric_forms() {
     }
 }
 
-/// Limits of the static-loop analyses (issue 9, item 5), named in the message.
+/// Limits of the static-loop analyses, named in the message.
 #[test]
 fn out_of_range_values() {
     let p = parse_plant("1/(s-1)*exp(-0.1*s)").unwrap();

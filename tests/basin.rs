@@ -1,4 +1,4 @@
-//! Basin limits of the nonlinear CSTR loop (issue 9, item 1).
+//! Basin limits of the nonlinear CSTR loop.
 //!
 //! Source: issue 9 — with `examples/cstr_predictor.toml` and no feed disturbance, a
 //! set-point step of 0.0005 drifts to y/r = 1.88 at 80 h, still rising, and 0.00005 settles:

@@ -1,4 +1,4 @@
-//! Factored plants keep their factors (issue 9, item 6): poles with exact multiplicities, the
+//! Factored plants keep their factors: poles with exact multiplicities, the
 //! conditioning warning for expanded polynomials, and the exact gain sets of high-multiplicity
 //! plants against an independent computation from the factors written in this file.
 

@@ -1,4 +1,4 @@
-//! Fuzzed scenario documents (issue 9, item 7): random TOML built from a grammar of the
+//! Fuzzed scenario documents: random TOML built from a grammar of the
 //! scenario's real keys with random values and types, plus garbage, never panics in
 //! [`Scenario::from_toml_str`] and always gives `Ok` or [`Error::Scenario`] naming a key.
 

@@ -1,4 +1,4 @@
-//! Inputs besides steps (issue 13, part 4): ramp, sine, piecewise-linear and measurement
+//! Inputs besides steps: ramp, sine, piecewise-linear and measurement
 //! noise, each checked against an independent closed form.
 
 use delaystab::Error;

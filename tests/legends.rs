@@ -1,4 +1,4 @@
-//! Figures that hide nothing (issue 9, item 8): for every chart the library draws — the
+//! Figures that hide nothing: for every chart the library draws — the
 //! report's figures (Figs. 1 and 4–7, the stability chart, the root map, the region chart,
 //! robustness and basin charts) and the command line's (Nyquist, roots, Bode, locus, PID
 //! region, region map) — no legend or text-label box covers a plotted point, and no two boxes

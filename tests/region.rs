@@ -1,4 +1,4 @@
-//! Exact stabilisability region (issue 5, item 1): the fast specialised D-subdivision of
+//! Exact stabilisability region: the fast specialised D-subdivision of
 //! `delaystab::stability::region` against the general one (`stabilizing_gains`), the spectral
 //! method, closed forms (Lemma 1, Routh–Hurwitz at θ = 0, del Muro's bound) and the paper's
 //! Lemma 2.

@@ -1,4 +1,4 @@
-//! Robustness intervals of the predictor–controller (issue 5, item 2): boundaries checked by
+//! Robustness intervals of the predictor–controller: boundaries checked by
 //! simulation on both sides, against closed forms, and against an independent construction of
 //! the two-delay loop (`PredictorController::closed_loop`).
 

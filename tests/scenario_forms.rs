@@ -1,4 +1,4 @@
-//! TOML plant forms and the predictor's reference-gain default (issue 13, parts 3 and 4).
+//! TOML plant forms and the predictor's reference-gain default.
 //!
 //! Each form — coefficients, zeros–poles–gain with `{re, im}` complex numbers, state space —
 //! gives the same plant as the expression form, checked against the coefficients expanded by

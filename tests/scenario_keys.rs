@@ -1,4 +1,4 @@
-//! The scenario reference cannot drift from the parser (issue 13, part 3): `docs/scenario.md`
+//! The scenario reference cannot drift from the parser: `docs/scenario.md`
 //! is regenerated from `SCENARIO_KEYS` and compared; every table's keys in `SCENARIO_KEYS` are
 //! exactly the fields the typed parser accepts (probed through serde's own list of expected
 //! fields, bypassing the table-driven check); the documented defaults are the parsed ones;

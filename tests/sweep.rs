@@ -1,5 +1,5 @@
-//! Monte Carlo sweeps (issue 5, item 3): determinism for a fixed seed (twice, and with 1 and 2
-//! threads), shards merged in any order equal the single run bit for bit (issue 11 item 3),
+//! Monte Carlo sweeps: determinism for a fixed seed (twice, and with 1 and 2
+//! threads), shards merged in any order equal the single run bit for bit,
 //! the zero-spread sweep against the nominal spectrum computed independently, the
 //! parametrisation of a general plant, and the CLI.
 

@@ -1,4 +1,4 @@
-//! Verdicts that never claim more than the run shows (issue 9, items 1–3; issue 13 §1):
+//! Verdicts that never claim more than the run shows:
 //! the saturating loop whose linear spectrum is stable while it diverges, step-response
 //! figures against closed forms, settling only when earned, the CSV's input columns, and
 //! root multiplicities.

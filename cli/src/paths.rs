@@ -1,4 +1,4 @@
-//! Files are written only where asked (docs/json.md, issue 13 part 2): output paths are
+//! Files are written only where asked (docs/json.md): output paths are
 //! checked before any computation, a folder the user names is created (one level, never its
 //! parents), and the extension of a figure decides its format (`.svg`, `.png`) or is refused.
 

@@ -1,4 +1,4 @@
-//! `delaystab pid-region` and `delaystab tune` (issue 10, item 3): exact PID stabilising sets
+//! `delaystab pid-region` and `delaystab tune`: exact PID stabilising sets
 //! and certified tuning. Numerics live in `delaystab::design::pid_region` and
 //! `delaystab::analysis::tune`; this file parses, prints and writes files.
 

@@ -1,6 +1,6 @@
 //! `delaystab region [--zeta LO:HI:N|X|X1,X2,…] [--wn-over-a …] [--out DIR]`: the exact
 //! stabilisability region of eq. (9) over a (ζ, ω_n/a) grid against Lemma 2's
-//! `a·τ < 1 − 2ζa/ω_n` (issue 5, item 1). Numerics live in `delaystab::stability::region`;
+//! `a·τ < 1 − 2ζa/ω_n`. Numerics live in `delaystab::stability::region`;
 //! this file parses, draws and prints. Only `delaystab::` paths are used, so the module can
 //! also be compiled into the integration tests.
 

@@ -1,6 +1,6 @@
 //! Every subcommand fed each kind of bad input — a bad plant, a bad number, an out-of-range
 //! value, a missing file, bad TOML — exits 2 with nothing on stdout and a message on stderr
-//! that ends in a newline and contains the expected text (issue 9, item 7).
+//! that ends in a newline and contains the expected text.
 
 mod common;
 use common::run;

@@ -1,4 +1,4 @@
-//! `simulate --basin` (issue 9, item 1): the largest step for which a nonlinear loop still
+//! `simulate --basin`: the largest step for which a nonlinear loop still
 //! converges, by bisection with simulation, against a closed form.
 
 mod common;

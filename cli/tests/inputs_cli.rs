@@ -1,4 +1,4 @@
-//! Inputs besides steps from the command line (issue 13, part 4): `simulate` with ramp, sine,
+//! Inputs besides steps from the command line: `simulate` with ramp, sine,
 //! pwl and noise inputs, the CSV columns, `plot response` overlaying several scenarios, and
 //! bad inputs (exit 2, nothing on stdout, the key named on stderr).
 

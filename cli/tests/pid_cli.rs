@@ -1,4 +1,4 @@
-//! `pid-region` and `tune` from the command line: the JSON contract (issue 10, item 3), the
+//! `pid-region` and `tune` from the command line: the JSON contract, the
 //! files of `--out`, bad input refused with exit status 2 and nothing on stdout, an empty set
 //! reported as an answer.
 

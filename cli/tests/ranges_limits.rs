@@ -1,4 +1,4 @@
-//! Command-line ranges and extreme magnitudes (issue 9, items 4 and 5).
+//! Command-line ranges and extreme magnitudes.
 //!
 //! Ranges: every range or list flag accepts `LO:HI:N` with N = 1 (LO = HI), comma lists and
 //! negative values without `=`, and refuses N = 0, NaN and LO > HI with exit 2, nothing on

@@ -1,5 +1,5 @@
 //! `--set KEY=VALUE` on simulate, robust, sweep and plot response, and the scenario errors
-//! a user sees (issue 13, parts 2 and 3). An override must give exactly what the edited file
+//! a user sees. An override must give exactly what the edited file
 //! gives (a second path to the same document); an unknown key exits 2 naming it.
 
 mod common;

@@ -1,4 +1,4 @@
-//! `pid_region` and `tune` (issue 10): the exact PID stabilising sets and certified tuning,
+//! `pid_region` and `tune`: the exact PID stabilising sets and certified tuning,
 //! bound as the CLI's `pid-region` / `tune` call them (cli/src/pid_cmd.rs). Numerics live in
 //! `delaystab::design::pid_region` and `delaystab::analysis::tune`.
 

@@ -1,4 +1,4 @@
-//! Basin limits of a nonlinear loop (issue 9, item 1): the largest step of one input for
+//! Basin limits of a nonlinear loop: the largest step of one input for
 //! which the simulated loop still converges, by bisection on the step size.
 //!
 //! The loop's own inputs are replaced by one step of the chosen signal at `t = 0`; a run

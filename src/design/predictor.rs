@@ -23,7 +23,7 @@
 //! (the paper's eq. (13) has `u` as an input; here the loop is closed). With `v = 0`, `d = 0`
 //! the spectrum decides stability, exactly, for any delay or parameter mismatch.
 //!
-//! ## PID structures (issue 3 item 4; ERRATA 8)
+//! ## PID structures (ERRATA 8)
 //! (a) PID alone, `u = PID(r − y)`; (b) outer PID, `v = PID(r − y)` is the predictor–
 //! controller's reference. Derivative on the measurement: unfiltered it needs
 //! `y'(t) = C_p A_p x_p(t − τ)`, valid when `C_p B_p = 0` (relative degree ≥ 2; otherwise the

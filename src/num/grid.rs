@@ -1,6 +1,6 @@
 //! Parameter grids and intervals as a user writes them: `LO:HI:N` (N evenly spaced nodes, both
 //! ends included), one value `X`, or a comma list `X1,X2,…`; an interval as `LO:HI`. One parser
-//! for every range flag of the command line and every front end (issue 9, item 4), so that all
+//! for every range flag of the command line and every front end, so that all
 //! of them accept the same forms and refuse the same mistakes with the same words.
 
 use crate::error::{Error, Result};

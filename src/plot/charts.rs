@@ -69,7 +69,7 @@ impl StabilityChart {
     }
 }
 
-/// A region chart in a 2-D parameter plane (issue 5): the exact boundary against the paper's
+/// A region chart in a 2-D parameter plane: the exact boundary against the paper's
 /// line, the cells where they disagree shaded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionChart {

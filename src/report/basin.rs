@@ -1,4 +1,4 @@
-//! The CSTR loop's basin limits in the report (issue 9, item 1): the largest set-point and
+//! The CSTR loop's basin limits in the report: the largest set-point and
 //! feed-temperature steps for which the nonlinear loop converges
 //! ([`crate::analysis::basin`]), with the runs just below and just above each limit.
 

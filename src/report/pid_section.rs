@@ -1,4 +1,4 @@
-//! PID sets and tuning in the report (issue 10, item 4): the CSV and chart of a PID region set,
+//! PID sets and tuning in the report: the CSV and chart of a PID region set,
 //! and the paper section's data and figures — the exact (ki, kd) set at the paper's kp = 108
 //! around the predictor with the paper's and See et al.'s points, the tuned PID's Fig. 7 run
 //! beside the paper's, the tuned predictor beside k = 600 (ERRATA 8: the PID's output is the
@@ -113,7 +113,7 @@ pub struct Run {
     pub spectral_abscissa: f64,
 }
 
-/// Everything the report shows of issue 10.
+/// Everything the report shows of the PID sets and tuning.
 #[derive(Debug, Clone)]
 pub struct PaperSection {
     /// The exact (ki, kd) set at kp = 108 around the paper's predictor (k = 600, {−1, −3, −5}).

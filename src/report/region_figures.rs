@@ -1,4 +1,4 @@
-//! Figures and tables of the exact stabilisability region (issue 5, item 1): data from
+//! Figures and tables of the exact stabilisability region: data from
 //! [`crate::stability::region`], drawn by [`crate::plot`].
 
 use crate::error::Result;

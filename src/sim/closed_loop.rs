@@ -1,5 +1,5 @@
 //! The compiled form of a [`Loop`]: its delay equation, integrated by [`crate::sim::dde`] and
-//! read off for the spectrum (issue 3, item 6; issue 8, item 1).
+//! read off for the spectrum.
 //!
 //! State layout of the assembled system (documented because `--csv` users see its effects):
 //! `[x (plant, n) | x̂ (predictor, n, if any) | PID integral | PID filter state (with a filter)]`.

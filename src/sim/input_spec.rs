@@ -1,5 +1,5 @@
 //! The `[[input]]` entries of a scenario file: their keys per shape, their checks, and the
-//! pwl CSV files (issue 13, part 4). The shapes themselves are defined in
+//! pwl CSV files. The shapes themselves are defined in
 //! [`crate::sim::waveform`].
 //!
 //! | key | shapes | meaning (unit) | default |

@@ -1,5 +1,5 @@
 //! The typed closed loop: what a scenario file describes, as a value that code builds and
-//! changes directly (issue 8, item 1).
+//! changes directly.
 //!
 //! A [`Loop`] is a plant, a controller, inputs (steps, ramps, sines, pwl, noise) and
 //! integration options. Everything that runs or analyses a loop takes `&Loop`

@@ -1,4 +1,4 @@
-//! Scenario files: one TOML file describes a closed-loop experiment (issue 3, item 6).
+//! Scenario files: one TOML file describes a closed-loop experiment.
 //!
 //! The format is a contract: every key is a row of [`SCENARIO_KEYS`] (documented in
 //! `docs/scenario.md`, generated from that table). Parsing happens in four stages: TOML

@@ -1,5 +1,5 @@
 //! Step-response figures of merit per input event, measured against the final value and
-//! reported only when earned (issue 9, item 2; issue 13 §1), in the manner of MATLAB's
+//! reported only when earned, in the manner of MATLAB's
 //! `stepinfo`.
 //!
 //! A run is cut into **events**: one per time at which step inputs act (the reference step,

@@ -1,5 +1,5 @@
 //! The verdict of a run: what the spectrum says (and of which system), what the trajectory
-//! did, and whether they agree (issue 9, item 1; issue 13 §1).
+//! did, and whether they agree.
 //!
 //! The spectrum is exact only for a linear loop without output limits. For the nonlinear
 //! reactor it is that of the **linearization**; with PID output limits, that of the loop

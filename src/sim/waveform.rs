@@ -1,4 +1,4 @@
-//! The shapes an input signal can take (issue 13, part 4): a step, a ramp, a sine, a
+//! The shapes an input signal can take: a step, a ramp, a sine, a
 //! piecewise-linear signal and seeded measurement-style noise. Each shape is a function of
 //! time that is zero before its start, so every input is the offset of its signal from its
 //! initial value; an [`crate::sim::model::Input`] pairs a shape with the signal it acts on.

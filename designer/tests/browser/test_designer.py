@@ -245,7 +245,7 @@ def test_designer_in_chromium(server, browser_context):
     other.close()
 
     # The PID around the predictor: the paper's 108/0.3/0.8 lies in a stable region of the
-    # (ki, kd) panel (issue 10); tune applies a design the verdict calls stable.
+    # (ki, kd) panel; tune applies a design the verdict calls stable.
     page.check('input[value="pid_predictor"]')
     idle(page)
     page.wait_for_selector("#pid-point")

@@ -1,4 +1,4 @@
-//! Robustness of a closed loop to plant mismatch (issue 5, item 2): the exact set of true
+//! Robustness of a closed loop to plant mismatch: the exact set of true
 //! delays τ, and of relative factors on the plant's unstable pole `a` and gain `α`, for which
 //! a [`Loop`] (typically the predictor–controller of the paper's Fig. 2, with its
 //! model and model delay τ̂ held fixed) is stable.

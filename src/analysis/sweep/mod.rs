@@ -1,4 +1,4 @@
-//! Monte Carlo uncertainty sweeps (issue 5, item 3): the true plant's parameters are drawn
+//! Monte Carlo uncertainty sweeps: the true plant's parameters are drawn
 //! around their nominal values, the controller (and the predictor's model and τ̂) stays as
 //! designed, and each sample's loop is judged by its exact spectrum and, when stable, by the
 //! settling time of a simulation.

@@ -1,4 +1,4 @@
-//! Which parameters a sweep varies and how (issue 13 §4): `NAME=DIST` specifications.
+//! Which parameters a sweep varies and how: `NAME=DIST` specifications.
 //!
 //! ## Names
 //! - `plant.<p>` for a plant parameter of the module docs' parametrisation (`alpha`, `a`,

@@ -1,4 +1,4 @@
-//! Placing legend boxes and text labels where they hide no data (issue 9, item 8).
+//! Placing legend boxes and text labels where they hide no data.
 //!
 //! The data of a chart (every line sampled about once per pixel, every marker, the edges of
 //! shaded rasters) is rasterised into an occupancy bitmap with a summed-area table, so the

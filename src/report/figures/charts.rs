@@ -153,7 +153,7 @@ pub fn stability_chart_figure(
     })
 }
 
-/// Spectral abscissa against one mismatch (issue 5, item 2): the curve, σ = 0, the nominal
+/// Spectral abscissa against one mismatch: the curve, σ = 0, the nominal
 /// value and every exact boundary with its crossing frequency.
 pub fn robustness_chart(
     p: &crate::analysis::robust::ParameterRobustness,

@@ -1,5 +1,5 @@
 //! `delaystab reproduce`: every number and figure of the paper, regenerated from the built-in
-//! example and checked (issue 4, item 4).
+//! example and checked.
 //!
 //! The report is a table with one row per claim of the paper — its value, the value computed
 //! here, and a verdict — followed by the figures, the errata (`../shared/paper/ERRATA.md`) and
@@ -121,7 +121,7 @@ pub struct ReproduceData {
     /// The figures.
     pub figures: Vec<FigureFile>,
     /// Key numbers (machine-readable). In `summary.json` every object's keys are sorted
-    /// (the file's shape since issue 4), so they are written through `serde_json::Value`.
+    /// (the file's documented shape), so they are written through `serde_json::Value`.
     #[serde(serialize_with = "sorted_keys")]
     pub numbers: ReproduceNumbers,
 }

@@ -1,9 +1,9 @@
-//! PID stabilising sets and certified tuning (issue 10).
+//! PID stabilising sets and certified tuning.
 
 use super::{Builder, Verdict, g};
 use crate::error::Result;
 
-/// Issue 10 in the report: the exact (ki, kd) set at the paper's kp = 108 around the
+/// PID sets and tuning in the report: the exact (ki, kd) set at the paper's kp = 108 around the
 /// predictor, the paper's and See et al.'s points, the tuned PID and the tuned predictor beside
 /// the paper's designs ([`crate::report::pid_section`] computes; this writes).
 pub(super) fn pid(b: &mut Builder) -> Result<()> {

@@ -1,6 +1,6 @@
 //! The forms of `[plant]`: an expression (`transfer`), coefficient vectors (`num`/`den`),
 //! zeros–poles–gain (`zeros`/`poles`/`gain`), state space (`a`/`b`/`c`/`d`) or a built-in
-//! model (`model`), exactly one per plant, the delay always in `delay` (issue 13, part 4).
+//! model (`model`), exactly one per plant, the delay always in `delay`.
 
 use super::{ComplexSpec, PlantSpec, delay_free};
 use crate::error::{Error, Result};

@@ -1,5 +1,5 @@
 //! The exact stabilisability region of the paper's classes: the largest normalised delay
-//! `θ = a·τ` for which some static gain `u = r − k·y` stabilises (issue 5, item 1).
+//! `θ = a·τ` for which some static gain `u = r − k·y` stabilises.
 //!
 //! # Normalisation
 //! Scaling time by the unstable pole `a` (`s = a·σ`) turns

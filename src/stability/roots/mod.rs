@@ -1,5 +1,5 @@
 //! Rightmost characteristic roots of retarded delay equations
-//! `x'(t) = A0 x(t) + Σ_j A_j x(t − τ_j)` (issue 2, item 5), and of the static output-feedback
+//! `x'(t) = A0 x(t) + Σ_j A_j x(t − τ_j)`, and of the static output-feedback
 //! loop `D(s) + k N(s) e^(−τs)` of the paper (its characteristic equation, eq. 6 for the
 //! first-order and eq. 10 for the third-order plant).
 //!
