@@ -1,6 +1,6 @@
 //! Basin limits of the nonlinear CSTR loop.
 //!
-//! Source: issue 9 — with `examples/cstr_predictor.toml` and no feed disturbance, a
+//! Source: a user's report — with `examples/cstr_predictor.toml` and no feed disturbance, a
 //! set-point step of 0.0005 drifts to y/r = 1.88 at 80 h, still rising, and 0.00005 settles:
 //! the limit lies between them.
 

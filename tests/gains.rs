@@ -203,7 +203,7 @@ fn lemma2_counterexample() {
     }
 }
 
-/// The JSON contract of `analyze --json` (issue 2, docs/json.md): keys and the `{lo, hi}`
+/// The JSON contract of `analyze --json` (docs/json.md): keys and the `{lo, hi}`
 /// interval encoding, an unbounded end as the string `"inf"`/`"-inf"`.
 #[test]
 fn analysis_json_contract() {

@@ -154,7 +154,7 @@ fn disk_margin_is_inside_the_exact_margins() {
 }
 
 /// An unstable loop has no margins: `stable` false, every margin absent, crossovers as data.
-/// Source: issue 13 §1 — 1/(s − 1)e^(−0.2 s) … here the paper's plant at k = 8 (outside
+/// Source: a user's report — 1/(s − 1)e^(−0.2 s) … here the paper's plant at k = 8 (outside
 /// 533.20 < k < 926.70).
 #[test]
 fn unstable_loop_reports_no_margins() {

@@ -298,7 +298,7 @@ fn step_certificate_tracks_the_reference() {
     assert!(t.step.settling_time.is_some());
 }
 
-/// Source: issue 10's measurement of the paper's Fig. 7 loop (PID 108/0.3/0.8 around the
+/// Source: a measurement reported by a user of the paper's Fig. 7 loop (PID 108/0.3/0.8 around the
 /// predictor k = 600, {−1, −3, −5}): "an integral mode near −0.0009". The report section puts
 /// that point in the exact set's stable region, and the tuned PID and predictor beat the
 /// paper's designs on their objectives.

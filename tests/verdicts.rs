@@ -7,7 +7,7 @@ use delaystab::sim::model::Loop;
 use delaystab::sim::verdict::SpectrumBasis;
 use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
 
-/// Issue 13 §1: `2/((s−1)(s+4))`, τ = 0.3, PID (3, 0.5, 0.2).
+/// Reported by a user: `2/((s−1)(s+4))`, τ = 0.3, PID (3, 0.5, 0.2).
 fn pid_loop(limits: Option<(f64, f64)>) -> Loop {
     let lim = limits.map_or(String::new(), |(lo, hi)| {
         format!("u_min = {lo}\nu_max = {hi}\n")
@@ -76,7 +76,7 @@ fn first_order_loop_against_its_closed_form() {
     assert!((r.summary.steady_state_error.unwrap() - 0.5).abs() < 1e-12);
 }
 
-/// Issue 13 §1: `fig6_delay12.toml` reached 2 % at 20.98 (t_end = 60, y inside the band
+/// Reported by a user: `fig6_delay12.toml` reached 2 % at 20.98 (t_end = 60, y inside the band
 /// from there on), so with t_end = 15 it has not settled — a settling time at the horizon is
 /// not earned.
 #[test]
@@ -109,7 +109,7 @@ fn fig7_runs_are_not_settled_and_peaks_are_per_event() {
     }
 }
 
-/// Issue 9.3: a feed-temperature step shows in its own column.
+/// Reported by a user: a feed-temperature step shows in its own column.
 #[test]
 fn csv_has_a_column_per_reactor_input() {
     let run = Loop::from_toml_str(include_str!("../examples/cstr_predictor.toml"))

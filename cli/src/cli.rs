@@ -407,7 +407,7 @@ pub fn run() -> ExitCode {
     }
 }
 
-/// The library's parameter names and the flags that set them (issue 13: errors name the
+/// The library's parameter names and the flags that set them (errors name the
 /// user's flags, never internal names). Applied to the commands whose options are flags, not
 /// to scenario commands (`simulate`, `robust`, `sweep`), whose errors name scenario keys.
 const FLAG_NAMES: &[(&str, &str)] = &[

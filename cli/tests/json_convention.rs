@@ -419,7 +419,7 @@ fn walk<'a>(cmd: &'a str, v: &Value) -> Walk<'a> {
     w
 }
 
-/// Source: the shapes issue 13 reported (analyze's `[lo, null]` pairs and `{"ThirdOrder": …}`,
+/// Source: the shapes a user reported (analyze's `[lo, null]` pairs and `{"ThirdOrder": …}`,
 /// design's `F` and `"Controllable"`, sweep's `p50`, roots as `{re, im, residual}`): the walker
 /// refuses each of them, so the convention test can fail.
 #[test]

@@ -439,7 +439,7 @@ fn paper_pid_around_predictor(kp: f64, ki: f64, kd: f64) -> DesignInput {
     i
 }
 
-/// Source: issue 10's measurement — the paper's PID 108/0.3/0.8 around the predictor is
+/// Source: a measurement reported by a user — the paper's PID 108/0.3/0.8 around the predictor is
 /// stable; checked here twice: the region panel (D-subdivision counts) puts the point in a
 /// stable region, and the spectral method on the assembled loop (`Loop::spectrum`) agrees.
 #[test]
