@@ -1,4 +1,5 @@
-//! Files only where asked, errors that name the user's flags, readable numbers: figures in the format their extension names or refused, no folders created for
+//! Files only where asked, errors that name the user's flags, readable numbers: figures in the
+//! format their extension names or refused, no folders created for
 //! output files, no internal parameter names in messages, no 48-digit fixed point.
 
 mod common;

@@ -1,4 +1,5 @@
-//! `--set KEY=VALUE`: changes to a scenario's TOML document before it is read. Keys are the dotted paths of [`super::keys::SCENARIO_KEYS`] with an index for
+//! `--set KEY=VALUE`: changes to a scenario's TOML document before it is read. Keys are the dotted
+//! paths of [`super::keys::SCENARIO_KEYS`] with an index for
 //! arrays of tables (`input[1].value`); values are TOML values, or strings when they do not
 //! parse as one.
 
