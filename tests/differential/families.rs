@@ -364,7 +364,7 @@ pub(crate) fn par_cases(
         })
 }
 
-fn gain_scale(c: &Case) -> f64 {
+pub(crate) fn gain_scale(c: &Case) -> f64 {
     let lead = c.num.last().copied().unwrap_or(1.0).abs();
     let rel = (c.den.len() - c.num.len()) as i32;
     c.rho.max(0.1).powi(rel) / lead
@@ -1579,4 +1579,24 @@ pub(crate) fn stabilisable_case(
         picked = draw();
     }
     picked
+}
+
+/// A static gain `k` (60 %) or the predictor with gain `k` and real poles on the plant's scale
+/// (40 %), drawn in that order from `r`: `(controller, Some(poles) for the predictor)`.
+pub(crate) fn static_or_predictor(
+    r: &mut SplitMix64,
+    c: &Case,
+    k: f64,
+) -> (delaystab::sim::model::Controller, Option<Vec<f64>>) {
+    use delaystab::sim::model::{Controller, Predictor};
+    let n = c.den.len() - 1;
+    let predictor = r.next_f64() < 0.4;
+    let poles: Vec<f64> = (0..n)
+        .map(|_| -sig(c.rho.max(0.1) * log_uniform(r, -0.5, 0.5), 3))
+        .collect();
+    if predictor {
+        (Predictor::new(k, &poles, c.tau).into(), Some(poles))
+    } else {
+        (Controller::Static { k }, None)
+    }
 }

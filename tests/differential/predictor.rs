@@ -179,10 +179,7 @@ pub fn predictor(seed: u64, cases: u64) -> Tally {
         let n = c.den.len() - 1;
         let (poles, pc) = placed_poles(r, n, c.rho.max(0.1));
         let set = crate::families::gains_of(&model);
-        let scale = {
-            let lead = c.num.last().copied().unwrap_or(1.0).abs();
-            c.rho.max(0.1).powi((c.den.len() - c.num.len()) as i32) / lead
-        };
+        let scale = crate::families::gain_scale(&c);
         let inside = set
             .as_ref()
             .ok()

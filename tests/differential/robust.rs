@@ -5,13 +5,13 @@
 
 use crate::Tally;
 use crate::families::{Outcome, describe, lib_error, par_cases, sig, tally, timed};
-use crate::generate::{log_uniform, uniform};
+use crate::generate::uniform;
 use crate::oracle::{self, Verdict, mul};
 use crate::predictor::oracle_count;
 use delaystab::analysis::robust::{
     ParameterRobustness, RobustOptions, delay_robustness, gain_robustness,
 };
-use delaystab::sim::model::{Controller, Loop, Predictor};
+use delaystab::sim::model::Loop;
 
 /// The loop's verdict at true delay `tau` and true gain factor `g`.
 struct Truth<'a> {
@@ -111,21 +111,11 @@ pub fn robust_family(seed: u64, cases: u64) -> Tally {
         let Some((c, nominal, Some(iv))) = picked else {
             return;
         };
-        let scale = {
-            let lead = c.num.last().copied().unwrap_or(1.0).abs();
-            c.rho.max(0.1).powi((c.den.len() - c.num.len()) as i32) / lead
-        };
+        let scale = crate::families::gain_scale(&c);
         let k = sig(iv.interior_point(scale), 6);
-        let n = c.den.len() - 1;
-        let predictor = r.next_f64() < 0.4;
-        let poles: Vec<f64> = (0..n)
-            .map(|_| -sig(c.rho.max(0.1) * log_uniform(r, -0.5, 0.5), 3))
-            .collect();
-        let controller: Controller = if predictor {
-            Predictor::new(k, &poles, c.tau).into()
-        } else {
-            Controller::Static { k }
-        };
+        let (controller, pred_poles) = crate::families::static_or_predictor(r, &c, k);
+        let predictor = pred_poles.is_some();
+        let poles = pred_poles.unwrap_or_default();
         let lp = Loop::new(nominal, controller);
         // CI searches τ up to 4τ̂ (the default range, up to 10·max(τ̂, 1), takes up to 36 s a
         // call at small τ̂: listed as slow in the long run).

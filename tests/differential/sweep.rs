@@ -11,7 +11,7 @@ use crate::predictor::oracle_count;
 use delaystab::analysis::sweep::{
     SweepOptions, SweepSample, sweep, sweep_parameters, sweep_samples,
 };
-use delaystab::sim::model::{Controller, Loop, Predictor};
+use delaystab::sim::model::Loop;
 
 /// The sample's plant `(num, den, τ)` (ascending) from its named values: the coefficient
 /// parametrisation (`n{i}`, `d{i}`, monic denominator of degree `m`), the paper's third-order
@@ -51,10 +51,7 @@ pub fn sweep_family(seed: u64, cases: u64) -> Tally {
         let Some((c, nominal, iv)) = picked else {
             return;
         };
-        let scale = {
-            let lead = c.num.last().copied().unwrap_or(1.0).abs();
-            c.rho.max(0.1).powi((c.den.len() - c.num.len()) as i32) / lead
-        };
+        let scale = crate::families::gain_scale(&c);
         let u = uniform(r, 0.0, 0.1);
         let k = match (iv, r.next_u64() % 3) {
             (Some(iv), 0) => iv.interior_point(scale),
@@ -68,15 +65,9 @@ pub fn sweep_family(seed: u64, cases: u64) -> Tally {
         };
         let k = sig(k, 6);
         let n = c.den.len() - 1;
-        let predictor = r.next_f64() < 0.4;
-        let poles: Vec<f64> = (0..n)
-            .map(|_| -sig(c.rho.max(0.1) * log_uniform(r, -0.5, 0.5), 3))
-            .collect();
-        let controller: Controller = if predictor {
-            Predictor::new(k, &poles, c.tau).into()
-        } else {
-            Controller::Static { k }
-        };
+        let (controller, pred_poles) = crate::families::static_or_predictor(r, &c, k);
+        let predictor = pred_poles.is_some();
+        let poles = pred_poles.unwrap_or_default();
         let lp = Loop::new(nominal, controller);
         let opts = SweepOptions {
             samples: 12,
