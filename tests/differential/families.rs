@@ -1060,6 +1060,21 @@ fn plane_point(
 /// `pid_region(plane)` (default options) at `point` against the oracle, or with no point
 /// every region at its sample. `fixed` is kp in the (ki, kd) plane, kd in the (kp, ki) plane.
 #[allow(clippy::too_many_arguments)]
+/// One PID point of a regression case: [`pid_point`] at `g = [kp, ki, kd]`.
+pub fn pid_recheck(num: &[f64], den: &[f64], tau: f64, n: Option<f64>, g: [f64; 3]) -> Outcome {
+    let c = Case {
+        num: num.to_vec(),
+        den: den.to_vec(),
+        tau,
+        expr: String::new(),
+        rho: 1.0,
+    };
+    match pid_loop_of(&c, n) {
+        Ok(lp) => pid_point(&lp, &c, g[0], g[1], g[2], n),
+        Err(e) => lib_error(&e),
+    }
+}
+
 pub fn plane_recheck(
     num: &[f64],
     den: &[f64],

@@ -3,7 +3,7 @@
 //! but fails only under `DELAYSTAB_VERIFY_STRICT=1`.
 
 use crate::Failure;
-use crate::families::{Outcome, plane_recheck, recheck};
+use crate::families::{Outcome, pid_recheck, plane_recheck, recheck};
 
 #[derive(serde::Deserialize)]
 struct File {
@@ -42,6 +42,9 @@ struct Case {
     filter_n: Option<f64>,
     #[serde(default)]
     point: Option<[f64; 2]>,
+    /// Check `pid_count`: the gains `[kp, ki, kd]` (with `filter_n`).
+    #[serde(default)]
+    pid: Option<[f64; 3]>,
 }
 
 fn load() -> File {
@@ -87,11 +90,12 @@ pub fn replay() -> Replay {
             expected,
             got,
         };
-        let outcome = match c.plane.as_deref() {
-            Some(plane) => {
+        let outcome = match (c.plane.as_deref(), c.pid) {
+            (Some(plane), _) => {
                 plane_recheck(&c.num, &c.den, c.tau, c.filter_n, plane, c.fixed, c.point)
             }
-            None => recheck(&c.check, &c.num, &c.den, c.tau, c.k),
+            (None, Some(g)) => pid_recheck(&c.num, &c.den, c.tau, c.filter_n, g),
+            (None, None) => recheck(&c.check, &c.num, &c.den, c.tau, c.k),
         };
         match outcome {
             Outcome::Pass => {

@@ -155,10 +155,13 @@ pub(super) fn local_multiplicity<F: CharFn>(
 }
 
 /// Winding number of `f` along the closed polygon `pts` (counter-clockwise), `None` if the
-/// phase could not be tracked (a root on or very near the contour). `known` are roots found
-/// near the contour: a sample step is never longer than the distance from its midpoint to
-/// the nearest of them, so a root just beside the contour cannot turn the phase by a full
-/// turn between two samples whose values happen to agree.
+/// phase could not be tracked (a root on or very near the contour). A step is accepted when
+/// `f` at its ends and midpoint agrees to within half its modulus (each half turns by less
+/// than 0.52 rad), its length `h` keeps `h·|f'/f| ≤ 1` at all three points (a root within
+/// about `h` of the step shows there: end values that agree can hide a pair of roots beside
+/// the step whose turns add up to a full one, and a conjugate pair can cancel in `f'/f` at
+/// one point, not at three), and it is no longer than the distance from its midpoint to the
+/// nearest of `known`, the roots found.
 pub(super) fn winding<F: CharFn>(
     f: &F,
     pts: &[Complex64],
@@ -177,14 +180,11 @@ pub(super) fn winding<F: CharFn>(
             return None;
         }
         let m = steps.ceil() as usize;
-        let mut za = a;
-        let mut fa = f.value(za);
+        let mut pa = Sample::at(f, a);
         for j in 1..=m {
-            let zb = a + (b - a) * (j as f64 / m as f64);
-            let fb = f.value(zb);
-            total += seg_phase(f, za, zb, fa, fb, 48, known)?;
-            za = zb;
-            fa = fb;
+            let pb = Sample::at(f, a + (b - a) * (j as f64 / m as f64));
+            total += seg_phase(f, pa, pb, 48, known)?;
+            pa = pb;
         }
     }
     let w = total / std::f64::consts::TAU;
@@ -192,35 +192,67 @@ pub(super) fn winding<F: CharFn>(
     ((w - r).abs() < 0.05).then_some(r as i64)
 }
 
+/// A point of the contour with `f` and `f'/f` there.
+#[derive(Clone, Copy)]
+pub(super) struct Sample {
+    z: Complex64,
+    f: Complex64,
+    log_d: Option<Complex64>,
+}
+
+impl Sample {
+    pub(super) fn at<F: CharFn>(f: &F, z: Complex64) -> Sample {
+        let (v, g) = f.value_log_d(z);
+        Sample { z, f: v, log_d: g }
+    }
+
+    fn usable(&self) -> bool {
+        let n = self.f.norm_sqr();
+        n > 0.0 && n.is_finite()
+    }
+
+    /// `h·|f'/f| ≤ 1` here.
+    fn slow(&self, h: f64) -> bool {
+        self.log_d.is_some_and(|g| h * g.norm() <= 1.0)
+    }
+}
+
+/// `|f_b − f_a| < |f|/2`: the chord stays away from 0 and turns by less than 0.52 rad.
+fn close(a: Complex64, b: Complex64) -> bool {
+    (b - a).norm_sqr() < 0.25 * a.norm_sqr().min(b.norm_sqr())
+}
+
 pub(super) fn seg_phase<F: CharFn>(
     f: &F,
-    a: Complex64,
-    b: Complex64,
-    fa: Complex64,
-    fb: Complex64,
+    pa: Sample,
+    pb: Sample,
     depth: u32,
     known: &[Complex64],
 ) -> Option<f64> {
-    let (na, nb) = (fa.norm_sqr(), fb.norm_sqr());
-    if !(na > 0.0 && nb > 0.0 && na.is_finite() && nb.is_finite()) {
+    if !(pa.usable() && pb.usable()) {
         return None;
     }
-    let m = 0.5 * (a + b);
+    let (a, b) = (pa.z, pb.z);
+    let pm = Sample::at(f, 0.5 * (a + b));
+    if !pm.usable() {
+        return None;
+    }
+    let h = (b - a).norm();
     let near = known
         .iter()
-        .map(|r| (r - m).norm())
+        .map(|r| (r - pm.z).norm())
         .fold(f64::INFINITY, f64::min);
-    // |f_b − f_a| < |f|/2 keeps the chord away from 0 and the turn below 0.52 rad; a step no
-    // longer than the distance to the nearest known root keeps that root's turn below 1 rad.
-    if (fb - fa).norm_sqr() < 0.25 * na.min(nb) && (b - a).norm() <= near {
-        return Some((fb / fa).arg());
+    if close(pa.f, pm.f)
+        && close(pm.f, pb.f)
+        && h <= near
+        && pa.slow(h)
+        && pm.slow(h)
+        && pb.slow(h)
+    {
+        return Some((pm.f / pa.f).arg() + (pb.f / pm.f).arg());
     }
     if depth == 0 {
         return None;
     }
-    let fm = f.value(m);
-    Some(
-        seg_phase(f, a, m, fa, fm, depth - 1, known)?
-            + seg_phase(f, m, b, fm, fb, depth - 1, known)?,
-    )
+    Some(seg_phase(f, pa, pm, depth - 1, known)? + seg_phase(f, pm, pb, depth - 1, known)?)
 }

@@ -10,6 +10,9 @@ pub(super) trait CharFn {
     /// `f(s)/f'(s)`; `None` when it cannot be formed.
     fn newton_step(&self, s: Complex64) -> Option<Complex64>;
     fn residual(&self, s: Complex64) -> f64;
+    /// `f(s)` and its logarithmic derivative `f'(s)/f(s)` (`None` when it cannot be formed),
+    /// from one evaluation.
+    fn value_log_d(&self, s: Complex64) -> (Complex64, Option<Complex64>);
 }
 
 /// `Q(s)` of the static loop.
@@ -44,6 +47,11 @@ impl CharFn for QuasiFn<'_> {
         }
         let st = v / d;
         st.is_finite().then_some(st)
+    }
+    fn value_log_d(&self, s: Complex64) -> (Complex64, Option<Complex64>) {
+        let (v, d) = self.eval_d(s);
+        let g = d / v;
+        (v, g.is_finite().then_some(g))
     }
     fn residual(&self, s: Complex64) -> f64 {
         let sc = self.q.scale_at(s);
@@ -84,6 +92,17 @@ impl CharFn for DetFn<'_> {
         // (det Δ)'/det Δ = trace(Δ⁻¹ Δ').
         let st = lu.trace_solve(&dm).inv();
         st.is_finite().then_some(st)
+    }
+    fn value_log_d(&self, s: Complex64) -> (Complex64, Option<Complex64>) {
+        let d = self.eq.dim();
+        let mut m = vec![Complex64::new(0.0, 0.0); d * d];
+        let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
+        self.eq.fill_char(s, &mut m, Some(&mut dm));
+        let Some(lu) = ComplexLu::new(m, d, 0.0) else {
+            return (Complex64::new(0.0, 0.0), None);
+        };
+        let g = lu.trace_solve(&dm);
+        (lu.det(), g.is_finite().then_some(g))
     }
     fn residual(&self, s: Complex64) -> f64 {
         let eq = self.eq;
