@@ -3,7 +3,7 @@
 //! Every check compares with an independent source: a closed form, a second algorithm or a
 //! published value (cited).
 
-use delaystab::design::pid::{Pid, PidInputs, PidState, ZnKind, phase_crossings, ultimate_gain};
+use delaystab::design::pid::{Pid, PidInputs, PidState, ZnKind, ultimate_gain};
 use delaystab::design::place::{
     PlacementMethod, check_poles, closed_loop_matrix, place, reference_gain,
 };
@@ -514,11 +514,6 @@ fn ultimate_gain_closed_forms() -> Result<()> {
     );
     let uc = ultimate_gain(&cstr())?;
     assert!((uc.ku - 926.70).abs() < 0.01, "{uc:?}");
-    assert!(
-        phase_crossings(&cstr(), Some(2000.0))?
-            .iter()
-            .any(|x| (x.ku - 533.20).abs() > 0.0)
-    );
     Ok(())
 }
 
@@ -599,24 +594,19 @@ fn error_dynamics_is_static_loop() -> Result<()> {
     Ok(())
 }
 
-/// Source: the definition — at every reported crossing `G(jω)e^(−jωτ)` is real and negative
-/// and `k = 1/|G(jω)|`, checked by evaluating the transfer function directly. The plant has
-/// unstable complex poles 0.5 ± 2j, where summing principal values of `arg(jω − p)` jumps by
-/// 2π at ω = 2 (a spurious crossing before the phase was unwrapped).
+/// Source: the definition — at the ultimate gain `1 + K_u G(jω_u)e^(−jω_uτ) = 0`, checked by
+/// evaluating the transfer function directly, on plants with unstable complex poles (where
+/// summing principal values of `arg(jω − p)` jumps by 2π), a stable third order and the CSTR.
 #[test]
-fn phase_crossings_are_true_crossings_with_unstable_complex_poles() {
-    let den = Poly::from_roots(&[Complex64::new(0.5, 2.0), Complex64::new(0.5, -2.0)]);
-    let plant = Plant::new(Poly::constant(3.0), den, 0.1).unwrap();
-    let cs = phase_crossings(&plant, None).unwrap();
-    assert!(!cs.is_empty());
-    for c in &cs {
-        let l = plant.freq_response(c.wu);
-        assert!(l.re < 0.0, "ω = {}: L = {l}", c.wu);
-        assert!(l.im.abs() <= 1e-9 * l.norm(), "ω = {}: L = {l}", c.wu);
-        assert!((c.ku * l.norm() - 1.0).abs() < 1e-9);
-    }
-    // No crossing near ω = 2 (where arg(jω − p) wraps), unless the exact response crosses.
-    for c in cs.iter().filter(|c| (c.wu - 2.0).abs() < 0.05) {
-        assert!(plant.freq_response(c.wu).im.abs() < 1e-9);
+fn ultimate_gain_is_an_axis_crossing() {
+    let den = &Poly::from_roots(&[Complex64::new(0.1, 2.0), Complex64::new(0.1, -2.0)])
+        * &Poly::new(vec![5.0, 1.0]);
+    let complex = Plant::new(Poly::new(vec![4.0, 10.0]), den, 0.05).unwrap();
+    let stable = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 3.0, 3.0, 1.0]), 0.7).unwrap();
+    for plant in [complex, stable, cstr()] {
+        let u = ultimate_gain(&plant).unwrap();
+        let l = plant.freq_response(u.wu) * u.ku;
+        assert!((l + 1.0).norm() < 1e-8, "{u:?}: K_u·L = {l}");
+        assert!((u.pu * u.wu - std::f64::consts::TAU).abs() < 1e-12);
     }
 }

@@ -409,3 +409,35 @@ fn small_delay_sweep_against_routh_hurwitz() {
     }
     assert!(compared >= 20, "only {compared} intervals compared");
 }
+
+/// Source: closed forms for 1/(s + 1)ⁿ entered as coefficients (the computed poles of a
+/// repeated root are ~ε^(1/n) off): n = 3, τ = 0: (−1, 8), the pair at ω = √3; n = 4,
+/// τ = 0.3: the upper end (1 + ω²)² with 4·atan ω + 0.3ω = π (bisection), lower end −1.
+#[test]
+fn repeated_poles_as_coefficients_give_exact_ends() {
+    let cubed = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 3.0, 3.0, 1.0]), 0.0).unwrap();
+    let s = stabilizing_gains(&cubed).unwrap();
+    assert_eq!(s.intervals.len(), 1);
+    let hi = s.intervals[0].hi.unwrap();
+    assert!((hi - 8.0).abs() <= 1e-12 * 8.0, "{hi}");
+    let w = s.crossings.iter().find(|c| c.omega > 0.0).unwrap().omega;
+    assert!((w - 3f64.sqrt()).abs() <= 1e-12, "{w}");
+
+    let tau = 0.3;
+    let (mut a, mut b) = (0.0f64, 2.0f64);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if 4.0 * m.atan() + tau * m < std::f64::consts::PI {
+            a = m
+        } else {
+            b = m
+        }
+    }
+    let want = (1.0 + a * a).powi(2);
+    let fourth = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 4.0, 6.0, 4.0, 1.0]), tau)
+        .unwrap();
+    let s = stabilizing_gains(&fourth).unwrap();
+    let i = s.intervals[0];
+    assert!((i.lo.unwrap() + 1.0).abs() <= 1e-12, "{i:?}");
+    assert!((i.hi.unwrap() - want).abs() <= 1e-11 * want, "{i:?} vs {want}");
+}

@@ -31,8 +31,7 @@
 
 use crate::error::{DesignError, Error, Result, finite};
 use crate::lti::Plant;
-use crate::lti::phase::PlantPhase;
-use crate::num::bracketed_root;
+use crate::stability::gains::stabilizing_gains;
 use num_complex::Complex64;
 
 /// A parallel PID `kp + ki/s + kd·s` with derivative on the measurement.
@@ -272,95 +271,6 @@ impl Pid {
     }
 }
 
-/// All crossings of the negative real axis by `G(jω)e^(−jωτ)` for `ω > 0`, as gains
-/// `k = 1/|G(jω)|` with their frequencies, by increasing gain. Each is a gain at which a pair
-/// of roots of `1 + k G e^(−τs)` lies on the imaginary axis at `±jω`.
-///
-/// The phase `arg G(jω) − ωτ` is unwrapped analytically from the poles and zeros
-/// ([`PlantPhase`]), so every
-/// crossing up to a frequency where `1/|G|` exceeds `k_max` (or `1e6·` the smallest gain) is
-/// found; each is refined by the Illinois method ([`bracketed_root`]).
-///
-/// # Errors
-/// [`Error::InvalidParameter`] for a plant with a pole or zero on the imaginary axis (phase
-/// undefined), [`Error::NoConvergence`] on root-finding failure.
-pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<UltimateGain>> {
-    let poles = plant.poles()?;
-    let zeros = plant.zeros()?;
-    let tau = plant.delay();
-    let scale = poles
-        .iter()
-        .chain(&zeros)
-        .map(|z| z.norm())
-        .fold(1e-3, f64::max);
-    for z in poles.iter().chain(&zeros) {
-        if z.re.abs() <= 1e-12 * scale {
-            return Err(Error::invalid(
-                "plant",
-                "a pole or zero on the imaginary axis: phase undefined",
-            ));
-        }
-    }
-    // The crate's unwrapped phase arg G(jω) − ωτ (continuous: no axis roots here).
-    let ph = PlantPhase::from_roots(&poles, &zeros, plant.num().leading() < 0.0, tau, 0.0);
-    let phase = |w: f64| ph.at(w);
-    let mag = |w: f64| plant.g(Complex64::new(0.0, w)).norm();
-    // Frequency range: well beyond every pole/zero and many delay periods.
-    let w_hi = 1e3 * scale.max(if tau > 0.0 { 1.0 / tau } else { 0.0 });
-    let w_lo = 1e-6 * scale;
-    let mut out: Vec<UltimateGain> = Vec::new();
-    let npts = 4000usize;
-    let ratio = (w_hi / w_lo).powf(1.0 / npts as f64);
-    let dw_max = if tau > 0.0 { 0.25 / tau } else { f64::INFINITY };
-    let mut w0 = w_lo;
-    let mut p0 = phase(w0);
-    let pi = std::f64::consts::PI;
-    let level = |p: f64| ((p + pi) / (2.0 * pi)).floor(); // crossing when this changes
-    let mut best = f64::INFINITY;
-    while w0 < w_hi {
-        let w1 = (w0 * ratio).min(w0 + dw_max);
-        let p1 = phase(w1);
-        if level(p0) != level(p1) {
-            // Bisection on the phase for the odd multiple of π between p0 and p1.
-            let target = (level(p0.max(p1)) * 2.0 - 1.0) * pi;
-            let wc = bracketed_root(|w| phase(w) - target, w0, w1, 1e-15 * w1)?;
-            let w = refine_crossing(plant, wc);
-            let k = 1.0 / mag(w);
-            best = best.min(k);
-            out.push(UltimateGain {
-                ku: k,
-                wu: w,
-                pu: 2.0 * pi / w,
-            });
-        }
-        let limit = k_max.unwrap_or(1e6 * best);
-        if 1.0 / mag(w1) > limit && mag_decreasing(&mag, w1) {
-            break;
-        }
-        w0 = w1;
-        p0 = p1;
-    }
-    out.sort_by(|a, b| a.ku.total_cmp(&b.ku));
-    Ok(out)
-}
-
-/// Polishes a crossing with the exact frequency response: bisection on
-/// `arg(−G(jω)e^(−jωτ))`, which is smooth and near 0 there (the pole/zero phase above can be
-/// off for clustered roots).
-fn refine_crossing(plant: &Plant, w: f64) -> f64 {
-    let h = |w: f64| (-plant.freq_response(w)).arg();
-    let (a, b) = (w * (1.0 - 1e-3), w * (1.0 + 1e-3));
-    let (ha, hb) = (h(a), h(b));
-    if !(ha * hb < 0.0 && ha.abs() < 1.0 && hb.abs() < 1.0) {
-        return w;
-    }
-    bracketed_root(h, a, b, 4.0 * f64::EPSILON * b).unwrap_or(w)
-}
-
-fn mag_decreasing(mag: &impl Fn(f64) -> f64, w: f64) -> bool {
-    mag(w * 1.01) < mag(w)
-}
-
 /// Ultimate gain `K_u` and period `P_u = 2π/ω_u` of the static loop `u = −k y` (delay
 /// included, exact up to root refinement).
 ///
@@ -371,36 +281,32 @@ fn mag_decreasing(mag: &impl Fn(f64) -> f64, w: f64) -> bool {
 /// `K_u` is the upper end of the stabilising interval `(k₁, k₂)` (ZN's rules were derived for
 /// stable plants: use them with care).
 ///
-/// Stability of candidate intervals is decided from the spectrum
-/// ([`crate::stability::roots::spectral_abscissa`]) at interval midpoints.
+/// Read off the exact stabilising set ([`stabilizing_gains`]): the first interval reaching
+/// into `k > 0`, and the axis crossing at its upper end.
 ///
 /// # Errors
-/// [`Error::Design`] if no positive gain stabilises the loop or the stabilising interval is
-/// not bounded by a pair crossing; errors of [`phase_crossings`].
+/// [`Error::Design`] if no positive gain stabilises the loop, or the interval is unbounded or
+/// ends at a real root crossing s = 0 (no oscillation); errors of [`stabilizing_gains`].
 pub fn ultimate_gain(plant: &Plant) -> Result<UltimateGain> {
-    let crossings = phase_crossings(plant, None)?;
-    // Candidate breakpoints: 0, the real-axis crossing −1/G(0) if positive, the pair crossings.
-    let mut cuts: Vec<(f64, Option<UltimateGain>)> = vec![(0.0, None)];
-    if let Some(g0) = plant.dc_gain()
-        && g0 < 0.0
-    {
-        cuts.push((-1.0 / g0, None));
+    let set = stabilizing_gains(plant)?;
+    let Some(iv) = set.intervals.iter().find(|i| i.hi.is_none_or(|h| h > 0.0)) else {
+        return Err(DesignError::NoUltimateGain.into());
+    };
+    let Some(ku) = iv.hi else {
+        return Err(DesignError::NonOscillatoryBoundary.into());
+    };
+    // The interval's end is a crossing gain; the pair at ±jω_u (ω_u > 0) ends it.
+    let end = set
+        .crossings
+        .iter()
+        .filter(|c| (c.gain - ku).abs() <= 1e-12 * ku)
+        .max_by(|a, b| a.omega.total_cmp(&b.omega));
+    match end {
+        Some(c) if c.omega > 0.0 => Ok(UltimateGain {
+            ku,
+            wu: c.omega,
+            pu: 2.0 * std::f64::consts::PI / c.omega,
+        }),
+        _ => Err(DesignError::NonOscillatoryBoundary.into()),
     }
-    cuts.extend(crossings.iter().map(|c| (c.ku, Some(*c))));
-    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for w in cuts.windows(2) {
-        let (lo, hi) = (w[0].0, w[1].0);
-        if hi - lo <= 1e-12 * hi {
-            continue;
-        }
-        let mid = 0.5 * (lo + hi);
-        let sa = crate::stability::roots::spectral_abscissa(plant, mid)?;
-        if sa < 0.0 {
-            return match w[1].1 {
-                Some(c) => Ok(c),
-                None => Err(DesignError::NonOscillatoryBoundary.into()),
-            };
-        }
-    }
-    Err(DesignError::NoUltimateGain.into())
 }

@@ -119,6 +119,38 @@ impl Phase {
     }
 }
 
+/// A crossing frequency polished on the exact frequency response: the phase θ comes from the
+/// computed poles and zeros, which a repeated pole entered as coefficients moves by ~ε^(1/m)
+/// (a triple pole: the crossing of 1/(s + 1)³ at √3 found 2·10⁻⁶ off); the zero of
+/// `Im q/|q|`, `q(ω) = −D(jω)e^(jωτ)/N(jω)` (real at a crossing: the gain), is as accurate as
+/// the coefficients. The nearest bracket with a sign change, relative width 10⁻⁹ … 10⁻³, else
+/// `w` as it is.
+fn polish_crossing(plant: &Plant, w: f64, eps: f64) -> f64 {
+    let tau = plant.delay();
+    let q = |x: f64| {
+        let s = Complex64::new(0.0, x);
+        -(plant.eval_den_d(s).0 * (s * tau).exp() / plant.eval_num_d(s).0)
+    };
+    let q0 = q(w);
+    if !q0.is_finite() || q0.im == 0.0 {
+        return w;
+    }
+    let dir = q0.re.signum();
+    let h = |x: f64| {
+        let v = q(x);
+        dir * v.im / v.norm()
+    };
+    for rel in [1e-9, 1e-7, 1e-5, 1e-3] {
+        let (a, b) = (w * (1.0 - rel), w * (1.0 + rel));
+        let (ha, hb) = (h(a), h(b));
+        if ha.is_finite() && hb.is_finite() && ha * hb < 0.0 && ha.abs() < 0.5 && hb.abs() < 0.5
+        {
+            return bracketed_root(h, a, b, eps).unwrap_or(w);
+        }
+    }
+    w
+}
+
 /// Resolution of a crossing frequency near `w` (see [`Phase::crossings`]).
 fn freq_tol(w: f64, w_floor: f64) -> f64 {
     1e-13 * w.max(w_floor).max(1e-300)
@@ -352,6 +384,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
                 {
                     continue;
                 }
+                let w = polish_crossing(plant, w, eps);
                 if let Some(k) = gain_at(w) {
                     let s0 = Complex64::new(0.0, w);
                     roots.push(CrossRoot {
