@@ -115,6 +115,82 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64)
     })
 }
 
+/// Bisection of a sign change of `f` on `[a, b]` (either order) down to adjacent
+/// floating-point numbers; returns the end with the smaller |f| (an exact zero at once).
+/// For a root printed to full precision: unlike [`bracketed_root`] its result does not depend
+/// on the path regula falsi takes through a noisy `f`.
+///
+/// # Example
+/// ```
+/// use delaystab::num::root::bisect_sign;
+/// let r = bisect_sign(|x| x * x - 2.0, 0.0, 2.0);
+/// assert!((r - 2f64.sqrt()).abs() <= f64::EPSILON * 2.0);
+/// ```
+pub fn bisect_sign(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    for _ in 0..2100 {
+        let m = 0.5 * (a + b);
+        if m <= a.min(b) || m >= a.max(b) {
+            break;
+        }
+        let fm = f(m);
+        if fm == 0.0 {
+            return m;
+        }
+        if (fm > 0.0) == (fa > 0.0) {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+            fb = fm;
+        }
+    }
+    if fa.abs() <= fb.abs() { a } else { b }
+}
+
+/// The boundary of a predicate between `inside` (where `p` holds) and `outside` (where it
+/// does not), either order, by bisection: `(last point where p holds, first where it does
+/// not)`, at most `tol` apart, or adjacent floats when `tol` is below their spacing. `p` is
+/// not evaluated at the two ends.
+///
+/// # Errors
+/// The first error of `p`.
+///
+/// # Example
+/// ```
+/// use delaystab::num::root::bisect_predicate;
+/// let (a, b) = bisect_predicate(|x| Ok::<_, ()>(x * x < 2.0), 0.0, 2.0, 0.0).unwrap();
+/// assert!(a * a < 2.0 && b * b >= 2.0 && (b - a).abs() <= 2.0 * f64::EPSILON * 2.0);
+/// ```
+pub fn bisect_predicate<E>(
+    mut p: impl FnMut(f64) -> std::result::Result<bool, E>,
+    mut inside: f64,
+    mut outside: f64,
+    tol: f64,
+) -> std::result::Result<(f64, f64), E> {
+    for _ in 0..2100 {
+        if (outside - inside).abs() <= tol {
+            break;
+        }
+        let m = 0.5 * (inside + outside);
+        if m <= inside.min(outside) || m >= inside.max(outside) {
+            break;
+        }
+        if p(m)? {
+            inside = m;
+        } else {
+            outside = m;
+        }
+    }
+    Ok((inside, outside))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -170,39 +170,11 @@ pub(crate) fn steady_state_at(p: &CstrParams, t: f64) -> Result<SteadyState> {
     })
 }
 
-/// Bisection of a sign change of `f` on `[a, b]` down to adjacent floating-point numbers;
-/// returns the end with the smaller |f|. Kept (not [`crate::num::bracketed_root`]): the steady
-/// states are printed to full precision (`cstr --json`, `summary.json`), and the Illinois
-/// method lands a few ulps away on this noisy heat balance (T by 6 ulps, the Jacobian's
+/// Roots of the heat balance by [`bisect_sign`], not [`crate::num::bracketed_root`]: the
+/// steady states are printed to full precision (`cstr --json`, `summary.json`), and the
+/// Illinois method lands a few ulps away on this noisy balance (T by 6 ulps, the Jacobian's
 /// eigenvalues by 4·10⁻¹⁰), which would change those outputs.
-pub(crate) fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let (mut fa, fb) = (f(a), f(b));
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    let mut fb = fb;
-    for _ in 0..2000 {
-        let m = 0.5 * (a + b);
-        if m <= a.min(b) || m >= a.max(b) {
-            break;
-        }
-        let fm = f(m);
-        if fm == 0.0 {
-            return m;
-        }
-        if (fm > 0.0) == (fa > 0.0) {
-            a = m;
-            fa = fm;
-        } else {
-            b = m;
-            fb = fm;
-        }
-    }
-    if fa.abs() <= fb.abs() { a } else { b }
-}
+pub(crate) use crate::num::root::bisect_sign as bisect;
 
 /// Number of grid intervals used to bracket roots of the heat balance and its slope.
 const GRID: usize = 4096;

@@ -2,6 +2,7 @@
 //! (see [`super`]).
 
 use super::*;
+use crate::num::root::bisect_predicate;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -179,21 +180,8 @@ pub fn class_limit(factors: &[StableFactor]) -> Result<ClassLimit> {
     while let Some((a, va, b, vb, depth)) = stack.pop() {
         if va.0 != vb.0 {
             // Bisection on the exact predicate, to a few ulps.
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..80 {
-                if hi - lo <= 2.0 * f64::EPSILON * hi.max(1e-300) {
-                    break;
-                }
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                if sc.eval(mid)?.0 == va.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
+            let tol = 2.0 * f64::EPSILON * b.max(1e-300);
+            let (lo, hi) = bisect_predicate(|t| Ok::<_, Error>(sc.eval(t)?.0 == va.0), a, b, tol)?;
             let rising = vb.0;
             raw.push(if rising {
                 (hi, lo, true)
