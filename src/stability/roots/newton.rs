@@ -174,10 +174,21 @@ pub(super) fn refine<F: CharFn>(f: &F, ev: &[Complex64], want: usize) -> Vec<(Ch
         .collect();
     cand.sort_by(|a, b| b.re.total_cmp(&a.re));
     let mut out: Vec<(CharRoot, usize)> = Vec::new();
-    let limit = want.saturating_mul(3).saturating_add(20);
+    let limit = want.saturating_mul(3).saturating_add(20).saturating_mul(4);
     for (i, &z) in cand.iter().enumerate() {
-        if i >= limit || out.len() >= want {
+        if i >= limit {
             break;
+        }
+        // Enough roots, and no start left right of the `want`-th: done. A start right of it
+        // may still approximate a root further right (spurious eigenvalues of the unresolved
+        // spectrum can lie right of the resolved ones and converge to roots far from them).
+        if out.len() >= want {
+            let mut re: Vec<f64> = out.iter().map(|e| e.0.s.re).collect();
+            re.sort_by(|a, b| b.total_cmp(a));
+            let w = re[want - 1];
+            if z.re < w - 1e-9 * (1.0 + w.abs()) {
+                break;
+            }
         }
         let Some(r) = newton(f, z) else { continue };
         for s in [r.s, r.s.conj()] {
