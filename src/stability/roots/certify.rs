@@ -13,70 +13,177 @@ pub(super) fn loop_bound(den: &Poly, num: &Poly, k: f64, tau: f64, sigma: f64) -
     cauchy_bound(&c)
 }
 
-/// `R(σ)` for a general equation: every root with `Re s ≥ σ` is an eigenvalue of
-/// `M(s) = A0 + Σ A_j e^(−sτ_j)`, and `|M(s)| ≤ W(σ) = |A0| + Σ |A_j| e^(−στ_j)` entrywise, so
-/// `|s| ≤ ‖D⁻¹ W(σ) D‖` in the 1- and ∞-norms for every positive diagonal `D`. `D` is an Osborne
-/// balancing of `W(σ)` itself (powers of 2, iterated to convergence): for a companion-like
-/// matrix whose last row grows like `e^(−στ)` the balanced norm grows like its n-th root, as
-/// the scalar loop's Cauchy bound does, instead of linearly.
-pub(super) fn balanced_bound(eq: &DelayEquation, sigma: f64) -> f64 {
-    let d = eq.dim();
-    let ex: Vec<f64> = eq
-        .delayed()
-        .iter()
-        .map(|(t, _)| (-sigma * t).exp())
-        .collect();
-    let mut w = vec![0.0; d * d];
-    for i in 0..d {
-        for j in 0..d {
-            w[i * d + j] = eq.a0()[(i, j)].abs()
-                + eq.delayed()
-                    .iter()
-                    .zip(&ex)
-                    .map(|((_, a), e)| a[(i, j)].abs() * e)
-                    .sum::<f64>();
+/// The entrywise moduli of `T⁻¹ A0 T` and `T⁻¹ A_j T` for one similarity `T` (the roots do not
+/// depend on `T`, the bound [`AbsForm::bound`] does).
+pub(super) struct AbsForm {
+    d: usize,
+    a0: Vec<f64>,
+    delayed: Vec<(f64, Vec<f64>)>,
+}
+
+impl AbsForm {
+    /// `T = I`.
+    pub(super) fn of(eq: &DelayEquation) -> AbsForm {
+        let d = eq.dim();
+        let abs = |m: &Mat<f64>| (0..d * d).map(|k| m[(k / d, k % d)].abs()).collect();
+        AbsForm {
+            d,
+            a0: abs(eq.a0()),
+            delayed: eq.delayed().iter().map(|(t, a)| (*t, abs(a))).collect(),
         }
     }
-    if w.iter().any(|v| !v.is_finite()) {
-        return f64::INFINITY;
+
+    /// `T = V`, the eigenvectors of `A0` (by inverse iteration), when `A0` has `d` independent
+    /// ones: `V⁻¹ A0 V` is diagonal up to rounding, so a state feedback with large gains (a
+    /// non-normal `A0` whose large entries cancel in its eigenvalues) no longer inflates the
+    /// bound. The rounding of the products, `d ε ‖V⁻¹‖ ‖A‖ ‖V‖` (1-norms), is added to every
+    /// entry. `None` when `V` is (numerically) singular.
+    pub(super) fn eigenbasis(eq: &DelayEquation) -> Option<AbsForm> {
+        let d = eq.dim();
+        let c = |x: f64| Complex64::new(x, 0.0);
+        let a0: Vec<Complex64> = (0..d * d).map(|k| c(eq.a0()[(k / d, k % d)])).collect();
+        let lam = small_eigenvalues((0..d * d).map(|k| eq.a0()[(k / d, k % d)]).collect(), d)?;
+        let scale = a0.iter().map(|z| z.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        // Columns of V, row-major.
+        let mut v = vec![c(0.0); d * d];
+        for (j, l) in lam.iter().enumerate() {
+            let mu = l + Complex64::new(1e-10, 1e-10) * (scale + l.norm());
+            let mut m = a0.clone();
+            for i in 0..d {
+                m[i * d + i] -= mu;
+            }
+            let lu = ComplexLu::new(m, d, 0.0)?;
+            let mut x: Vec<Complex64> = (0..d).map(|i| c(1.0 + 0.37 * i as f64)).collect();
+            for _ in 0..3 {
+                x = lu.solve(&x);
+                let n = x.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                if !(n.is_finite() && n > 0.0) {
+                    return None;
+                }
+                x.iter_mut().for_each(|z| *z /= n);
+            }
+            for i in 0..d {
+                v[i * d + j] = x[i];
+            }
+        }
+        let lu = ComplexLu::new(v.clone(), d, 1e-12 * d as f64)?;
+        let norm1 = |m: &[Complex64]| {
+            (0..d)
+                .map(|j| (0..d).map(|i| m[i * d + j].norm()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let mut vinv = vec![c(0.0); d * d];
+        let mut col = vec![c(0.0); d];
+        let eye: Vec<Complex64> = (0..d * d).map(|k| c(if k / d == k % d { 1.0 } else { 0.0 })).collect();
+        for j in 0..d {
+            lu.solve_column(&eye, j, &mut col);
+            for i in 0..d {
+                vinv[i * d + j] = col[i];
+            }
+        }
+        let kappa = norm1(&v) * norm1(&vinv);
+        if !kappa.is_finite() {
+            return None;
+        }
+        let transform = |a: &Mat<f64>| -> Option<Vec<f64>> {
+            let mut av = vec![c(0.0); d * d];
+            for i in 0..d {
+                for j in 0..d {
+                    av[i * d + j] = (0..d).map(|k| v[k * d + j] * a[(i, k)]).sum();
+                }
+            }
+            let an = (0..d)
+                .map(|j| (0..d).map(|i| a[(i, j)].abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+            let slack = 4.0 * d as f64 * f64::EPSILON * kappa * an;
+            let w: Vec<f64> = (0..d * d)
+                .map(|k| {
+                    let (i, j) = (k / d, k % d);
+                    let z: Complex64 = (0..d).map(|l| vinv[i * d + l] * av[l * d + j]).sum();
+                    z.norm() + slack
+                })
+                .collect();
+            w.iter().all(|x| x.is_finite()).then_some(w)
+        };
+        Some(AbsForm {
+            d,
+            a0: transform(eq.a0())?,
+            delayed: eq
+                .delayed()
+                .iter()
+                .map(|(t, a)| Some((*t, transform(a)?)))
+                .collect::<Option<Vec<_>>>()?,
+        })
     }
-    let mut dg = vec![1.0f64; d];
-    for _ in 0..200 {
-        let mut changed = false;
+
+    /// `R(σ)`: every root with `Re s ≥ σ` is an eigenvalue of `T⁻¹ M(s) T`,
+    /// `M(s) = A0 + Σ A_j e^(−sτ_j)`, and `|T⁻¹ M(s) T| ≤ W(σ) = |T⁻¹A0T| + Σ |T⁻¹A_jT| e^(−στ_j)`
+    /// entrywise, so `|s| ≤ ‖D⁻¹ W(σ) D‖` in the 1- and ∞-norms for every positive diagonal `D`.
+    /// `D` is an Osborne balancing of `W(σ)` itself (powers of 2, iterated to convergence): for
+    /// a companion-like matrix whose last row grows like `e^(−στ)` the balanced norm grows like
+    /// its n-th root, as the scalar loop's Cauchy bound does, instead of linearly.
+    pub(super) fn bound(&self, sigma: f64) -> f64 {
+        let d = self.d;
+        let ex: Vec<f64> = self.delayed.iter().map(|(t, _)| (-sigma * t).exp()).collect();
+        let mut w = self.a0.clone();
+        for ((_, a), e) in self.delayed.iter().zip(&ex) {
+            w.iter_mut().zip(a).for_each(|(x, y)| *x += y * e);
+        }
+        if w.iter().any(|v| !v.is_finite()) {
+            return f64::INFINITY;
+        }
+        let mut dg = vec![1.0f64; d];
+        for _ in 0..200 {
+            let mut changed = false;
+            for i in 0..d {
+                let (mut r, mut c) = (0.0, 0.0);
+                for j in 0..d {
+                    if j != i {
+                        r += w[i * d + j] * dg[j];
+                        c += w[j * d + i] / dg[j];
+                    }
+                }
+                if r == 0.0 || c == 0.0 {
+                    continue;
+                }
+                // Row sum r/dg[i], column sum c·dg[i]: dg[i] → f·dg[i] with f ≈ √(r/c)/dg[i].
+                let (ri, ci) = (r / dg[i], c * dg[i]);
+                let f = (ri / ci).sqrt().log2().round().exp2();
+                if f != 1.0 && (ri / f + ci * f) < 0.95 * (ri + ci) {
+                    dg[i] *= f;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let (mut n1, mut ninf) = (0.0f64, 0.0f64);
         for i in 0..d {
             let (mut r, mut c) = (0.0, 0.0);
             for j in 0..d {
-                if j != i {
-                    r += w[i * d + j] * dg[j];
-                    c += w[j * d + i] / dg[j];
-                }
+                r += w[i * d + j] * dg[j] / dg[i];
+                c += w[j * d + i] * dg[i] / dg[j];
             }
-            if r == 0.0 || c == 0.0 {
-                continue;
-            }
-            // Row sum r/dg[i], column sum c·dg[i]: dg[i] → f·dg[i] with f ≈ √(r/c)/dg[i].
-            let (ri, ci) = (r / dg[i], c * dg[i]);
-            let f = (ri / ci).sqrt().log2().round().exp2();
-            if f != 1.0 && (ri / f + ci * f) < 0.95 * (ri + ci) {
-                dg[i] *= f;
-                changed = true;
-            }
+            ninf = ninf.max(r);
+            n1 = n1.max(c);
         }
-        if !changed {
-            break;
-        }
+        n1.min(ninf)
     }
-    let (mut n1, mut ninf) = (0.0f64, 0.0f64);
-    for i in 0..d {
-        let (mut r, mut c) = (0.0, 0.0);
-        for j in 0..d {
-            r += w[i * d + j] * dg[j] / dg[i];
-            c += w[j * d + i] * dg[i] / dg[j];
-        }
-        ninf = ninf.max(r);
-        n1 = n1.max(c);
+}
+
+/// `R(σ)` of a general equation: the smallest of the balanced bounds in the original
+/// coordinates and in the eigenbasis of `A0`, and [`DelayEquation::modulus_bound`].
+pub(super) fn general_bound(eq: &DelayEquation) -> impl Fn(f64) -> f64 + '_ {
+    let forms: Vec<AbsForm> = std::iter::once(AbsForm::of(eq))
+        .chain(AbsForm::eigenbasis(eq))
+        .collect();
+    move |sigma| {
+        forms
+            .iter()
+            .map(|f| f.bound(sigma))
+            .fold(eq.modulus_bound(sigma), f64::min)
     }
-    n1.min(ninf)
 }
 
 /// Checks by the argument principle that exactly the `expected` roots (with multiplicity

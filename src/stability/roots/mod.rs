@@ -33,14 +33,23 @@
 //!    discretised spectrum. A start whose Newton iteration does not reach a residual ≤ 1e-9 is
 //!    discarded (it never reaches the output); a step that cannot be formed (an overflowing
 //!    `Δ(s)⁻¹` at a root hit to machine precision) ends the iteration, and the residual
-//!    decides. Refined roots closer than `1e-6 (1 + |s|)` are merged.
+//!    decides. Refined roots closer than `1e-6 (1 + |s|)` are merged. Starts are taken in
+//!    order of decreasing real part until enough roots are found *and* no start is left right
+//!    of the last of them: spurious eigenvalues can lie right of the resolved ones (a long
+//!    delay with a tiny gain: a chain of hundreds of roots near `Re s ≈ ln(k|G|)/τ`, the
+//!    unresolved end of the discretised chain right of its resolved start) and converge to
+//!    roots far from themselves.
 //! 3. **Certification by the argument principle.** Every root with `Re s ≥ σ` obeys
 //!    `|s| ≤ R(σ)`: for the static loop `R` is the positive root of the Cauchy-type polynomial
 //!    `ρⁿ − Σ_{i<n} (|d_i| + |k| e^(−στ) |n_i|) ρⁱ` (for larger `|s|`, `|D(s)| > |k N(s) e^(−τs)|`);
 //!    for a general system `R` is the 1- or ∞-norm of `W(σ) = |A0| + Σ |A_j| e^(−στ_j)` after a
 //!    diagonal (Osborne) balancing of `W(σ)` itself, since `s` is an eigenvalue of
 //!    `A0 + Σ A_j e^(−sτ_j)` (balanced at each σ, the bound grows like the scalar one as
-//!    `e^(−στ)` grows). The left edge `σ` is put halfway between the last returned root and the
+//!    `e^(−στ)` grows), and the same in the eigenbasis `V` of `A0` (`W(σ) = |V⁻¹A0V| +
+//!    Σ |V⁻¹A_jV| e^(−στ_j)`, when `A0` has `d` independent eigenvectors), whichever is smaller:
+//!    a state feedback with large gains makes `|A0|` large while its eigenvalues stay moderate
+//!    (the predictor loop with gains ≈ 10⁶: R = 7·10⁶ in the original coordinates, 45 in the
+//!    eigenbasis). The left edge `σ` is put halfway between the last returned root and the
 //!    next one found, but at most `1/τ_max` left of the last returned root, so that `R(σ)` stays
 //!    of the size those roots need when the next root is far left (small delays). The winding
 //!    number of the characteristic function along the rectangle
@@ -292,7 +301,7 @@ pub fn rightmost_roots_available(
 /// ```
 pub fn roots_right_of(eq: &DelayEquation, sigma: f64) -> Option<usize> {
     let f = DetFn::new(eq);
-    let rb = balanced_bound(eq, sigma).min(eq.modulus_bound(sigma));
+    let rb = general_bound(eq)(sigma);
     if !rb.is_finite() {
         return None;
     }
@@ -309,11 +318,10 @@ pub fn roots_right_of(eq: &DelayEquation, sigma: f64) -> Option<usize> {
     winding(&f, &box_, eq.max_delay(), &[]).and_then(|w| usize::try_from(w).ok())
 }
 
-/// The general path: Newton on `det Δ`, the σ-balanced modulus bound.
+/// The general path: Newton on `det Δ`, the σ-balanced modulus bound ([`general_bound`]).
 fn general_roots(eq: &DelayEquation, opts: &RootsOptions, partial: bool) -> Result<RightmostRoots> {
     let f = DetFn::new(eq);
-    let bound = |sigma| balanced_bound(eq, sigma).min(eq.modulus_bound(sigma));
-    solve(eq, &f, bound, opts, partial)
+    solve(eq, &f, general_bound(eq), opts, partial)
 }
 
 /// Roots of the scalar quasi-polynomial `D(s) + k N(s) e^(−τs)` of the static loop
