@@ -1,12 +1,22 @@
 //! Regressions of the rightmost-root certification: the static loop k = 700 on the paper's
 //! plant across delays from 1e-9 to 1e2, by the general delay-equation path (the simulated
-//! loop's assembly) against independent values.
+//! loop's assembly) against independent values; long delays with tiny gains (a chain of
+//! hundreds of roots near the axis) against Lambert W and a fixed-point form of the
+//! characteristic equation; a predictor loop with state-feedback gains ≈ 10⁶ against the
+//! factorisation of its characteristic function.
 
 use delaystab::lti::Plant;
 use delaystab::poly::Poly;
 use delaystab::sim::model::Loop;
 use delaystab::sim::run::spectrum_of;
-use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
+use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+use delaystab::lti::DelayEquation;
+use delaystab::lti::ss::Realization;
+use delaystab::stability::roots::{
+    RootsOptions, closed_loop_roots, rightmost_roots, rightmost_roots_available, roots_right_of,
+    spectral_abscissa,
+};
+use num_complex::Complex64;
 
 fn scenario(tau: f64) -> String {
     format!(
@@ -120,4 +130,152 @@ fn delay_free_double_root_is_counted_twice() {
         "{}",
         r.spectral_abscissa
     );
+}
+
+/// The real parts of the roots of `s + a + c e^(−τs)` (c > 0) on the Lambert W branches
+/// `|m| ≤ branches`, largest first: `τ(s + a) = W_m(−cτ e^(aτ))`, with `W_m` solved in log
+/// form, `w + log w = log(cτ) + aτ + jπ(2m + 1)` (Corless et al., "On the Lambert W function",
+/// Adv. Comput. Math. 5 (1996), eq. 4.7), by Newton from `L − log L` (no overflow at
+/// `aτ ≈ 380`); each root is checked in the original equation.
+fn first_order_lambert(a: f64, c: f64, tau: f64, branches: i64) -> Vec<f64> {
+    let mut re: Vec<f64> = (-branches..=branches)
+        .map(|m| {
+            let l = Complex64::new(
+                (c * tau).ln() + a * tau,
+                std::f64::consts::PI * (2 * m + 1) as f64,
+            );
+            let mut w = l - l.ln();
+            for _ in 0..50 {
+                w -= (w + w.ln() - l) / (1.0 + 1.0 / w);
+            }
+            let s = w / tau - a;
+            let r = s + a + c * (a * tau - w).exp();
+            assert!(r.norm() <= 1e-9 * (s + a).norm(), "branch {m}: residual {r}");
+            s.re
+        })
+        .collect();
+    re.sort_by(|x, y| y.total_cmp(x));
+    re
+}
+
+/// The real parts of the roots of `D(s) + kα e^(−τs)` near the chain `|D(s)| = kα e^(−τ Re s)`,
+/// by the fixed point `s = −(log(−D(s)/(kα)) + 2πjm)/τ` for `|m| ≤ branches` (a contraction
+/// when `τ |D′/D| < 1`, as for τ ≈ 320 away from the poles of the plant); each checked in the
+/// original equation. Largest first.
+fn chain_fixed_points(den: &[f64], ka: f64, tau: f64, branches: i64) -> Vec<f64> {
+    let d = |s: Complex64| den.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, c| acc * s + c);
+    let mut re: Vec<f64> = (-branches..=branches)
+        .map(|m| {
+            let twopi = Complex64::new(0.0, 2.0 * std::f64::consts::PI * m as f64);
+            let mut s = -twopi / tau;
+            for _ in 0..200 {
+                s = -((-d(s) / ka).ln() + twopi) / tau;
+            }
+            let r = d(s) + ka * (-s * tau).exp();
+            assert!(r.norm() <= 1e-9 * d(s).norm(), "branch {m}: residual {r}");
+            s.re
+        })
+        .collect();
+    re.sort_by(|x, y| y.total_cmp(x));
+    re
+}
+
+/// Source: Lambert W — 10.41/(s + 0.2009)e^(−1884s), k = 3.3·10⁻⁷ (any_delay seed 112):
+/// the loop's roots are `s = −a + W_m(−kατ e^(aτ))/τ`, hundreds of them near Re s ≈ −0.0058
+/// (the unresolved end of the discretised chain lies right of its resolved start, and used to
+/// crowd the rightmost roots out: "330 roots right of Re s = −0.0064, 2 found"). The
+/// abscissa is W's on the branches m = 0, −1; the general path's argument principle counts
+/// the pair right of a line just left of it, none right of a line just right of it.
+#[test]
+fn long_delay_tiny_gain_first_order_abscissa_is_lambert_w() {
+    let (alpha, a, tau, k) = (10.41, 0.2009, 1884.0, 3.3063443554380567e-7);
+    let plant = Plant::new(Poly::constant(alpha), Poly::new(vec![a, 1.0]), tau).unwrap();
+    let re = first_order_lambert(a, k * alpha, tau, 400);
+    let t = std::time::Instant::now();
+    let sa = spectral_abscissa(&plant, k).unwrap();
+    assert!(t.elapsed().as_secs_f64() < 10.0, "{:?}", t.elapsed());
+    assert!((sa - re[0]).abs() <= 1e-12, "abscissa {sa}, Lambert W {}", re[0]);
+    // The pair (m = 0, −1), then the next pair 1.5e-7 further left.
+    assert_eq!(re[0], re[1]);
+    let gap = re[0] - re[2];
+    assert!(gap > 1e-8, "{gap}");
+    let eq = DelayEquation::static_feedback(&plant, k).unwrap();
+    assert_eq!(roots_right_of(&eq, re[0] + 0.3 * gap), Some(0));
+    assert_eq!(roots_right_of(&eq, re[0] - 0.3 * gap), Some(2));
+}
+
+/// Source: the fixed-point form of the characteristic equation (above) — 0.6701/(s² + 1.947s
+/// + 2.531)e^(−320.9s), k = 8.95·10⁻⁶ (any_delay seed 112): "300 roots right of
+/// Re s = −0.044, 2 found" before; the abscissa is the chain's largest real part.
+#[test]
+fn long_delay_tiny_gain_second_order_abscissa_is_chain_maximum() {
+    let (alpha, tau, k) = (0.6701, 320.9, 8.948669360187012e-6);
+    let den = [2.531281, 1.947384, 1.0];
+    let plant = Plant::new(Poly::constant(alpha), Poly::new(den.to_vec()), tau).unwrap();
+    let re = chain_fixed_points(&den, k * alpha, tau, 600);
+    let sa = spectral_abscissa(&plant, k).unwrap();
+    assert!((sa - re[0]).abs() <= 1e-12, "abscissa {sa}, chain {}", re[0]);
+}
+
+/// Source: factorisation — with the model equal to the plant (τ̂ = τ), the predictor loop's
+/// characteristic function is `χ(s) = p_c(s) (D(s) + k N(s) e^(−τs))` (the error dynamics
+/// (15) cancel), so its roots are the placed poles and the static loop's roots, computed here
+/// by the scalar quasi-polynomial path (its own characteristic function and Cauchy bound).
+/// Model 5.233(s+0.1755)(s+0.6908)(s+0.7114)/((s+0.7067)(s+0.2243)(s−0.2901)(s+2.576))
+/// e^(−0.4708s), observable realisation, poles −5.73 ± 5.05j, −6.24, −1.15, k = 0.584807
+/// (predictor seed 104): the state feedback's gains ≈ 7·10⁵ made the modulus bound 7·10⁶ and
+/// the contour unresolvable ("argument-principle contour at Re s = −2.374 did not resolve").
+#[test]
+fn predictor_loop_with_large_gains_is_certified() {
+    let num = vec![0.45132983700948, 3.8594485442599997, 8.2561041, 5.233];
+    let den = vec![
+        -0.11845624248225602,
+        -0.33338963322100007,
+        1.5393881100000002,
+        3.2169,
+        1.0,
+    ];
+    let (tau, k) = (0.4708, 0.584807);
+    let model = Plant::new(Poly::new(num), Poly::new(den), tau).unwrap();
+    let poles = [
+        Complex64::new(-5.73, 5.053385004133368),
+        Complex64::new(-5.73, -5.053385004133368),
+        Complex64::new(-6.24, 0.0),
+        Complex64::new(-1.15, 0.0),
+    ];
+    let pc = PredictorController::design(
+        &model,
+        Realization::Observable,
+        k,
+        &poles,
+        ReferenceScaling::None,
+    )
+    .unwrap();
+    let eq = pc.closed_loop(&pc.ss, tau).unwrap();
+    let opts = RootsOptions {
+        count: 6,
+        nodes: None,
+    };
+    let scalar = closed_loop_roots(&model, k, &opts).unwrap();
+    let mut want: Vec<Complex64> = scalar.roots.iter().map(|r| r.s).collect();
+    want.extend(poles);
+    want.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    let t = std::time::Instant::now();
+    for r in [
+        rightmost_roots(&eq, &opts).unwrap(),
+        rightmost_roots_available(&eq, &opts).unwrap(),
+    ] {
+        assert_eq!(r.roots.len(), 6);
+        for (g, w) in r.roots.iter().zip(&want) {
+            // The placed pole −1.15 is realised to ≈ 5·10⁻⁶ by gains of 7·10⁵.
+            assert!(
+                (g.s - w).norm() <= 1e-5 * (1.0 + w.norm()),
+                "{} vs {w}",
+                g.s
+            );
+        }
+    }
+    assert!(t.elapsed().as_secs_f64() < 10.0, "{:?}", t.elapsed());
+    let rhp = want.iter().filter(|z| z.re > 0.0).count();
+    assert_eq!(roots_right_of(&eq, 0.0), Some(rhp));
 }
