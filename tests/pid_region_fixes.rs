@@ -137,6 +137,49 @@ fn d3_corner_of_the_kp_ki_plane() {
     }
 }
 
+/// D3: a pair of boundaries born at a fold of φ(ω) = −Re(1/H(jω)) − kp − kd·ω²T_f/(1 + ω²T_f²)
+/// lay inside one step of the frequency grid (two roots 0.07 apart near ω = 23, the step
+/// 0.23), so below kd ≈ −0.338 the lens between them was missed, and the reference count
+/// taken inside it put the slabs' counts 2 low (oracle: 11 roots at (ki, kd) = (6.778,
+/// −0.4202); the library said 9). With the filter N = 8.97 and kd < 0 the pole N·kp/|kd| is
+/// right of the axis.
+#[test]
+fn d3_boundary_pair_inside_one_frequency_step() {
+    let c = Case {
+        num: vec![15.78],
+        den: vec![-1.595, 1.0],
+        tau: 1.15,
+        n: Some(8.97),
+    };
+    let kp = 0.15154262699087667;
+    // Closed form for K/(s − a)·e^(−τs): Re(1/H(jω)) = (−a·cos ωτ − ω·sin ωτ)/K. At kd = −0.34
+    // φ changes sign twice on [23.10, 23.30] (its ends and middle: −, +, −), so the lens is
+    // there.
+    let kd = -0.34;
+    let tf = kd / (8.97 * kp);
+    let phi = |w: f64| {
+        let re = (-1.595 * (w * 1.15).cos() - w * (w * 1.15).sin()) / 15.78;
+        -re - kp - kd * w * w * tf / (1.0 + w * w * tf * tf)
+    };
+    let (a, m, b) = (phi(23.10), phi(23.19), phi(23.30));
+    assert!(a * m < 0.0 && m * b < 0.0, "φ: {a} {m} {b}");
+    let set = pid_region(&c.lp(), Plane::KiKd { kp }, &RegionOptions::default()).unwrap();
+    assert!(set.undecided == 0);
+    for (ki, kd, want) in [
+        (6.777705176357182, -0.42015412776441347, 11),
+        (-1.0, -0.36, 12),
+        (-6.77, -0.335, 10),
+        (-1.0, -0.335, 12),
+    ] {
+        assert_eq!(c.oracle(kp, ki, kd), Some(want), "oracle at ({ki}, {kd})");
+        let r = set.region_at(ki, kd).unwrap();
+        assert_eq!(r.rhp_roots, want, "region at ({ki}, {kd})");
+        assert!(!r.stable);
+    }
+    let n = grid_against_oracle(&c, &set, 14);
+    assert!(n >= 100, "{n} points checked");
+}
+
 /// D4 cases: plant, N, kp and the spectral check (ki, kd) that failed "rightmost roots not
 /// certified".
 fn d4_cases() -> Vec<(Case, f64, f64, f64)> {

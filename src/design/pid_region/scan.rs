@@ -27,10 +27,11 @@ pub(crate) struct Slab {
     pub mid: Vec<Branch>,
 }
 
-/// `1/H(jω)` on a frequency grid.
+/// `1/H(jω)` and its derivative in ω on a frequency grid.
 struct Grid {
     w: Vec<f64>,
     inv_h: Vec<Complex64>,
+    d_inv_h: Vec<Complex64>,
 }
 
 pub(crate) struct Scanner<'a> {
@@ -133,17 +134,27 @@ impl<'a> Scanner<'a> {
             x += (0.06 * x).min(cap).max(1e-9 * self.ws);
         }
         w.push(wmax);
-        let inv_h = w
-            .iter()
-            .map(|&x| 1.0 / self.lp.h(Complex64::new(0.0, x)))
-            .collect();
-        Grid { w, inv_h }
+        let (inv_h, d_inv_h) = w.iter().map(|&x| self.inv_h(x)).unzip();
+        Grid { w, inv_h, d_inv_h }
+    }
+
+    /// `1/H(jω)` and `d/dω 1/H(jω) = −j·H'(jω)/H(jω)²`.
+    fn inv_h(&self, w: f64) -> (Complex64, Complex64) {
+        let s = Complex64::new(0.0, w);
+        let ih = 1.0 / self.lp.h(s);
+        (ih, -Complex64::i() * self.lp.dh(s) * ih * ih)
     }
 
     /// `φ(ω) = −Re(1/H(jω)) − kp − kd ω² T_f/(1 + ω²T_f²)`; boundaries at its roots.
     fn phi(kp: f64, kd: f64, tf: f64, w: f64, inv_h: Complex64) -> f64 {
         let wt2 = w * w * tf * tf;
         -inv_h.re - kp - kd * w * w * tf / (1.0 + wt2)
+    }
+
+    /// `dφ/dω`.
+    fn dphi(kd: f64, tf: f64, w: f64, d_inv_h: Complex64) -> f64 {
+        let q = 1.0 + w * w * tf * tf;
+        -d_inv_h.re - kd * tf * 2.0 * w / (q * q)
     }
 
     fn check_gains(&self, kp: f64, kd: f64) -> Result<()> {
@@ -164,7 +175,9 @@ impl<'a> Scanner<'a> {
                 .zip(&g.inv_h)
                 .map(|(&w, &ih)| Self::phi(kp, kd, tf, w, ih))
                 .collect();
+        let slope = |i: usize| Self::dphi(kd, tf, g.w[i], g.d_inv_h[i]);
         let mut out = Vec::new();
+        let mut pairs = Vec::new();
         for i in 1..g.w.len() {
             let (fa, fb) = (vals[i - 1], vals[i]);
             if fa == 0.0 {
@@ -174,9 +187,59 @@ impl<'a> Scanner<'a> {
                 }
             } else if fa * fb < 0.0 {
                 out.push(illinois(&f, g.w[i - 1], g.w[i], fa, fb));
+            } else if fb != 0.0 {
+                pairs.clear();
+                let a = (g.w[i - 1], fa, slope(i - 1));
+                let b = (g.w[i], fb, slope(i));
+                self.split_dip(kp, kd, tf, a, b, 0, &mut pairs);
+                for &(a, b, fa, fb) in &pairs {
+                    out.push(illinois(&f, a, b, fa, fb));
+                }
             }
         }
         out
+    }
+
+    /// Sign changes of φ inside a grid step whose ends have the same sign: two roots closer
+    /// than the step (a boundary pair born at a fold, e.g. where the growing `|1/H(jω)|`
+    /// first reaches the filter's level `kp(1 + N)`). The step is bisected while the tangents
+    /// at its ends, both turned towards 0, reach 0 before they cross (for a convex dip, the
+    /// tangents bound φ from below, so a dip that stops short of them has no root).
+    #[allow(clippy::too_many_arguments)]
+    fn split_dip(
+        &self,
+        kp: f64,
+        kd: f64,
+        tf: f64,
+        a: (f64, f64, f64),
+        b: (f64, f64, f64),
+        depth: usize,
+        out: &mut Vec<(f64, f64, f64, f64)>,
+    ) {
+        let sg = a.1.signum();
+        let (fa, da, fb, db) = (sg * a.1, sg * a.2, sg * b.1, sg * b.2);
+        let h = b.0 - a.0;
+        // Tangent from a reaches 0 at a + fa/|da| (da < 0); from b at b − fb/db (db > 0).
+        let reach = da < 0.0 && db > 0.0 && fa / -da + fb / db <= 2.0 * h;
+        if !reach || depth >= 40 || h <= 1e-13 * b.0.abs() {
+            return;
+        }
+        let m = 0.5 * (a.0 + b.0);
+        let (ih, dih) = self.inv_h(m);
+        let mid = (m, Self::phi(kp, kd, tf, m, ih), Self::dphi(kd, tf, m, dih));
+        if !(mid.1.is_finite() && mid.2.is_finite()) {
+            return;
+        }
+        if mid.1 * a.1 < 0.0 {
+            out.push((a.0, m, a.1, mid.1));
+            out.push((m, b.0, mid.1, b.1));
+            return;
+        }
+        if mid.1 == 0.0 {
+            return; // a double root on the grid: a tangency (fold), no crossing
+        }
+        self.split_dip(kp, kd, tf, a, mid, depth + 1, out);
+        self.split_dip(kp, kd, tf, mid, b, depth + 1, out);
     }
 
     /// The boundary at frequency ω > 0: ki and the crossing direction.
