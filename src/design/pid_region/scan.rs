@@ -74,12 +74,15 @@ impl<'a> Scanner<'a> {
 
     /// A frequency beyond which no boundary meets the box `|kp| ≤ kp_max`, `|ki| ≤ ki_max`,
     /// `|kd| ≤ kd_max`: at a boundary `|ki − kd ω²/(1+ω²T_f²)| = ω·|Im(1/H)|` and
-    /// `|Re(1/H)| ≤ kp_max(1 + N)`, so once `ω·√(|1/H|² − (kp_max(1+N))²)` exceeds
-    /// `ki_max + min(kd_max ω², N kp_max ω/2)` for three successive doublings the search
+    /// `|Re(1/H)| ≤ R(ω) = kp_max + min(N kp_max, kd_max ω/2)` (`kp_max` unfiltered), so once
+    /// `ω·√(|1/H|² − R²)` exceeds twice `ki_max + min(kd_max ω², N kp_max ω/2)` for three
+    /// successive doublings the search
     /// stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0 unfiltered).
     pub fn omega_max_for(&self, kp_max: f64, ki_max: f64, kd_max: f64) -> Result<f64> {
         let n = self.lp.filter_n();
-        let re_bound = kp_max * (1.0 + n.unwrap_or(0.0));
+        // The filter's share of φ, kd·ω²T_f/(1 + ω²T_f²) = N·kp·x²/(1 + x²) with x = ω|T_f|,
+        // is at most N·kp and at most |kd|·ω/2 (0 at kd = 0).
+        let re_bound = |w: f64| kp_max + n.map_or(0.0, |n| (n * kp_max).min(0.5 * kd_max * w));
         let ki_max = if ki_max.is_finite() {
             ki_max
         } else {
@@ -87,7 +90,8 @@ impl<'a> Scanner<'a> {
         };
         let holds = |w: f64| {
             let ih = 1.0 / self.lp.h(Complex64::new(0.0, w)).norm();
-            let lhs = w * (ih * ih - re_bound * re_bound).max(0.0).sqrt();
+            let re = re_bound(w);
+            let lhs = w * (ih * ih - re * re).max(0.0).sqrt();
             let kd_term = match n {
                 Some(n) => (kd_max * w * w).min(0.5 * n * kp_max * w),
                 None => kd_max * w * w,
