@@ -360,3 +360,35 @@ fn loops_built_in_code_are_validated() {
         "controller.poles"
     );
 }
+
+/// Source: the scalar quasi-polynomial of the static loop (`closed_loop_roots`, a second
+/// method on the transfer function) — a PID with ki = kd = 0 is the static gain kp, so the
+/// spectrum of the assembled loop (whose integral state then feeds nothing) is the static
+/// loop's, not 0 from that state; and a PID beyond the loop-gain limit of C·G is refused as
+/// an input error naming the controller, as a static gain beyond it is.
+#[test]
+fn pid_without_integral_has_the_static_spectrum_and_gains_are_limited() {
+    use delaystab::design::pid::Pid;
+    use delaystab::lti::parse_plant;
+    use delaystab::sim::model::{Controller, SimOptions};
+    use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
+    let g = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
+    let want = closed_loop_roots(&g, 600.0, &RootsOptions::default()).unwrap();
+    let lp = Loop::new(g.clone(), Controller::Pid(Pid::new(600.0, 0.0, 0.0).unwrap()))
+        .with_options(SimOptions::until(1.0));
+    let got = lp.run().unwrap().spectrum;
+    assert!(
+        (got.spectral_abscissa - want.spectral_abscissa).abs() <= 1e-9,
+        "{} vs {}",
+        got.spectral_abscissa,
+        want.spectral_abscissa
+    );
+    for (k, lp) in [
+        (1e300, Loop::new(g.clone(), Controller::Static { k: 1e300 })),
+        (1e300, Loop::new(g.clone(), Controller::Pid(Pid::new(1e300, 0.0, 0.0).unwrap()))),
+        (1e300, Loop::new(g, Controller::Pid(Pid::new(700.0, 1e300, 0.0).unwrap()))),
+    ] {
+        let e = lp.run().unwrap_err();
+        assert!(e.is_input_error(), "k = {k}: {e}");
+    }
+}

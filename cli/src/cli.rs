@@ -513,8 +513,21 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
                 count: *count,
                 nodes: *nodes,
             };
-            let r = delaystab::stability::roots::closed_loop_roots(&lt.plant, lt.gain, &opts)?;
+            let r = delaystab::stability::roots::closed_loop_roots_available(
+                &lt.plant, lt.gain, &opts,
+            )?;
             warn(r.conditioning.as_ref().and_then(|c| c.warning.as_deref()));
+            if r.roots.len() < *count {
+                let last = r.roots.last().map_or(0.0, |c| c.s.re);
+                warn(Some(&format!(
+                    "only {} of the {count} roots asked for could be certified (N = {}): the \
+                     next ones lie far left (small delay: Re s ≈ −ln(·)/τ); the {} listed are all \
+                     the roots right of Re s = {last:.6}",
+                    r.roots.len(),
+                    r.nodes,
+                    r.roots.len()
+                )));
+            }
             if *json {
                 let text = serde_json::to_string_pretty(&r)?;
                 writeln!(out, "{}", crate::loop_args::with_controller(text, &fb)?)?;

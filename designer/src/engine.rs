@@ -17,7 +17,7 @@ use delaystab::lti::Plant;
 use delaystab::sim::model::Signal;
 use delaystab::sim::run::{LoopRun, ResponseSummary, simulate_loop};
 use delaystab::stability::gains::{GainSet, best_gain, stabilizing_gains};
-use delaystab::stability::roots::{RootsOptions, closed_loop_roots, rightmost_roots};
+use delaystab::stability::roots::{RootsOptions, closed_loop_roots_available};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -299,14 +299,9 @@ pub fn evaluate(d: &Design, seq: Option<u64>, cache: &dyn GainSets) -> Res<Evalu
             count: ROOT_COUNT,
             nodes: None,
         };
-        closed_loop_roots(&true_plant, k, &opts)
+        closed_loop_roots_available(&true_plant, k, &opts)
     } else {
-        let opts = RootsOptions {
-            count: LOOP_ROOT_COUNT,
-            nodes: None,
-        };
-        let eq = lp.delay_equation().map_err(err("design"))?;
-        rightmost_roots(&eq, &opts)
+        delaystab::sim::run::spectrum_of(&lp, LOOP_ROOT_COUNT)
     };
     let spectrum = match spectrum {
         Ok(s) => Some(s),

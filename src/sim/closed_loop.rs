@@ -339,8 +339,20 @@ impl Loop {
             finite("plant.initial_output", l.initial_output)?;
         }
         match &self.controller {
-            Controller::Static { k } => finite("controller.gain", *k)?,
-            Controller::Pid(_) => {}
+            Controller::Static { k } => {
+                finite("controller.gain", *k)?;
+                if let PlantModel::Linear(l) = &self.plant {
+                    l.transfer.check_loop_gain(*k).map_err(at_key("controller.gain"))?;
+                }
+            }
+            // The loop-gain limit of C·G and its relative degree, as every front end checks.
+            Controller::Pid(pid) => {
+                if let PlantModel::Linear(l) = &self.plant {
+                    crate::design::feedback::Feedback::Pid(*pid)
+                        .loop_transfer(&l.transfer)
+                        .map_err(at_key("controller.pid"))?;
+                }
+            }
             Controller::Predictor(p) => {
                 finite("controller.gain", p.k)?;
                 nonneg("controller.model_delay", p.model_delay)?;
@@ -404,6 +416,19 @@ impl Loop {
         }
         Ok(())
     }
+}
+
+/// `eq` without state `i` (its row and column removed from every matrix).
+fn without_state(eq: &DelayEquation, i: usize) -> Result<DelayEquation> {
+    let cut = |a: &faer::Mat<f64>| {
+        let m = a.nrows() - 1;
+        let k = |r: usize| if r < i { r } else { r + 1 };
+        faer::Mat::<f64>::from_fn(m, m, |r, c| a[(k(r), k(c))])
+    };
+    DelayEquation::new(
+        cut(eq.a0()),
+        eq.delayed().iter().map(|(t, a)| (*t, cut(a))).collect(),
+    )
 }
 
 impl ClosedLoop {
@@ -679,6 +704,21 @@ impl ClosedLoop {
             p.pid.limits = None;
         }
         unsat.delay_equation_linear()
+    }
+
+    /// [`ClosedLoop::delay_equation`] of the loop's own dynamics, whose roots are the loop's
+    /// spectrum: with ki = 0 the PID's integral state feeds nothing (its column is zero in
+    /// every matrix), det Δ = s·det Δ', and its root s = 0 is not the loop's (a PD controller
+    /// has no integral state); the loop is Δ' (as `roots --kp` and `PidLoop::spectral_count`).
+    ///
+    /// # Errors
+    /// As [`ClosedLoop::delay_equation`].
+    pub fn loop_equation(&self) -> Result<DelayEquation> {
+        let eq = self.delay_equation()?;
+        match &self.pid {
+            Some(p) if p.pid.ki == 0.0 => without_state(&eq, p.integral),
+            _ => Ok(eq),
+        }
     }
 
     fn delay_equation_linear(&self) -> Result<DelayEquation> {

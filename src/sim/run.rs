@@ -125,7 +125,7 @@ impl Loop {
 /// # Errors
 /// The spectral method, when not even the rightmost root can be certified.
 pub fn spectrum_of(lp: &ClosedLoop, count: usize) -> Result<RightmostRoots> {
-    rightmost_roots_available(&lp.delay_equation()?, &RootsOptions { count, nodes: None })
+    rightmost_roots_available(&lp.loop_equation()?, &RootsOptions { count, nodes: None })
 }
 
 /// Integrates an assembled loop on the grid of `lp_def.options` (the loop it was assembled

@@ -60,9 +60,9 @@ impl Family {
                 };
                 let mut lp = (**base).clone();
                 lp.set_transfer(Plant::new(n, d, 0.0)?)?;
-                lp.assemble()?.delay_equation()
+                lp.assemble()?.loop_equation()
             }
-            Family::Named(f) => f.at(p)?.assemble()?.delay_equation(),
+            Family::Named(f) => f.at(p)?.assemble()?.loop_equation(),
         }
     }
 
@@ -102,7 +102,7 @@ pub(super) fn delay_family(lp: &Loop) -> Result<(Family, f64)> {
     let probe = 1.0 + 2.0 * tau_hat.max(lp.delay()) + 0.123_456_789;
     let mut b = lp.unforced()?;
     b.set_delay(probe)?;
-    let eq = b.assemble()?.delay_equation()?;
+    let eq = b.assemble()?.loop_equation()?;
     let d = eq.dim();
     let mut a_tau = Mat::<f64>::zeros(d, d);
     let mut hat = None;

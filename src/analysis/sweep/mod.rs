@@ -460,7 +460,7 @@ fn sample_loop(base: &Loop, param: &Param, values: &[f64]) -> Result<Loop> {
 }
 
 fn spectral_abscissa(lp: &ClosedLoop) -> Result<f64> {
-    let eq = lp.delay_equation()?;
+    let eq = lp.loop_equation()?;
     Ok(rightmost_roots(
         &eq,
         &RootsOptions {

@@ -350,8 +350,35 @@ pub fn closed_loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<R
     Ok(r)
 }
 
+/// [`closed_loop_roots`] that settles for fewer roots than asked when no discretisation
+/// resolves more (small delays), as [`rightmost_roots_available`]: the roots returned are
+/// certified to be all the roots right of a line left of the last one.
+///
+/// # Errors
+/// As [`closed_loop_roots`], when not even one root can be certified.
+pub fn closed_loop_roots_available(
+    plant: &Plant,
+    k: f64,
+    opts: &RootsOptions,
+) -> Result<RightmostRoots> {
+    opts.validate()?;
+    let k = plant.check_loop_gain(k)?;
+    let mut r = loop_roots_with(plant, k, opts, true)?;
+    r.conditioning = Some(plant.conditioning()?);
+    Ok(r)
+}
+
 /// [`closed_loop_roots`] without the loop-gain limit (internal sweeps over gains).
 fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoots> {
+    loop_roots_with(plant, k, opts, false)
+}
+
+fn loop_roots_with(
+    plant: &Plant,
+    k: f64,
+    opts: &RootsOptions,
+    partial: bool,
+) -> Result<RightmostRoots> {
     let eq = DelayEquation::static_feedback(plant, k)?;
     let q = QuasiPoly::closed_loop(plant.den(), plant.num(), k, plant.delay());
     let f = QuasiFn {
@@ -365,7 +392,7 @@ fn loop_roots(plant: &Plant, k: f64, opts: &RootsOptions) -> Result<RightmostRoo
         &f,
         |sigma| loop_bound(den, num, k, tau, sigma),
         opts,
-        false,
+        partial,
     )
 }
 
