@@ -1057,24 +1057,29 @@ fn plane_point(
 }
 
 /// A committed plane case (`regressions.toml`, check `plane_count`): the region of
-/// `pid_region(plane)` (default options) at `point` against the oracle, or with no point
-/// every region at its sample. `fixed` is kp in the (ki, kd) plane, kd in the (kp, ki) plane.
-#[allow(clippy::too_many_arguments)]
-/// One PID point of a regression case: [`pid_point`] at `g = [kp, ki, kd]`.
-pub fn pid_recheck(num: &[f64], den: &[f64], tau: f64, n: Option<f64>, g: [f64; 3]) -> Outcome {
-    let c = Case {
+/// A regression case's plant as a [`Case`] (no expression; the scale is not used).
+fn bare_case(num: &[f64], den: &[f64], tau: f64) -> Case {
+    Case {
         num: num.to_vec(),
         den: den.to_vec(),
         tau,
         expr: String::new(),
         rho: 1.0,
-    };
+    }
+}
+
+/// One PID point of a regression case: [`pid_point`] at `g = [kp, ki, kd]`.
+pub fn pid_recheck(num: &[f64], den: &[f64], tau: f64, n: Option<f64>, g: [f64; 3]) -> Outcome {
+    let c = bare_case(num, den, tau);
     match pid_loop_of(&c, n) {
         Ok(lp) => pid_point(&lp, &c, g[0], g[1], g[2], n),
         Err(e) => lib_error(&e),
     }
 }
 
+/// `pid_region(plane)` (default options) at `point` against the oracle, or with no point
+/// every region at its sample. `fixed` is kp in the (ki, kd) plane, kd in the (kp, ki) plane.
+#[allow(clippy::too_many_arguments)]
 pub fn plane_recheck(
     num: &[f64],
     den: &[f64],
@@ -1084,13 +1089,7 @@ pub fn plane_recheck(
     fixed: f64,
     point: Option<[f64; 2]>,
 ) -> Outcome {
-    let c = Case {
-        num: num.to_vec(),
-        den: den.to_vec(),
-        tau,
-        expr: String::new(),
-        rho: 1.0,
-    };
+    let c = bare_case(num, den, tau);
     let lp = match pid_loop_of(&c, n) {
         Ok(lp) => lp,
         Err(e) => return lib_error(&e),
