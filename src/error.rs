@@ -8,6 +8,7 @@ use thiserror::Error;
 /// Variants name *what* is wrong so the command line can print it and exit with status 2
 /// for bad input ([`Error::is_input_error`]).
 #[derive(Debug, Error, Clone)]
+#[non_exhaustive]
 pub enum Error {
     /// A plant or other expression could not be parsed.
     #[error("parse error at position {position}: {message}")]
@@ -17,10 +18,22 @@ pub enum Error {
         /// What was expected or what is wrong.
         message: String,
     },
-    /// A parameter is impossible (negative delay, NaN, zero denominator, ...).
-    #[error("invalid parameter `{name}`: {reason}")]
+    /// A parameter is impossible (negative delay, NaN, zero denominator, ...). The
+    /// [`Param`] says which; each front end names it in its own vocabulary (a flag, a
+    /// keyword argument, a scenario key, a form field).
+    #[error("invalid parameter `{}`: {reason}", param.name())]
     InvalidParameter {
-        /// The parameter's name as the user wrote it.
+        /// Which parameter.
+        param: Param,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// An input the caller named itself is impossible: a front end's own argument, or text
+    /// a generic parser ([`crate::num::grid::Grid::parse`], [`crate::lti::forms`]) was given
+    /// under the caller's name, or a name the user typed (a CSTR parameter).
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidInput {
+        /// The caller's name for the input.
         name: String,
         /// Why it is rejected.
         reason: String,
@@ -100,7 +113,17 @@ impl PartialEq for Error {
                     message: d,
                 },
             ) => a == c && b == d,
-            (InvalidParameter { name: a, reason: b }, InvalidParameter { name: c, reason: d }) => {
+            (
+                InvalidParameter {
+                    param: a,
+                    reason: b,
+                },
+                InvalidParameter {
+                    param: c,
+                    reason: d,
+                },
+            ) => a == c && b == d,
+            (InvalidInput { name: a, reason: b }, InvalidInput { name: c, reason: d }) => {
                 a == c && b == d
             }
             (
@@ -139,10 +162,38 @@ impl PartialEq for Error {
 
 impl Error {
     /// Convenience constructor for [`Error::InvalidParameter`].
-    pub fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Self {
+    pub fn invalid(param: Param, reason: impl Into<String>) -> Self {
         Error::InvalidParameter {
+            param,
+            reason: reason.into(),
+        }
+    }
+
+    /// Convenience constructor for [`Error::InvalidInput`].
+    pub fn invalid_input(name: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::InvalidInput {
             name: name.into(),
             reason: reason.into(),
+        }
+    }
+
+    /// The parameter an [`Error::InvalidParameter`] names.
+    pub fn param(&self) -> Option<Param> {
+        match self {
+            Error::InvalidParameter { param, .. } => Some(*param),
+            _ => None,
+        }
+    }
+
+    /// This error with its parameter named by `name` (a front end's map), as an
+    /// [`Error::InvalidInput`]; other errors, and parameters `name` does not know, unchanged.
+    pub fn renamed(self, name: impl Fn(Param) -> Option<&'static str>) -> Self {
+        match self {
+            Error::InvalidParameter { param, reason } => match name(param) {
+                Some(n) => Error::invalid_input(n, reason),
+                None => Error::InvalidParameter { param, reason },
+            },
+            e => e,
         }
     }
 
@@ -184,7 +235,10 @@ impl Error {
             Error::NotCertified { what, .. } => format!("numerical failure: {what} not certified"),
             Error::Singular { matrix, .. } => format!("numerical failure: {matrix} is singular"),
             Error::Parse { .. } => "parse error".into(),
-            Error::InvalidParameter { name, .. } => format!("invalid parameter `{name}`"),
+            Error::InvalidParameter { param, .. } => {
+                format!("invalid parameter `{}`", param.name())
+            }
+            Error::InvalidInput { name, .. } => format!("invalid parameter `{name}`"),
             Error::Scenario { key, .. } => format!("scenario: `{key}`"),
             Error::Io { .. } => "i/o error".into(),
             other => other.to_string(),
@@ -323,11 +377,526 @@ impl std::fmt::Display for Uncontrollability {
     }
 }
 
+/// A parameter the library validates, named by [`Param::name`] in its own messages; each
+/// front end maps it to its own name (a flag, a keyword argument, a scenario key, a form
+/// field), so no library message speaks one front end's language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Param {
+    /// A root bracket [lo, hi].
+    Bracket,
+    /// A polynomial to find the roots of.
+    Polynomial,
+    /// The plant's numerator N(s).
+    Numerator,
+    /// The plant's denominator D(s).
+    Denominator,
+    /// Numerator coefficients (highest power first).
+    NumCoefficients,
+    /// Denominator coefficients (highest power first).
+    DenCoefficients,
+    /// A delay τ ≥ 0.
+    Delay,
+    /// A static loop gain k.
+    Gain,
+    /// The gain of a zero–pole–gain plant.
+    ZpkGain,
+    /// The zeros of a zero–pole–gain plant.
+    Zeros,
+    /// The poles of a zero–pole–gain plant.
+    Poles,
+    /// The state matrix A.
+    StateMatrix,
+    /// The input vector B.
+    InputMatrix,
+    /// The output vector C.
+    OutputMatrix,
+    /// The feedthrough D.
+    Feedthrough,
+    /// The input and output vectors B, C.
+    InputOutputMatrices,
+    /// A similarity transform T.
+    Similarity,
+    /// A state-space realisation.
+    StateSpace,
+    /// The name of a realisation.
+    Realization,
+    /// The paper's plant gain α.
+    Alpha,
+    /// The paper's unstable pole a.
+    PoleA,
+    /// A damping ratio ζ.
+    Zeta,
+    /// A natural frequency ω_n.
+    Wn,
+    /// The paper's real part b of the complex pole pair.
+    B,
+    /// The paper's imaginary part b_i of the complex pole pair.
+    BImag,
+    /// The paper's delay τ.
+    Tau,
+    /// The delay-free matrix A0 of a delay equation.
+    DelayFreeMatrix,
+    /// A delayed matrix A_j of a delay equation.
+    DelayedMatrix,
+    /// A delay τ_j of a delay equation.
+    DelayedTau,
+    /// The plant.
+    Plant,
+    /// A controller C(s).
+    Controller,
+    /// The proportional gain kp.
+    Kp,
+    /// The integral gain ki.
+    Ki,
+    /// The derivative gain kd.
+    Kd,
+    /// The derivative filter N.
+    FilterN,
+    /// Actuator limits [u_min, u_max].
+    Limits,
+    /// The ultimate gain K_u.
+    UltimateGain,
+    /// The ultimate period P_u.
+    UltimatePeriod,
+    /// A state feedback row F.
+    StateFeedback,
+    /// The reference gain.
+    ReferenceGain,
+    /// The predictor's model delay.
+    ModelDelay,
+    /// The horizontal range of a PID plane.
+    PidRangeX,
+    /// The vertical range of a PID plane.
+    PidRangeY,
+    /// The number of Bode frequencies.
+    BodePoints,
+    /// A frequency range ω_min < ω_max.
+    FrequencyRange,
+    /// The number of Nyquist frequencies.
+    NyquistPoints,
+    /// The gain range of a root locus.
+    LocusGainRange,
+    /// The number of gains of a root locus.
+    LocusPoints,
+    /// The roots tracked along a root locus.
+    LocusCount,
+    /// A root locus.
+    Locus,
+    /// The number of rightmost roots.
+    RootsCount,
+    /// The number of contour nodes of the root finder.
+    RootsNodes,
+    /// A chart's gain range.
+    ChartGainRange,
+    /// A chart's delay range.
+    ChartDelayRange,
+    /// A chart's resolution.
+    ChartResolution,
+    /// A chart's grid size.
+    ChartGrid,
+    /// A chart's frequency.
+    ChartFrequency,
+    /// A chart's window.
+    ChartWindow,
+    /// A gain scan.
+    GainScan,
+    /// The ratio ω_n/a of the stability region.
+    RegionWnOverA,
+    /// A point of the stability region.
+    RegionP,
+    /// An angle θ of the stability region.
+    RegionTheta,
+    /// The rows of a stability-region grid.
+    RegionRows,
+    /// The (ζ, ω_n/a) grid of a stability region.
+    RegionGrid,
+    /// The basin search's relative tolerance.
+    BasinRelTol,
+    /// The basin search's starting amplitude.
+    BasinStart,
+    /// The basin search's horizon.
+    BasinTEnd,
+    /// The number of crossing-curve points.
+    CrossingPoints,
+    /// A swept parameter NAME=RANGE.
+    SweepParameter,
+    /// The range of a robustness factor.
+    FactorRange,
+    /// The largest delay of a robustness scan.
+    TauMax,
+    /// The number of samples.
+    Samples,
+    /// The spread of a sample.
+    Spread,
+    /// The number of threads.
+    Threads,
+    /// A partial result (shard).
+    Partial,
+    /// The loop a tuning is done around.
+    TuneAround,
+    /// A sensitivity bound Ms.
+    Ms,
+    /// A tuning objective.
+    Objective,
+    /// An operating point.
+    SteadyState,
+    /// The reactor temperature T.
+    CstrTemperature,
+    /// The overall conductance UA.
+    CstrConductance,
+    /// A CSTR state.
+    CstrState,
+    /// A plot's output file.
+    PlotFile,
+    /// A plot's size.
+    PlotSize,
+    /// The cells of a raster.
+    RasterCells,
+    /// The ranges of a raster.
+    RasterRange,
+    /// A fixed axis range.
+    AxisRange,
+    /// The horizontal axis range.
+    XRange,
+    /// The vertical axis range.
+    YRange,
+    /// A figure's output file.
+    FigureFile,
+    /// The state a report draws.
+    ReportState,
+    /// A contour level.
+    Level,
+    /// The members of a family.
+    Members,
+    /// The panels of a figure.
+    Panels,
+    /// The runs of a figure.
+    Runs,
+    /// A list of gains.
+    Gains,
+    /// The plant's initial output.
+    InitialOutput,
+    /// The value of an input.
+    InputValue,
+    /// The output step of a solver.
+    OutputStep,
+    /// An absolute tolerance.
+    Atol,
+    /// A relative tolerance.
+    Rtol,
+    /// The number of states.
+    Dimension,
+    /// The initial history.
+    History,
+    /// The step limit of a solver.
+    MaxSteps,
+    /// An output buffer.
+    OutputBuffer,
+    /// A range of components.
+    ComponentRange,
+    /// An evaluation time.
+    EvalTime,
+    /// A start time.
+    StartTime,
+    /// An end time.
+    EndTime,
+    /// An initial step size.
+    InitialStep,
+    /// A largest step size.
+    MaxStep,
+    /// A delay of a delay system.
+    SystemDelay,
+    /// The delayed components of a delay system.
+    DelayedComponents,
+    /// A discontinuity time.
+    Discontinuities,
+    /// A scenario file.
+    ScenarioFile,
+    /// A KEY=VALUE override of a scenario.
+    Override,
+    /// An input's amplitude.
+    Amplitude,
+    /// An input's frequency.
+    FrequencyRad,
+    /// An input's phase.
+    PhaseRad,
+    /// An input's slope.
+    Slope,
+}
+
+impl Param {
+    /// Every parameter, for front ends checking that their map covers them.
+    pub const ALL: &[Param] = &[
+        Param::Bracket,
+        Param::Polynomial,
+        Param::Numerator,
+        Param::Denominator,
+        Param::NumCoefficients,
+        Param::DenCoefficients,
+        Param::Delay,
+        Param::Gain,
+        Param::ZpkGain,
+        Param::Zeros,
+        Param::Poles,
+        Param::StateMatrix,
+        Param::InputMatrix,
+        Param::OutputMatrix,
+        Param::Feedthrough,
+        Param::InputOutputMatrices,
+        Param::Similarity,
+        Param::StateSpace,
+        Param::Realization,
+        Param::Alpha,
+        Param::PoleA,
+        Param::Zeta,
+        Param::Wn,
+        Param::B,
+        Param::BImag,
+        Param::Tau,
+        Param::DelayFreeMatrix,
+        Param::DelayedMatrix,
+        Param::DelayedTau,
+        Param::Plant,
+        Param::Controller,
+        Param::Kp,
+        Param::Ki,
+        Param::Kd,
+        Param::FilterN,
+        Param::Limits,
+        Param::UltimateGain,
+        Param::UltimatePeriod,
+        Param::StateFeedback,
+        Param::ReferenceGain,
+        Param::ModelDelay,
+        Param::PidRangeX,
+        Param::PidRangeY,
+        Param::BodePoints,
+        Param::FrequencyRange,
+        Param::NyquistPoints,
+        Param::LocusGainRange,
+        Param::LocusPoints,
+        Param::LocusCount,
+        Param::Locus,
+        Param::RootsCount,
+        Param::RootsNodes,
+        Param::ChartGainRange,
+        Param::ChartDelayRange,
+        Param::ChartResolution,
+        Param::ChartGrid,
+        Param::ChartFrequency,
+        Param::ChartWindow,
+        Param::GainScan,
+        Param::RegionWnOverA,
+        Param::RegionP,
+        Param::RegionTheta,
+        Param::RegionRows,
+        Param::RegionGrid,
+        Param::BasinRelTol,
+        Param::BasinStart,
+        Param::BasinTEnd,
+        Param::CrossingPoints,
+        Param::SweepParameter,
+        Param::FactorRange,
+        Param::TauMax,
+        Param::Samples,
+        Param::Spread,
+        Param::Threads,
+        Param::Partial,
+        Param::TuneAround,
+        Param::Ms,
+        Param::Objective,
+        Param::SteadyState,
+        Param::CstrTemperature,
+        Param::CstrConductance,
+        Param::CstrState,
+        Param::PlotFile,
+        Param::PlotSize,
+        Param::RasterCells,
+        Param::RasterRange,
+        Param::AxisRange,
+        Param::XRange,
+        Param::YRange,
+        Param::FigureFile,
+        Param::ReportState,
+        Param::Level,
+        Param::Members,
+        Param::Panels,
+        Param::Runs,
+        Param::Gains,
+        Param::InitialOutput,
+        Param::InputValue,
+        Param::OutputStep,
+        Param::Atol,
+        Param::Rtol,
+        Param::Dimension,
+        Param::History,
+        Param::MaxSteps,
+        Param::OutputBuffer,
+        Param::ComponentRange,
+        Param::EvalTime,
+        Param::StartTime,
+        Param::EndTime,
+        Param::InitialStep,
+        Param::MaxStep,
+        Param::SystemDelay,
+        Param::DelayedComponents,
+        Param::Discontinuities,
+        Param::ScenarioFile,
+        Param::Override,
+        Param::Amplitude,
+        Param::FrequencyRad,
+        Param::PhaseRad,
+        Param::Slope,
+    ];
+
+    /// The library's neutral name, used in [`Error`]'s messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::Bracket => "bracket",
+            Param::Polynomial => "polynomial",
+            Param::Numerator => "numerator",
+            Param::Denominator => "denominator",
+            Param::NumCoefficients => "num",
+            Param::DenCoefficients => "den",
+            Param::Delay => "delay",
+            Param::Gain => "gain",
+            Param::ZpkGain => "zpk gain",
+            Param::Zeros => "zeros",
+            Param::Poles => "poles",
+            Param::StateMatrix => "A",
+            Param::InputMatrix => "B",
+            Param::OutputMatrix => "C",
+            Param::Feedthrough => "D",
+            Param::InputOutputMatrices => "B/C",
+            Param::Similarity => "T",
+            Param::StateSpace => "state space",
+            Param::Realization => "realization",
+            Param::Alpha => "alpha",
+            Param::PoleA => "a",
+            Param::Zeta => "zeta",
+            Param::Wn => "wn",
+            Param::B => "b",
+            Param::BImag => "b_i",
+            Param::Tau => "tau",
+            Param::DelayFreeMatrix => "A0",
+            Param::DelayedMatrix => "A_j",
+            Param::DelayedTau => "tau_j",
+            Param::Plant => "plant",
+            Param::Controller => "controller",
+            Param::Kp => "kp",
+            Param::Ki => "ki",
+            Param::Kd => "kd",
+            Param::FilterN => "N",
+            Param::Limits => "limits",
+            Param::UltimateGain => "K_u",
+            Param::UltimatePeriod => "P_u",
+            Param::StateFeedback => "F",
+            Param::ReferenceGain => "reference_gain",
+            Param::ModelDelay => "model_delay",
+            Param::PidRangeX => "range x",
+            Param::PidRangeY => "range y",
+            Param::BodePoints => "bode points",
+            Param::FrequencyRange => "frequency range",
+            Param::NyquistPoints => "nyquist points",
+            Param::LocusGainRange => "locus gain range",
+            Param::LocusPoints => "locus points",
+            Param::LocusCount => "locus roots",
+            Param::Locus => "locus",
+            Param::RootsCount => "count",
+            Param::RootsNodes => "nodes",
+            Param::ChartGainRange => "k_range",
+            Param::ChartDelayRange => "tau_range",
+            Param::ChartResolution => "resolution",
+            Param::ChartGrid => "nx/ny",
+            Param::ChartFrequency => "omega",
+            Param::ChartWindow => "window",
+            Param::GainScan => "scan",
+            Param::RegionWnOverA => "wn_over_a",
+            Param::RegionP => "p",
+            Param::RegionTheta => "theta",
+            Param::RegionRows => "rows",
+            Param::RegionGrid => "zeta × wn_over_a",
+            Param::BasinRelTol => "rel_tol",
+            Param::BasinStart => "start",
+            Param::BasinTEnd => "basin t_end",
+            Param::CrossingPoints => "points",
+            Param::SweepParameter => "parameter",
+            Param::FactorRange => "factor_range",
+            Param::TauMax => "tau_max",
+            Param::Samples => "samples",
+            Param::Spread => "spread",
+            Param::Threads => "threads",
+            Param::Partial => "partial",
+            Param::TuneAround => "around",
+            Param::Ms => "ms",
+            Param::Objective => "objective",
+            Param::SteadyState => "steady_state",
+            Param::CstrTemperature => "T",
+            Param::CstrConductance => "UA",
+            Param::CstrState => "state",
+            Param::PlotFile => "out",
+            Param::PlotSize => "size",
+            Param::RasterCells => "raster cells",
+            Param::RasterRange => "raster range",
+            Param::AxisRange => "axis range",
+            Param::XRange => "x_range",
+            Param::YRange => "y_range",
+            Param::FigureFile => "figure file",
+            Param::ReportState => "report state",
+            Param::Level => "level",
+            Param::Members => "members",
+            Param::Panels => "panels",
+            Param::Runs => "runs",
+            Param::Gains => "gains",
+            Param::InitialOutput => "initial_output",
+            Param::InputValue => "input value",
+            Param::OutputStep => "output_step",
+            Param::Atol => "atol",
+            Param::Rtol => "rtol",
+            Param::Dimension => "dim",
+            Param::History => "history",
+            Param::MaxSteps => "max_steps",
+            Param::OutputBuffer => "out buffer",
+            Param::ComponentRange => "range",
+            Param::EvalTime => "s",
+            Param::StartTime => "t0",
+            Param::EndTime => "t_end",
+            Param::InitialStep => "h_init",
+            Param::MaxStep => "h_max",
+            Param::SystemDelay => "delays",
+            Param::DelayedComponents => "delayed_components",
+            Param::Discontinuities => "discontinuities",
+            Param::ScenarioFile => "scenario file",
+            Param::Override => "override",
+            Param::Amplitude => "amplitude",
+            Param::FrequencyRad => "frequency_rad",
+            Param::PhaseRad => "phase_rad",
+            Param::Slope => "slope",
+        }
+    }
+}
+
+impl std::fmt::Display for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// `Result` with the crate's [`enum@Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// The [`Param`] of a PID gain named `kp`, `ki` or `kd`.
+pub(crate) fn pid_param(name: &str) -> Param {
+    match name {
+        "ki" => Param::Ki,
+        "kd" => Param::Kd,
+        _ => Param::Kp,
+    }
+}
+
 /// Checks that `x` is finite, naming it in the error.
-pub(crate) fn finite(name: &str, x: f64) -> Result<f64> {
+pub(crate) fn finite(name: Param, x: f64) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {
@@ -358,6 +927,6 @@ mod tests {
             at: Some(num_complex::Complex64::new(0.0, 1.0)),
         };
         assert!(!s.is_input_error() && s.to_string().ends_with("at s = 0+1i"));
-        assert!(Error::invalid("k", "bad").is_input_error());
+        assert!(Error::invalid(Param::Gain, "bad").is_input_error());
     }
 }

@@ -9,6 +9,7 @@
 //! is the edge of the region of attraction along that direction *as seen within the
 //! horizon*: a longer horizon can only lower it.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::{Input, Loop, Signal};
 use crate::sim::run::LoopRun;
@@ -100,13 +101,13 @@ pub fn converged(run: &LoopRun) -> bool {
 /// ```
 pub fn basin_limit(base: &Loop, signal: Signal, opts: &BasinOptions) -> Result<BasinLimit> {
     if !(opts.start.is_finite() && opts.start != 0.0) {
-        return Err(Error::invalid("start", "must be finite and nonzero"));
+        return Err(Error::invalid(Param::BasinStart, "must be finite and nonzero"));
     }
     if !(opts.t_end.is_finite() && opts.t_end > 0.0) {
-        return Err(Error::invalid("t_end", "must be finite and > 0"));
+        return Err(Error::invalid(Param::BasinTEnd, "must be finite and > 0"));
     }
     if !(opts.rel_tol > 0.0 && opts.rel_tol < 1.0) {
-        return Err(Error::invalid("rel_tol", "must be in (0, 1)"));
+        return Err(Error::invalid(Param::BasinRelTol, "must be in (0, 1)"));
     }
     let mut runs = 0;
     let mut try_size = |v: f64| -> Result<(bool, LoopRun)> {
@@ -117,7 +118,7 @@ pub fn basin_limit(base: &Loop, signal: Signal, opts: &BasinOptions) -> Result<B
     let (ok, run) = try_size(opts.start)?;
     if !ok {
         return Err(Error::invalid(
-            "start",
+            Param::BasinStart,
             format!(
                 "the loop does not converge even for a step of {}",
                 opts.start

@@ -17,6 +17,7 @@
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10–12 (loop
 //!   transfer, margins of `L = CG`).
 
+use crate::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -102,13 +103,13 @@ impl Feedback {
         }
         let (num, den) = self.transfer();
         if num.is_zero() {
-            return Err(Error::invalid("controller", "C(s) is identically zero"));
+            return Err(Error::invalid(Param::Controller, "C(s) is identically zero"));
         }
         let lt = match plant.series(&num, &den) {
             Ok(p) => p,
             Err(Error::NotStrictlyProper { .. }) => {
                 return Err(Error::invalid(
-                    "controller",
+                    Param::Controller,
                     format!(
                         "the loop C(s)·G(s) is not strictly proper (C has {} more zero(s) than \
                          poles, G a relative degree of {}): its closed loop would be a neutral \

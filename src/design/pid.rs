@@ -29,6 +29,7 @@
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §3.5 (derivative filter,
 //!   derivative on the measurement), §3.5 / §6 (anti-windup, conditional integration).
 
+use crate::Param;
 use crate::error::{DesignError, Error, Result, finite};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
@@ -139,19 +140,19 @@ impl Pid {
     }
 
     fn validated(self) -> Result<Pid> {
-        finite("kp", self.kp)?;
-        finite("ki", self.ki)?;
-        finite("kd", self.kd)?;
+        finite(Param::Kp, self.kp)?;
+        finite(Param::Ki, self.ki)?;
+        finite(Param::Kd, self.kd)?;
         if let Some(n) = self.filter_n {
             if !(n.is_finite() && n > 0.0) {
                 return Err(Error::invalid(
-                    "N",
+                    Param::FilterN,
                     format!("derivative filter N must be > 0, got {n}"),
                 ));
             }
             if self.kd != 0.0 && self.kp <= 0.0 {
                 return Err(Error::invalid(
-                    "kp",
+                    Param::Kp,
                     "the filter T_f = kd/(kp·N) needs kp > 0",
                 ));
             }
@@ -160,7 +161,7 @@ impl Pid {
             && !(lo.is_finite() && hi.is_finite() && lo < hi)
         {
             return Err(Error::invalid(
-                "limits",
+                Param::Limits,
                 format!("need u_min < u_max, got [{lo}, {hi}]"),
             ));
         }
@@ -239,7 +240,7 @@ impl Pid {
     /// assert_eq!((p.kp, p.ki, p.kd), (6.0, 6.0, 1.5));
     /// ```
     pub fn ziegler_nichols(kind: ZnKind, ku: f64, pu: f64) -> Result<Pid> {
-        for (name, x) in [("K_u", ku), ("P_u", pu)] {
+        for (name, x) in [(Param::UltimateGain, ku), (Param::UltimatePeriod, pu)] {
             if !(x.is_finite() && x > 0.0) {
                 return Err(Error::invalid(
                     name,
@@ -296,7 +297,7 @@ pub fn phase_crossings(plant: &Plant, k_max: Option<f64>) -> Result<Vec<Ultimate
     for z in poles.iter().chain(&zeros) {
         if z.re.abs() <= 1e-12 * scale {
             return Err(Error::invalid(
-                "plant",
+                Param::Plant,
                 "a pole or zero on the imaginary axis: phase undefined",
             ));
         }

@@ -21,6 +21,7 @@
 //! - P. Van Dooren, M. Verhaegen, "On the use of unitary state-space transformations",
 //!   *Contemporary Mathematics* 47 (1985) (controller-Hessenberg form).
 
+use crate::Param;
 use crate::error::{DesignError, Error, Result, Uncontrollability};
 use crate::lti::ss::{StateSpace, solve};
 use crate::num::Complex64Json;
@@ -186,7 +187,7 @@ pub fn reference_gain(ss: &StateSpace, f: &[f64]) -> Result<f64> {
     let n = ss.order();
     if f.len() != n {
         return Err(Error::invalid(
-            "F",
+            Param::StateFeedback,
             format!("length {} does not match order {n}", f.len()),
         ));
     }

@@ -46,6 +46,7 @@
 //! - D. Breda, S. Maset, R. Vermiglio, *Stability of Linear Delay Differential Equations*,
 //!   Springer, 2015 (spectra of delay equations, used through [`crate::stability::roots`]).
 
+use crate::Param;
 use crate::design::pid::Pid;
 use crate::design::place::{PlacementMethod, closed_loop_matrix, place, reference_gain};
 use crate::error::{Error, Result, finite};
@@ -77,7 +78,7 @@ impl FromStr for ReferenceScaling {
             "none" => Ok(ReferenceScaling::None),
             "unity-dc" => Ok(ReferenceScaling::UnityDc),
             o => Err(Error::invalid(
-                "reference_gain",
+                Param::ReferenceGain,
                 format!("`{o}`: expected none|unity-dc"),
             )),
         }
@@ -139,18 +140,18 @@ impl PredictorController {
         model_delay: f64,
         reference_gain: f64,
     ) -> Result<PredictorController> {
-        finite("k", k)?;
-        finite("reference_gain", reference_gain)?;
-        let model_delay = finite("model_delay", model_delay)?;
+        finite(Param::Gain, k)?;
+        finite(Param::ReferenceGain, reference_gain)?;
+        let model_delay = finite(Param::ModelDelay, model_delay)?;
         if model_delay < 0.0 {
             return Err(Error::invalid(
-                "model_delay",
+                Param::ModelDelay,
                 format!("must be ≥ 0, got {model_delay}"),
             ));
         }
         if f.len() != ss.order() || f.iter().any(|x| !x.is_finite()) {
             return Err(Error::invalid(
-                "F",
+                Param::StateFeedback,
                 format!("needs {} finite entries", ss.order()),
             ));
         }
@@ -201,10 +202,10 @@ impl PredictorController {
     /// # Errors
     /// Negative or non-finite `τ̂`.
     pub fn with_model_delay(mut self, tau_hat: f64) -> Result<PredictorController> {
-        let t = finite("model_delay", tau_hat)?;
+        let t = finite(Param::ModelDelay, tau_hat)?;
         if t < 0.0 {
             return Err(Error::invalid(
-                "model_delay",
+                Param::ModelDelay,
                 format!("must be ≥ 0, got {t}"),
             ));
         }
@@ -421,7 +422,7 @@ fn opts(count: usize) -> RootsOptions {
 fn check_delay(tau: f64) -> Result<()> {
     if !(tau.is_finite() && tau >= 0.0) {
         return Err(Error::invalid(
-            "delay",
+            Param::Delay,
             format!("must be finite and ≥ 0, got {tau}"),
         ));
     }

@@ -17,6 +17,7 @@
 //!   plots, the phase of a time delay).
 //! - H. W. Bode, *Network Analysis and Feedback Amplifier Design*, Van Nostrand, 1945.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use num_complex::Complex64;
@@ -142,19 +143,19 @@ pub fn default_band(plant: &Plant) -> Result<(f64, f64)> {
 pub fn bode(plant: &Plant, k: f64, w_min: f64, w_max: f64, n: usize) -> Result<Bode> {
     if !k.is_finite() || k == 0.0 {
         return Err(Error::invalid(
-            "--gain",
+            Param::Gain,
             format!("must be a finite nonzero number, got {k}"),
         ));
     }
     if !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
         return Err(Error::invalid(
-            "--w-min/--w-max",
+            Param::FrequencyRange,
             format!("need 0 < w-min < w-max, got {w_min}, {w_max}"),
         ));
     }
     if !(2..=MAX_BODE_POINTS).contains(&n) {
         return Err(Error::invalid(
-            "--points",
+            Param::BodePoints,
             format!("need 2 to {MAX_BODE_POINTS} points, got {n}"),
         ));
     }

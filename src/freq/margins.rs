@@ -27,6 +27,7 @@
 //!   §2.2 (delay margin of single-delay systems).
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10.3.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::freq::sensitivity::{DiskMargin, Peak, disk_margin, sensitivity_peaks};
 use crate::lti::Plant;
@@ -208,7 +209,7 @@ pub fn gain_crossovers(plant: &Plant, k: f64) -> Result<Vec<f64>> {
 /// ```
 pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
     if !k.is_finite() {
-        return Err(Error::invalid("k", format!("gain must be finite, got {k}")));
+        return Err(Error::invalid(Param::Gain, format!("gain must be finite, got {k}")));
     }
     plant.check_loop_gain(k)?;
     let set = stabilizing_gains(plant)?;

@@ -1,5 +1,6 @@
 //! Nyquist data: samples of the loop `k·G(jω)e^(−jωτ)` on a logarithmic frequency grid.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use num_complex::Complex64;
@@ -25,17 +26,17 @@ pub fn nyquist_points(
     n: usize,
 ) -> Result<Vec<(f64, Complex64)>> {
     if !k.is_finite() {
-        return Err(Error::invalid("k", format!("must be finite, got {k}")));
+        return Err(Error::invalid(Param::Gain, format!("must be finite, got {k}")));
     }
     if !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
         return Err(Error::invalid(
-            "w_min/w_max",
+            Param::FrequencyRange,
             format!("need 0 < w_min < w_max, got {w_min}, {w_max}"),
         ));
     }
     if n < 2 {
         return Err(Error::invalid(
-            "n",
+            Param::NyquistPoints,
             format!("need at least 2 points, got {n}"),
         ));
     }

@@ -40,6 +40,7 @@
 //! - S. A. Piyavskii, "An algorithm for finding the absolute extremum of a function", *USSR
 //!   Comput. Math. Math. Phys.* 12(4), 57–67, 1972 (Lipschitz branch and bound).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
@@ -611,7 +612,7 @@ pub fn ms_at_most(plant: &Plant, k: f64, bound: f64) -> Result<Option<bool>> {
 fn check_k(k: f64) -> Result<()> {
     if !k.is_finite() {
         return Err(Error::invalid(
-            "--gain",
+            Param::Gain,
             format!("must be a finite number, got {k}"),
         ));
     }

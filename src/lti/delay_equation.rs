@@ -9,6 +9,7 @@
 //! - E. E. Osborne, "On pre-conditioning of matrices", *J. ACM* 7(4), 338–345, 1960 (the
 //!   balancing used by the modulus bound).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use faer::Mat;
@@ -44,26 +45,26 @@ impl DelayEquation {
         let d = a0.nrows();
         if d == 0 || a0.ncols() != d {
             return Err(Error::invalid(
-                "A0",
+                Param::DelayFreeMatrix,
                 format!("must be square and non-empty, got {}×{}", d, a0.ncols()),
             ));
         }
-        check_finite("A0", &a0)?;
+        check_finite(Param::DelayFreeMatrix, "A0", &a0)?;
         let mut a0 = a0;
         let mut kept = Vec::new();
         for (j, (tau, a)) in delayed.into_iter().enumerate() {
             let name = format!("A{}", j + 1);
             if a.nrows() != d || a.ncols() != d {
                 return Err(Error::invalid(
-                    name,
-                    format!("must be {d}×{d}, got {}×{}", a.nrows(), a.ncols()),
+                    Param::DelayedMatrix,
+                    format!("{name} must be {d}×{d}, got {}×{}", a.nrows(), a.ncols()),
                 ));
             }
-            check_finite(&name, &a)?;
+            check_finite(Param::DelayedMatrix, &name, &a)?;
             if !tau.is_finite() || tau < 0.0 {
                 return Err(Error::invalid(
-                    format!("tau{}", j + 1),
-                    format!("delay must be finite and ≥ 0, got {tau}"),
+                    Param::DelayedTau,
+                    format!("delay tau{} must be finite and ≥ 0, got {tau}", j + 1),
                 ));
             }
             if tau == 0.0 {
@@ -85,11 +86,11 @@ impl DelayEquation {
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite gain or a plant without dynamics.
     pub fn static_feedback(plant: &Plant, k: f64) -> Result<Self> {
-        let k = crate::error::finite("k", k)?;
+        let k = crate::error::finite(Param::Gain, k)?;
         let n = plant.order();
         if n == 0 {
             return Err(Error::invalid(
-                "plant",
+                Param::Plant,
                 "has no dynamics (constant denominator)",
             ));
         }
@@ -202,13 +203,13 @@ fn max_abs(a: &Mat<f64>) -> f64 {
     m
 }
 
-fn check_finite(name: &str, a: &Mat<f64>) -> Result<()> {
+fn check_finite(param: Param, name: &str, a: &Mat<f64>) -> Result<()> {
     for j in 0..a.ncols() {
         for i in 0..a.nrows() {
             if !a[(i, j)].is_finite() {
                 return Err(Error::invalid(
-                    name,
-                    format!("entry ({i}, {j}) is not finite"),
+                    param,
+                    format!("{name}: entry ({i}, {j}) is not finite"),
                 ));
             }
         }

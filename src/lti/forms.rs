@@ -19,6 +19,7 @@
 //!   realisation, hidden modes).
 //! - The MathWorks, *Control System Toolbox*: `tf`, `zpk`, `ss` (the conventions followed).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::StateSpace;
@@ -44,18 +45,18 @@ impl Plant {
     /// ```
     pub fn from_coeffs(num: &[f64], den: &[f64], delay: f64) -> Result<Plant> {
         if den.is_empty() {
-            return Err(Error::invalid("den", "needs at least one coefficient"));
+            return Err(Error::invalid(Param::DenCoefficients, "needs at least one coefficient"));
         }
         for (name, v) in [("num", num), ("den", den)] {
             if let Some(i) = v.iter().position(|c| !c.is_finite()) {
-                return Err(Error::invalid(
+                return Err(Error::invalid_input(
                     name,
                     format!("coefficient {} is not a finite number", i + 1),
                 ));
             }
         }
         if den.iter().all(|&c| c == 0.0) {
-            return Err(Error::invalid("den", "must not be zero"));
+            return Err(Error::invalid(Param::DenCoefficients, "must not be zero"));
         }
         Plant::new(
             Poly::from_descending(num),
@@ -90,7 +91,7 @@ impl Plant {
     ) -> Result<Plant> {
         if !gain.is_finite() || gain == 0.0 {
             return Err(Error::invalid(
-                "gain",
+                Param::ZpkGain,
                 format!("must be a finite nonzero number, got {gain}"),
             ));
         }
@@ -128,11 +129,11 @@ impl Plant {
     ) -> Result<Plant> {
         let n = a.len();
         if n == 0 {
-            return Err(Error::invalid("A", "must have at least one row"));
+            return Err(Error::invalid(Param::StateMatrix, "must have at least one row"));
         }
         if let Some((i, r)) = a.iter().enumerate().find(|(_, r)| r.len() != n) {
             return Err(Error::invalid(
-                "A",
+                Param::StateMatrix,
                 format!(
                     "must be square: {n} rows but row {} has {} entries",
                     i + 1,
@@ -142,18 +143,18 @@ impl Plant {
         }
         if b.len() != n {
             return Err(Error::invalid(
-                "B",
+                Param::InputMatrix,
                 format!("has {} entries, A is {n}×{n}", b.len()),
             ));
         }
         if c.len() != n {
             return Err(Error::invalid(
-                "C",
+                Param::OutputMatrix,
                 format!("has {} entries, A is {n}×{n}", c.len()),
             ));
         }
         if !d.is_finite() {
-            return Err(Error::invalid("D", format!("must be finite, got {d}")));
+            return Err(Error::invalid(Param::Feedthrough, format!("must be finite, got {d}")));
         }
         if d != 0.0 {
             return Err(Error::NotStrictlyProper {
@@ -170,7 +171,7 @@ impl Plant {
 /// The values with every complex one paired to its conjugate (made exact); errors name `what`.
 fn conjugate_closed(what: &str, v: &[Complex64]) -> Result<Vec<Complex64>> {
     if v.iter().any(|c| !(c.re.is_finite() && c.im.is_finite())) {
-        return Err(Error::invalid(what, "values must be finite"));
+        return Err(Error::invalid_input(what, "values must be finite"));
     }
     let mut out = Vec::with_capacity(v.len());
     let mut used = vec![false; v.len()];
@@ -196,7 +197,7 @@ fn conjugate_closed(what: &str, v: &[Complex64]) -> Result<Vec<Complex64>> {
                 out.push(Complex64::new(re, -im));
             }
             None => {
-                return Err(Error::invalid(
+                return Err(Error::invalid_input(
                     what,
                     format!(
                         "{} has no conjugate {}: complex values must come in conjugate pairs",
@@ -242,7 +243,7 @@ pub fn parse_real_list(name: &str, text: &str) -> Result<Vec<f64>> {
                 .ok()
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| {
-                    Error::invalid(
+                    Error::invalid_input(
                         name,
                         format!("entry {} ({t:?}) is not a finite number", i + 1),
                     )
@@ -258,7 +259,7 @@ pub fn parse_real_list(name: &str, text: &str) -> Result<Vec<f64>> {
 pub fn parse_complex(name: &str, text: &str) -> Result<Complex64> {
     let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
     let bad = || {
-        Error::invalid(
+        Error::invalid_input(
             name,
             format!("{text:?} is not a number or RE±IMj (e.g. -1+2j)"),
         )
@@ -312,7 +313,7 @@ pub fn parse_complex_list(name: &str, text: &str) -> Result<Vec<Complex64>> {
         .enumerate()
         .map(|(i, item)| {
             parse_complex(name, item).map_err(|_| {
-                Error::invalid(
+                Error::invalid_input(
                     name,
                     format!(
                         "entry {} ({:?}) is not a number or RE±IMj (e.g. -1+2j)",
@@ -349,7 +350,7 @@ pub fn parse_vector(name: &str, text: &str) -> Result<Vec<f64>> {
     if m.iter().all(|r| r.len() == 1) {
         return Ok(m.into_iter().map(|r| r[0]).collect());
     }
-    Err(Error::invalid(
+    Err(Error::invalid_input(
         name,
         "must be a vector: one row (a, b, c) or one column (a; b; c)",
     ))
@@ -363,7 +364,7 @@ pub fn parse_vector(name: &str, text: &str) -> Result<Vec<f64>> {
 pub fn parse_zpk(name: &str, text: &str) -> Result<(Vec<Complex64>, Vec<Complex64>, f64)> {
     let parts: Vec<&str> = text.split(';').collect();
     if parts.len() != 3 {
-        return Err(Error::invalid(
+        return Err(Error::invalid_input(
             name,
             format!(
                 "expected \"ZEROS;POLES;GAIN\" (three fields separated by ';'), got {} field(s)",
@@ -378,7 +379,7 @@ pub fn parse_zpk(name: &str, text: &str) -> Result<(Vec<Complex64>, Vec<Complex6
         .parse::<f64>()
         .ok()
         .filter(|x| x.is_finite())
-        .ok_or_else(|| Error::invalid(format!("{name} gain"), format!("{g:?} is not a number")))?;
+        .ok_or_else(|| Error::invalid_input(format!("{name} gain"), format!("{g:?} is not a number")))?;
     Ok((zeros, poles, gain))
 }
 

@@ -1,5 +1,6 @@
 //! The plant `G(s)·e^(−τs)`, eq. (1) of the paper.
 
+use crate::Param;
 use crate::error::{Error, Result, finite};
 use crate::poly::Poly;
 use crate::poly::factored::{Factored, RootGroup, root_condition};
@@ -127,17 +128,17 @@ impl Plant {
     /// assert_eq!(p.den().coeffs(), &[-1.0, 1.0]);
     /// ```
     pub fn new(num: Poly, den: Poly, delay: f64) -> Result<Plant> {
-        for (name, p) in [("numerator", &num), ("denominator", &den)] {
+        for (name, p) in [(Param::Numerator, &num), (Param::Denominator, &den)] {
             if p.coeffs().iter().any(|c| !c.is_finite()) {
                 return Err(Error::invalid(name, "coefficients must be finite numbers"));
             }
         }
         if den.is_zero() {
-            return Err(Error::invalid("denominator", "must not be zero"));
+            return Err(Error::invalid(Param::Denominator, "must not be zero"));
         }
-        let delay = finite("delay", delay)?;
+        let delay = finite(Param::Delay, delay)?;
         if delay < 0.0 {
-            return Err(Error::invalid("delay", format!("must be ≥ 0, got {delay}")));
+            return Err(Error::invalid(Param::Delay, format!("must be ≥ 0, got {delay}")));
         }
         if !num.is_zero() && num.degree() >= den.degree() {
             return Err(Error::NotStrictlyProper {
@@ -147,7 +148,7 @@ impl Plant {
         }
         let l = den.leading();
         let (num, den) = (num.scale(1.0 / l), den.scale(1.0 / l));
-        for (name, p) in [("numerator", &num), ("denominator", &den)] {
+        for (name, p) in [(Param::Numerator, &num), (Param::Denominator, &den)] {
             if let Some(c) = p.coeffs().iter().find(|c| c.abs() > MAX_COEFFICIENT) {
                 return Err(Error::invalid(
                     name,
@@ -161,7 +162,7 @@ impl Plant {
         let gain = num.leading().abs();
         if !num.is_zero() && gain < 1.0 / MAX_COEFFICIENT {
             return Err(Error::invalid(
-                "numerator",
+                Param::Numerator,
                 format!(
                     "gain {gain:e} (denominator made monic) is below the limit \
                      {:e}",
@@ -223,7 +224,7 @@ impl Plant {
     /// As [`Plant::new`], plus α = 0 is rejected.
     pub fn first_order(alpha: f64, a: f64, tau: f64) -> Result<Plant> {
         nonzero_gain(alpha)?;
-        let den = Poly::new(vec![-finite("a", a)?, 1.0]);
+        let den = Poly::new(vec![-finite(Param::PoleA, a)?, 1.0]);
         let f = Factored::constant(alpha).div(&Factored::from_poly(&den));
         Ok(Plant::new(Poly::constant(alpha), den, tau)?.with_factored(f))
     }
@@ -235,10 +236,10 @@ impl Plant {
     /// As [`Plant::new`], plus α = 0 or ω_n ≤ 0 is rejected.
     pub fn third_order(alpha: f64, a: f64, zeta: f64, wn: f64, tau: f64) -> Result<Plant> {
         nonzero_gain(alpha)?;
-        let (a, zeta, wn) = (finite("a", a)?, finite("zeta", zeta)?, finite("wn", wn)?);
+        let (a, zeta, wn) = (finite(Param::PoleA, a)?, finite(Param::Zeta, zeta)?, finite(Param::Wn, wn)?);
         if wn <= 0.0 {
             return Err(Error::invalid(
-                "wn",
+                Param::Wn,
                 format!("natural frequency must be > 0, got {wn}"),
             ));
         }
@@ -256,10 +257,10 @@ impl Plant {
     /// # Errors
     /// As [`Plant::third_order`].
     pub fn pole_form(alpha: f64, a: f64, b: f64, bi: f64, tau: f64) -> Result<Plant> {
-        let (b, bi) = (finite("b", b)?, finite("b_i", bi)?);
+        let (b, bi) = (finite(Param::B, b)?, finite(Param::BImag, bi)?);
         let wn = (b * b + bi * bi).sqrt();
         if wn == 0.0 {
-            return Err(Error::invalid("b", "b and b_i must not both be zero"));
+            return Err(Error::invalid(Param::B, "b and b_i must not both be zero"));
         }
         Plant::third_order(alpha, a, b / wn, wn, tau)
     }
@@ -483,12 +484,12 @@ impl Plant {
     /// assert!(e.contains("gain") && e.contains("1e8"), "{e}");
     /// ```
     pub fn check_loop_gain(&self, k: f64) -> Result<f64> {
-        let k = finite("gain", k)?;
+        let k = finite(Param::Gain, k)?;
         let scale = self.gain_scale()?;
         let limit = MAX_LOOP_GAIN / scale;
         if k.abs() * scale > MAX_LOOP_GAIN {
             return Err(Error::invalid(
-                "gain",
+                Param::Gain,
                 format!(
                     "|k| = {:.3e} exceeds the loop-gain limit |k|·|c_m|·ρ^(m−n) ≤ 1e8 \
                      (for this plant |k| ≤ {limit:.3e})",
@@ -520,7 +521,7 @@ impl Plant {
         let scale = self.gain_scale()?;
         if k != 0.0 && k.abs() * scale < 1.0 / MAX_LOOP_GAIN {
             return Err(Error::invalid(
-                "gain",
+                Param::Gain,
                 format!(
                     "|k| = {:.3e} is below the loop-gain limit |k|·|c_m|·ρ^(m−n) ≥ 1e-8 \
                      (for this plant |k| ≥ {:.3e}, or k = 0): the closed-loop \
@@ -615,9 +616,9 @@ fn expanded_groups(p: &Poly) -> Result<Vec<RootGroup>> {
 }
 
 fn nonzero_gain(alpha: f64) -> Result<()> {
-    let alpha = finite("alpha", alpha)?;
+    let alpha = finite(Param::Alpha, alpha)?;
     if alpha == 0.0 {
-        return Err(Error::invalid("alpha", "gain must be nonzero"));
+        return Err(Error::invalid(Param::Alpha, "gain must be nonzero"));
     }
     Ok(())
 }

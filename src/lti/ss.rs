@@ -26,6 +26,7 @@
 //! - U. J. J. Le Verrier (1840) / D. K. Faddeev: the characteristic polynomial recursion
 //!   (here the equivalent eigenvalue route `N = det(sI − A + BC) − det(sI − A)` is used).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::num::ComplexLu;
@@ -97,7 +98,7 @@ impl FromStr for Realization {
             "modal" | "jordan" => Ok(Realization::Modal),
             "tf2ss" | "matlab" | "matlab-tf2ss" => Ok(Realization::MatlabTf2ss),
             other => Err(Error::invalid(
-                "realization",
+                Param::Realization,
                 format!(
                     "unknown realisation `{other}` (expected controllable|observable|modal|tf2ss)"
                 ),
@@ -141,13 +142,13 @@ impl StateSpace {
         let n = a.nrows();
         if a.ncols() != n {
             return Err(Error::invalid(
-                "A",
+                Param::StateMatrix,
                 format!("must be square, got {}×{}", n, a.ncols()),
             ));
         }
         if b.len() != n || c.len() != n {
             return Err(Error::invalid(
-                "B/C",
+                Param::InputOutputMatrices,
                 format!(
                     "lengths {}, {} do not match the order {n}",
                     b.len(),
@@ -159,7 +160,7 @@ impl StateSpace {
             && b.iter().chain(c.iter()).all(|x| x.is_finite())
             && d.is_finite();
         if !finite {
-            return Err(Error::invalid("state space", "entries must be finite"));
+            return Err(Error::invalid(Param::StateSpace, "entries must be finite"));
         }
         Ok(StateSpace { a, b, c, d })
     }
@@ -181,7 +182,7 @@ impl StateSpace {
         let n = plant.order();
         if n == 0 {
             return Err(Error::invalid(
-                "plant",
+                Param::Plant,
                 "a static gain has no state-space realisation",
             ));
         }
@@ -218,9 +219,9 @@ impl StateSpace {
     pub fn similarity(&self, t: &Mat<f64>) -> Result<StateSpace> {
         let n = self.order();
         if t.nrows() != n || t.ncols() != n {
-            return Err(Error::invalid("T", format!("must be {n}×{n}")));
+            return Err(Error::invalid(Param::Similarity, format!("must be {n}×{n}")));
         }
-        let ti = inverse(t).ok_or_else(|| Error::invalid("T", "is singular"))?;
+        let ti = inverse(t).ok_or_else(|| Error::invalid(Param::Similarity, "is singular"))?;
         let a = &ti * &self.a * t;
         let b = mat_vec(&ti, &self.b);
         let c = (0..n)
@@ -476,7 +477,7 @@ pub fn char_poly(a: &Mat<f64>) -> Result<Poly> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(Error::invalid(
-            "A",
+            Param::StateMatrix,
             format!("{n} × {} is not square", a.ncols()),
         ));
     }
@@ -500,7 +501,7 @@ pub fn char_poly(a: &Mat<f64>) -> Result<Poly> {
         })
         .collect();
     if h.iter().any(|x| !x.is_finite()) {
-        return Err(Error::invalid("A", "has a non-finite entry"));
+        return Err(Error::invalid(Param::StateMatrix, "has a non-finite entry"));
     }
     crate::num::eig::hessenberg(&mut h, n);
     Ok(Poly::new(crate::num::eig::hessenberg_char_poly(&h, n)))

@@ -30,7 +30,7 @@ pub struct Grid {
 fn number(name: &str, piece: &str, form: &str) -> Result<f64> {
     let t = piece.trim();
     let x: f64 = t.parse().map_err(|_| {
-        Error::invalid(
+        Error::invalid_input(
             name,
             if t.is_empty() {
                 format!("an empty number (expected {form})")
@@ -42,7 +42,7 @@ fn number(name: &str, piece: &str, form: &str) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(Error::invalid(
+        Err(Error::invalid_input(
             name,
             format!("`{t}` is not a finite number (expected {form})"),
         ))
@@ -63,7 +63,7 @@ impl Grid {
         let text = text.trim();
         if text.contains(',') {
             if text.contains(':') {
-                return Err(Error::invalid(
+                return Err(Error::invalid_input(
                     name,
                     format!(
                         "`{text}`: a list takes values, not ranges (expected {})",
@@ -86,7 +86,7 @@ impl Grid {
                 let lo = number(name, lo, "LO:HI:N")?;
                 let hi = number(name, hi, "LO:HI:N")?;
                 let n: usize = n.trim().parse().map_err(|_| {
-                    Error::invalid(
+                    Error::invalid_input(
                         name,
                         format!(
                             "N = `{}` must be an integer from 1 to {MAX_GRID_NODES}",
@@ -96,7 +96,7 @@ impl Grid {
                 })?;
                 Grid::range(name, lo, hi, n)
             }
-            _ => Err(Error::invalid(
+            _ => Err(Error::invalid_input(
                 name,
                 format!("`{text}`: expected {}", Self::FORMS),
             )),
@@ -109,34 +109,34 @@ impl Grid {
     /// As [`Grid::parse`].
     pub fn range(name: &str, lo: f64, hi: f64, n: usize) -> Result<Grid> {
         if !(lo.is_finite() && hi.is_finite()) {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("range ends must be finite, got {lo}:{hi}"),
             ));
         }
         if n == 0 {
-            return Err(Error::invalid(name, "N must be ≥ 1 (N = 0 gives no node)"));
+            return Err(Error::invalid_input(name, "N must be ≥ 1 (N = 0 gives no node)"));
         }
         if n > MAX_GRID_NODES {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("N = {n} is above the limit {MAX_GRID_NODES}"),
             ));
         }
         if lo > hi {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("needs LO ≤ HI, got {lo}:{hi}:{n}"),
             ));
         }
         if n == 1 && lo != hi {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("N = 1 is one node: write {lo}:{lo}:1 or just {lo}, not {lo}:{hi}:1"),
             ));
         }
         if n > 1 && lo == hi {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("LO = HI = {lo} is one node: N must be 1, got {n}"),
             ));
@@ -151,7 +151,7 @@ impl Grid {
             })
             .collect::<Vec<f64>>();
         if nodes.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("{lo}:{hi}:{n}: the nodes are closer than double precision resolves"),
             ));
@@ -165,10 +165,10 @@ impl Grid {
     /// As [`Grid::parse`]: empty, non-finite, repeated, or more than [`MAX_GRID_NODES`] values.
     pub fn list(name: &str, mut values: Vec<f64>) -> Result<Grid> {
         if values.is_empty() {
-            return Err(Error::invalid(name, "an empty list gives no node"));
+            return Err(Error::invalid_input(name, "an empty list gives no node"));
         }
         if values.len() > MAX_GRID_NODES {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!(
                     "{} values is above the limit {MAX_GRID_NODES}",
@@ -177,11 +177,11 @@ impl Grid {
             ));
         }
         if let Some(x) = values.iter().find(|x| !x.is_finite()) {
-            return Err(Error::invalid(name, format!("{x} is not a finite number")));
+            return Err(Error::invalid_input(name, format!("{x} is not a finite number")));
         }
         values.sort_by(f64::total_cmp);
         if let Some(w) = values.windows(2).find(|w| w[0] == w[1]) {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("the value {} is listed twice", w[0]),
             ));
@@ -241,9 +241,9 @@ impl Interval {
         let text = text.trim();
         let (lo, hi) = text
             .split_once(':')
-            .ok_or_else(|| Error::invalid(name, format!("`{text}`: expected LO:HI")))?;
+            .ok_or_else(|| Error::invalid_input(name, format!("`{text}`: expected LO:HI")))?;
         if hi.contains(':') {
-            return Err(Error::invalid(name, format!("`{text}`: expected LO:HI")));
+            return Err(Error::invalid_input(name, format!("`{text}`: expected LO:HI")));
         }
         Interval::new(name, number(name, lo, "LO:HI")?, number(name, hi, "LO:HI")?)
     }
@@ -254,13 +254,13 @@ impl Interval {
     /// As [`Interval::parse`].
     pub fn new(name: &str, lo: f64, hi: f64) -> Result<Interval> {
         if !(lo.is_finite() && hi.is_finite()) {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("interval ends must be finite, got {lo}:{hi}"),
             ));
         }
         if lo >= hi {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("needs LO < HI, got {lo}:{hi}"),
             ));

@@ -4,6 +4,7 @@
 //! - M. Dowell, P. Jarratt, "A modified regula falsi method for computing the root of an
 //!   equation", *BIT* 11 (1971) 168–174 (the Illinois method).
 
+use crate::Param;
 use crate::error::{Error, Result};
 
 /// Root of `f` in a sign-changing bracket `[lo, hi]` by the Illinois variant of regula falsi
@@ -34,7 +35,7 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64)
     let (mut fa, mut fb) = (f(a), f(b));
     if !fa.is_finite() || !fb.is_finite() {
         return Err(Error::invalid(
-            "bracket",
+            Param::Bracket,
             "function is not finite at the bracket ends",
         ));
     }
@@ -46,7 +47,7 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64)
     }
     if fa.signum() == fb.signum() {
         return Err(Error::invalid(
-            "bracket",
+            Param::Bracket,
             format!("f({a}) and f({b}) have the same sign"),
         ));
     }

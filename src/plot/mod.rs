@@ -47,6 +47,7 @@ mod nyquist;
 mod response;
 mod roots;
 
+use crate::Param;
 use std::path::Path;
 
 use crate::Result;
@@ -334,13 +335,13 @@ impl Raster {
         let ok_range = |r: (f64, f64)| r.0.is_finite() && r.1.is_finite() && r.1 > r.0;
         if !ok_range(self.x_range) || !ok_range(self.y_range) {
             return Err(crate::Error::invalid(
-                "raster range",
+                Param::RasterRange,
                 "must be finite with low < high",
             ));
         }
         if self.cells.len() != self.nx * self.ny {
             return Err(crate::Error::invalid(
-                "raster cells",
+                Param::RasterCells,
                 format!(
                     "{} flags for a {} × {} grid",
                     self.cells.len(),

@@ -4,6 +4,7 @@
 //! Trailing (highest-order) zeros are trimmed, so `degree()` is exact; the zero polynomial
 //! has no coefficients.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use num_complex::Complex64;
 
@@ -171,12 +172,12 @@ impl Poly {
     pub fn roots(&self) -> Result<Vec<Complex64>> {
         if self.is_zero() {
             return Err(Error::invalid(
-                "polynomial",
+                Param::Polynomial,
                 "the zero polynomial has no well-defined roots",
             ));
         }
         if self.c.iter().any(|x| !x.is_finite()) {
-            return Err(Error::invalid("polynomial", "coefficients must be finite"));
+            return Err(Error::invalid(Param::Polynomial, "coefficients must be finite"));
         }
         // Zero roots exactly.
         let nz = self.c.iter().take_while(|&&x| x == 0.0).count();

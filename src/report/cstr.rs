@@ -1,6 +1,7 @@
 //! The CSTR against the paper: Table 2 and the printed transfer function (ERRATA 6), and the
 //! `delaystab cstr` report.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::models::cstr::*;
 use crate::num::Complex64Json;
@@ -388,7 +389,7 @@ pub fn cstr_report(p: &CstrParams, chosen: usize) -> Result<CstrReport> {
     let n = ss.steady_states.len();
     let st = ss.steady_states.get(chosen).cloned().ok_or_else(|| {
         Error::invalid(
-            "--state",
+            Param::ReportState,
             format!(
                 "there are {n} steady states (0..{}), got {chosen}",
                 n.saturating_sub(1)

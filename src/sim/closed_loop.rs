@@ -20,6 +20,7 @@
 //! everything else starts at zero. With `initial_output ≠ 0` the predictor therefore starts
 //! with a nonzero error `x̂ − x`, the situation of the paper's Fig. 5.
 
+use crate::Param;
 use crate::design::pid::{Pid, PidInputs, PidState};
 use crate::design::place::{PlacementMethod, place, reference_gain};
 use crate::error::{Error, Result};
@@ -590,14 +591,14 @@ fn dc_direction(ss: &StateSpace) -> Result<Vec<f64>> {
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| -ss.a[(i, j)]);
     let x = crate::lti::ss::solve(&m, &ss.b).ok_or_else(|| {
         Error::invalid(
-            "initial_output",
+            Param::InitialOutput,
             "the plant has a pole at s = 0: no equilibrium state",
         )
     })?;
     let g0 = dot(&ss.c, &x);
     if g0 == 0.0 {
         return Err(Error::invalid(
-            "initial_output",
+            Param::InitialOutput,
             "G(0) = 0: no equilibrium with a nonzero output",
         ));
     }

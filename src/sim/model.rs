@@ -26,6 +26,7 @@
 //! # Ok::<(), delaystab::Error>(())
 //! ```
 
+use crate::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -428,7 +429,7 @@ impl Loop {
             PlantModel::Cstr(c) => {
                 if !tau.is_finite() || tau < 0.0 {
                     return Err(Error::invalid(
-                        "delay",
+                        Param::Delay,
                         format!("must be a finite number ≥ 0, got {tau}"),
                     ));
                 }

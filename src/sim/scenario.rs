@@ -10,6 +10,7 @@
 //! the CSTR's operating point found). Every error is an [`Error::Scenario`] whose `key` is the
 //! dotted path of the offending entry. Nothing downstream sees the TOML.
 
+use crate::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -22,6 +23,45 @@ pub use crate::sim::model::ReferenceGain;
 pub use keys::{KeyDoc, SCENARIO_KEYS, Shape};
 pub use overrides::Override;
 pub use reference_text::reference_markdown;
+
+/// The scenario key that sets `param`: the TOML front end's one map from the library's
+/// parameters to its names.
+pub fn key_of(param: Param) -> Option<&'static str> {
+    Some(match param {
+        Param::NumCoefficients => "plant.num",
+        Param::DenCoefficients => "plant.den",
+        Param::ZpkGain => "plant.gain",
+        Param::Zeros => "plant.zeros",
+        Param::Poles => "plant.poles",
+        Param::StateMatrix => "plant.a",
+        Param::InputMatrix => "plant.b",
+        Param::OutputMatrix => "plant.c",
+        Param::Feedthrough => "plant.d",
+        Param::Delay => "plant.delay",
+        Param::InitialOutput => "plant.initial_output",
+        Param::SteadyState => "plant.steady_state",
+        Param::Gain => "controller.gain",
+        Param::StateFeedback => "controller.poles",
+        Param::Realization => "controller.realization",
+        Param::ReferenceGain => "controller.reference_gain",
+        Param::ModelDelay => "controller.model_delay",
+        Param::Kp => "controller.pid.kp",
+        Param::Ki => "controller.pid.ki",
+        Param::Kd => "controller.pid.kd",
+        Param::FilterN => "controller.pid.filter",
+        Param::Limits => "controller.pid.u_min",
+        Param::Amplitude => "input.amplitude",
+        Param::FrequencyRad => "input.frequency_rad",
+        Param::PhaseRad => "input.phase_rad",
+        Param::Slope => "input.slope",
+        Param::InputValue => "input.value",
+        Param::Atol => "simulation.atol",
+        Param::Rtol => "simulation.rtol",
+        Param::OutputStep => "simulation.output_step",
+        Param::EndTime => "simulation.t_end",
+        _ => return None,
+    })
+}
 
 pub mod keys;
 pub mod overrides;
@@ -437,7 +477,7 @@ impl Scenario {
     /// As [`Scenario::from_file`] and [`Scenario::from_toml_str_with`].
     pub fn from_file_with(path: &std::path::Path, sets: &[Override]) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::invalid("SCENARIO", format!("cannot read {}: {e}", path.display()))
+            Error::invalid(Param::ScenarioFile, format!("cannot read {}: {e}", path.display()))
         })?;
         Scenario::parse(&text, sets, path.parent())
     }
@@ -481,7 +521,10 @@ impl Scenario {
                 let idx = p.steady_state.unwrap_or(0);
                 let cp =
                     CstrPlant::at_steady_state(params, idx, p.delay).map_err(|e| match &e {
-                        Error::InvalidParameter { name, .. } if name == "steady_state" => {
+                        Error::InvalidParameter {
+                            param: crate::Param::SteadyState,
+                            ..
+                        } => {
                             Error::scenario("plant.steady_state", invalid_reason(&e))
                         }
                         _ => Error::scenario("plant.cstr", e.to_string()),

@@ -43,6 +43,7 @@
 //! - Y.-D. Liang, B. A. Barsky, *A new concept and method for line clipping*, ACM Trans.
 //!   Graphics 3 (1984) 1–22.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;
@@ -117,7 +118,7 @@ impl ChartOptions {
         let max = crate::stability::gains::MAX_DELAY_SCALE;
         if t1 * (1.0 + rho) > max {
             return Err(Error::invalid(
-                "tau_range",
+                Param::ChartDelayRange,
                 format!(
                     "τ_max = {t1:e} is beyond the limit τ·(1 + |p|max) ≤ 1e6 \
                      (for this plant τ_max ≤ {:.3e})",
@@ -127,7 +128,7 @@ impl ChartOptions {
         }
         for k in [self.k_range.0, self.k_range.1] {
             plant.check_loop_gain(k).map_err(|e| match e {
-                Error::InvalidParameter { reason, .. } => Error::invalid("k_range", reason),
+                Error::InvalidParameter { reason, .. } => Error::invalid(Param::ChartGainRange, reason),
                 e => e,
             })?;
         }
@@ -138,20 +139,20 @@ impl ChartOptions {
         let (t0, t1) = self.tau_range;
         if !(t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t1 > t0) {
             return Err(Error::invalid(
-                "tau_range",
+                Param::ChartDelayRange,
                 format!("need 0 ≤ τ_min < τ_max (finite), got ({t0}, {t1})"),
             ));
         }
         let (k0, k1) = self.k_range;
         if !(k0.is_finite() && k1.is_finite() && k1 > k0) {
             return Err(Error::invalid(
-                "k_range",
+                Param::ChartGainRange,
                 format!("need k_min < k_max (finite), got ({k0}, {k1})"),
             ));
         }
         if self.nx == 0 || self.ny == 0 || self.nx > MAX_RASTER_SIDE || self.ny > MAX_RASTER_SIDE {
             return Err(Error::invalid(
-                "nx/ny",
+                Param::ChartGrid,
                 format!(
                     "raster size must be 1..={MAX_RASTER_SIDE} each, got {} × {}",
                     self.nx, self.ny
@@ -160,7 +161,7 @@ impl ChartOptions {
         }
         if !(self.resolution.is_finite() && self.resolution >= 1e-6 && self.resolution <= 0.5) {
             return Err(Error::invalid(
-                "resolution",
+                Param::ChartResolution,
                 format!("must lie in [1e-6, 0.5], got {}", self.resolution),
             ));
         }
@@ -340,7 +341,7 @@ impl Phase {
 pub fn branch_point(plant: &Plant, n: i64, omega: f64) -> Result<BranchPoint> {
     if !(omega.is_finite() && omega > 0.0) {
         return Err(Error::invalid(
-            "omega",
+            Param::ChartFrequency,
             format!("must be finite and > 0, got {omega}"),
         ));
     }
@@ -380,7 +381,7 @@ pub fn d_subdivision_curves(plant: &Plant, opts: &ChartOptions) -> Result<Vec<Ve
     opts.check_scale(plant)?;
     if plant.order() == 0 || plant.num().is_zero() {
         return Err(Error::invalid(
-            "plant",
+            Param::Plant,
             "needs a nonzero numerator and a denominator of degree ≥ 1",
         ));
     }
@@ -419,7 +420,7 @@ pub fn d_subdivision_curves(plant: &Plant, opts: &ChartOptions) -> Result<Vec<Ve
     let n_max = ((w_k * t1 + ph.band.1) / PI).ceil() as i64;
     if n_max - n_min > 2000 {
         return Err(Error::invalid(
-            "window",
+            Param::ChartWindow,
             format!(
                 "{} curve branches would cross it; narrow τ or k",
                 n_max - n_min

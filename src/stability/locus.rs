@@ -25,6 +25,7 @@
 //! - E. L. Allgower, K. Georg, *Introduction to Numerical Continuation Methods*, SIAM, 2003
 //!   (predictor–corrector continuation).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::quasi::QuasiPoly;
@@ -181,18 +182,18 @@ pub fn root_locus(plant: &Plant, opts: &LocusOptions) -> Result<RootLocus> {
     } = *opts;
     if !(k_min.is_finite() && k_max.is_finite() && k_min < k_max) {
         return Err(Error::invalid(
-            "--k-min/--k-max",
+            Param::LocusGainRange,
             format!("need finite k-min < k-max, got {k_min}, {k_max}"),
         ));
     }
     if !(2..=MAX_LOCUS_GAINS).contains(&points) {
         return Err(Error::invalid(
-            "--points",
+            Param::LocusPoints,
             format!("need 2 to {MAX_LOCUS_GAINS} gains, got {points}"),
         ));
     }
     if count == 0 {
-        return Err(Error::invalid("--count", "must be at least 1"));
+        return Err(Error::invalid(Param::LocusCount, "must be at least 1"));
     }
     let set = stabilizing_gains(plant)?;
     let ends: Vec<f64> = set
@@ -306,13 +307,13 @@ impl RootLocus {
     /// continuation step does not converge.
     pub fn roots_at(&self, plant: &Plant, k: f64) -> Result<Vec<Complex64>> {
         if !k.is_finite() {
-            return Err(Error::invalid("k", format!("must be finite, got {k}")));
+            return Err(Error::invalid(Param::Gain, format!("must be finite, got {k}")));
         }
         let nearest = self
             .samples
             .iter()
             .min_by(|a, b| (a.k - k).abs().total_cmp(&(b.k - k).abs()))
-            .ok_or_else(|| Error::invalid("locus", "has no samples"))?;
+            .ok_or_else(|| Error::invalid(Param::Locus, "has no samples"))?;
         let mut out = Vec::with_capacity(nearest.roots.len());
         for r in &nearest.roots {
             let z = continue_root(plant, r.0, nearest.k, k, 16).ok_or_else(|| {

@@ -29,6 +29,7 @@
 //! - M. Dowell, P. Jarratt, *A modified regula falsi method for computing the root of an
 //!   equation*, BIT 11 (1971) 168–174 (the Illinois method used by [`crate::num::bracketed_root`]).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::lti::{PaperClass, Plant};
 use crate::num::bracketed_root;
@@ -239,13 +240,13 @@ pub fn corollary1_interval(
     check_params(alpha, a, tau)?;
     if !(wn.is_finite() && wn > 0.0) {
         return Err(Error::invalid(
-            "wn",
+            Param::Wn,
             format!("natural frequency must be > 0, got {wn}"),
         ));
     }
     if !(zeta.is_finite() && zeta >= 0.0) {
         return Err(Error::invalid(
-            "zeta",
+            Param::Zeta,
             format!("damping must be ≥ 0, got {zeta}"),
         ));
     }
@@ -301,19 +302,19 @@ pub fn corollary1_interval(
 fn check_params(alpha: f64, a: f64, tau: f64) -> Result<()> {
     if !(alpha.is_finite() && alpha != 0.0) {
         return Err(Error::invalid(
-            "alpha",
+            Param::Alpha,
             format!("must be finite and nonzero, got {alpha}"),
         ));
     }
     if !(a.is_finite() && a > 0.0) {
         return Err(Error::invalid(
-            "a",
+            Param::PoleA,
             format!("the unstable pole must be > 0, got {a}"),
         ));
     }
     if !(tau.is_finite() && tau >= 0.0) {
         return Err(Error::invalid(
-            "tau",
+            Param::Tau,
             format!("delay must be finite and ≥ 0, got {tau}"),
         ));
     }

@@ -1,6 +1,7 @@
 //! Grid of the spectral abscissa, crossings refined by Newton on `det Δ(jω; p) = 0`, and the
 //! stable intervals between them (module docs of [`super`], Method).
 
+use crate::Param;
 use super::family::Family;
 use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval, UndecidedPoint};
 use crate::error::{Error, Result};
@@ -419,7 +420,7 @@ pub const MAX_ROBUST_POINTS: usize = 100_000;
 pub(super) fn check_points(points: usize) -> Result<()> {
     if !(3..=MAX_ROBUST_POINTS).contains(&points) {
         return Err(Error::invalid(
-            "points",
+            Param::CrossingPoints,
             format!("must be between 3 and {MAX_ROBUST_POINTS}, got {points}"),
         ));
     }

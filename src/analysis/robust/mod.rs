@@ -65,6 +65,7 @@
 mod crossing;
 mod family;
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::Loop;
 pub use crossing::MAX_ROBUST_POINTS;
@@ -290,7 +291,7 @@ pub fn delay_robustness(lp: &Loop, opts: &RobustOptions) -> Result<ParameterRobu
         Some(t) if t.is_finite() && t > 0.0 => t,
         Some(t) => {
             return Err(Error::invalid(
-                "tau_max",
+                Param::TauMax,
                 format!("must be a finite number > 0, got {t}"),
             ));
         }
@@ -308,7 +309,7 @@ fn factor_range(opts: &RobustOptions) -> Result<(f64, f64)> {
     let (lo, hi) = opts.factor_range;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
         return Err(Error::invalid(
-            "factor_range",
+            Param::FactorRange,
             format!("needs 0 < lo < hi (finite), got ({lo}, {hi})"),
         ));
     }
@@ -405,7 +406,7 @@ pub fn parameter_robustness(
     let (lo, hi) = range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(Error::invalid(
-            "--param",
+            Param::SweepParameter,
             format!("`{name}`: the searched range needs finite LO < HI, got [{lo}, {hi}]"),
         ));
     }

@@ -16,6 +16,7 @@
 //! Without any specification every plant parameter is uniform within `±spread` of its
 //! nominal value (the default sweep). With specifications only the named parameters vary.
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::{Controller, Loop};
 use serde::{Deserialize, Serialize};
@@ -106,7 +107,7 @@ impl ParamSpread {
     /// # Ok::<(), delaystab::Error>(())
     /// ```
     pub fn parse(spec: &str) -> Result<ParamSpread> {
-        let bad = |why: String| Error::invalid("--param", format!("`{spec}`: {why}"));
+        let bad = |why: String| Error::invalid(Param::SweepParameter, format!("`{spec}`: {why}"));
         let (name, dist) = spec
             .split_once('=')
             .ok_or_else(|| bad("expected NAME=DIST, e.g. plant.delay=uniform:0.2:0.3".into()))?;

@@ -1,5 +1,6 @@
 //! The mergeable statistics of a shard of a sweep ([`SweepPartial`]).
 
+use crate::Param;
 use super::*;
 use serde::{Deserialize, Serialize};
 
@@ -90,7 +91,7 @@ fn worse(a: &Worst, b: &Worst) -> std::cmp::Ordering {
 
 fn mismatch(what: &str) -> Error {
     Error::invalid(
-        "partial",
+        Param::Partial,
         format!("cannot merge shards of different sweeps ({what} differ)"),
     )
 }
@@ -132,7 +133,7 @@ impl SweepPartial {
                 let pos = self.covered.partition_point(|r| r[1] <= i);
                 if self.covered.get(pos).is_some_and(|r| r[0] <= i) {
                     return Err(Error::invalid(
-                        "partial",
+                        Param::Partial,
                         format!("sample {i} is already in the shard"),
                     ));
                 }
@@ -238,7 +239,7 @@ impl SweepPartial {
             match merged.last_mut() {
                 Some(last) if r[0] < last[1] => {
                     return Err(Error::invalid(
-                        "partial",
+                        Param::Partial,
                         format!(
                             "shards overlap: samples {}..{} and {}..{}",
                             last[0], last[1], r[0], r[1]
@@ -277,7 +278,7 @@ impl SweepPartial {
         if self.covered != [[0, self.samples]] {
             let have = self.len();
             return Err(Error::invalid(
-                "partial",
+                Param::Partial,
                 format!(
                     "the shards cover {have} of {} samples (ranges {:?}); merge every shard \
                      before finishing",

@@ -10,6 +10,7 @@
 //! ## References
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §4.2 (Ms), §7.3 (MIGO).
 
+use crate::Param;
 use crate::design::feedback::{Feedback, LoopTransfer};
 use crate::design::pid::Pid;
 use crate::design::pid_region::{PidLoop, Structure};
@@ -53,7 +54,7 @@ fn inner_transfer(pc: &PredictorController, plant: &Plant) -> Result<Plant> {
         || !same(model.den().coeffs(), plant.den().coeffs())
     {
         return Err(Error::invalid(
-            "around",
+            Param::TuneAround,
             "the frequency certificate of a PID around the predictor needs the predictor's \
              model to be the plant (τ̂ = τ): otherwise the inner loop is not rational",
         ));

@@ -29,6 +29,7 @@
 mod freq;
 mod search;
 
+use crate::Param;
 use crate::design::pid_region::{PidLoop, Plane, RegionOptions, Structure, kp_range, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
 use crate::error::{DesignError, Error, Result};
@@ -61,7 +62,7 @@ impl FromStr for ControllerKind {
             "pid" => Ok(ControllerKind::Pid),
             "predictor" => Ok(ControllerKind::Predictor),
             o => Err(Error::invalid(
-                "controller",
+                Param::Controller,
                 format!("`{o}`: expected p|pi|pid|predictor"),
             )),
         }
@@ -88,10 +89,10 @@ impl Objective {
         match s {
             "abscissa" => Ok(Objective::Abscissa),
             "ki-ms" if ms_max.is_finite() && ms_max > 1.0 => Ok(Objective::KiMs(ms_max)),
-            "ki-ms" => Err(Error::invalid("ms", format!("must be > 1, got {ms_max}"))),
+            "ki-ms" => Err(Error::invalid(Param::Ms, format!("must be > 1, got {ms_max}"))),
             "delay-margin" => Ok(Objective::DelayMargin),
             o => Err(Error::invalid(
-                "objective",
+                Param::Objective,
                 format!("`{o}`: expected abscissa|ki-ms|delay-margin"),
             )),
         }
@@ -245,7 +246,7 @@ pub fn tune(
     }
     if matches!(objective, Objective::KiMs(_)) && controller == ControllerKind::P {
         return Err(Error::invalid(
-            "objective",
+            Param::Objective,
             "ki-ms maximises the integral gain: use --controller pi or pid",
         ));
     }
@@ -625,7 +626,7 @@ fn tune_predictor(plant: &Plant, obj: Objective, opts: &TuneOptions) -> Result<T
     let (k, poles, value) = match obj {
         Objective::KiMs(_) => {
             return Err(Error::invalid(
-                "objective",
+                Param::Objective,
                 "ki-ms applies to pi and pid; the predictor is tuned by abscissa or delay-margin",
             ));
         }

@@ -154,7 +154,7 @@ impl Window {
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite or empty range.
     pub fn new(x: (f64, f64), y: (f64, f64)) -> Result<Window> {
-        for (name, r) in [("range x", x), ("range y", y)] {
+        for (name, r) in [(crate::Param::PidRangeX, x), (crate::Param::PidRangeY, y)] {
             if !(r.0.is_finite() && r.1.is_finite() && r.1 > r.0) {
                 return Err(Error::invalid(
                     name,
@@ -299,7 +299,7 @@ impl Default for RegionOptions {
 /// ```
 pub fn pid_region(lp: &PidLoop, plane: Plane, opts: &RegionOptions) -> Result<PidRegion> {
     let (name, v) = plane.fixed();
-    crate::error::finite(name, v)?;
+    crate::error::finite(crate::error::pid_param(name), v)?;
     check_pid_gain(lp, name, v)?;
     if let Some(w) = opts.window {
         let [x, y] = plane.axes();
@@ -344,7 +344,7 @@ fn check_pid_gain(lp: &PidLoop, name: &str, v: f64) -> Result<()> {
     let limit = crate::lti::MAX_LOOP_GAIN / unit;
     if v.abs() > limit {
         return Err(Error::invalid(
-            name,
+            crate::error::pid_param(name),
             format!(
                 "{v:e} is beyond the loop-gain limit 1e8 in the plant's units \
                  (for this plant |{name}| ≤ {limit:.3e})"

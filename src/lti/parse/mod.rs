@@ -77,7 +77,7 @@ mod lexer;
 mod parser;
 mod value;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::lti::Plant;
 
 use lexer::{Tok, lex};
@@ -294,7 +294,7 @@ fn parse_fields(spec: &str, names: &[&str]) -> Result<Vec<f64>> {
             )
         })?;
         if !x.is_finite() {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 *name,
                 format!("must be a finite number, got '{t}'"),
             ));
@@ -306,23 +306,14 @@ fn parse_fields(spec: &str, names: &[&str]) -> Result<Vec<f64>> {
 
 /// Maps [`Plant`] constructor parameter names to the command line's field names.
 fn rename_fields(e: Error) -> Error {
-    match e {
-        Error::InvalidParameter { name, reason } => {
-            let field = match name.as_str() {
-                "alpha" => "ALPHA",
-                "a" => "A",
-                "zeta" => "ZETA",
-                "wn" => "WN",
-                "delay" | "tau" => "TAU",
-                other => other,
-            };
-            Error::InvalidParameter {
-                name: field.to_string(),
-                reason,
-            }
-        }
-        other => other,
-    }
+    e.renamed(|p| match p {
+        Param::Alpha => Some("ALPHA"),
+        Param::PoleA => Some("A"),
+        Param::Zeta => Some("ZETA"),
+        Param::Wn => Some("WN"),
+        Param::Delay | Param::Tau => Some("TAU"),
+        _ => None,
+    })
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! The reactor as the true plant of a loop: deviation variables around one steady state.
 
+use crate::Param;
 use super::*;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -35,14 +36,14 @@ impl CstrPlant {
     pub fn at_steady_state(params: CstrParams, index: usize, delay: f64) -> Result<CstrPlant> {
         if !delay.is_finite() || delay < 0.0 {
             return Err(Error::invalid(
-                "delay",
+                Param::Delay,
                 format!("must be a finite number ≥ 0, got {delay}"),
             ));
         }
         let states = steady_states(&params)?.steady_states;
         let st = states.get(index).ok_or_else(|| {
             Error::invalid(
-                "steady_state",
+                Param::SteadyState,
                 format!(
                     "the reactor has {} steady state(s) for these inputs, got index {index}",
                     states.len()

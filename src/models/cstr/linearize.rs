@@ -6,7 +6,7 @@
 //! constant; Faddeev–LeVerrier's traces and products are exact to rounding for 3 × 3.
 
 use super::*;
-use crate::error::{Result, finite};
+use crate::error::Result;
 use crate::lti::Plant;
 use crate::poly::Poly;
 
@@ -78,7 +78,12 @@ pub fn transfer_function(
 ) -> Result<Plant> {
     p.validate()?;
     for (name, v) in ["CA", "T", "Tj"].iter().zip(x) {
-        finite(name, *v)?;
+        if !v.is_finite() {
+            return Err(crate::Error::invalid(
+                crate::Param::CstrState,
+                format!("{name} must be a finite number, got {v}"),
+            ));
+        }
     }
     let j = jacobian(p, x);
     let b = input_column(p, x, input);

@@ -1,7 +1,7 @@
 //! Parameters (Table 1), inputs (Table 2) and the reactor's input/output names.
 
 use super::RANKINE_OFFSET;
-use crate::error::{Error, Result, finite};
+use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Constraint on a parameter value, checked by [`CstrParams::set`] and
@@ -26,9 +26,14 @@ pub const MAX_CSTR_TEMPERATURE: f64 = 1e4;
 
 impl Constraint {
     fn check(self, name: &str, x: f64, default: f64) -> Result<f64> {
-        let x = finite(name, x)?;
+        if !x.is_finite() {
+            return Err(Error::invalid_input(
+                name,
+                format!("must be a finite number, got {x}"),
+            ));
+        }
         if self == Constraint::Temperature && x > MAX_CSTR_TEMPERATURE {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!("{x:e} °F is above the limit {MAX_CSTR_TEMPERATURE:e} °F"),
             ));
@@ -39,7 +44,7 @@ impl Constraint {
             && !(x.abs() <= default.abs() * MAX_CSTR_FACTOR
                 && x.abs() >= default.abs() / MAX_CSTR_FACTOR)
         {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 name,
                 format!(
                     "{x:e} is more than {MAX_CSTR_FACTOR:e} away from its \
@@ -64,7 +69,7 @@ impl Constraint {
                     format!("must be above absolute zero (> −{RANKINE_OFFSET} °F)")
                 }
             };
-            Err(Error::invalid(name, format!("{what}, got {x}")))
+            Err(Error::invalid_input(name, format!("{what}, got {x}")))
         }
     }
 }
@@ -191,7 +196,7 @@ impl CstrParams {
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
         let known = Self::NAMES.join(", ");
         let (slot, c, default) = self.slot(name).ok_or_else(|| {
-            Error::invalid(name, format!("unknown CSTR parameter (known: {known})"))
+            Error::invalid_input(name, format!("unknown CSTR parameter (known: {known})"))
         })?;
         *slot = c.check(name, value, default)?;
         Ok(())
@@ -205,11 +210,11 @@ impl CstrParams {
     pub fn apply_assignment(&mut self, assignment: &str) -> Result<()> {
         let (name, value) = assignment
             .split_once('=')
-            .ok_or_else(|| Error::invalid(assignment, "expected NAME=VALUE"))?;
+            .ok_or_else(|| Error::invalid_input(assignment, "expected NAME=VALUE"))?;
         let (name, value) = (name.trim(), value.trim());
         let x: f64 = value
             .parse()
-            .map_err(|_| Error::invalid(name, format!("`{value}` is not a number")))?;
+            .map_err(|_| Error::invalid_input(name, format!("`{value}` is not a number")))?;
         self.set(name, x)
     }
 
@@ -221,7 +226,7 @@ impl CstrParams {
         let mut copy = *self;
         copy.slot(name)
             .map(|(v, _, _)| *v)
-            .ok_or_else(|| Error::invalid(name, "unknown CSTR parameter"))
+            .ok_or_else(|| Error::invalid_input(name, "unknown CSTR parameter"))
     }
 
     /// Overall conductance UA (Btu/(h °F)).
@@ -297,7 +302,7 @@ impl std::str::FromStr for CstrInput {
         CstrInput::ALL
             .into_iter()
             .find(|u| u.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| Error::invalid(s, "unknown CSTR input (known: Tjf, F, Fjf, CAf, Tf)"))
+            .ok_or_else(|| Error::invalid_input(s, "unknown CSTR input (known: Tjf, F, Fjf, CAf, Tf)"))
     }
 }
 
@@ -338,6 +343,6 @@ impl std::str::FromStr for CstrOutput {
         CstrOutput::ALL
             .into_iter()
             .find(|y| y.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| Error::invalid(s, "unknown CSTR output (known: CA, T, Tj)"))
+            .ok_or_else(|| Error::invalid_input(s, "unknown CSTR output (known: CA, T, Tj)"))
     }
 }

@@ -1,6 +1,7 @@
 //! Every steady state: the heat balance in T, its exact search range, bracketing and
 //! bisection (module docs of [`super`]).
 
+use crate::Param;
 use super::*;
 use crate::error::{Error, Result, finite};
 use crate::num::Complex64Json;
@@ -56,11 +57,11 @@ pub fn coolant_inlet_for_temperature(p: &CstrParams, t: f64) -> Result<f64> {
     let ua_eff = p.ua_eff();
     if ua_eff <= 0.0 {
         return Err(Error::invalid(
-            "UA",
+            Param::CstrConductance,
             "must be > 0 for T_jf to set the reactor temperature",
         ));
     }
-    let h = heat_balance(p, finite("T", t)?);
+    let h = heat_balance(p, finite(Param::CstrTemperature, t)?);
     Ok(t - (h.generation - p.F * p.rho_cp * (t - p.Tf)) / ua_eff)
 }
 

@@ -1,6 +1,7 @@
 //! The drawing core shared by every figure: backends, the bundled font, axis ranges, clipping,
 //! tick labels, and the generic chart body.
 
+use crate::Param;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -79,7 +80,7 @@ fn checked_size(size: (u32, u32)) -> Result<(u32, u32)> {
         Ok(size)
     } else {
         Err(Error::invalid(
-            "size",
+            Param::PlotSize,
             format!("{} × {} px: each side must be 50–20000", size.0, size.1),
         ))
     }
@@ -122,7 +123,7 @@ pub(crate) fn render_file<F: Figure>(out: &Path, fig: &F) -> Result<()> {
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     if !svg && !is_png(out) {
         return Err(Error::invalid(
-            "out",
+            Param::PlotFile,
             format!(
                 "{}: unsupported extension; a figure is written as .svg or .png",
                 out.display()

@@ -25,6 +25,7 @@ mod nyquist;
 mod response;
 mod root_map;
 
+use crate::Param;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -90,7 +91,7 @@ impl Figure {
                     .is_some_and(|e| e.eq_ignore_ascii_case("png"))
                 {
                     return Err(Error::invalid(
-                        "--out",
+                        Param::FigureFile,
                         "this figure is drawn as SVG only; use a .svg file name",
                     ));
                 }

@@ -1,5 +1,6 @@
 //! Nyquist figures: Fig. 4 (`k·G(jω)e^(−jωτ)`) and Fig. 1 (the family as β grows).
 
+use crate::Param;
 use super::{Figure, FigureBody, fmt_g, minus, plant_label};
 use crate::error::{Error, Result};
 use crate::freq::nyquist::nyquist_points;
@@ -51,7 +52,7 @@ impl NyquistData {
     pub fn compute(plant: &Plant, k: f64, band: Option<(f64, f64)>) -> Result<NyquistData> {
         if !(k.is_finite() && k != 0.0) {
             return Err(Error::invalid(
-                "gain",
+                Param::Gain,
                 format!("must be finite and nonzero, got {k}"),
             ));
         }
@@ -240,11 +241,11 @@ impl BetaFamilyData {
     /// [`Plant::third_order`]); `level ≤ 0`; errors of the gain-set computation.
     pub fn compute(fam: &BetaFamily) -> Result<BetaFamilyData> {
         if fam.members.is_empty() {
-            return Err(Error::invalid("members", "the family is empty"));
+            return Err(Error::invalid(Param::Members, "the family is empty"));
         }
         if !(fam.level.is_finite() && fam.level > 0.0) {
             return Err(Error::invalid(
-                "level",
+                Param::Level,
                 format!("must be > 0, got {}", fam.level),
             ));
         }
@@ -302,7 +303,7 @@ pub fn beta_family_nyquist(fam: &BetaFamily) -> Result<Figure> {
 pub fn beta_family_figure(data: &BetaFamilyData) -> Result<Figure> {
     let fam = &data.family;
     if data.curves.is_empty() {
-        return Err(Error::invalid("members", "the family is empty"));
+        return Err(Error::invalid(Param::Members, "the family is empty"));
     }
     let mut curves = Vec::new();
     let mut notes = Vec::new();

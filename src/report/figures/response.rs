@@ -1,5 +1,6 @@
 //! Time responses (Figs. 5–7).
 
+use crate::Param;
 use super::{Figure, FigureBody, fmt_g, minus};
 use crate::error::{Error, Result};
 use crate::plot::{Annotation, Panel, ResponseFigure, Rgb, Series, Style};
@@ -70,10 +71,10 @@ impl Default for ResponseOptions {
 /// ```
 pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Result<Figure> {
     if runs.is_empty() {
-        return Err(Error::invalid("runs", "give at least one run"));
+        return Err(Error::invalid(Param::Runs, "give at least one run"));
     }
     if !(opts.output || opts.input || opts.error) {
-        return Err(Error::invalid("panels", "select at least one panel"));
+        return Err(Error::invalid(Param::Panels, "select at least one panel"));
     }
     let finite = |v: &[(f64, f64)]| v.iter().any(|p| p.1.is_finite());
     let col = |s: &[Sample], f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
@@ -179,7 +180,7 @@ pub fn response_figure(runs: &[ResponseRun<'_>], opts: &ResponseOptions) -> Resu
     }
     if panels.is_empty() {
         return Err(Error::invalid(
-            "panels",
+            Param::Panels,
             "no run has a predictor, so there is no prediction error to draw",
         ));
     }

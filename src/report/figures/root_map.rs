@@ -1,5 +1,6 @@
 //! The root map: rightmost closed-loop roots at each gain.
 
+use crate::Param;
 use super::{Figure, FigureBody, fmt_g, minus, plant_label};
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -25,10 +26,10 @@ impl RootMapData {
     /// of [`closed_loop_roots`].
     pub fn compute(plant: &Plant, gains: &[f64], count: usize) -> Result<RootMapData> {
         if gains.is_empty() {
-            return Err(Error::invalid("gains", "give at least one gain"));
+            return Err(Error::invalid(Param::Gains, "give at least one gain"));
         }
         if let Some(k) = gains.iter().find(|k| !k.is_finite()) {
-            return Err(Error::invalid("gains", format!("must be finite, got {k}")));
+            return Err(Error::invalid(Param::Gains, format!("must be finite, got {k}")));
         }
         let opts = RootsOptions {
             count,

@@ -21,8 +21,8 @@ pub(super) fn breaking_points(
     for (i, &d) in jumps.iter().enumerate() {
         if !d.is_finite() {
             return Err(Error::invalid(
-                format!("discontinuities[{i}]"),
-                format!("must be finite, got {d}"),
+                crate::Param::Discontinuities,
+                format!("entry {i} must be finite, got {d}"),
             ));
         }
         if d > t0 + tol && d < t_end {

@@ -1,5 +1,6 @@
 //! Observers of accepted steps: step times, the fixed output grid, closures.
 
+use crate::Param;
 use super::stepper::DdeSolver;
 use crate::error::{Error, Result};
 
@@ -62,13 +63,13 @@ impl GridSampler {
     pub fn new(t0: f64, t_end: f64, dt: f64, x0: &[f64]) -> Result<Self> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(Error::invalid(
-                "output_step",
+                Param::OutputStep,
                 format!("must be finite and > 0, got {dt}"),
             ));
         }
         let span = (t_end - t0) / dt;
         if span.is_nan() || span >= 1e8 {
-            return Err(Error::invalid("output_step", "more than 10⁸ output points"));
+            return Err(Error::invalid(Param::OutputStep, "more than 10⁸ output points"));
         }
         let mut count = (span + 1e-9).floor() as usize + 1;
         if t0 + (count - 1) as f64 * dt < t_end - 1e-9 * dt {

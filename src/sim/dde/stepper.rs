@@ -8,6 +8,7 @@
 //! from the stages just computed, until two passes agree to [`ITER_TOL`] of the local
 //! tolerance at `θ = 1/3, 2/3, 1`; after [`MAX_PASSES`] the step is rejected and halved.
 
+use crate::Param;
 use super::breaks::breaking_points;
 use super::history::{History, Segments, eval_block};
 use super::tableau::*;
@@ -101,46 +102,46 @@ impl<'a> DdeSolver<'a> {
         t_end: f64,
         opts: &SolverOptions,
     ) -> Result<Self> {
-        crate::error::finite("t0", t0)?;
-        crate::error::finite("t_end", t_end)?;
+        crate::error::finite(Param::StartTime, t0)?;
+        crate::error::finite(Param::EndTime, t_end)?;
         if t_end <= t0 {
             return Err(Error::invalid(
-                "t_end",
+                Param::EndTime,
                 format!("must be greater than t0 = {t0}, got {t_end}"),
             ));
         }
         let n = sys.dim();
         if n == 0 {
-            return Err(Error::invalid("dim", "the system has no states"));
+            return Err(Error::invalid(Param::Dimension, "the system has no states"));
         }
         let delays = sys.delays().to_vec();
         for (j, &tau) in delays.iter().enumerate() {
             if !(tau.is_finite() && tau > 0.0) {
                 return Err(Error::invalid(
-                    format!("delays[{j}]"),
-                    format!("delays must be finite and positive, got {tau}"),
+                    Param::SystemDelay,
+                    format!("delay {j} must be finite and positive, got {tau}"),
                 ));
             }
         }
         if !(opts.rtol.is_finite() && opts.rtol > 0.0) {
             return Err(Error::invalid(
-                "rtol",
+                Param::Rtol,
                 format!("must be finite and > 0, got {}", opts.rtol),
             ));
         }
         if !(opts.atol.is_finite() && opts.atol >= 0.0) {
             return Err(Error::invalid(
-                "atol",
+                Param::Atol,
                 format!("must be finite and ≥ 0, got {}", opts.atol),
             ));
         }
         if opts.rtol < 1e3 * f64::EPSILON && opts.atol == 0.0 {
             return Err(Error::invalid(
-                "rtol",
+                Param::Rtol,
                 "below 1000·ε with atol = 0: unattainable",
             ));
         }
-        for (name, v) in [("h_init", opts.h_init), ("h_max", opts.h_max)] {
+        for (name, v) in [(Param::InitialStep, opts.h_init), (Param::MaxStep, opts.h_max)] {
             if let Some(v) = v
                 && !(v.is_finite() && v > 0.0)
             {
@@ -151,13 +152,13 @@ impl<'a> DdeSolver<'a> {
             }
         }
         if opts.max_steps == 0 {
-            return Err(Error::invalid("max_steps", "must be at least 1"));
+            return Err(Error::invalid(Param::MaxSteps, "must be at least 1"));
         }
         if let History::Constant(c) = history
             && c.len() != n
         {
             return Err(Error::invalid(
-                "history",
+                Param::History,
                 format!(
                     "constant history has {} entries, the system has {n} states",
                     c.len()
@@ -182,7 +183,7 @@ impl<'a> DdeSolver<'a> {
         history.eval(t0, &mut x);
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(Error::invalid(
-                "history",
+                Param::History,
                 format!("state {i} is not finite at t0 = {t0}"),
             ));
         }
@@ -191,8 +192,8 @@ impl<'a> DdeSolver<'a> {
             let r = sys.delayed_components(j);
             if r.start > r.end || r.end > n {
                 return Err(Error::invalid(
-                    format!("delayed_components({j})"),
-                    format!("{r:?} is not a range of 0..{n}"),
+                    Param::DelayedComponents,
+                    format!("delay {j}: {r:?} is not a range of 0..{n}"),
                 ));
             }
             lags.push(Lag {
@@ -311,13 +312,13 @@ impl<'a> DdeSolver<'a> {
     pub fn eval_range(&self, s: f64, range: Range<usize>, out: &mut [f64]) -> Result<()> {
         if range.start > range.end || range.end > self.n {
             return Err(Error::invalid(
-                "range",
+                Param::ComponentRange,
                 format!("{range:?} is not a range of 0..{}", self.n),
             ));
         }
         if out.len() != range.len() {
             return Err(Error::invalid(
-                "out",
+                Param::OutputBuffer,
                 format!("length must be {}", range.len()),
             ));
         }
@@ -336,7 +337,7 @@ impl<'a> DdeSolver<'a> {
             && s <= self.t + self.tol_t;
         if !ok {
             return Err(Error::invalid(
-                "s",
+                Param::EvalTime,
                 format!("time {s} is outside the stored history (t = {})", self.t),
             ));
         }

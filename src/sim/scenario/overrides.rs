@@ -3,6 +3,7 @@
 //! arrays of tables (`input[1].value`); values are TOML values, or strings when they do not
 //! parse as one.
 
+use crate::Param;
 use super::keys::{self, Shape};
 use crate::error::{Error, Result};
 
@@ -35,13 +36,13 @@ impl Override {
     pub fn parse(text: &str) -> Result<Override> {
         let (key, raw) = text.split_once('=').ok_or_else(|| {
             Error::invalid(
-                "--set",
+                Param::Override,
                 format!("expected KEY=VALUE (e.g. simulation.t_end=60), got {text:?}"),
             )
         })?;
         let key = key.trim();
         if key.is_empty() {
-            return Err(Error::invalid("--set", format!("empty key in {text:?}")));
+            return Err(Error::invalid(Param::Override, format!("empty key in {text:?}")));
         }
         let raw = raw.trim();
         let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))

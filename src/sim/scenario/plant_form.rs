@@ -153,12 +153,11 @@ pub(super) fn linear(p: &PlantSpec) -> Result<Option<Plant>> {
 /// Maps a constructor's error to the key it names (`num`, `A`, ...), else `default`.
 fn at(default: &'static str) -> impl Fn(Error) -> Error {
     move |e| match &e {
-        Error::InvalidParameter { name, reason } => {
-            let key = match name.as_str() {
-                "num" | "den" | "gain" | "zeros" | "poles" => format!("plant.{name}"),
-                "A" | "B" | "C" | "D" => format!("plant.{}", name.to_lowercase()),
-                _ => default.to_string(),
-            };
+        Error::InvalidParameter { param, reason } => {
+            let key = crate::sim::scenario::key_of(*param)
+                .filter(|k| k.starts_with("plant."))
+                .unwrap_or(default)
+                .to_string();
             Error::scenario(key, reason.clone())
         }
         _ => Error::scenario(default, e.to_string()),

@@ -1,6 +1,7 @@
 //! The best stabilising gain: the smallest spectral abscissa over each interval (see
 //! [`super`]).
 
+use crate::Param;
 use super::*;
 
 /// The best stabilising gain: minimal spectral abscissa (fastest guaranteed decay).
@@ -56,7 +57,7 @@ pub fn best_gain(plant: &Plant, set: &GainSet) -> Result<Option<BestGain>> {
             .iter()
             .enumerate()
             .min_by(|a, b| a.1.total_cmp(b.1))
-            .ok_or(Error::invalid("scan", "no samples"))?;
+            .ok_or(Error::invalid(Param::GainScan, "no samples"))?;
         let (a, b) = (
             if ib == 0 { 1e-6 } else { ts[ib - 1] },
             if ib + 1 == M { 1.0 - 1e-6 } else { ts[ib + 1] },

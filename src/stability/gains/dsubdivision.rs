@@ -1,6 +1,7 @@
 //! D-subdivision: crossing frequencies of the phase, crossing directions, and the assembly of
 //! the gain intervals from the root counts between crossings (see [`super`]).
 
+use crate::Param;
 use super::*;
 
 /// Phase data of `G(jω)e^(−jωτ)`.
@@ -211,7 +212,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     let n = plant.order();
     if n == 0 {
         return Err(Error::invalid(
-            "plant",
+            Param::Plant,
             "has no dynamics (constant denominator)",
         ));
     }
@@ -236,7 +237,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     // problem any more (the delay dwarfs every time constant) and would take unbounded time.
     if tau * (1.0 + rmax) > super::MAX_DELAY_SCALE {
         return Err(Error::invalid(
-            "delay",
+            Param::Delay,
             format!(
                 "τ = {tau:e} is {:.1e} times the plant's fastest time constant; the exact \
                  analysis supports τ·(1 + |p|max) ≤ 1e6",

@@ -1,5 +1,6 @@
 //! The normalised unstable class and its exact per-θ decision (see [`super`]).
 
+use crate::Param;
 use super::*;
 
 /// The normalised class `1/((σ − 1)·ΠF_i(σ))·e^(−θσ)`, with the polynomials of `φ′` precomputed.
@@ -30,7 +31,7 @@ const FULL_LEVELS: f64 = 64.0;
 pub const MAX_THETA_BOUNDARIES: usize = 40_000;
 
 pub(super) fn too_many_boundaries(n: usize) -> Error {
-    Error::invalid("wn_over_a", too_many_boundaries_text(n))
+    Error::invalid(Param::RegionWnOverA, too_many_boundaries_text(n))
 }
 
 pub(super) fn too_many_boundaries_text(n: usize) -> String {

@@ -1,6 +1,7 @@
 //! The stabilisability boundary in θ: its mechanism, the scan, and the paper's classes
 //! (see [`super`]).
 
+use crate::Param;
 use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
@@ -349,7 +350,7 @@ pub(super) fn classify(
 pub fn scaled_gain_set(zeta: f64, w: f64, theta: f64) -> Result<ScaledGainSet> {
     if !(theta.is_finite() && theta >= 0.0) {
         return Err(Error::invalid(
-            "theta",
+            Param::RegionTheta,
             format!("a·τ must be ≥ 0, got {theta}"),
         ));
     }

@@ -78,6 +78,7 @@
 //!   Time-Delay Systems*, 2nd ed., SIAM, 2014 (Nyquist criterion with delay).
 //! - M. Dowell, P. Jarratt, *A modified regula falsi method*, BIT 11 (1971) (Illinois).
 
+use crate::Param;
 use crate::error::{Error, Result};
 use crate::num::bracketed_root;
 use crate::poly::Poly;
@@ -120,18 +121,18 @@ impl StableFactor {
             StableFactor::Real { p } => {
                 if !(p.is_finite() && p > 0.0) {
                     return Err(Error::invalid(
-                        "p",
+                        Param::RegionP,
                         format!("stable pole must be > 0, got {p}"),
                     ));
                 }
             }
             StableFactor::Pair { zeta, w } => {
                 if !(zeta.is_finite() && zeta >= 0.0) {
-                    return Err(Error::invalid("zeta", format!("must be ≥ 0, got {zeta}")));
+                    return Err(Error::invalid(Param::Zeta, format!("must be ≥ 0, got {zeta}")));
                 }
                 if !(w.is_finite() && w > 0.0) {
                     return Err(Error::invalid(
-                        "wn_over_a",
+                        Param::RegionWnOverA,
                         format!("ω_n/a must be > 0, got {w}"),
                     ));
                 }

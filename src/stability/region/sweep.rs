@@ -1,5 +1,6 @@
 //! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
 
+use crate::Param;
 use super::*;
 use crate::num::grid::Grid;
 
@@ -302,20 +303,20 @@ pub fn region_grid_rows(
 ) -> Result<RegionGrid> {
     if zeta.lo() < 0.0 {
         return Err(Error::invalid(
-            "zeta",
+            Param::Zeta,
             format!("damping must be ≥ 0, got ζ = {}", zeta.lo()),
         ));
     }
     if w.lo() <= 0.0 {
         return Err(Error::invalid(
-            "wn_over_a",
+            Param::RegionWnOverA,
             format!("ω_n/a must be > 0, got {}", w.lo()),
         ));
     }
     let nw = w.len();
     if rows.start > rows.end || rows.end > nw {
         return Err(Error::invalid(
-            "rows",
+            Param::RegionRows,
             format!("rows {}..{} are not inside 0..{nw}", rows.start, rows.end),
         ));
     }
@@ -323,7 +324,7 @@ pub fn region_grid_rows(
     let total = nz.saturating_mul(rows.len());
     if total > MAX_REGION_POINTS {
         return Err(Error::invalid(
-            "zeta × wn_over_a",
+            Param::RegionGrid,
             format!(
                 "{nz} × {} = {total} points is above the limit \
                  {MAX_REGION_POINTS}",
@@ -341,7 +342,7 @@ pub fn region_grid_rows(
                     .finite_frequency_count();
                 if n > MAX_THETA_BOUNDARIES {
                     return Err(Error::invalid(
-                        "wn_over_a",
+                        Param::RegionWnOverA,
                         format!("at ζ = {z}, ω_n/a = {wv}: {}", too_many_boundaries_text(n)),
                     ));
                 }
@@ -410,11 +411,11 @@ impl RegionGrid {
         let mut it = parts.into_iter();
         let mut g = it
             .next()
-            .ok_or_else(|| Error::invalid("rows", "no row shard to join"))?;
+            .ok_or_else(|| Error::invalid(Param::RegionRows, "no row shard to join"))?;
         for p in it {
             if p.zeta != g.zeta {
                 return Err(Error::invalid(
-                    "rows",
+                    Param::RegionRows,
                     "row shards of different ζ grids cannot be joined",
                 ));
             }
