@@ -266,7 +266,7 @@ impl PlantArg {
         ];
         let forms_given: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
         if forms_given.len() != 1 {
-            return Err(delaystab::Error::invalid(
+            return Err(delaystab::Error::invalid_input(
                 "PLANT",
                 if forms_given.is_empty() {
                     "give the plant as an expression, or with --first-order / --third-order, \
@@ -281,7 +281,7 @@ impl PlantArg {
         let form = forms_given[0];
         let takes_delay = !matches!(form, "PLANT" | "--first-order" | "--third-order");
         if self.delay.is_some() && !takes_delay {
-            return Err(delaystab::Error::invalid(
+            return Err(delaystab::Error::invalid_input(
                 "--delay",
                 format!(
                     "applies to --num/--den, --zpk and state-space plants; with {form} write the \
@@ -321,7 +321,7 @@ impl PlantArg {
                     self.zpk_poles.as_deref().unwrap_or_default(),
                 )?;
                 let k = self.zpk_gain.ok_or_else(|| {
-                    delaystab::Error::invalid("--zpk-gain", "is required with --zpk-poles")
+                    delaystab::Error::invalid_input("--zpk-gain", "is required with --zpk-poles")
                 })?;
                 Ok(Plant::from_zpk(&z, &p, k, tau)
                     .context("in --zpk-zeros/--zpk-poles/--zpk-gain")?)
@@ -329,7 +329,7 @@ impl PlantArg {
             "--ss" => {
                 let path = self.ss.as_ref().expect("form checked");
                 let text = std::fs::read_to_string(path).map_err(|e| {
-                    delaystab::Error::invalid(
+                    delaystab::Error::invalid_input(
                         "--ss",
                         format!("cannot read {}: {e}", path.display()),
                     )
@@ -407,73 +407,54 @@ pub fn run() -> ExitCode {
     }
 }
 
-/// The library's parameter names and the flags that set them (errors name the
-/// user's flags, never internal names). Applied to the commands whose options are flags, not
-/// to scenario commands (`simulate`, `robust`, `sweep`), whose errors name scenario keys.
-const FLAG_NAMES: &[(&str, &str)] = &[
-    ("w_min/w_max", "--w-min/--w-max"),
-    ("w_min", "--w-min"),
-    ("w_max", "--w-max"),
-    ("k_range", "--k-min/--k-max"),
-    ("k_min", "--k-min"),
-    ("k_max", "--k-max"),
-    ("tau_range", "--tau-max"),
-    ("tau_max", "--tau-max"),
-    ("τ_min < τ_max", "τ < --tau-max"),
-    ("range x", "--range"),
-    ("range y", "--range"),
-    ("gain", "--gain"),
-    ("k", "--gain"),
-    ("count", "--count"),
-    ("nodes", "--nodes"),
-    ("points", "--points"),
-    ("realization", "--realization"),
-    ("ms", "--ms"),
-    ("controller", "--controller"),
-    ("objective", "--objective"),
-    ("structure", "--structure"),
-    ("reference_gain", "--reference-gain"),
-    ("model_delay", "--model-delay"),
-    ("filter", "--filter"),
-    ("poles", "--poles"),
-];
-
-/// Renames a library parameter name (and any multi-letter internal name quoted in the reason)
-/// to the flag the user typed.
-pub(crate) fn to_flags(mut e: anyhow::Error) -> anyhow::Error {
-    if let Some(delaystab::Error::InvalidParameter { name, reason }) =
-        e.downcast_mut::<delaystab::Error>()
-    {
-        if let Some((_, flag)) = FLAG_NAMES.iter().find(|(from, _)| from == name) {
-            *name = (*flag).to_string();
-        }
-        for (from, to) in FLAG_NAMES {
-            if from.contains('_') && !from.contains('/') {
-                *reason = replace_word(reason, from, to);
-            }
-        }
-    }
-    e
+/// The flag that sets each library parameter: the command line's one map from
+/// [`delaystab::Param`] to its names (errors name the user's flags, never internal names).
+pub(crate) fn flag(p: delaystab::Param) -> Option<&'static str> {
+    use delaystab::Param::*;
+    Some(match p {
+        FrequencyRange => "--w-min/--w-max",
+        LocusGainRange | ChartGainRange => "--k-min/--k-max",
+        ChartDelayRange | TauMax => "--tau-max",
+        FactorRange => "--factor-range",
+        PidRangeX | PidRangeY => "--range",
+        Gain => "--gain",
+        LocusCount | RootsCount => "--count",
+        RootsNodes => "--nodes",
+        BodePoints | LocusPoints | NyquistPoints | CrossingPoints => "--points",
+        Realization => "--realization",
+        Ms => "--ms",
+        Controller => "--controller",
+        Objective => "--objective",
+        ReferenceGain => "--reference-gain",
+        ModelDelay => "--model-delay",
+        FilterN => "--filter",
+        Zeros => "--zpk-zeros",
+        Poles => "--zpk-poles",
+        ZpkGain => "--zpk-gain",
+        BasinStart => "--basin-start",
+        BasinTEnd => "--basin-t-end",
+        Samples => "--samples",
+        Threads => "--threads",
+        SweepParameter => "--param",
+        Override => "--set",
+        ScenarioFile => "SCENARIO",
+        FigureFile => "--out",
+        ReportState => "--state",
+        _ => return None,
+    })
 }
 
-/// `text` with every whole-word occurrence of `from` replaced by `to`.
-fn replace_word(text: &str, from: &str, to: &str) -> String {
-    let ident = |c: char| c.is_alphanumeric() || c == '_';
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(i) = rest.find(from) {
-        let before = rest[..i].chars().next_back();
-        let after = rest[i + from.len()..].chars().next();
-        out.push_str(&rest[..i]);
-        if before.is_some_and(ident) || after.is_some_and(ident) {
-            out.push_str(from);
-        } else {
-            out.push_str(to);
-        }
-        rest = &rest[i + from.len()..];
+/// Names the library parameter of an [`delaystab::Error::InvalidParameter`] by its flag (for
+/// scenario commands by its scenario key first).
+fn to_flags(mut e: anyhow::Error, scenario: bool) -> anyhow::Error {
+    if let Some(d) = e.downcast_mut::<delaystab::Error>() {
+        let named = d.clone().renamed(|p| {
+            let key = if scenario { delaystab::sim::scenario::key_of(p) } else { None };
+            key.or_else(|| flag(p))
+        });
+        *d = named;
     }
-    out.push_str(rest);
-    out
+    e
 }
 
 /// Runs one command, appending everything it prints to `out` (printed only on success:
@@ -484,7 +465,7 @@ fn dispatch(cmd: &Command, out: &mut String) -> Result<()> {
         Command::Simulate { .. } | Command::Robust(_) | Command::Sweep(_)
     );
     let r = dispatch_inner(cmd, out);
-    if scenario { r } else { r.map_err(to_flags) }
+    r.map_err(|e| to_flags(e, scenario))
 }
 
 fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
@@ -599,7 +580,7 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
                 ..Default::default()
             };
             let b =
-                delaystab::analysis::basin::basin_limit(&lp, signal, &opts).map_err(basin_flags)?;
+                delaystab::analysis::basin::basin_limit(&lp, signal, &opts)?;
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&b)?)?;
             } else {
@@ -650,7 +631,7 @@ fn basin_signal(name: &str) -> Result<delaystab::sim::model::Signal> {
             Ok(CstrInput::Tjf) => Signal::Disturbance,
             Ok(u) => Signal::Reactor(u),
             Err(_) => {
-                return Err(delaystab::Error::invalid(
+                return Err(delaystab::Error::invalid_input(
                     "--basin",
                     format!(
                         "unknown signal `{name}`; known: reference, disturbance, measurement, \
@@ -663,28 +644,13 @@ fn basin_signal(name: &str) -> Result<delaystab::sim::model::Signal> {
     })
 }
 
-/// The basin options' library names as the flags that set them.
-fn basin_flags(e: delaystab::Error) -> delaystab::Error {
-    match e {
-        delaystab::Error::InvalidParameter { name, reason } => {
-            let flag = match name.as_str() {
-                "start" => "--basin-start",
-                "t_end" => "--basin-t-end",
-                _ => return delaystab::Error::InvalidParameter { name, reason },
-            };
-            delaystab::Error::invalid(flag, reason)
-        }
-        e => e,
-    }
-}
-
 /// `-1,-3,-5` or `-1+2j,-1-2j,-3`, each entry by [`delaystab::lti::forms::parse_complex`].
 pub(crate) fn parse_poles(text: &str) -> Result<Vec<num_complex::Complex64>> {
     text.split(',')
         .enumerate()
         .map(|(i, item)| {
             delaystab::lti::forms::parse_complex("--poles", item).map_err(|_| {
-                delaystab::Error::invalid(
+                delaystab::Error::invalid_input(
                     "--poles",
                     format!("entry {} ({item:?}) is not a number or RE±IMj", i + 1),
                 )
@@ -715,7 +681,7 @@ fn warn(w: Option<&str>) {
 
 pub(crate) fn check_gain(p: &Plant, k: f64) -> Result<()> {
     if !k.is_finite() {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             "--gain",
             format!("must be a finite number, got {k}"),
         )

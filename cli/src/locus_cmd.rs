@@ -38,7 +38,7 @@ pub struct LocusArgs {
 pub fn run(a: &LocusArgs) -> Result<String> {
     let g = a.plant.plant()?;
     if a.controller.gain.is_some() {
-        anyhow::bail!(delaystab::Error::invalid(
+        anyhow::bail!(delaystab::Error::invalid_input(
             "--gain",
             "the locus varies the gain (use --k-min/--k-max); --kp/--ki/--kd or --controller set \
              the loop's structure"

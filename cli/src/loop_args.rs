@@ -46,7 +46,7 @@ impl LoopArgs {
         }
         match self.gain.or(default) {
             Some(k) => Ok(Feedback::Gain(k)),
-            None => bail!(delaystab::Error::invalid(
+            None => bail!(delaystab::Error::invalid_input(
                 "--gain",
                 "give the controller: --gain K, --kp KP [--ki KI] [--kd KD [--filter N]], or \
                  --controller \"C(s)\""

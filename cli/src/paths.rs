@@ -29,7 +29,7 @@ pub fn check_output(flag: &str, path: &Path, exts: &[&str]) -> Result<()> {
             Some(e) => format!("unsupported extension .{e}"),
             None => "no extension".to_string(),
         };
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             flag,
             format!(
                 "{}: {what}; the file name must end in {wanted}",
@@ -49,7 +49,7 @@ pub fn check_parent(flag: &str, path: &Path) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             flag,
             format!(
                 "{}: the folder {} does not exist",
@@ -73,7 +73,7 @@ pub fn output_dir(flag: &str, dir: &Path) -> Result<()> {
         return Ok(());
     }
     if dir.exists() {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             flag,
             format!("{} exists and is not a folder", dir.display()),
         )
@@ -90,7 +90,7 @@ pub fn output_dir(flag: &str, dir: &Path) -> Result<()> {
 /// [`delaystab::Error::InvalidParameter`] naming `flag` when the file cannot be written.
 pub fn write_file(flag: &str, path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| {
-        delaystab::Error::invalid(flag, format!("cannot write {}: {e}", path.display()))
+        delaystab::Error::invalid_input(flag, format!("cannot write {}: {e}", path.display()))
     })?;
     Ok(())
 }

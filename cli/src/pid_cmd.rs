@@ -45,7 +45,7 @@ impl LoopArgs {
         match self.structure.as_str() {
             "alone" => {
                 if self.gain.is_some() || self.poles.is_some() || self.model_delay.is_some() {
-                    return Err(Error::invalid(
+                    return Err(Error::invalid_input(
                         "--structure",
                         "--gain/--poles/--model-delay need --structure around-predictor",
                     )
@@ -55,14 +55,14 @@ impl LoopArgs {
             }
             "around-predictor" => {
                 let k = self.gain.ok_or_else(|| {
-                    Error::invalid(
+                    Error::invalid_input(
                         "--gain",
                         "around-predictor needs the predictor gain --gain K",
                     )
                 })?;
                 crate::cli::check_gain(plant, k)?;
                 let poles = self.poles.as_deref().ok_or_else(|| {
-                    Error::invalid(
+                    Error::invalid_input(
                         "--poles",
                         "around-predictor needs the poles of F, e.g. --poles -1,-3,-5",
                     )
@@ -81,7 +81,7 @@ impl LoopArgs {
                 }
                 Ok(Some(pc))
             }
-            o => Err(Error::invalid(
+            o => Err(Error::invalid_input(
                 "--structure",
                 format!("`{o}`: expected alone|around-predictor"),
             )
@@ -155,7 +155,7 @@ pub struct TuneArgs {
 fn parse_range(s: &str) -> Result<Window, Error> {
     let (x, y) = s
         .split_once(',')
-        .ok_or_else(|| Error::invalid("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI")))?;
+        .ok_or_else(|| Error::invalid_input("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI")))?;
     let x = Interval::parse("--range (x)", x)?;
     let y = Interval::parse("--range (y)", y)?;
     Window::new((x.lo, x.hi), (y.lo, y.hi))
@@ -167,11 +167,11 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
     let plane = match (a.kp, a.kd) {
         (Some(kp), None) => Plane::KiKd { kp },
         (None, Some(kd)) => Plane::KpKi { kd },
-        _ => return Err(Error::invalid("--kp/--kd", "give exactly one of --kp or --kd").into()),
+        _ => return Err(Error::invalid_input("--kp/--kd", "give exactly one of --kp or --kd").into()),
     };
     let (name, v) = plane.fixed();
     if !v.is_finite() {
-        return Err(Error::invalid(format!("--{name}"), "must be finite").into());
+        return Err(Error::invalid_input(format!("--{name}"), "must be finite").into());
     }
     let lp = a.lp.pid_loop(&plant)?;
     let window = a.range.as_deref().map(parse_range).transpose()?;
@@ -260,7 +260,7 @@ pub fn run_tune(a: &TuneArgs) -> Result<String> {
     let objective = Objective::parse(&a.objective, a.ms)?;
     let around = a.lp.predictor(&plant)?;
     if around.is_some() && controller == ControllerKind::Predictor {
-        return Err(Error::invalid("--structure", "the predictor itself is tuned alone").into());
+        return Err(Error::invalid_input("--structure", "the predictor itself is tuned alone").into());
     }
     let opts = TuneOptions {
         filter_n: a.lp.filter,

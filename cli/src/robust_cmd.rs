@@ -109,11 +109,11 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     if let Some(t) = args.tau_max
         && !(t.is_finite() && t > 0.0)
     {
-        return Err(delaystab::Error::invalid("--tau-max", format!("must be > 0, got {t}")).into());
+        return Err(delaystab::Error::invalid_input("--tau-max", format!("must be > 0, got {t}")).into());
     }
     let max = delaystab::analysis::robust::MAX_ROBUST_POINTS;
     if !(3..=max).contains(&args.points) {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             "--points",
             format!("must be between 3 and {max}, got {}", args.points),
         )
@@ -121,7 +121,7 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     }
     let r = delaystab::num::grid::Interval::parse("--factor-range", &args.factor_range)?;
     if r.lo <= 0.0 {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             "--factor-range",
             format!("the factors must be > 0, got LO = {}", r.lo),
         )

@@ -64,24 +64,24 @@ pub struct SweepArgs {
 /// numerical failures.
 pub fn run(args: &SweepArgs) -> Result<String> {
     if args.samples == 0 {
-        return Err(delaystab::Error::invalid("--samples", "must be at least 1").into());
+        return Err(delaystab::Error::invalid_input("--samples", "must be at least 1").into());
     }
     if args.samples as u64 > MAX_SAMPLES {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             "--samples",
             format!("at most {MAX_SAMPLES} samples, got {}", args.samples),
         )
         .into());
     }
     if !(args.spread.is_finite() && (0.0..1.0).contains(&args.spread)) {
-        return Err(delaystab::Error::invalid(
+        return Err(delaystab::Error::invalid_input(
             "--spread",
             format!("must be in [0, 1), got {}", args.spread),
         )
         .into());
     }
     if args.threads == Some(0) {
-        return Err(delaystab::Error::invalid("--threads", "must be at least 1").into());
+        return Err(delaystab::Error::invalid_input("--threads", "must be at least 1").into());
     }
     let params = args
         .params

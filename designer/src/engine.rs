@@ -66,6 +66,7 @@ impl Rejection {
         };
         let field = match &e {
             Error::Scenario { key, .. } => scenario_field(key).unwrap_or(field),
+            Error::InvalidParameter { param, .. } => param_field(*param).unwrap_or(field),
             _ => field,
         };
         Rejection {
@@ -77,8 +78,22 @@ impl Rejection {
     }
 
     pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> Rejection {
-        Rejection::from_error(field, Error::invalid(field, reason))
+        Rejection::from_error(field, Error::invalid_input(field, reason))
     }
+}
+
+/// The page's field that sets each library parameter: the designer's one map from
+/// [`delaystab::Param`] to its form.
+fn param_field(p: delaystab::Param) -> Option<&'static str> {
+    use delaystab::Param::*;
+    Some(match p {
+        Gain => "gain",
+        StateFeedback => "poles",
+        ModelDelay => "model_delay",
+        Kp | Ki | Kd | FilterN | Limits => "pid",
+        EndTime => "horizon",
+        _ => return None,
+    })
 }
 
 /// The page's field for a scenario key.

@@ -94,7 +94,7 @@ pub fn compute_region(d: &Design) -> Result<PidRegion, Error> {
     let g = d
         .controller
         .pid
-        .ok_or_else(|| Error::invalid("pid", "give kp, ki and kd"))?;
+        .ok_or_else(|| Error::invalid_input("pid", "give kp, ki and kd"))?;
     let lp = pid_loop(d)?;
     let plane = Plane::KiKd { kp: g.kp };
     let set = pid_region(&lp, plane, &RegionOptions::default())?;

@@ -408,7 +408,7 @@ fn parse_body<T: serde::de::DeserializeOwned>(body: &Bytes) -> Result<T, Respons
     serde_json::from_slice(body).map_err(|e| {
         reject(Rejection::from_error(
             "request",
-            delaystab::Error::invalid("request", e.to_string()),
+            delaystab::Error::invalid_input("request", e.to_string()),
         ))
     })
 }

@@ -247,7 +247,7 @@ pub fn tune(
     if matches!(objective, Objective::KiMs(_)) && controller == ControllerKind::P {
         return Err(Error::invalid(
             Param::Objective,
-            "ki-ms maximises the integral gain: use --controller pi or pid",
+            "ki-ms maximises the integral gain: it needs a PI or PID controller",
         ));
     }
     let mut lp = match &opts.around {
