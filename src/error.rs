@@ -929,4 +929,23 @@ mod tests {
         assert!(!s.is_input_error() && s.to_string().ends_with("at s = 0+1i"));
         assert!(Error::invalid(Param::Gain, "bad").is_input_error());
     }
+
+    /// No library message speaks a front end's language: no parameter name is a flag
+    /// (`--points`), a keyword or a scenario key, and each is named once.
+    #[test]
+    fn parameter_names_carry_no_flag_syntax() {
+        let mut seen = std::collections::HashSet::new();
+        for &p in Param::ALL {
+            let e = Error::invalid(p, "must be > 0");
+            let text = e.to_string();
+            assert!(!text.contains("--"), "{p:?}: {text}");
+            assert!(!p.name().contains('.'), "{p:?} is named by a scenario key");
+            assert!(!p.name().chars().any(|c| c.is_ascii_uppercase()) || p.name().len() <= 3,
+                "{p:?} is named like a command-line placeholder");
+            assert_eq!(e.param(), Some(p));
+            assert_eq!(e.kind(), format!("invalid parameter `{}`", p.name()));
+            seen.insert(p);
+        }
+        assert_eq!(seen.len(), Param::ALL.len(), "a parameter is listed twice");
+    }
 }

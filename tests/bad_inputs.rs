@@ -37,7 +37,10 @@ fn check(label: &str, r: Result<(), Error>, want: &str, at: Where) {
             assert_eq!(*position, p, "{label}: {msg}")
         }
         (Where::Key(k), Error::Scenario { key, .. }) => assert_eq!(key, k, "{label}: {msg}"),
-        (Where::Name(n), Error::InvalidParameter { name, .. }) => {
+        (Where::Name(n), Error::InvalidParameter { param, .. }) => {
+            assert_eq!(param.name(), n, "{label}: {msg}")
+        }
+        (Where::Name(n), Error::InvalidInput { name, .. }) => {
             assert_eq!(name, n, "{label}: {msg}")
         }
         (Where::Typed, _) => {}

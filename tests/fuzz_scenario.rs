@@ -240,7 +240,9 @@ proptest! {
         for (k, v) in &sets {
             match Override::parse(&format!("{k}={v}")) {
                 Ok(o) => parsed.push(o),
-                Err(Error::InvalidParameter { name, .. }) => prop_assert_eq!(name, "--set"),
+                Err(Error::InvalidParameter { param, .. }) => {
+                    prop_assert_eq!(param, delaystab::Param::Override)
+                }
                 Err(e) => return Err(TestCaseError::fail(format!("{e:?}"))),
             }
         }

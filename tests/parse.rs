@@ -284,7 +284,7 @@ fn parametric_forms() {
 #[test]
 fn parametric_errors_name_the_field() {
     let field = |r: Result<Plant, Error>| match r {
-        Err(Error::InvalidParameter { name, .. }) => name,
+        Err(Error::InvalidInput { name, .. }) => name,
         other => panic!("{other:?}"),
     };
     assert_eq!(field(parse_third_order("1,1,nan,5,0.1")), "ZETA");

@@ -133,17 +133,17 @@ fn constructor_errors_are_typed() {
     )
     .unwrap_err();
     assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "A"),
+        e.param() == Some(delaystab::Param::StateMatrix),
         "{e}"
     );
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0, 0.0], &[1.0], 0.0, 0.0).unwrap_err();
     assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "B"),
+        e.param() == Some(delaystab::Param::InputMatrix),
         "{e}"
     );
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0, 2.0], 0.0, 0.0).unwrap_err();
     assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "C"),
+        e.param() == Some(delaystab::Param::OutputMatrix),
         "{e}"
     );
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0], 0.5, 0.1).unwrap_err();
@@ -152,7 +152,7 @@ fn constructor_errors_are_typed() {
 
     let e = Plant::from_zpk(&[], &[C::new(-1.0, 2.0), C::new(-1.0, 2.0)], 1.0, 0.0).unwrap_err();
     assert!(
-        matches!(&e, Error::InvalidParameter { name, reason } if name == "poles" && reason.contains("conjugate")),
+        matches!(&e, Error::InvalidParameter { param: delaystab::Param::Poles, reason } if reason.contains("conjugate")),
         "{e}"
     );
     assert!(Plant::from_zpk(&[], &[C::new(-1.0, 0.0)], 0.0, 0.0).is_err());
