@@ -95,8 +95,8 @@ impl Plant {
                 format!("must be a finite nonzero number, got {gain}"),
             ));
         }
-        let z = conjugate_closed("zeros", zeros)?;
-        let p = conjugate_closed("poles", poles)?;
+        let z = conjugate_closed(Param::Zeros, zeros)?;
+        let p = conjugate_closed(Param::Poles, poles)?;
         Plant::new(
             Poly::from_roots(&z).scale(gain),
             Poly::from_roots(&p),
@@ -169,9 +169,9 @@ impl Plant {
 }
 
 /// The values with every complex one paired to its conjugate (made exact); errors name `what`.
-fn conjugate_closed(what: &str, v: &[Complex64]) -> Result<Vec<Complex64>> {
+fn conjugate_closed(what: Param, v: &[Complex64]) -> Result<Vec<Complex64>> {
     if v.iter().any(|c| !(c.re.is_finite() && c.im.is_finite())) {
-        return Err(Error::invalid_input(what, "values must be finite"));
+        return Err(Error::invalid(what, "values must be finite"));
     }
     let mut out = Vec::with_capacity(v.len());
     let mut used = vec![false; v.len()];
@@ -197,7 +197,7 @@ fn conjugate_closed(what: &str, v: &[Complex64]) -> Result<Vec<Complex64>> {
                 out.push(Complex64::new(re, -im));
             }
             None => {
-                return Err(Error::invalid_input(
+                return Err(Error::invalid(
                     what,
                     format!(
                         "{} has no conjugate {}: complex values must come in conjugate pairs",
