@@ -208,3 +208,19 @@ fn extreme_magnitudes_are_input_errors_naming_the_limit() {
     ];
     expect_input_errors(&cases);
 }
+
+/// A library parameter is named by the flag that sets it (the command line's map), the
+/// library's own name never leaks through.
+#[test]
+fn library_parameters_are_named_by_their_flags() {
+    for (args, flag, library) in [
+        (vec!["bode", P, "--points", "1"], "`--points`", "bode points"),
+        (vec!["locus", P, "--k-min", "5", "--k-max", "1"], "`--k-min/--k-max`", "locus gain range"),
+        (vec!["bode", P, "--w-min", "10", "--w-max", "1"], "`--w-min/--w-max`", "frequency range"),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+        assert!(!err.contains(library), "{args:?}: {err}");
+    }
+}

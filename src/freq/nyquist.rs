@@ -31,7 +31,7 @@ pub fn nyquist_points(
     if !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
         return Err(Error::invalid(
             Param::FrequencyRange,
-            format!("need 0 < w_min < w_max, got {w_min}, {w_max}"),
+            format!("need 0 < ω_min < ω_max, got {w_min}, {w_max}"),
         ));
     }
     if n < 2 {

@@ -147,7 +147,7 @@ impl ChartOptions {
         if !(k0.is_finite() && k1.is_finite() && k1 > k0) {
             return Err(Error::invalid(
                 Param::ChartGainRange,
-                format!("need k_min < k_max (finite), got ({k0}, {k1})"),
+                format!("need k-min < k-max (finite), got ({k0}, {k1})"),
             ));
         }
         if self.nx == 0 || self.ny == 0 || self.nx > MAX_RASTER_SIDE || self.ny > MAX_RASTER_SIDE {
