@@ -44,8 +44,50 @@ pyo3::create_exception!(
     "A bug in delaystab (a Rust panic, caught). Please report it with the call that caused it."
 );
 
+/// The keyword argument that sets each library parameter: the package's one map from
+/// [`delaystab::Param`] to its names.
+fn keyword(p: delaystab::Param) -> Option<&'static str> {
+    use delaystab::Param::*;
+    Some(match p {
+        Gain => "gain",
+        NumCoefficients => "num",
+        DenCoefficients => "den",
+        Zeros => "zeros",
+        Poles | StateFeedback => "poles",
+        ZpkGain => "gain",
+        Delay => "delay",
+        PidRangeX | PidRangeY => "range",
+        RootsCount => "count",
+        RootsNodes => "nodes",
+        CrossingPoints => "points",
+        FactorRange => "factor_range",
+        TauMax => "tau_max",
+        Samples => "samples",
+        Spread => "spread",
+        Threads => "threads",
+        Kp => "kp",
+        Ki => "ki",
+        Kd => "kd",
+        FilterN => "filter",
+        Limits => "u_min",
+        ModelDelay => "model_delay",
+        ReferenceGain => "reference_gain",
+        Realization => "realization",
+        Ms => "ms",
+        Objective => "objective",
+        Controller => "controller",
+        EndTime => "t_end",
+        OutputStep => "output_step",
+        Rtol => "rtol",
+        Atol => "atol",
+        Override => "overrides",
+        _ => return None,
+    })
+}
+
 /// Maps the library's typed error onto the package's exceptions.
 fn to_py(e: Error) -> PyErr {
+    let e = e.renamed(keyword);
     Python::attach(|py| {
         let msg = e.to_string();
         let (err, attrs): (PyErr, Vec<(&str, Py<PyAny>)>) = match &e {
@@ -56,9 +98,16 @@ fn to_py(e: Error) -> PyErr {
                     position.into_pyobject(py).unwrap().into_any().unbind(),
                 )],
             ),
-            Error::InvalidParameter { name, .. } => (
+            Error::InvalidInput { name, .. } => (
                 InputError::new_err(msg),
                 vec![("name", name.into_pyobject(py).unwrap().into_any().unbind())],
+            ),
+            Error::InvalidParameter { param, .. } => (
+                InputError::new_err(msg),
+                vec![(
+                    "name",
+                    param.name().into_pyobject(py).unwrap().into_any().unbind(),
+                )],
             ),
             Error::Scenario { key, .. } => (
                 InputError::new_err(msg),
@@ -113,7 +162,7 @@ fn finite_vec(name: &str, v: &[f64]) -> PyResult<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(to_py(Error::invalid(
+        Err(to_py(Error::invalid_input(
             name,
             "coefficients must be finite numbers",
         )))
@@ -124,7 +173,7 @@ fn complex_list(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Complex64>> 
     let mut out = Vec::new();
     for item in obj.try_iter()? {
         let c: Complex64 = item?.extract().map_err(|_| {
-            to_py(Error::invalid(
+            to_py(Error::invalid_input(
                 name,
                 "expected a sequence of real or complex numbers",
             ))
@@ -176,7 +225,7 @@ impl PyPlant {
             use delaystab::poly::Poly;
             for (name, v) in [("zeros", &z), ("poles", &p)] {
                 if v.iter().any(|c| !c.re.is_finite() || !c.im.is_finite()) {
-                    return Err(Error::invalid(name, "must be finite numbers"));
+                    return Err(Error::invalid_input(name, "must be finite numbers"));
                 }
                 let unpaired = v.iter().filter(|c| c.im != 0.0).any(|c| {
                     !v.iter().any(|d| {
@@ -185,14 +234,14 @@ impl PyPlant {
                     })
                 });
                 if unpaired {
-                    return Err(Error::invalid(
+                    return Err(Error::invalid_input(
                         name,
                         "complex values must come in conjugate pairs",
                     ));
                 }
             }
             if !gain.is_finite() || gain == 0.0 {
-                return Err(Error::invalid("gain", "must be a finite nonzero number"));
+                return Err(Error::invalid_input("gain", "must be a finite nonzero number"));
             }
             Plant::new(
                 Poly::from_roots(&z).scale(gain),
@@ -417,7 +466,7 @@ fn rightmost_roots_many(
     count: usize,
 ) -> PyResult<Py<PyList>> {
     if plants.len() != gains.len() {
-        return Err(to_py(Error::invalid(
+        return Err(to_py(Error::invalid_input(
             "gains",
             format!("{} gains for {} plants", gains.len(), plants.len()),
         )));
@@ -492,7 +541,7 @@ fn cstr(
             let k: String = k.extract()?;
             let v: f64 = v
                 .extract()
-                .map_err(|_| to_py(Error::invalid(k.clone(), "expected a number")))?;
+                .map_err(|_| to_py(Error::invalid_input(k.clone(), "expected a number")))?;
             params.set(&k, v).map_err(to_py)?;
         }
     }
@@ -583,7 +632,7 @@ impl PyLoop {
             "none" => ReferenceGain::None,
             "unity-dc" | "unity_dc" => ReferenceGain::UnityDc,
             other => {
-                return Err(to_py(Error::invalid(
+                return Err(to_py(Error::invalid_input(
                     "reference_gain",
                     format!("expected \"none\" or \"unity-dc\", got {other:?}"),
                 )));
@@ -766,7 +815,7 @@ fn region(
 ) -> PyResult<Py<PyAny>> {
     let g = run(py, move || {
         if zeta.2 == 0 || wn_over_a.2 == 0 {
-            return Err(Error::invalid("grid", "needs at least one node per axis"));
+            return Err(Error::invalid_input("grid", "needs at least one node per axis"));
         }
         delaystab::stability::region::region_sweep(
             zeta.0..=zeta.1,

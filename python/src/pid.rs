@@ -28,7 +28,7 @@ impl LoopSpec {
         match self.structure.as_str() {
             "alone" => {
                 if self.gain.is_some() || self.poles.is_some() || self.model_delay.is_some() {
-                    return Err(Error::invalid(
+                    return Err(Error::invalid_input(
                         "structure",
                         "gain/poles/model_delay need structure=\"around_predictor\"",
                     ));
@@ -37,16 +37,16 @@ impl LoopSpec {
             }
             "around_predictor" | "around-predictor" => {
                 let k = self.gain.ok_or_else(|| {
-                    Error::invalid("gain", "around_predictor needs the predictor gain")
+                    Error::invalid_input("gain", "around_predictor needs the predictor gain")
                 })?;
                 if !k.is_finite() {
-                    return Err(Error::invalid(
+                    return Err(Error::invalid_input(
                         "gain",
                         format!("must be a finite number, got {k}"),
                     ));
                 }
                 let poles = self.poles.as_deref().ok_or_else(|| {
-                    Error::invalid("poles", "around_predictor needs the poles of F")
+                    Error::invalid_input("poles", "around_predictor needs the poles of F")
                 })?;
                 let scaling: ReferenceScaling = self.reference_gain.replace('_', "-").parse()?;
                 let mut pc = PredictorController::design(
@@ -61,7 +61,7 @@ impl LoopSpec {
                 }
                 Ok(Some(pc))
             }
-            o => Err(Error::invalid(
+            o => Err(Error::invalid_input(
                 "structure",
                 format!("`{o}`: expected alone|around_predictor"),
             )),
@@ -133,11 +133,11 @@ pub fn pid_region(
         let plane = match (kp, kd) {
             (Some(kp), None) => Plane::KiKd { kp },
             (None, Some(kd)) => Plane::KpKi { kd },
-            _ => return Err(Error::invalid("kp/kd", "give exactly one of kp or kd")),
+            _ => return Err(Error::invalid_input("kp/kd", "give exactly one of kp or kd")),
         };
         let (name, v) = plane.fixed();
         if !v.is_finite() {
-            return Err(Error::invalid(name, "must be finite"));
+            return Err(Error::invalid_input(name, "must be finite"));
         }
         let lp = spec.pid_loop(&p)?;
         let window = range.map(|(x, y)| Window::new(x, y)).transpose()?;
@@ -186,7 +186,7 @@ pub fn tune(
     let t = run(py, move || {
         let around = spec.predictor(&p)?;
         if around.is_some() && controller == ControllerKind::Predictor {
-            return Err(Error::invalid(
+            return Err(Error::invalid_input(
                 "structure",
                 "the predictor itself is tuned alone",
             ));

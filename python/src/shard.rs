@@ -11,12 +11,12 @@ use pyo3::prelude::*;
 
 fn to_text<T: serde::Serialize>(v: &T) -> delaystab::Result<String> {
     serde_json::to_string(v)
-        .map_err(|e| Error::invalid("partial", format!("cannot serialise: {e}")))
+        .map_err(|e| Error::invalid_input("partial", format!("cannot serialise: {e}")))
 }
 
 fn from_text<T: serde::de::DeserializeOwned>(name: &str, s: &str) -> delaystab::Result<T> {
     serde_json::from_str(s)
-        .map_err(|e| Error::invalid(name, format!("not a serialised shard: {e}")))
+        .map_err(|e| Error::invalid_input(name, format!("not a serialised shard: {e}")))
 }
 
 /// Statistics of samples `start..end` of the sweep (`samples`, `spread`, `seed`, `simulate`)
@@ -83,7 +83,7 @@ pub fn region_rows(
 ) -> PyResult<String> {
     run(py, move || {
         if zeta.2 == 0 || wn_over_a.2 == 0 {
-            return Err(Error::invalid("grid", "needs at least one node per axis"));
+            return Err(Error::invalid_input("grid", "needs at least one node per axis"));
         }
         to_text(&delaystab::stability::region::region_rows(
             zeta.0..=zeta.1,

@@ -218,7 +218,7 @@ def test_pid_exceptions():
         ds.pid_region(p)
     with pytest.raises(ds.InputError) as e:
         ds.pid_region(p, kp=700.0, range=((1.0, 0.0), (0.0, 1.0)))
-    assert e.value.name == "range x"
+    assert e.value.name == "range"  # the keyword argument, not a library name
     with pytest.raises(ds.InputError) as e:
         ds.pid_region(p, kp=700.0, structure="sideways")
     assert e.value.name == "structure"
@@ -267,3 +267,20 @@ def test_pid_to_dict_equals_the_cli_json():
         "tune", "--first-order", "1,1,0.2", "--controller", "pi", "--objective", "ki-ms",
         "--ms", "1.8", "--json",
     )
+
+
+def test_bad_range_names_the_keyword_not_the_flag():
+    """A library parameter is named by the keyword argument that sets it: the same empty PID
+    window is `--range` on the command line and `range` here."""
+    plant = ds.Plant(PAPER)
+    with pytest.raises(ds.InputError) as e:
+        ds.pid_region(plant, kp=2.0, range=((1.0, 0.0), (0.0, 1.0)))
+    assert e.value.name == "range", str(e.value)
+    assert "`range`" in str(e.value) and "--" not in str(e.value), str(e.value)
+    bin_ = os.environ.get("DELAYSTAB_BIN")
+    if bin_:
+        r = subprocess.run(
+            [bin_, "pid-region", PAPER, "--kp", "2", "--range", "1:0,0:1"],
+            capture_output=True, text=True,
+        )
+        assert r.returncode == 2 and "`--range" in r.stderr, r.stderr
