@@ -9,7 +9,7 @@
 //! is the edge of the region of attraction along that direction *as seen within the
 //! horizon*: a longer horizon can only lower it.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::{Input, Loop, Signal};
 use crate::sim::run::LoopRun;

@@ -17,7 +17,7 @@
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10–12 (loop
 //!   transfer, margins of `L = CG`).
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;

@@ -29,7 +29,7 @@
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §3.5 (derivative filter,
 //!   derivative on the measurement), §3.5 / §6 (anti-windup, conditional integration).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{DesignError, Error, Result, finite};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;

@@ -21,7 +21,7 @@
 //! - P. Van Dooren, M. Verhaegen, "On the use of unitary state-space transformations",
 //!   *Contemporary Mathematics* 47 (1985) (controller-Hessenberg form).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{DesignError, Error, Result, Uncontrollability};
 use crate::lti::ss::{StateSpace, solve};
 use crate::num::Complex64Json;

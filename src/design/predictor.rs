@@ -46,7 +46,7 @@
 //! - D. Breda, S. Maset, R. Vermiglio, *Stability of Linear Delay Differential Equations*,
 //!   Springer, 2015 (spectra of delay equations, used through [`crate::stability::roots`]).
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::pid::Pid;
 use crate::design::place::{PlacementMethod, closed_loop_matrix, place, reference_gain};
 use crate::error::{Error, Result, finite};

@@ -17,7 +17,7 @@
 //!   plots, the phase of a time delay).
 //! - H. W. Bode, *Network Analysis and Feedback Amplifier Design*, Van Nostrand, 1945.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use num_complex::Complex64;

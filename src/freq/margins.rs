@@ -27,7 +27,7 @@
 //!   §2.2 (delay margin of single-delay systems).
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10.3.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::freq::sensitivity::{DiskMargin, Peak, disk_margin, sensitivity_peaks};
 use crate::lti::Plant;

@@ -1,6 +1,6 @@
 //! Nyquist data: samples of the loop `k·G(jω)e^(−jωτ)` on a logarithmic frequency grid.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use num_complex::Complex64;

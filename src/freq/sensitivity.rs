@@ -40,7 +40,7 @@
 //! - S. A. Piyavskii, "An algorithm for finding the absolute extremum of a function", *USSR
 //!   Comput. Math. Math. Phys.* 12(4), 57–67, 1972 (Lipschitz branch and bound).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;

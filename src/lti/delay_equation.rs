@@ -9,7 +9,7 @@
 //! - E. E. Osborne, "On pre-conditioning of matrices", *J. ACM* 7(4), 338–345, 1960 (the
 //!   balancing used by the modulus bound).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use faer::Mat;

@@ -19,7 +19,7 @@
 //!   realisation, hidden modes).
 //! - The MathWorks, *Control System Toolbox*: `tf`, `zpk`, `ss` (the conventions followed).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::StateSpace;

@@ -1,6 +1,6 @@
 //! The plant `G(s)·e^(−τs)`, eq. (1) of the paper.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result, finite};
 use crate::poly::Poly;
 use crate::poly::factored::{Factored, RootGroup, root_condition};

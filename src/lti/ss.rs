@@ -26,7 +26,7 @@
 //! - U. J. J. Le Verrier (1840) / D. K. Faddeev: the characteristic polynomial recursion
 //!   (here the equivalent eigenvalue route `N = det(sI − A + BC) − det(sI − A)` is used).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::num::ComplexLu;

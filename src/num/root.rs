@@ -4,7 +4,7 @@
 //! - M. Dowell, P. Jarratt, "A modified regula falsi method for computing the root of an
 //!   equation", *BIT* 11 (1971) 168–174 (the Illinois method).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 
 /// Root of `f` in a sign-changing bracket `[lo, hi]` by the Illinois variant of regula falsi

@@ -47,7 +47,7 @@ mod nyquist;
 mod response;
 mod roots;
 
-use crate::Param;
+use crate::error::Param;
 use std::path::Path;
 
 use crate::Result;

@@ -137,11 +137,11 @@ pub fn nyquist_spec(curves: &[NyquistCurve], opts: &NyquistOptions) -> Result<Ch
     );
     let (x_auto, y_auto) = nyquist_limits(&pts, opts.clip_factor);
     spec.x_range = Some(match opts.x_range {
-        Some(r) => check_range(crate::Param::XRange, r, false)?,
+        Some(r) => check_range(crate::error::Param::XRange, r, false)?,
         None => x_auto,
     });
     spec.y_range = Some(match opts.y_range {
-        Some(r) => check_range(crate::Param::YRange, r, false)?,
+        Some(r) => check_range(crate::error::Param::YRange, r, false)?,
         None => y_auto,
     });
     Ok(spec)

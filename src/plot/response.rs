@@ -70,7 +70,7 @@ impl ResponseFigure {
 
     fn shared_x(&self) -> Result<Option<(f64, f64)>> {
         if let Some(r) = self.x_range {
-            return check_range(crate::Param::XRange, r, false).map(Some);
+            return check_range(crate::error::Param::XRange, r, false).map(Some);
         }
         let ts: Vec<f64> = self
             .panels

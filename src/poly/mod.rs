@@ -4,7 +4,7 @@
 //! Trailing (highest-order) zeros are trimmed, so `degree()` is exact; the zero polynomial
 //! has no coefficients.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use num_complex::Complex64;
 

@@ -1,7 +1,7 @@
 //! The CSTR against the paper: Table 2 and the printed transfer function (ERRATA 6), and the
 //! `delaystab cstr` report.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::models::cstr::*;
 use crate::num::Complex64Json;

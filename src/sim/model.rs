@@ -26,7 +26,7 @@
 //! # Ok::<(), delaystab::Error>(())
 //! ```
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;

@@ -10,7 +10,7 @@
 //! the CSTR's operating point found). Every error is an [`Error::Scenario`] whose `key` is the
 //! dotted path of the offending entry. Nothing downstream sees the TOML.
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::pid::Pid;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
@@ -522,7 +522,7 @@ impl Scenario {
                 let cp =
                     CstrPlant::at_steady_state(params, idx, p.delay).map_err(|e| match &e {
                         Error::InvalidParameter {
-                            param: crate::Param::SteadyState,
+                            param: crate::error::Param::SteadyState,
                             ..
                         } => {
                             Error::scenario("plant.steady_state", invalid_reason(&e))

@@ -43,7 +43,7 @@
 //! - Y.-D. Liang, B. A. Barsky, *A new concept and method for line clipping*, ACM Trans.
 //!   Graphics 3 (1984) 1–22.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::phase::PlantPhase;

@@ -25,7 +25,7 @@
 //! - E. L. Allgower, K. Georg, *Introduction to Numerical Continuation Methods*, SIAM, 2003
 //!   (predictor–corrector continuation).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::quasi::QuasiPoly;

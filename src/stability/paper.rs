@@ -29,7 +29,7 @@
 //! - M. Dowell, P. Jarratt, *A modified regula falsi method for computing the root of an
 //!   equation*, BIT 11 (1971) 168–174 (the Illinois method used by [`crate::num::bracketed_root`]).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::{PaperClass, Plant};
 use crate::num::bracketed_root;

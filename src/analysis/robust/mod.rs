@@ -65,7 +65,7 @@
 mod crossing;
 mod family;
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::Loop;
 pub use crossing::MAX_ROBUST_POINTS;

@@ -215,7 +215,7 @@ pub fn sweep_parameters(lp: &Loop, opts: &SweepOptions) -> Result<Vec<SweepParam
 
 /// The target of `name` (`plant.<p>` or `controller.<key>`) and its nominal value.
 fn resolve(lp: &Loop, plant: &[SweepParameter], name: &str) -> Result<(Target, f64)> {
-    let bad = |why: String| Error::invalid(crate::Param::SweepParameter, format!("`{name}`: {why}"));
+    let bad = |why: String| Error::invalid(crate::error::Param::SweepParameter, format!("`{name}`: {why}"));
     if let Some(short) = name.strip_prefix("plant.") {
         let short = if short == "delay" { "tau" } else { short };
         let i = plant.iter().position(|p| p.name == short).ok_or_else(|| {
@@ -347,7 +347,7 @@ fn varied(
     let mut out: (Vec<Varied>, Vec<SweepParameter>) = (Vec::new(), Vec::new());
     let mut seen: Vec<(bool, usize, Option<ControllerKey>)> = Vec::new();
     for ps in &opts.params {
-        let bad = |why: String| Error::invalid(crate::Param::SweepParameter, format!("`{}`: {why}", ps.name));
+        let bad = |why: String| Error::invalid(crate::error::Param::SweepParameter, format!("`{}`: {why}", ps.name));
         let (target, nominal) = resolve(lp, &plant, &ps.name)?;
         let id = match target {
             Target::Plant(i) => (true, i, None),
@@ -532,26 +532,26 @@ fn run_sample(su: &Setup, opts: &SweepOptions, index: u64) -> SweepSample {
 /// Checks the options (shared by [`sweep`], [`sweep_shard`], [`sweep_samples`]).
 fn check_options(opts: &SweepOptions, range: &Range<u64>) -> Result<()> {
     if opts.samples == 0 {
-        return Err(Error::invalid(crate::Param::Samples, "must be at least 1"));
+        return Err(Error::invalid(crate::error::Param::Samples, "must be at least 1"));
     }
     if opts.samples as u64 > MAX_SAMPLES {
         return Err(Error::invalid(
-            crate::Param::Samples,
+            crate::error::Param::Samples,
             format!("at most {MAX_SAMPLES} samples, got {}", opts.samples),
         ));
     }
     if !(opts.spread.is_finite() && (0.0..1.0).contains(&opts.spread)) {
         return Err(Error::invalid(
-            crate::Param::Spread,
+            crate::error::Param::Spread,
             format!("must be in [0, 1), got {}", opts.spread),
         ));
     }
     if opts.threads == Some(0) {
-        return Err(Error::invalid(crate::Param::Threads, "must be at least 1"));
+        return Err(Error::invalid(crate::error::Param::Threads, "must be at least 1"));
     }
     if range.start > range.end || range.end > opts.samples as u64 {
         return Err(Error::invalid(
-            crate::Param::Samples,
+            crate::error::Param::Samples,
             format!(
                 "shard {}..{} is not inside 0..{}",
                 range.start, range.end, opts.samples
@@ -597,7 +597,7 @@ fn in_pool<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> 
         Some(n) => Ok(rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| Error::invalid(crate::Param::Threads, format!("cannot start {n} threads: {e}")))?
+            .map_err(|e| Error::invalid(crate::error::Param::Threads, format!("cannot start {n} threads: {e}")))?
             .install(work)),
     }
 }

@@ -16,7 +16,7 @@
 //! Without any specification every plant parameter is uniform within `±spread` of its
 //! nominal value (the default sweep). With specifications only the named parameters vary.
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::sim::model::{Controller, Loop};
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! The mergeable statistics of a shard of a sweep ([`SweepPartial`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 use serde::{Deserialize, Serialize};
 

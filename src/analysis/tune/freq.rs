@@ -10,7 +10,7 @@
 //! ## References
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §4.2 (Ms), §7.3 (MIGO).
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::feedback::{Feedback, LoopTransfer};
 use crate::design::pid::Pid;
 use crate::design::pid_region::{PidLoop, Structure};

@@ -29,7 +29,7 @@
 mod freq;
 mod search;
 
-use crate::Param;
+use crate::error::Param;
 use crate::design::pid_region::{PidLoop, Plane, RegionOptions, Structure, kp_range, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
 use crate::error::{DesignError, Error, Result};

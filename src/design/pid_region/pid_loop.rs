@@ -124,13 +124,13 @@ impl PidLoop {
 
     fn build(plant: &Plant, structure: Structure) -> Result<PidLoop> {
         if plant.order() == 0 {
-            return Err(Error::invalid(crate::Param::Plant, "has no dynamics"));
+            return Err(Error::invalid(crate::error::Param::Plant, "has no dynamics"));
         }
         let poles = plant.poles()?;
         let scale = poles.iter().map(|p| p.norm()).fold(1.0, f64::max);
         if poles.iter().any(|p| p.re.abs() <= 1e-12 * scale) {
             return Err(Error::invalid(
-                crate::Param::Plant,
+                crate::error::Param::Plant,
                 "a pole on the imaginary axis (e.g. an integrator) is not supported by the PID sets",
             ));
         }
@@ -160,12 +160,12 @@ impl PidLoop {
     /// # Errors
     /// [`Error::InvalidParameter`] for `N ≤ 0` or non-finite.
     pub fn with_filter(mut self, n: f64) -> Result<PidLoop> {
-        let n = finite(crate::Param::FilterN, n)?;
+        let n = finite(crate::error::Param::FilterN, n)?;
         if n <= 0.0 {
-            return Err(Error::invalid(crate::Param::FilterN, format!("must be > 0, got {n}")));
+            return Err(Error::invalid(crate::error::Param::FilterN, format!("must be > 0, got {n}")));
         }
         if !(1.0 / MAX_FILTER_N..=MAX_FILTER_N).contains(&n) {
-            return Err(Error::invalid(crate::Param::FilterN, format!("{n:e} is outside [1e-8, 1e8]")));
+            return Err(Error::invalid(crate::error::Param::FilterN, format!("{n:e} is outside [1e-8, 1e8]")));
         }
         self.filter_n = Some(n);
         Ok(self)

@@ -149,7 +149,7 @@ impl<'a> Scanner<'a> {
     fn check_gains(&self, kp: f64, kd: f64) -> Result<()> {
         if self.lp.filter_n().is_some() && kd != 0.0 && kp <= 0.0 {
             return Err(Error::invalid(
-                crate::Param::Kp,
+                crate::error::Param::Kp,
                 format!("a derivative filter kd/(N kp) needs kp > 0 (got kp = {kp})"),
             ));
         }

@@ -1,6 +1,6 @@
 //! The reactor as the true plant of a loop: deviation variables around one steady state.
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 use crate::error::{Error, Result};
 use crate::lti::Plant;

@@ -80,7 +80,7 @@ pub fn transfer_function(
     for (name, v) in ["CA", "T", "Tj"].iter().zip(x) {
         if !v.is_finite() {
             return Err(crate::Error::invalid(
-                crate::Param::CstrState,
+                crate::error::Param::CstrState,
                 format!("{name} must be a finite number, got {v}"),
             ));
         }

@@ -1,7 +1,7 @@
 //! Every steady state: the heat balance in T, its exact search range, bracketing and
 //! bisection (module docs of [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 use crate::error::{Error, Result, finite};
 use crate::num::Complex64Json;

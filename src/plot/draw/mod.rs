@@ -1,7 +1,7 @@
 //! The drawing core shared by every figure: backends, the bundled font, axis ranges, clipping,
 //! tick labels, and the generic chart body.
 
-use crate::Param;
+use crate::error::Param;
 use std::path::Path;
 use std::sync::OnceLock;
 

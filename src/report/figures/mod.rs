@@ -25,7 +25,7 @@ mod nyquist;
 mod response;
 mod root_map;
 
-use crate::Param;
+use crate::error::Param;
 use std::path::Path;
 
 use crate::error::{Error, Result};

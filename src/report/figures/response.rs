@@ -1,6 +1,6 @@
 //! Time responses (Figs. 5–7).
 
-use crate::Param;
+use crate::error::Param;
 use super::{Figure, FigureBody, fmt_g, minus};
 use crate::error::{Error, Result};
 use crate::plot::{Annotation, Panel, ResponseFigure, Rgb, Series, Style};

@@ -1,6 +1,6 @@
 //! The root map: rightmost closed-loop roots at each gain.
 
-use crate::Param;
+use crate::error::Param;
 use super::{Figure, FigureBody, fmt_g, minus, plant_label};
 use crate::error::{Error, Result};
 use crate::lti::Plant;

@@ -21,7 +21,7 @@ pub(super) fn breaking_points(
     for (i, &d) in jumps.iter().enumerate() {
         if !d.is_finite() {
             return Err(Error::invalid(
-                crate::Param::Discontinuities,
+                crate::error::Param::Discontinuities,
                 format!("entry {i} must be finite, got {d}"),
             ));
         }

@@ -1,6 +1,6 @@
 //! Observers of accepted steps: step times, the fixed output grid, closures.
 
-use crate::Param;
+use crate::error::Param;
 use super::stepper::DdeSolver;
 use crate::error::{Error, Result};
 

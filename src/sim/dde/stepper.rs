@@ -8,7 +8,7 @@
 //! from the stages just computed, until two passes agree to [`ITER_TOL`] of the local
 //! tolerance at `θ = 1/3, 2/3, 1`; after [`MAX_PASSES`] the step is rejected and halved.
 
-use crate::Param;
+use crate::error::Param;
 use super::breaks::breaking_points;
 use super::history::{History, Segments, eval_block};
 use super::tableau::*;

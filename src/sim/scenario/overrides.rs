@@ -3,7 +3,7 @@
 //! arrays of tables (`input[1].value`); values are TOML values, or strings when they do not
 //! parse as one.
 
-use crate::Param;
+use crate::error::Param;
 use super::keys::{self, Shape};
 use crate::error::{Error, Result};
 

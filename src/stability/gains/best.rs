@@ -1,7 +1,7 @@
 //! The best stabilising gain: the smallest spectral abscissa over each interval (see
 //! [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 
 /// The best stabilising gain: minimal spectral abscissa (fastest guaranteed decay).

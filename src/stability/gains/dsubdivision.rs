@@ -1,7 +1,7 @@
 //! D-subdivision: crossing frequencies of the phase, crossing directions, and the assembly of
 //! the gain intervals from the root counts between crossings (see [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 
 /// Phase data of `G(jω)e^(−jωτ)`.

@@ -1,6 +1,6 @@
 //! The normalised unstable class and its exact per-θ decision (see [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 
 /// The normalised class `1/((σ − 1)·ΠF_i(σ))·e^(−θσ)`, with the polynomials of `φ′` precomputed.

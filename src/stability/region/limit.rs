@@ -1,7 +1,7 @@
 //! The stabilisability boundary in θ: its mechanism, the scan, and the paper's classes
 //! (see [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).

@@ -78,7 +78,7 @@
 //!   Time-Delay Systems*, 2nd ed., SIAM, 2014 (Nyquist criterion with delay).
 //! - M. Dowell, P. Jarratt, *A modified regula falsi method*, BIT 11 (1971) (Illinois).
 
-use crate::Param;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::num::bracketed_root;
 use crate::poly::Poly;

@@ -1,6 +1,6 @@
 //! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
 
-use crate::Param;
+use crate::error::Param;
 use super::*;
 use crate::num::grid::Grid;
 
@@ -12,12 +12,13 @@ pub const MAX_REGION_POINTS: usize = 250_000;
 
 /// The grid of an inclusive range (`n` nodes, ends included; one node `lo` for n = 1, the
 /// library's long-standing reading of `lo..=hi` with one node).
-fn range_grid(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
+fn range_grid(param: Param, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
     let (lo, hi) = (*r.start(), *r.end());
-    if n == 1 && lo.is_finite() && lo <= hi {
-        return Grid::range(name, lo, lo, 1);
-    }
-    Grid::range(name, lo, hi, n)
+    let hi = if n == 1 && lo.is_finite() && lo <= hi { lo } else { hi };
+    Grid::range(param.name(), lo, hi, n).map_err(|e| match e {
+        Error::InvalidInput { reason, .. } => Error::invalid(param, reason),
+        e => e,
+    })
 }
 
 /// The most optimistic or conservative point of a sweep.
@@ -261,8 +262,8 @@ pub fn region_rows(
     rows: std::ops::Range<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
-    let zs = range_grid("zeta", &zeta, nz)?;
-    let ws = range_grid("wn_over_a", &w, nw)?;
+    let zs = range_grid(Param::Zeta, &zeta, nz)?;
+    let ws = range_grid(Param::RegionWnOverA, &w, nw)?;
     region_grid_rows(&zs, &ws, rows, progress)
 }
 

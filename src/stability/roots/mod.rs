@@ -171,11 +171,11 @@ impl RootsOptions {
     /// ```
     pub fn validate(&self) -> Result<()> {
         if self.count == 0 {
-            return Err(Error::invalid(crate::Param::RootsCount, "must be at least 1"));
+            return Err(Error::invalid(crate::error::Param::RootsCount, "must be at least 1"));
         }
         if self.count > MAX_ROOTS {
             return Err(Error::invalid(
-                crate::Param::RootsCount,
+                crate::error::Param::RootsCount,
                 format!(
                     "at most MAX_ROOTS = {MAX_ROOTS} roots can be certified, got {}",
                     self.count
@@ -186,7 +186,7 @@ impl RootsOptions {
             && !(2..=N_MAX).contains(&n)
         {
             return Err(Error::invalid(
-                crate::Param::RootsNodes,
+                crate::error::Param::RootsNodes,
                 format!("must be between 2 and {N_MAX}, got {n}"),
             ));
         }
