@@ -231,7 +231,7 @@ pub fn parse_first_order(spec: &str) -> Result<Plant> {
 /// let p = parse_third_order("0.0646,1.1772,0.97,5.4,0.25").unwrap();
 /// assert_eq!(p.order(), 3);
 /// let e = parse_third_order("1,1,0.5,0,0.1").unwrap_err();
-/// assert!(matches!(e, delaystab::Error::InvalidParameter { ref name, .. } if name == "WN"));
+/// assert!(matches!(e, delaystab::Error::InvalidInput { ref name, .. } if name == "WN"));
 /// ```
 pub fn parse_third_order(spec: &str) -> Result<Plant> {
     let f = parse_fields(spec, &["ALPHA", "A", "ZETA", "WN", "TAU"])?;
