@@ -940,8 +940,10 @@ mod tests {
             let text = e.to_string();
             assert!(!text.contains("--"), "{p:?}: {text}");
             assert!(!p.name().contains('.'), "{p:?} is named by a scenario key");
-            assert!(!p.name().chars().any(|c| c.is_ascii_uppercase()) || p.name().len() <= 3,
-                "{p:?} is named like a command-line placeholder");
+            assert!(
+                !p.name().chars().any(|c| c.is_ascii_uppercase()) || p.name().len() <= 3,
+                "{p:?} is named like a command-line placeholder"
+            );
             assert_eq!(e.param(), Some(p));
             assert_eq!(e.kind(), format!("invalid parameter `{}`", p.name()));
             seen.insert(p);

@@ -151,7 +151,6 @@
 //! | [`analysis::sweep::MAX_SAMPLES`] | 10⁹ | samples of one sweep (statistics stream in bounded memory; shard beyond) |
 //! | [`models::cstr::MAX_CSTR_FACTOR`], [`models::cstr::MAX_CSTR_TEMPERATURE`] | 1e6, 1e4 °F | CSTR parameters against Tables 1–2, temperatures |
 
-
 pub mod analysis;
 pub mod design;
 pub mod error;

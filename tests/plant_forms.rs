@@ -132,20 +132,11 @@ fn constructor_errors_are_typed() {
         0.0,
     )
     .unwrap_err();
-    assert!(
-        e.param() == Some(delaystab::Param::StateMatrix),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::StateMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0, 0.0], &[1.0], 0.0, 0.0).unwrap_err();
-    assert!(
-        e.param() == Some(delaystab::Param::InputMatrix),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::InputMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0, 2.0], 0.0, 0.0).unwrap_err();
-    assert!(
-        e.param() == Some(delaystab::Param::OutputMatrix),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::OutputMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0], 0.5, 0.1).unwrap_err();
     assert!(matches!(e, Error::NotStrictlyProper { .. }), "{e}");
     assert!(Plant::from_state_space(&[], &[], &[], 0.0, 0.0).is_err());

@@ -449,7 +449,11 @@ pub(crate) fn flag(p: delaystab::Param) -> Option<&'static str> {
 fn to_flags(mut e: anyhow::Error, scenario: bool) -> anyhow::Error {
     if let Some(d) = e.downcast_mut::<delaystab::Error>() {
         let named = d.clone().renamed(|p| {
-            let key = if scenario { delaystab::sim::scenario::key_of(p) } else { None };
+            let key = if scenario {
+                delaystab::sim::scenario::key_of(p)
+            } else {
+                None
+            };
             key.or_else(|| flag(p))
         });
         *d = named;
@@ -579,8 +583,7 @@ fn dispatch_inner(cmd: &Command, out: &mut String) -> Result<()> {
                 t_end: *basin_t_end,
                 ..Default::default()
             };
-            let b =
-                delaystab::analysis::basin::basin_limit(&lp, signal, &opts)?;
+            let b = delaystab::analysis::basin::basin_limit(&lp, signal, &opts)?;
             if *json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&b)?)?;
             } else {

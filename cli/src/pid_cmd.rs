@@ -153,9 +153,9 @@ pub struct TuneArgs {
 
 /// Parses `XLO:XHI,YLO:YHI` (each half by [`Interval::parse`]).
 fn parse_range(s: &str) -> Result<Window, Error> {
-    let (x, y) = s
-        .split_once(',')
-        .ok_or_else(|| Error::invalid_input("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI")))?;
+    let (x, y) = s.split_once(',').ok_or_else(|| {
+        Error::invalid_input("--range", format!("`{s}`: expected XLO:XHI,YLO:YHI"))
+    })?;
     let x = Interval::parse("--range (x)", x)?;
     let y = Interval::parse("--range (y)", y)?;
     Window::new((x.lo, x.hi), (y.lo, y.hi))
@@ -167,7 +167,11 @@ pub fn run_region(a: &PidRegionArgs) -> Result<String> {
     let plane = match (a.kp, a.kd) {
         (Some(kp), None) => Plane::KiKd { kp },
         (None, Some(kd)) => Plane::KpKi { kd },
-        _ => return Err(Error::invalid_input("--kp/--kd", "give exactly one of --kp or --kd").into()),
+        _ => {
+            return Err(
+                Error::invalid_input("--kp/--kd", "give exactly one of --kp or --kd").into(),
+            );
+        }
     };
     let (name, v) = plane.fixed();
     if !v.is_finite() {
@@ -260,7 +264,9 @@ pub fn run_tune(a: &TuneArgs) -> Result<String> {
     let objective = Objective::parse(&a.objective, a.ms)?;
     let around = a.lp.predictor(&plant)?;
     if around.is_some() && controller == ControllerKind::Predictor {
-        return Err(Error::invalid_input("--structure", "the predictor itself is tuned alone").into());
+        return Err(
+            Error::invalid_input("--structure", "the predictor itself is tuned alone").into(),
+        );
     }
     let opts = TuneOptions {
         filter_n: a.lp.filter,

@@ -58,12 +58,16 @@ pub fn run(args: &RegionArgs) -> Result<String> {
     let z = Grid::parse("--zeta", &args.zeta)?;
     let w = Grid::parse("--wn-over-a", &args.wn_over_a)?;
     if z.lo() < 0.0 {
-        return Err(Error::invalid_input("--zeta", format!("ζ must be ≥ 0, got {}", z.lo())).into());
+        return Err(
+            Error::invalid_input("--zeta", format!("ζ must be ≥ 0, got {}", z.lo())).into(),
+        );
     }
     if w.lo() <= 0.0 {
-        return Err(
-            Error::invalid_input("--wn-over-a", format!("ω_n/a must be > 0, got {}", w.lo())).into(),
-        );
+        return Err(Error::invalid_input(
+            "--wn-over-a",
+            format!("ω_n/a must be > 0, got {}", w.lo()),
+        )
+        .into());
     }
     let total = z.len().saturating_mul(w.len());
     if total > MAX_REGION_POINTS {

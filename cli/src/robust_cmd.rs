@@ -109,7 +109,9 @@ fn options(args: &RobustArgs) -> Result<RobustOptions> {
     if let Some(t) = args.tau_max
         && !(t.is_finite() && t > 0.0)
     {
-        return Err(delaystab::Error::invalid_input("--tau-max", format!("must be > 0, got {t}")).into());
+        return Err(
+            delaystab::Error::invalid_input("--tau-max", format!("must be > 0, got {t}")).into(),
+        );
     }
     let max = delaystab::analysis::robust::MAX_ROBUST_POINTS;
     if !(3..=max).contains(&args.points) {

@@ -214,9 +214,21 @@ fn extreme_magnitudes_are_input_errors_naming_the_limit() {
 #[test]
 fn library_parameters_are_named_by_their_flags() {
     for (args, flag, library) in [
-        (vec!["bode", P, "--points", "1"], "`--points`", "bode points"),
-        (vec!["locus", P, "--k-min", "5", "--k-max", "1"], "`--k-min/--k-max`", "locus gain range"),
-        (vec!["bode", P, "--w-min", "10", "--w-max", "1"], "`--w-min/--w-max`", "frequency range"),
+        (
+            vec!["bode", P, "--points", "1"],
+            "`--points`",
+            "bode points",
+        ),
+        (
+            vec!["locus", P, "--k-min", "5", "--k-max", "1"],
+            "`--k-min/--k-max`",
+            "locus gain range",
+        ),
+        (
+            vec!["bode", P, "--w-min", "10", "--w-max", "1"],
+            "`--w-min/--w-max`",
+            "frequency range",
+        ),
     ] {
         let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -241,7 +241,10 @@ impl PyPlant {
                 }
             }
             if !gain.is_finite() || gain == 0.0 {
-                return Err(Error::invalid_input("gain", "must be a finite nonzero number"));
+                return Err(Error::invalid_input(
+                    "gain",
+                    "must be a finite nonzero number",
+                ));
             }
             Plant::new(
                 Poly::from_roots(&z).scale(gain),
@@ -815,7 +818,10 @@ fn region(
 ) -> PyResult<Py<PyAny>> {
     let g = run(py, move || {
         if zeta.2 == 0 || wn_over_a.2 == 0 {
-            return Err(Error::invalid_input("grid", "needs at least one node per axis"));
+            return Err(Error::invalid_input(
+                "grid",
+                "needs at least one node per axis",
+            ));
         }
         delaystab::stability::region::region_sweep(
             zeta.0..=zeta.1,

@@ -133,7 +133,12 @@ pub fn pid_region(
         let plane = match (kp, kd) {
             (Some(kp), None) => Plane::KiKd { kp },
             (None, Some(kd)) => Plane::KpKi { kd },
-            _ => return Err(Error::invalid_input("kp/kd", "give exactly one of kp or kd")),
+            _ => {
+                return Err(Error::invalid_input(
+                    "kp/kd",
+                    "give exactly one of kp or kd",
+                ));
+            }
         };
         let (name, v) = plane.fixed();
         if !v.is_finite() {

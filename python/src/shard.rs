@@ -83,7 +83,10 @@ pub fn region_rows(
 ) -> PyResult<String> {
     run(py, move || {
         if zeta.2 == 0 || wn_over_a.2 == 0 {
-            return Err(Error::invalid_input("grid", "needs at least one node per axis"));
+            return Err(Error::invalid_input(
+                "grid",
+                "needs at least one node per axis",
+            ));
         }
         to_text(&delaystab::stability::region::region_rows(
             zeta.0..=zeta.1,

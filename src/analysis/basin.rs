@@ -101,7 +101,10 @@ pub fn converged(run: &LoopRun) -> bool {
 /// ```
 pub fn basin_limit(base: &Loop, signal: Signal, opts: &BasinOptions) -> Result<BasinLimit> {
     if !(opts.start.is_finite() && opts.start != 0.0) {
-        return Err(Error::invalid(Param::BasinStart, "must be finite and nonzero"));
+        return Err(Error::invalid(
+            Param::BasinStart,
+            "must be finite and nonzero",
+        ));
     }
     if !(opts.t_end.is_finite() && opts.t_end > 0.0) {
         return Err(Error::invalid(Param::BasinTEnd, "must be finite and > 0"));

@@ -17,8 +17,8 @@
 //! - K. J. Åström, R. M. Murray, *Feedback Systems*, 2nd ed., Princeton, 2021, §10–12 (loop
 //!   transfer, margins of `L = CG`).
 
-use crate::error::Param;
 use crate::design::pid::Pid;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::poly::Poly;
@@ -103,7 +103,10 @@ impl Feedback {
         }
         let (num, den) = self.transfer();
         if num.is_zero() {
-            return Err(Error::invalid(Param::Controller, "C(s) is identically zero"));
+            return Err(Error::invalid(
+                Param::Controller,
+                "C(s) is identically zero",
+            ));
         }
         let lt = match plant.series(&num, &den) {
             Ok(p) => p,

@@ -46,9 +46,9 @@
 //! - D. Breda, S. Maset, R. Vermiglio, *Stability of Linear Delay Differential Equations*,
 //!   Springer, 2015 (spectra of delay equations, used through [`crate::stability::roots`]).
 
-use crate::error::Param;
 use crate::design::pid::Pid;
 use crate::design::place::{PlacementMethod, closed_loop_matrix, place, reference_gain};
+use crate::error::Param;
 use crate::error::{Error, Result, finite};
 use crate::lti::DelayEquation;
 use crate::lti::Plant;

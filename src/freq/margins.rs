@@ -209,7 +209,10 @@ pub fn gain_crossovers(plant: &Plant, k: f64) -> Result<Vec<f64>> {
 /// ```
 pub fn margins(plant: &Plant, k: f64) -> Result<Margins> {
     if !k.is_finite() {
-        return Err(Error::invalid(Param::Gain, format!("gain must be finite, got {k}")));
+        return Err(Error::invalid(
+            Param::Gain,
+            format!("gain must be finite, got {k}"),
+        ));
     }
     plant.check_loop_gain(k)?;
     let set = stabilizing_gains(plant)?;

@@ -26,7 +26,10 @@ pub fn nyquist_points(
     n: usize,
 ) -> Result<Vec<(f64, Complex64)>> {
     if !k.is_finite() {
-        return Err(Error::invalid(Param::Gain, format!("must be finite, got {k}")));
+        return Err(Error::invalid(
+            Param::Gain,
+            format!("must be finite, got {k}"),
+        ));
     }
     if !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
         return Err(Error::invalid(

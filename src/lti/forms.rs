@@ -45,7 +45,10 @@ impl Plant {
     /// ```
     pub fn from_coeffs(num: &[f64], den: &[f64], delay: f64) -> Result<Plant> {
         if den.is_empty() {
-            return Err(Error::invalid(Param::DenCoefficients, "needs at least one coefficient"));
+            return Err(Error::invalid(
+                Param::DenCoefficients,
+                "needs at least one coefficient",
+            ));
         }
         for (name, v) in [("num", num), ("den", den)] {
             if let Some(i) = v.iter().position(|c| !c.is_finite()) {
@@ -129,7 +132,10 @@ impl Plant {
     ) -> Result<Plant> {
         let n = a.len();
         if n == 0 {
-            return Err(Error::invalid(Param::StateMatrix, "must have at least one row"));
+            return Err(Error::invalid(
+                Param::StateMatrix,
+                "must have at least one row",
+            ));
         }
         if let Some((i, r)) = a.iter().enumerate().find(|(_, r)| r.len() != n) {
             return Err(Error::invalid(
@@ -154,7 +160,10 @@ impl Plant {
             ));
         }
         if !d.is_finite() {
-            return Err(Error::invalid(Param::Feedthrough, format!("must be finite, got {d}")));
+            return Err(Error::invalid(
+                Param::Feedthrough,
+                format!("must be finite, got {d}"),
+            ));
         }
         if d != 0.0 {
             return Err(Error::NotStrictlyProper {
@@ -379,7 +388,9 @@ pub fn parse_zpk(name: &str, text: &str) -> Result<(Vec<Complex64>, Vec<Complex6
         .parse::<f64>()
         .ok()
         .filter(|x| x.is_finite())
-        .ok_or_else(|| Error::invalid_input(format!("{name} gain"), format!("{g:?} is not a number")))?;
+        .ok_or_else(|| {
+            Error::invalid_input(format!("{name} gain"), format!("{g:?} is not a number"))
+        })?;
     Ok((zeros, poles, gain))
 }
 

@@ -138,7 +138,10 @@ impl Plant {
         }
         let delay = finite(Param::Delay, delay)?;
         if delay < 0.0 {
-            return Err(Error::invalid(Param::Delay, format!("must be ≥ 0, got {delay}")));
+            return Err(Error::invalid(
+                Param::Delay,
+                format!("must be ≥ 0, got {delay}"),
+            ));
         }
         if !num.is_zero() && num.degree() >= den.degree() {
             return Err(Error::NotStrictlyProper {
@@ -236,7 +239,11 @@ impl Plant {
     /// As [`Plant::new`], plus α = 0 or ω_n ≤ 0 is rejected.
     pub fn third_order(alpha: f64, a: f64, zeta: f64, wn: f64, tau: f64) -> Result<Plant> {
         nonzero_gain(alpha)?;
-        let (a, zeta, wn) = (finite(Param::PoleA, a)?, finite(Param::Zeta, zeta)?, finite(Param::Wn, wn)?);
+        let (a, zeta, wn) = (
+            finite(Param::PoleA, a)?,
+            finite(Param::Zeta, zeta)?,
+            finite(Param::Wn, wn)?,
+        );
         if wn <= 0.0 {
             return Err(Error::invalid(
                 Param::Wn,

@@ -219,7 +219,10 @@ impl StateSpace {
     pub fn similarity(&self, t: &Mat<f64>) -> Result<StateSpace> {
         let n = self.order();
         if t.nrows() != n || t.ncols() != n {
-            return Err(Error::invalid(Param::Similarity, format!("must be {n}×{n}")));
+            return Err(Error::invalid(
+                Param::Similarity,
+                format!("must be {n}×{n}"),
+            ));
         }
         let ti = inverse(t).ok_or_else(|| Error::invalid(Param::Similarity, "is singular"))?;
         let a = &ti * &self.a * t;

@@ -115,7 +115,10 @@ impl Grid {
             ));
         }
         if n == 0 {
-            return Err(Error::invalid_input(name, "N must be ≥ 1 (N = 0 gives no node)"));
+            return Err(Error::invalid_input(
+                name,
+                "N must be ≥ 1 (N = 0 gives no node)",
+            ));
         }
         if n > MAX_GRID_NODES {
             return Err(Error::invalid_input(
@@ -177,7 +180,10 @@ impl Grid {
             ));
         }
         if let Some(x) = values.iter().find(|x| !x.is_finite()) {
-            return Err(Error::invalid_input(name, format!("{x} is not a finite number")));
+            return Err(Error::invalid_input(
+                name,
+                format!("{x} is not a finite number"),
+            ));
         }
         values.sort_by(f64::total_cmp);
         if let Some(w) = values.windows(2).find(|w| w[0] == w[1]) {
@@ -243,7 +249,10 @@ impl Interval {
             .split_once(':')
             .ok_or_else(|| Error::invalid_input(name, format!("`{text}`: expected LO:HI")))?;
         if hi.contains(':') {
-            return Err(Error::invalid_input(name, format!("`{text}`: expected LO:HI")));
+            return Err(Error::invalid_input(
+                name,
+                format!("`{text}`: expected LO:HI"),
+            ));
         }
         Interval::new(name, number(name, lo, "LO:HI")?, number(name, hi, "LO:HI")?)
     }

@@ -177,7 +177,10 @@ impl Poly {
             ));
         }
         if self.c.iter().any(|x| !x.is_finite()) {
-            return Err(Error::invalid(Param::Polynomial, "coefficients must be finite"));
+            return Err(Error::invalid(
+                Param::Polynomial,
+                "coefficients must be finite",
+            ));
         }
         // Zero roots exactly.
         let nz = self.c.iter().take_while(|&&x| x == 0.0).count();

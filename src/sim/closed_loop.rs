@@ -20,9 +20,9 @@
 //! everything else starts at zero. With `initial_output ≠ 0` the predictor therefore starts
 //! with a nonzero error `x̂ − x`, the situation of the paper's Fig. 5.
 
-use crate::error::Param;
 use crate::design::pid::{Pid, PidInputs, PidState};
 use crate::design::place::{PlacementMethod, place, reference_gain};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::DelayEquation;
 use crate::lti::Plant;

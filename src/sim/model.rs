@@ -26,8 +26,8 @@
 //! # Ok::<(), delaystab::Error>(())
 //! ```
 
-use crate::error::Param;
 use crate::design::pid::Pid;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;

@@ -10,8 +10,8 @@
 //! the CSTR's operating point found). Every error is an [`Error::Scenario`] whose `key` is the
 //! dotted path of the offending entry. Nothing downstream sees the TOML.
 
-use crate::error::Param;
 use crate::design::pid::Pid;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
@@ -477,7 +477,10 @@ impl Scenario {
     /// As [`Scenario::from_file`] and [`Scenario::from_toml_str_with`].
     pub fn from_file_with(path: &std::path::Path, sets: &[Override]) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::invalid(Param::ScenarioFile, format!("cannot read {}: {e}", path.display()))
+            Error::invalid(
+                Param::ScenarioFile,
+                format!("cannot read {}: {e}", path.display()),
+            )
         })?;
         Scenario::parse(&text, sets, path.parent())
     }
@@ -524,9 +527,7 @@ impl Scenario {
                         Error::InvalidParameter {
                             param: crate::error::Param::SteadyState,
                             ..
-                        } => {
-                            Error::scenario("plant.steady_state", invalid_reason(&e))
-                        }
+                        } => Error::scenario("plant.steady_state", invalid_reason(&e)),
                         _ => Error::scenario("plant.cstr", e.to_string()),
                     })?;
                 PlantModel::Cstr(cp)

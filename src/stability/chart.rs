@@ -128,7 +128,9 @@ impl ChartOptions {
         }
         for k in [self.k_range.0, self.k_range.1] {
             plant.check_loop_gain(k).map_err(|e| match e {
-                Error::InvalidParameter { reason, .. } => Error::invalid(Param::ChartGainRange, reason),
+                Error::InvalidParameter { reason, .. } => {
+                    Error::invalid(Param::ChartGainRange, reason)
+                }
                 e => e,
             })?;
         }

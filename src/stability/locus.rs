@@ -307,7 +307,10 @@ impl RootLocus {
     /// continuation step does not converge.
     pub fn roots_at(&self, plant: &Plant, k: f64) -> Result<Vec<Complex64>> {
         if !k.is_finite() {
-            return Err(Error::invalid(Param::Gain, format!("must be finite, got {k}")));
+            return Err(Error::invalid(
+                Param::Gain,
+                format!("must be finite, got {k}"),
+            ));
         }
         let nearest = self
             .samples

@@ -1,9 +1,9 @@
 //! Grid of the spectral abscissa, crossings refined by Newton on `det Δ(jω; p) = 0`, and the
 //! stable intervals between them (module docs of [`super`], Method).
 
-use crate::error::Param;
 use super::family::Family;
 use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval, UndecidedPoint};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::DelayEquation;
 use crate::num::{ComplexLu as Lu, bracketed_root};

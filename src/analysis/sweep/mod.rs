@@ -215,7 +215,12 @@ pub fn sweep_parameters(lp: &Loop, opts: &SweepOptions) -> Result<Vec<SweepParam
 
 /// The target of `name` (`plant.<p>` or `controller.<key>`) and its nominal value.
 fn resolve(lp: &Loop, plant: &[SweepParameter], name: &str) -> Result<(Target, f64)> {
-    let bad = |why: String| Error::invalid(crate::error::Param::SweepParameter, format!("`{name}`: {why}"));
+    let bad = |why: String| {
+        Error::invalid(
+            crate::error::Param::SweepParameter,
+            format!("`{name}`: {why}"),
+        )
+    };
     if let Some(short) = name.strip_prefix("plant.") {
         let short = if short == "delay" { "tau" } else { short };
         let i = plant.iter().position(|p| p.name == short).ok_or_else(|| {
@@ -347,7 +352,12 @@ fn varied(
     let mut out: (Vec<Varied>, Vec<SweepParameter>) = (Vec::new(), Vec::new());
     let mut seen: Vec<(bool, usize, Option<ControllerKey>)> = Vec::new();
     for ps in &opts.params {
-        let bad = |why: String| Error::invalid(crate::error::Param::SweepParameter, format!("`{}`: {why}", ps.name));
+        let bad = |why: String| {
+            Error::invalid(
+                crate::error::Param::SweepParameter,
+                format!("`{}`: {why}", ps.name),
+            )
+        };
         let (target, nominal) = resolve(lp, &plant, &ps.name)?;
         let id = match target {
             Target::Plant(i) => (true, i, None),
@@ -532,7 +542,10 @@ fn run_sample(su: &Setup, opts: &SweepOptions, index: u64) -> SweepSample {
 /// Checks the options (shared by [`sweep`], [`sweep_shard`], [`sweep_samples`]).
 fn check_options(opts: &SweepOptions, range: &Range<u64>) -> Result<()> {
     if opts.samples == 0 {
-        return Err(Error::invalid(crate::error::Param::Samples, "must be at least 1"));
+        return Err(Error::invalid(
+            crate::error::Param::Samples,
+            "must be at least 1",
+        ));
     }
     if opts.samples as u64 > MAX_SAMPLES {
         return Err(Error::invalid(
@@ -547,7 +560,10 @@ fn check_options(opts: &SweepOptions, range: &Range<u64>) -> Result<()> {
         ));
     }
     if opts.threads == Some(0) {
-        return Err(Error::invalid(crate::error::Param::Threads, "must be at least 1"));
+        return Err(Error::invalid(
+            crate::error::Param::Threads,
+            "must be at least 1",
+        ));
     }
     if range.start > range.end || range.end > opts.samples as u64 {
         return Err(Error::invalid(
@@ -597,7 +613,12 @@ fn in_pool<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> 
         Some(n) => Ok(rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| Error::invalid(crate::error::Param::Threads, format!("cannot start {n} threads: {e}")))?
+            .map_err(|e| {
+                Error::invalid(
+                    crate::error::Param::Threads,
+                    format!("cannot start {n} threads: {e}"),
+                )
+            })?
             .install(work)),
     }
 }

@@ -1,7 +1,7 @@
 //! The mergeable statistics of a shard of a sweep ([`SweepPartial`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 use serde::{Deserialize, Serialize};
 
 /// Number of worst samples kept (largest σ).

@@ -10,12 +10,12 @@
 //! ## References
 //! - K. J. Åström, T. Hägglund, *Advanced PID Control*, ISA, 2006, §4.2 (Ms), §7.3 (MIGO).
 
-use crate::error::Param;
 use crate::design::feedback::{Feedback, LoopTransfer};
 use crate::design::pid::Pid;
 use crate::design::pid_region::{PidLoop, Structure};
 use crate::design::place::closed_loop_matrix;
 use crate::design::predictor::PredictorController;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::freq::margins::{Margins, margins as loop_margins_of};
 use crate::freq::sensitivity::{ms_at_most, ms_sampled, sensitivity_peaks};

@@ -29,9 +29,9 @@
 mod freq;
 mod search;
 
-use crate::error::Param;
 use crate::design::pid_region::{PidLoop, Plane, RegionOptions, Structure, kp_range, pid_region};
 use crate::design::predictor::{PredictorController, ReferenceScaling};
+use crate::error::Param;
 use crate::error::{DesignError, Error, Result};
 use crate::freq::margins::Margins;
 use crate::lti::Plant;
@@ -89,7 +89,10 @@ impl Objective {
         match s {
             "abscissa" => Ok(Objective::Abscissa),
             "ki-ms" if ms_max.is_finite() && ms_max > 1.0 => Ok(Objective::KiMs(ms_max)),
-            "ki-ms" => Err(Error::invalid(Param::Ms, format!("must be > 1, got {ms_max}"))),
+            "ki-ms" => Err(Error::invalid(
+                Param::Ms,
+                format!("must be > 1, got {ms_max}"),
+            )),
             "delay-margin" => Ok(Objective::DelayMargin),
             o => Err(Error::invalid(
                 Param::Objective,

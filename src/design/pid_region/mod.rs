@@ -154,7 +154,10 @@ impl Window {
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite or empty range.
     pub fn new(x: (f64, f64), y: (f64, f64)) -> Result<Window> {
-        for (name, r) in [(crate::error::Param::PidRangeX, x), (crate::error::Param::PidRangeY, y)] {
+        for (name, r) in [
+            (crate::error::Param::PidRangeX, x),
+            (crate::error::Param::PidRangeY, y),
+        ] {
             if !(r.0.is_finite() && r.1.is_finite() && r.1 > r.0) {
                 return Err(Error::invalid(
                     name,

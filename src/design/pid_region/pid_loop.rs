@@ -124,7 +124,10 @@ impl PidLoop {
 
     fn build(plant: &Plant, structure: Structure) -> Result<PidLoop> {
         if plant.order() == 0 {
-            return Err(Error::invalid(crate::error::Param::Plant, "has no dynamics"));
+            return Err(Error::invalid(
+                crate::error::Param::Plant,
+                "has no dynamics",
+            ));
         }
         let poles = plant.poles()?;
         let scale = poles.iter().map(|p| p.norm()).fold(1.0, f64::max);
@@ -162,10 +165,16 @@ impl PidLoop {
     pub fn with_filter(mut self, n: f64) -> Result<PidLoop> {
         let n = finite(crate::error::Param::FilterN, n)?;
         if n <= 0.0 {
-            return Err(Error::invalid(crate::error::Param::FilterN, format!("must be > 0, got {n}")));
+            return Err(Error::invalid(
+                crate::error::Param::FilterN,
+                format!("must be > 0, got {n}"),
+            ));
         }
         if !(1.0 / MAX_FILTER_N..=MAX_FILTER_N).contains(&n) {
-            return Err(Error::invalid(crate::error::Param::FilterN, format!("{n:e} is outside [1e-8, 1e8]")));
+            return Err(Error::invalid(
+                crate::error::Param::FilterN,
+                format!("{n:e} is outside [1e-8, 1e8]"),
+            ));
         }
         self.filter_n = Some(n);
         Ok(self)

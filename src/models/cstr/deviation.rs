@@ -1,7 +1,7 @@
 //! The reactor as the true plant of a loop: deviation variables around one steady state.
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::StateSpace;

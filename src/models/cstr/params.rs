@@ -302,7 +302,9 @@ impl std::str::FromStr for CstrInput {
         CstrInput::ALL
             .into_iter()
             .find(|u| u.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| Error::invalid_input(s, "unknown CSTR input (known: Tjf, F, Fjf, CAf, Tf)"))
+            .ok_or_else(|| {
+                Error::invalid_input(s, "unknown CSTR input (known: Tjf, F, Fjf, CAf, Tf)")
+            })
     }
 }
 

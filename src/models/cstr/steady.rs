@@ -1,8 +1,8 @@
 //! Every steady state: the heat balance in T, its exact search range, bracketing and
 //! bisection (module docs of [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 use crate::error::{Error, Result, finite};
 use crate::num::Complex64Json;
 use crate::poly::sort_roots;

@@ -43,7 +43,11 @@ impl Axis {
 }
 
 /// Validates a caller-fixed range.
-pub(crate) fn check_range(name: crate::error::Param, r: (f64, f64), log: bool) -> Result<(f64, f64)> {
+pub(crate) fn check_range(
+    name: crate::error::Param,
+    r: (f64, f64),
+    log: bool,
+) -> Result<(f64, f64)> {
     if !(r.0.is_finite() && r.1.is_finite() && r.1 > r.0) {
         return Err(Error::invalid(
             name,
@@ -137,8 +141,20 @@ pub(super) fn chart_axes(spec: &ChartSpec) -> Result<(Axis, Axis, bool)> {
         };
         Ok(r.unwrap_or(if log { (1.0, 10.0) } else { (0.0, 1.0) }))
     };
-    let (x0, x1) = pick(spec.x_range, &rx, &xs, spec.x_log, crate::error::Param::XRange)?;
-    let (y0, y1) = pick(spec.y_range, &ry, &ys, spec.y_log, crate::error::Param::YRange)?;
+    let (x0, x1) = pick(
+        spec.x_range,
+        &rx,
+        &xs,
+        spec.x_log,
+        crate::error::Param::XRange,
+    )?;
+    let (y0, y1) = pick(
+        spec.y_range,
+        &ry,
+        &ys,
+        spec.y_log,
+        crate::error::Param::YRange,
+    )?;
     Ok((
         Axis {
             lo: x0,

@@ -1,7 +1,7 @@
 //! Nyquist figures: Fig. 4 (`k·G(jω)e^(−jωτ)`) and Fig. 1 (the family as β grows).
 
-use crate::error::Param;
 use super::{Figure, FigureBody, fmt_g, minus, plant_label};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::freq::nyquist::nyquist_points;
 use crate::lti::Plant;

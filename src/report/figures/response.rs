@@ -1,7 +1,7 @@
 //! Time responses (Figs. 5–7).
 
-use crate::error::Param;
 use super::{Figure, FigureBody, fmt_g, minus};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::plot::{Annotation, Panel, ResponseFigure, Rgb, Series, Style};
 use crate::sim::run::Sample;

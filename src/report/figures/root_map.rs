@@ -1,7 +1,7 @@
 //! The root map: rightmost closed-loop roots at each gain.
 
-use crate::error::Param;
 use super::{Figure, FigureBody, fmt_g, minus, plant_label};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::plot::{Annotation, Rgb, RootMapOptions, RootSet, Style, root_map_spec};
@@ -29,7 +29,10 @@ impl RootMapData {
             return Err(Error::invalid(Param::Gains, "give at least one gain"));
         }
         if let Some(k) = gains.iter().find(|k| !k.is_finite()) {
-            return Err(Error::invalid(Param::Gains, format!("must be finite, got {k}")));
+            return Err(Error::invalid(
+                Param::Gains,
+                format!("must be finite, got {k}"),
+            ));
         }
         let opts = RootsOptions {
             count,

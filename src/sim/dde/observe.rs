@@ -1,7 +1,7 @@
 //! Observers of accepted steps: step times, the fixed output grid, closures.
 
-use crate::error::Param;
 use super::stepper::DdeSolver;
+use crate::error::Param;
 use crate::error::{Error, Result};
 
 /// Something told about every accepted step.
@@ -69,7 +69,10 @@ impl GridSampler {
         }
         let span = (t_end - t0) / dt;
         if span.is_nan() || span >= 1e8 {
-            return Err(Error::invalid(Param::OutputStep, "more than 10⁸ output points"));
+            return Err(Error::invalid(
+                Param::OutputStep,
+                "more than 10⁸ output points",
+            ));
         }
         let mut count = (span + 1e-9).floor() as usize + 1;
         if t0 + (count - 1) as f64 * dt < t_end - 1e-9 * dt {

@@ -8,11 +8,11 @@
 //! from the stages just computed, until two passes agree to [`ITER_TOL`] of the local
 //! tolerance at `θ = 1/3, 2/3, 1`; after [`MAX_PASSES`] the step is rejected and halved.
 
-use crate::error::Param;
 use super::breaks::breaking_points;
 use super::history::{History, Segments, eval_block};
 use super::tableau::*;
 use super::{DdeSystem, SolverOptions, SolverStats, StepOutcome};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use std::ops::Range;
 
@@ -141,7 +141,10 @@ impl<'a> DdeSolver<'a> {
                 "below 1000·ε with atol = 0: unattainable",
             ));
         }
-        for (name, v) in [(Param::InitialStep, opts.h_init), (Param::MaxStep, opts.h_max)] {
+        for (name, v) in [
+            (Param::InitialStep, opts.h_init),
+            (Param::MaxStep, opts.h_max),
+        ] {
             if let Some(v) = v
                 && !(v.is_finite() && v > 0.0)
             {

@@ -3,8 +3,8 @@
 //! arrays of tables (`input[1].value`); values are TOML values, or strings when they do not
 //! parse as one.
 
-use crate::error::Param;
 use super::keys::{self, Shape};
+use crate::error::Param;
 use crate::error::{Error, Result};
 
 /// One override `KEY=VALUE`.
@@ -42,7 +42,10 @@ impl Override {
         })?;
         let key = key.trim();
         if key.is_empty() {
-            return Err(Error::invalid(Param::Override, format!("empty key in {text:?}")));
+            return Err(Error::invalid(
+                Param::Override,
+                format!("empty key in {text:?}"),
+            ));
         }
         let raw = raw.trim();
         let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))

@@ -1,8 +1,8 @@
 //! The best stabilising gain: the smallest spectral abscissa over each interval (see
 //! [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 
 /// The best stabilising gain: minimal spectral abscissa (fastest guaranteed decay).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

@@ -1,8 +1,8 @@
 //! D-subdivision: crossing frequencies of the phase, crossing directions, and the assembly of
 //! the gain intervals from the root counts between crossings (see [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 
 /// Phase data of `G(jω)e^(−jωτ)`.
 pub(super) struct Phase {

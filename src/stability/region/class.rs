@@ -1,7 +1,7 @@
 //! The normalised unstable class and its exact per-θ decision (see [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 
 /// The normalised class `1/((σ − 1)·ΠF_i(σ))·e^(−θσ)`, with the polynomials of `φ′` precomputed.
 #[derive(Debug, Clone)]

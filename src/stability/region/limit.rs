@@ -1,8 +1,8 @@
 //! The stabilisability boundary in θ: its mechanism, the scan, and the paper's classes
 //! (see [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -128,7 +128,10 @@ impl StableFactor {
             }
             StableFactor::Pair { zeta, w } => {
                 if !(zeta.is_finite() && zeta >= 0.0) {
-                    return Err(Error::invalid(Param::Zeta, format!("must be ≥ 0, got {zeta}")));
+                    return Err(Error::invalid(
+                        Param::Zeta,
+                        format!("must be ≥ 0, got {zeta}"),
+                    ));
                 }
                 if !(w.is_finite() && w > 0.0) {
                     return Err(Error::invalid(

@@ -1,7 +1,7 @@
 //! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
 
-use crate::error::Param;
 use super::*;
+use crate::error::Param;
 use crate::num::grid::Grid;
 
 /// Most (ζ, w) points one sweep (or one row shard, [`region_rows`]) may compute: each point is
@@ -14,7 +14,11 @@ pub const MAX_REGION_POINTS: usize = 250_000;
 /// library's long-standing reading of `lo..=hi` with one node).
 fn range_grid(param: Param, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
     let (lo, hi) = (*r.start(), *r.end());
-    let hi = if n == 1 && lo.is_finite() && lo <= hi { lo } else { hi };
+    let hi = if n == 1 && lo.is_finite() && lo <= hi {
+        lo
+    } else {
+        hi
+    };
     Grid::range(param.name(), lo, hi, n).map_err(|e| match e {
         Error::InvalidInput { reason, .. } => Error::invalid(param, reason),
         e => e,

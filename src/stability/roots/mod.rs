@@ -171,7 +171,10 @@ impl RootsOptions {
     /// ```
     pub fn validate(&self) -> Result<()> {
         if self.count == 0 {
-            return Err(Error::invalid(crate::error::Param::RootsCount, "must be at least 1"));
+            return Err(Error::invalid(
+                crate::error::Param::RootsCount,
+                "must be at least 1",
+            ));
         }
         if self.count > MAX_ROOTS {
             return Err(Error::invalid(
