@@ -164,4 +164,4 @@ pub mod report;
 pub mod sim;
 pub mod stability;
 
-pub use error::{DesignError, Error, Result};
+pub use error::{DesignError, Error, Param, Result};

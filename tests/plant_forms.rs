@@ -132,27 +132,18 @@ fn constructor_errors_are_typed() {
         0.0,
     )
     .unwrap_err();
-    assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "A"),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::StateMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0, 0.0], &[1.0], 0.0, 0.0).unwrap_err();
-    assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "B"),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::InputMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0, 2.0], 0.0, 0.0).unwrap_err();
-    assert!(
-        matches!(&e, Error::InvalidParameter { name, .. } if name == "C"),
-        "{e}"
-    );
+    assert!(e.param() == Some(delaystab::Param::OutputMatrix), "{e}");
     let e = Plant::from_state_space(&[vec![1.0]], &[1.0], &[1.0], 0.5, 0.1).unwrap_err();
     assert!(matches!(e, Error::NotStrictlyProper { .. }), "{e}");
     assert!(Plant::from_state_space(&[], &[], &[], 0.0, 0.0).is_err());
 
     let e = Plant::from_zpk(&[], &[C::new(-1.0, 2.0), C::new(-1.0, 2.0)], 1.0, 0.0).unwrap_err();
     assert!(
-        matches!(&e, Error::InvalidParameter { name, reason } if name == "poles" && reason.contains("conjugate")),
+        matches!(&e, Error::InvalidParameter { param: delaystab::Param::Poles, reason } if reason.contains("conjugate")),
         "{e}"
     );
     assert!(Plant::from_zpk(&[], &[C::new(-1.0, 0.0)], 0.0, 0.0).is_err());

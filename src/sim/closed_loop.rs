@@ -22,6 +22,7 @@
 
 use crate::design::pid::{Pid, PidInputs, PidState};
 use crate::design::place::{PlacementMethod, place, reference_gain};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::DelayEquation;
 use crate::lti::Plant;
@@ -615,14 +616,14 @@ fn dc_direction(ss: &StateSpace) -> Result<Vec<f64>> {
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| -ss.a[(i, j)]);
     let x = crate::lti::ss::solve(&m, &ss.b).ok_or_else(|| {
         Error::invalid(
-            "initial_output",
+            Param::InitialOutput,
             "the plant has a pole at s = 0: no equilibrium state",
         )
     })?;
     let g0 = dot(&ss.c, &x);
     if g0 == 0.0 {
         return Err(Error::invalid(
-            "initial_output",
+            Param::InitialOutput,
             "G(0) = 0: no equilibrium with a nonzero output",
         ));
     }

@@ -27,6 +27,7 @@
 //! ```
 
 use crate::design::pid::Pid;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::Plant;
 use crate::lti::ss::Realization;
@@ -428,7 +429,7 @@ impl Loop {
             PlantModel::Cstr(c) => {
                 if !tau.is_finite() || tau < 0.0 {
                     return Err(Error::invalid(
-                        "delay",
+                        Param::Delay,
                         format!("must be a finite number ≥ 0, got {tau}"),
                     ));
                 }

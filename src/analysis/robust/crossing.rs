@@ -3,6 +3,7 @@
 
 use super::family::Family;
 use super::{Boundary, Direction, Mismatch, ParameterRobustness, RobustInterval, UndecidedPoint};
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::lti::DelayEquation;
 use crate::num::{ComplexLu as Lu, bracketed_root};
@@ -419,7 +420,7 @@ pub const MAX_ROBUST_POINTS: usize = 100_000;
 pub(super) fn check_points(points: usize) -> Result<()> {
     if !(3..=MAX_ROBUST_POINTS).contains(&points) {
         return Err(Error::invalid(
-            "points",
+            Param::CrossingPoints,
             format!("must be between 3 and {MAX_ROBUST_POINTS}, got {points}"),
         ));
     }

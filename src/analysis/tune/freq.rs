@@ -15,6 +15,7 @@ use crate::design::pid::Pid;
 use crate::design::pid_region::{PidLoop, Structure};
 use crate::design::place::closed_loop_matrix;
 use crate::design::predictor::PredictorController;
+use crate::error::Param;
 use crate::error::{Error, Result};
 use crate::freq::margins::{Margins, margins as loop_margins_of};
 use crate::freq::sensitivity::{ms_at_most, ms_sampled, sensitivity_peaks};
@@ -53,7 +54,7 @@ fn inner_transfer(pc: &PredictorController, plant: &Plant) -> Result<Plant> {
         || !same(model.den().coeffs(), plant.den().coeffs())
     {
         return Err(Error::invalid(
-            "around",
+            Param::TuneAround,
             "the frequency certificate of a PID around the predictor needs the predictor's \
              model to be the plant (τ̂ = τ): otherwise the inner loop is not rational",
         ));

@@ -2,6 +2,7 @@
 //! bisection (module docs of [`super`]).
 
 use super::*;
+use crate::error::Param;
 use crate::error::{Error, Result, finite};
 use crate::num::Complex64Json;
 use crate::poly::sort_roots;
@@ -56,11 +57,11 @@ pub fn coolant_inlet_for_temperature(p: &CstrParams, t: f64) -> Result<f64> {
     let ua_eff = p.ua_eff();
     if ua_eff <= 0.0 {
         return Err(Error::invalid(
-            "UA",
+            Param::CstrConductance,
             "must be > 0 for T_jf to set the reactor temperature",
         ));
     }
-    let h = heat_balance(p, finite("T", t)?);
+    let h = heat_balance(p, finite(Param::CstrTemperature, t)?);
     Ok(t - (h.generation - p.F * p.rho_cp * (t - p.Tf)) / ua_eff)
 }
 

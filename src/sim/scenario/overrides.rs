@@ -4,6 +4,7 @@
 //! parse as one.
 
 use super::keys::{self, Shape};
+use crate::error::Param;
 use crate::error::{Error, Result};
 
 /// One override `KEY=VALUE`.
@@ -35,13 +36,16 @@ impl Override {
     pub fn parse(text: &str) -> Result<Override> {
         let (key, raw) = text.split_once('=').ok_or_else(|| {
             Error::invalid(
-                "--set",
+                Param::Override,
                 format!("expected KEY=VALUE (e.g. simulation.t_end=60), got {text:?}"),
             )
         })?;
         let key = key.trim();
         if key.is_empty() {
-            return Err(Error::invalid("--set", format!("empty key in {text:?}")));
+            return Err(Error::invalid(
+                Param::Override,
+                format!("empty key in {text:?}"),
+            ));
         }
         let raw = raw.trim();
         let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))

@@ -2,6 +2,7 @@
 //! the gain intervals from the root counts between crossings (see [`super`]).
 
 use super::*;
+use crate::error::Param;
 
 /// Phase data of `G(jω)e^(−jωτ)`.
 pub(super) struct Phase {
@@ -243,7 +244,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     let n = plant.order();
     if n == 0 {
         return Err(Error::invalid(
-            "plant",
+            Param::Plant,
             "has no dynamics (constant denominator)",
         ));
     }
@@ -268,7 +269,7 @@ pub(super) fn d_subdivision(plant: &Plant) -> Result<GainSet> {
     // problem any more (the delay dwarfs every time constant) and would take unbounded time.
     if tau * (1.0 + rmax) > super::MAX_DELAY_SCALE {
         return Err(Error::invalid(
-            "delay",
+            Param::Delay,
             format!(
                 "τ = {tau:e} is {:.1e} times the plant's fastest time constant; the exact \
                  analysis supports τ·(1 + |p|max) ≤ 1e6",

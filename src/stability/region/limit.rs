@@ -2,6 +2,7 @@
 //! (see [`super`]).
 
 use super::*;
+use crate::error::Param;
 use crate::num::root::bisect_predicate;
 
 /// How the stabilising cell closes at a boundary θ (see the module docs).
@@ -337,7 +338,7 @@ pub(super) fn classify(
 pub fn scaled_gain_set(zeta: f64, w: f64, theta: f64) -> Result<ScaledGainSet> {
     if !(theta.is_finite() && theta >= 0.0) {
         return Err(Error::invalid(
-            "theta",
+            Param::RegionTheta,
             format!("a·τ must be ≥ 0, got {theta}"),
         ));
     }

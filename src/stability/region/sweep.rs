@@ -1,6 +1,7 @@
 //! Sweeps of the stabilisability limit over a grid of the paper's class (see [`super`]).
 
 use super::*;
+use crate::error::Param;
 use crate::num::grid::Grid;
 
 /// Most (ζ, w) points one sweep (or one row shard, [`region_rows`]) may compute: each point is
@@ -11,12 +12,17 @@ pub const MAX_REGION_POINTS: usize = 250_000;
 
 /// The grid of an inclusive range (`n` nodes, ends included; one node `lo` for n = 1, the
 /// library's long-standing reading of `lo..=hi` with one node).
-fn range_grid(name: &str, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
+fn range_grid(param: Param, r: &std::ops::RangeInclusive<f64>, n: usize) -> Result<Grid> {
     let (lo, hi) = (*r.start(), *r.end());
-    if n == 1 && lo.is_finite() && lo <= hi {
-        return Grid::range(name, lo, lo, 1);
-    }
-    Grid::range(name, lo, hi, n)
+    let hi = if n == 1 && lo.is_finite() && lo <= hi {
+        lo
+    } else {
+        hi
+    };
+    Grid::range(param.name(), lo, hi, n).map_err(|e| match e {
+        Error::InvalidInput { reason, .. } => Error::invalid(param, reason),
+        e => e,
+    })
 }
 
 /// The most optimistic or conservative point of a sweep.
@@ -260,8 +266,8 @@ pub fn region_rows(
     rows: std::ops::Range<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<RegionGrid> {
-    let zs = range_grid("zeta", &zeta, nz)?;
-    let ws = range_grid("wn_over_a", &w, nw)?;
+    let zs = range_grid(Param::Zeta, &zeta, nz)?;
+    let ws = range_grid(Param::RegionWnOverA, &w, nw)?;
     region_grid_rows(&zs, &ws, rows, progress)
 }
 
@@ -302,20 +308,20 @@ pub fn region_grid_rows(
 ) -> Result<RegionGrid> {
     if zeta.lo() < 0.0 {
         return Err(Error::invalid(
-            "zeta",
+            Param::Zeta,
             format!("damping must be ≥ 0, got ζ = {}", zeta.lo()),
         ));
     }
     if w.lo() <= 0.0 {
         return Err(Error::invalid(
-            "wn_over_a",
+            Param::RegionWnOverA,
             format!("ω_n/a must be > 0, got {}", w.lo()),
         ));
     }
     let nw = w.len();
     if rows.start > rows.end || rows.end > nw {
         return Err(Error::invalid(
-            "rows",
+            Param::RegionRows,
             format!("rows {}..{} are not inside 0..{nw}", rows.start, rows.end),
         ));
     }
@@ -323,7 +329,7 @@ pub fn region_grid_rows(
     let total = nz.saturating_mul(rows.len());
     if total > MAX_REGION_POINTS {
         return Err(Error::invalid(
-            "zeta × wn_over_a",
+            Param::RegionGrid,
             format!(
                 "{nz} × {} = {total} points is above the limit \
                  {MAX_REGION_POINTS}",
@@ -341,7 +347,7 @@ pub fn region_grid_rows(
                     .finite_frequency_count();
                 if n > MAX_THETA_BOUNDARIES {
                     return Err(Error::invalid(
-                        "wn_over_a",
+                        Param::RegionWnOverA,
                         format!("at ζ = {z}, ω_n/a = {wv}: {}", too_many_boundaries_text(n)),
                     ));
                 }
@@ -410,11 +416,11 @@ impl RegionGrid {
         let mut it = parts.into_iter();
         let mut g = it
             .next()
-            .ok_or_else(|| Error::invalid("rows", "no row shard to join"))?;
+            .ok_or_else(|| Error::invalid(Param::RegionRows, "no row shard to join"))?;
         for p in it {
             if p.zeta != g.zeta {
                 return Err(Error::invalid(
-                    "rows",
+                    Param::RegionRows,
                     "row shards of different ζ grids cannot be joined",
                 ));
             }
