@@ -59,6 +59,7 @@ mod pid_loop;
 mod scan;
 
 pub use pid_loop::{MAX_FILTER_N, PidLoop, SpectralVerdict, Structure};
+pub use scan::MAX_SCAN_POINTS;
 
 use crate::error::{Error, Result};
 use geometry::{clip_to_rect, polygon_area};
@@ -284,7 +285,8 @@ impl Default for RegionOptions {
 /// # Errors
 /// [`Error::Design`] for a neutral loop (relative degree 1, unfiltered derivative, kd ≠ 0 in
 /// the plane); [`Error::InvalidParameter`] for non-finite gains, a derivative filter with
-/// `kp ≤ 0`; [`Error::NoConvergence`] when no frequency bounds the boundary search. An
+/// `kp ≤ 0`, a window whose decomposition exceeds [`MAX_SCAN_POINTS`];
+/// [`Error::NoConvergence`] when no frequency bounds the boundary search. An
 /// undecided spectral check is not an error ([`PidRegion::undecided`]).
 ///
 /// # Example
@@ -742,6 +744,9 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     }
     regions.sort_by_key(|r| (r.undecided, r.rhp_roots));
     let undecided = undecided + sc.undecided.get();
+    if std::env::var("DELAYSTAB_TMP_STATS").is_ok() {
+        eprintln!("TMPSTATS {plane:?} scanned {} slabs {} wmax {wmax:.3e} regions {}", sc.tmp_scanned(), slab_list.len(), regions.len());
+    }
     Ok(PidRegion {
         plane,
         window,

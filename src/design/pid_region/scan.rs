@@ -41,7 +41,16 @@ pub(crate) struct Scanner<'a> {
     tau: f64,
     /// Spectral checks that could not be decided (their boundaries keep `delta = 0`).
     pub undecided: std::cell::Cell<usize>,
+    /// Frequency points scanned by [`Scanner::slabs`] so far (at most [`MAX_SCAN_POINTS`]).
+    scanned: std::cell::Cell<usize>,
 }
+
+/// The work limit of one plane's slab decomposition: frequency points evaluated over all its
+/// boundary scans (a scan per slab edge and midline tried). A window where boundaries are
+/// born or cross at very many slab coordinates, on a fine frequency grid (large gains: a high
+/// frequency bound), is refused with [`Error::InvalidParameter`] naming it, within seconds,
+/// rather than decomposed for minutes.
+pub const MAX_SCAN_POINTS: usize = 20_000_000;
 
 /// Largest doubling steps of the frequency bound search.
 const DOUBLINGS: usize = 48;
@@ -58,6 +67,7 @@ impl<'a> Scanner<'a> {
             ws: lp.omega_scale(),
             tau,
             undecided: std::cell::Cell::new(0),
+            scanned: std::cell::Cell::new(0),
         })
     }
 
@@ -68,6 +78,10 @@ impl<'a> Scanner<'a> {
         (matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_some()).then_some(0.0)
     }
 
+    pub fn tmp_scanned(&self) -> usize {
+        self.scanned.get()
+    }
+
     fn lines(&self) -> bool {
         matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_none()
     }
@@ -75,9 +89,10 @@ impl<'a> Scanner<'a> {
     /// A frequency beyond which no boundary meets the box `|kp| ≤ kp_max`, `|ki| ≤ ki_max`,
     /// `|kd| ≤ kd_max`: at a boundary `|ki − kd ω²/(1+ω²T_f²)| = ω·|Im(1/H)|` and
     /// `|Re(1/H)| ≤ R(ω) = kp_max + min(N kp_max, kd_max ω/2)` (`kp_max` unfiltered), so once
-    /// `ω·√(|1/H|² − R²)` exceeds twice `ki_max + min(kd_max ω², N kp_max ω/2)` for three
-    /// successive doublings the search
-    /// stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0 unfiltered).
+    /// `ω·√(|1/H|² − R²)` exceeds twice `ki_max + min(kd_max ω², N kp_max ω/2)` at three
+    /// successive doublings the search stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0
+    /// unfiltered), at the first of the three, moved down by bisection to within 5 % of the
+    /// last doubling where the test failed.
     pub fn omega_max_for(&self, kp_max: f64, ki_max: f64, kd_max: f64) -> Result<f64> {
         let n = self.lp.filter_n();
         // The filter's share of φ, kd·ω²T_f/(1 + ω²T_f²) = N·kp·x²/(1 + x²) with x = ω|T_f|,
@@ -99,15 +114,27 @@ impl<'a> Scanner<'a> {
             lhs > 2.0 * (ki_max + kd_term)
         };
         let mut w = self.ws;
-        let mut run = 0;
+        let (mut run, mut first, mut failed) = (0, w, None);
         for _ in 0..DOUBLINGS {
             if holds(w) {
+                if run == 0 {
+                    first = w;
+                }
                 run += 1;
                 if run == 3 {
+                    let Some(lo) = failed else { return Ok(first) };
+                    let (w, _) = crate::num::root::bisect_predicate(
+                        |x| Ok::<_, ()>(holds(x)),
+                        first,
+                        lo,
+                        0.05 * lo,
+                    )
+                    .unwrap_or((first, lo));
                     return Ok(w);
                 }
             } else {
                 run = 0;
+                failed = Some(w);
             }
             w *= 2.0;
         }
@@ -302,9 +329,10 @@ impl<'a> Scanner<'a> {
     /// axis, or a tangential crossing) get their count change measured instead: the spectral
     /// count just above minus just below the boundary (boundaries within `10⁻⁹` of each other
     /// are one crossing, the change put on the first), at points no farther than the
-    /// neighbouring boundaries. A measurement the spectral checks cannot decide leaves the
-    /// change 0 and is counted in [`Scanner::undecided`].
-    pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch]) -> Result<()> {
+    /// neighbouring boundaries. Only the boundaries with ki in `band` are measured. A
+    /// measurement the spectral checks cannot decide leaves the change 0 and is counted in
+    /// [`Scanner::undecided`].
+    pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch], band: (f64, f64)) -> Result<()> {
         let (kp, kd) = self.plane.pk(p);
         let scale = br.iter().fold(kp_scale(self.lp)?, |a, b| a.max(b.q.abs()));
         let tol = 1e-9 * scale;
@@ -314,7 +342,8 @@ impl<'a> Scanner<'a> {
             while j < br.len() && br[j].q - br[j - 1].q <= tol {
                 j += 1;
             }
-            if br[i..j].iter().any(|b| b.delta == 0) {
+            let in_band = br[i..j].iter().any(|b| b.q >= band.0 && b.q <= band.1);
+            if in_band && br[i..j].iter().any(|b| b.delta == 0) {
                 let (qa, qb) = (br[i].q, br[j - 1].q);
                 let d = 0.05 * scale;
                 let below = match i {
@@ -343,6 +372,21 @@ impl<'a> Scanner<'a> {
     fn branches_on(&self, g: &Grid, p: f64) -> Result<Vec<Branch>> {
         let (kp, kd) = self.plane.pk(p);
         self.check_gains(kp, kd)?;
+        let n = self.scanned.get() + g.w.len();
+        if n > MAX_SCAN_POINTS {
+            return Err(Error::invalid(
+                "window",
+                format!(
+                    "the D-subdivision of this window needs more than MAX_SCAN_POINTS = \
+                     {MAX_SCAN_POINTS} frequency points of boundary scans ({} per scan up to \
+                     ω = {:.3e}; boundaries born or crossing in it at many slab coordinates): \
+                     pass a smaller window",
+                    g.w.len(),
+                    g.w.last().copied().unwrap_or(0.0)
+                ),
+            ));
+        }
+        self.scanned.set(n);
         let mut out: Vec<Branch> = self
             .roots(g, kp, kd)
             .into_iter()
@@ -357,11 +401,15 @@ impl<'a> Scanner<'a> {
     pub fn branches(&self, p: f64, wmax: f64) -> Result<Vec<Branch>> {
         let g = self.grid(wmax);
         let mut br = self.branches_on(&g, p)?;
-        self.resolve_degenerate(p, &mut br)?;
+        self.resolve_degenerate(p, &mut br, (f64::NEG_INFINITY, f64::INFINITY))?;
         Ok(br)
     }
 
-    /// The slab decomposition of `[p_lo, p_hi]`.
+    /// The slab decomposition of `[p_lo, p_hi]`, on the boundaries whose ki lies in the band
+    /// `[q_lo − m, q_hi + m]`, `m = (q_hi − q_lo)/4`, around the window: the others cannot
+    /// change a count inside the window without entering the band (where they split a slab
+    /// as they enter), so a slab's cells are those of the band and its bottom cell is the
+    /// band's lowest.
     pub fn slabs(
         &self,
         p_lo: f64,
@@ -384,15 +432,18 @@ impl<'a> Scanner<'a> {
             ps.sort_by(f64::total_cmp);
             ps.dedup();
         }
+        let m = 0.25 * (q_hi - q_lo);
+        let band = (q_lo - m, q_hi + m);
         let mut at = Vec::with_capacity(ps.len());
         for &p in &ps {
-            at.push(self.branches_on(&g, p)?);
+            at.push(in_band(self.branches_on(&g, p)?, band));
         }
         let mut out = Vec::new();
         let tol = 1e-9 * (p_hi - p_lo);
         for i in 0..n {
             self.refine(
                 &g,
+                band,
                 (ps[i], &at[i]),
                 (ps[i + 1], &at[i + 1]),
                 tol,
@@ -403,9 +454,11 @@ impl<'a> Scanner<'a> {
         Ok(out)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn refine(
         &self,
         g: &Grid,
+        band: (f64, f64),
         a: (f64, &Vec<Branch>),
         b: (f64, &Vec<Branch>),
         tol: f64,
@@ -413,25 +466,28 @@ impl<'a> Scanner<'a> {
         out: &mut Vec<Slab>,
     ) -> Result<()> {
         let pm = 0.5 * (a.0 + b.0);
-        let mut mid = self.branches_on(g, pm)?;
+        let all = self.branches_on(g, pm)?;
+        let mid = in_band(all.clone(), band);
         let same_len = a.1.len() == b.1.len() && mid.len() == a.1.len();
         let same_order = same_len && order(a.1) == order(&mid) && order(&mid) == order(b.1);
         if same_order || (same_len && b.0 - a.0 <= tol) {
-            self.resolve_degenerate(pm, &mut mid)?;
+            // Degenerate crossings are measured between the neighbours of the full list.
+            let mut all = all;
+            self.resolve_degenerate(pm, &mut all, band)?;
             out.push(Slab {
                 pa: a.0,
                 pb: b.0,
                 left: a.1.clone(),
                 right: b.1.clone(),
-                mid,
+                mid: in_band(all, band),
             });
             return Ok(());
         }
         if b.0 - a.0 <= tol || depth > 60 {
             return Ok(()); // a gap around a change of the number of boundaries
         }
-        self.refine(g, a, (pm, &mid), tol, depth + 1, out)?;
-        self.refine(g, (pm, &mid), b, tol, depth + 1, out)
+        self.refine(g, band, a, (pm, &mid), tol, depth + 1, out)?;
+        self.refine(g, band, (pm, &mid), b, tol, depth + 1, out)
     }
 
     /// Straight boundaries (unfiltered, fixed kp): slab edges at every intersection.
@@ -497,7 +553,7 @@ impl<'a> Scanner<'a> {
             let (pa, pb) = (win[0], win[1]);
             let pm = 0.5 * (pa + pb);
             let mut mid = at(pm);
-            self.resolve_degenerate(pm, &mut mid)?;
+            self.resolve_degenerate(pm, &mut mid, (f64::NEG_INFINITY, f64::INFINITY))?;
             out.push(Slab {
                 pa,
                 pb,
@@ -571,6 +627,12 @@ impl<'a> Scanner<'a> {
         }
         Ok(w)
     }
+}
+
+/// The boundaries with ki in `band`.
+fn in_band(mut v: Vec<Branch>, band: (f64, f64)) -> Vec<Branch> {
+    v.retain(|b| b.q >= band.0 && b.q <= band.1);
+    v
 }
 
 /// The boundaries' frequency ranks in ki order: two boundaries crossed inside a slab change it.
