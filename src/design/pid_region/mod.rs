@@ -569,6 +569,7 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
             touching[i]
                 && slab_list[i - 1].pb == slab_list[i].pa
                 && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
+                && scan::identities(&slab_list[i - 1].mid) == scan::identities(&slab_list[i].mid)
         })
         .collect();
     let mut bottom: Vec<Option<i64>> = vec![None; slab_list.len()];
@@ -744,8 +745,27 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     }
     regions.sort_by_key(|r| (r.undecided, r.rhp_roots));
     let undecided = undecided + sc.undecided.get();
+    if std::env::var("DELAYSTAB_TMP_SLABS").is_ok() {
+        eprintln!("TMPW {window:?} wmax {wmax} bottom {bottom:?}");
+        for s in &slab_list {
+            eprintln!(
+                "TMPS {:.6} {:.6} {:?}",
+                s.pa,
+                s.pb,
+                s.mid
+                    .iter()
+                    .map(|b| (b.q, b.omega, b.delta, b.rank, b.total))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
     if std::env::var("DELAYSTAB_TMP_STATS").is_ok() {
-        eprintln!("TMPSTATS {plane:?} scanned {} slabs {} wmax {wmax:.3e} regions {}", sc.tmp_scanned(), slab_list.len(), regions.len());
+        eprintln!(
+            "TMPSTATS {plane:?} scanned {} slabs {} wmax {wmax:.3e} regions {}",
+            sc.tmp_scanned(),
+            slab_list.len(),
+            regions.len()
+        );
     }
     Ok(PidRegion {
         plane,
@@ -798,6 +818,9 @@ fn reference_count(
         return Ok(None);
     };
     let below: i64 = slab.mid[..j].iter().map(|b| i64::from(b.delta)).sum();
+    if std::env::var("DELAYSTAB_TMP_SLABS").is_ok() {
+        eprintln!("TMPREF p {pm} q {q} j {j} n {n} below {below}");
+    }
     Ok(Some(n as i64 - below))
 }
 

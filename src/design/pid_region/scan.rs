@@ -15,6 +15,11 @@ pub(crate) struct Branch {
     pub omega: f64,
     /// Change of the RHP count as ki increases through `q` (±1, ±2; 0 when degenerate).
     pub delta: i32,
+    /// Rank by frequency among all `total` boundaries at this slab coordinate: a boundary's
+    /// identity along the slab axis while `total` stays the same (roots of φ in ω cannot pass
+    /// each other without being born or dying in pairs).
+    pub rank: usize,
+    pub total: usize,
 }
 
 /// A slab `[pa, pb]` with its boundary values at both edges and the midline.
@@ -121,6 +126,9 @@ impl<'a> Scanner<'a> {
                     first = w;
                 }
                 run += 1;
+                if run == 3 && std::env::var("DELAYSTAB_TMP_OLDW").is_ok() {
+                    return Ok(w);
+                }
                 if run == 3 {
                     let Some(lo) = failed else { return Ok(first) };
                     let (w, _) = crate::num::root::bisect_predicate(
@@ -284,6 +292,8 @@ impl<'a> Scanner<'a> {
             q: ki,
             omega: w,
             delta: 2 * self.direction(kp, ki, kd, s, h),
+            rank: 0,
+            total: 0,
         }
     }
 
@@ -322,6 +332,8 @@ impl<'a> Scanner<'a> {
             q: 0.0,
             omega: 0.0,
             delta: d,
+            rank: 0,
+            total: 0,
         })
     }
 
@@ -393,6 +405,11 @@ impl<'a> Scanner<'a> {
             .map(|w| self.branch(kp, kd, w))
             .collect();
         out.extend(self.zero_branch(kp, kd));
+        out.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+        let total = out.len();
+        for (r, b) in out.iter_mut().enumerate() {
+            (b.rank, b.total) = (r, total);
+        }
         out.sort_by(|a, b| a.q.total_cmp(&b.q));
         Ok(out)
     }
@@ -433,10 +450,14 @@ impl<'a> Scanner<'a> {
             ps.dedup();
         }
         let m = 0.25 * (q_hi - q_lo);
-        let band = (q_lo - m, q_hi + m);
+        let band = if std::env::var("DELAYSTAB_TMP_NOBAND").is_ok() {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (q_lo - m, q_hi + m)
+        };
         let mut at = Vec::with_capacity(ps.len());
         for &p in &ps {
-            at.push(in_band(self.branches_on(&g, p)?, band));
+            at.push(Edge::new(self.branches_on(&g, p)?, band));
         }
         let mut out = Vec::new();
         let tol = 1e-9 * (p_hi - p_lo);
@@ -459,17 +480,20 @@ impl<'a> Scanner<'a> {
         &self,
         g: &Grid,
         band: (f64, f64),
-        a: (f64, &Vec<Branch>),
-        b: (f64, &Vec<Branch>),
+        a: (f64, &Edge),
+        b: (f64, &Edge),
         tol: f64,
         depth: usize,
         out: &mut Vec<Slab>,
     ) -> Result<()> {
         let pm = 0.5 * (a.0 + b.0);
         let all = self.branches_on(g, pm)?;
-        let mid = in_band(all.clone(), band);
-        let same_len = a.1.len() == b.1.len() && mid.len() == a.1.len();
-        let same_order = same_len && order(a.1) == order(&mid) && order(&mid) == order(b.1);
+        let mid = Edge::new(all.clone(), band);
+        // The same boundaries on the same sides of the band at both edges and the midline
+        // (none born or dead, none passed through the band), in the same ki order in it.
+        let same_len = a.1.sides == mid.sides && mid.sides == b.1.sides;
+        let (oa, om, ob) = (order(&a.1.br), order(&mid.br), order(&b.1.br));
+        let same_order = same_len && oa == om && om == ob;
         if same_order || (same_len && b.0 - a.0 <= tol) {
             // Degenerate crossings are measured between the neighbours of the full list.
             let mut all = all;
@@ -477,8 +501,8 @@ impl<'a> Scanner<'a> {
             out.push(Slab {
                 pa: a.0,
                 pb: b.0,
-                left: a.1.clone(),
-                right: b.1.clone(),
+                left: a.1.br.clone(),
+                right: b.1.br.clone(),
                 mid: in_band(all, band),
             });
             return Ok(());
@@ -542,6 +566,8 @@ impl<'a> Scanner<'a> {
                         q,
                         omega: w,
                         delta: if w > 0.0 { 2 * d } else { d },
+                        rank: 0,
+                        total: 0,
                     }
                 })
                 .collect();
@@ -629,21 +655,52 @@ impl<'a> Scanner<'a> {
     }
 }
 
+/// The boundaries of a slab edge in the band, and the side of the band of every boundary
+/// (−1 below, 0 in, 1 above) in frequency order: a boundary's identity while their number
+/// stays the same (roots of φ in ω cannot pass each other without being born or dying in
+/// pairs).
+struct Edge {
+    br: Vec<Branch>,
+    sides: Vec<i8>,
+}
+
+impl Edge {
+    fn new(all: Vec<Branch>, band: (f64, f64)) -> Edge {
+        let mut sides = vec![0i8; all.len()];
+        for b in &all {
+            sides[b.rank] = if b.q < band.0 {
+                -1
+            } else if b.q > band.1 {
+                1
+            } else {
+                0
+            };
+        }
+        Edge {
+            br: in_band(all, band),
+            sides,
+        }
+    }
+}
+
 /// The boundaries with ki in `band`.
 fn in_band(mut v: Vec<Branch>, band: (f64, f64)) -> Vec<Branch> {
     v.retain(|b| b.q >= band.0 && b.q <= band.1);
     v
 }
 
-/// The boundaries' frequency ranks in ki order: two boundaries crossed inside a slab change it.
-fn order(v: &[Branch]) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..v.len()).collect();
-    idx.sort_by(|&i, &j| v[i].omega.total_cmp(&v[j].omega));
-    let mut rank = vec![0; v.len()];
-    for (r, &i) in idx.iter().enumerate() {
-        rank[i] = r;
-    }
-    rank
+/// The boundaries' identities ([`Branch::rank`] of [`Branch::total`]) in ki order: two
+/// boundaries crossed inside a slab change it.
+fn order(v: &[Branch]) -> Vec<(usize, usize)> {
+    v.iter().map(|b| (b.rank, b.total)).collect()
+}
+
+/// The identities of the boundaries, in frequency order (a slab's boundaries, whatever their
+/// order in ki).
+pub(crate) fn identities(v: &[Branch]) -> Vec<(usize, usize)> {
+    let mut o = order(v);
+    o.sort_unstable();
+    o
 }
 
 /// A gain scale of the loop: `|1/H(0)|` (or `|1/H(jω_s)|` when `H(0)` is 0 or ∞).
