@@ -8,7 +8,7 @@
 #[allow(dead_code)]
 mod oracle;
 
-use delaystab::design::pid_region::{PidLoop, PidRegion, Plane, RegionOptions, pid_region};
+use delaystab::design::pid_region::{PidLoop, PidRegion, Plane, RegionOptions, Window, pid_region};
 use delaystab::lti::Plant;
 use delaystab::poly::Poly;
 use delaystab::stability::roots::roots_right_of;
@@ -267,4 +267,107 @@ fn d4_filtered_planes_answer() {
             }
         }
     }
+}
+
+/// P2: (s + 0.1082)(s + 0.2983)·0.7962/((s + 2.764)(s² − 0.5106s + 1.641))·e^(−0.0166s), N = 28.9,
+/// kp = 12.69: a boundary near ω = 155 sweeps ki from −1.8·10⁴ to +1.9·10³ while kd goes from
+/// 0.70 to 1.50, through the whole window within a fraction of one slab (ki = −196 at
+/// kd = 1.40, 843 at 1.45: closed form of φ and ki below). The slabs work on the boundaries
+/// near the window only, and one passing through it between two samples must still split the
+/// slab: counted from the wrong side it left the counts 2 low (library 0 roots at (ki, kd) =
+/// (30.05, 1.452), oracle 2).
+#[test]
+fn p2_boundary_through_the_window_between_samples() {
+    let c = Case {
+        num: roots_poly(&[-0.1082, -0.2983])
+            .iter()
+            .map(|x| 0.7962 * x)
+            .collect(),
+        den: (&Poly::new(vec![2.764, 1.0]) * &Poly::new(vec![1.640961, -0.5106066, 1.0]))
+            .coeffs()
+            .to_vec(),
+        tau: 0.0166,
+        n: Some(28.9),
+    };
+    let kp = 12.69;
+    let set = pid_region(&c.lp(), Plane::KiKd { kp }, &RegionOptions::default()).unwrap();
+    assert!(set.confirmed && set.undecided == 0 && set.stabilizable());
+    for (ki, kd) in [
+        (30.05486763184258, 1.4520683172644147),
+        (-8.877408952319767, 1.4520683172644147),
+    ] {
+        let want = c.oracle(kp, ki, kd).expect("oracle decides");
+        let r = set.region_at(ki, kd).unwrap();
+        assert_eq!(r.rhp_roots, want, "({ki}, {kd})");
+    }
+    let n = grid_against_oracle(&c, &set, 14);
+    assert!(n >= 100, "{n} points checked");
+    // No boundary beyond the frequency bound in the window's box: φ(ω) = −Re(1/H(jω)) − kp −
+    // kd ω²T_f/(1 + ω²T_f²) from the plant's coefficients, scanned on [ω_max, 16 ω_max], and
+    // ki = ω Im(1/H) + kd ω²/(1 + ω²T_f²) at each sign change outside |ki| ≤ max |ki| of the
+    // window.
+    let ev = |p: &[f64], s: num_complex::Complex64| {
+        p.iter()
+            .rev()
+            .fold(num_complex::Complex64::new(0.0, 0.0), |a, &x| a * s + x)
+    };
+    let ki_max = set.window.x.0.abs().max(set.window.x.1.abs());
+    for i in 0..=20 {
+        let kd = set.window.y.0 + (set.window.y.1 - set.window.y.0) * f64::from(i) / 20.0;
+        let tf = kd / (28.9 * kp);
+        let at = |w: f64| {
+            let s = num_complex::Complex64::new(0.0, w);
+            let ih = ev(&c.den, s) / ev(&c.num, s) * (s * c.tau).exp();
+            let q = 1.0 + w * w * tf * tf;
+            (
+                -ih.re - kp - kd * w * w * tf / q,
+                w * ih.im + kd * w * w / q,
+            )
+        };
+        let (mut w, mut f) = (set.omega_max, at(set.omega_max).0);
+        while w < 16.0 * set.omega_max {
+            let w2 = w + 0.01;
+            let (f2, ki) = at(w2);
+            if f * f2 <= 0.0 {
+                assert!(
+                    ki.abs() > ki_max,
+                    "boundary at ω = {w2}, kd = {kd}: ki = {ki}"
+                );
+            }
+            (w, f) = (w2, f2);
+        }
+    }
+}
+
+/// P2: 0.06907(s + 0.1464)(s + 0.1715)/((s + 0.4726)(s² − 4.027s + 18.46))·e^(−0.2592s),
+/// N = 8.49, at kp = 8494 (1/|G(0)| scale; no stable PI region): the automatic (ki, kd) window
+/// is ±5.8·10⁵ × ±3.2·10⁴, where boundary pairs are born at hundreds of kd values on a
+/// 7 600-point frequency grid. The decomposition is refused with an input error naming
+/// MAX_SCAN_POINTS within seconds (it ran for over 10 minutes and 1.8 GB), and a small window
+/// of the same plane answers, against the oracle.
+#[test]
+fn p2_huge_window_refused_by_the_scan_limit() {
+    let c = Case {
+        num: vec![0.0017341819320000002, 0.021957353000000002, 0.06907],
+        den: vec![8.7261851734, 16.560978666159997, -3.5545484, 1.0],
+        tau: 0.2592,
+        n: Some(8.49),
+    };
+    let lp = c.lp();
+    let kp = 8493.713156407593;
+    let t0 = std::time::Instant::now();
+    let e = pid_region(&lp, Plane::KiKd { kp }, &RegionOptions::default()).unwrap_err();
+    assert!(
+        e.is_input_error() && e.to_string().contains("MAX_SCAN_POINTS"),
+        "{e}"
+    );
+    assert!(t0.elapsed().as_secs_f64() < 120.0, "{:?}", t0.elapsed());
+    let opts = RegionOptions {
+        window: Some(Window::new((-2e3, 2e3), (1.0, 2.0)).unwrap()),
+        ..RegionOptions::default()
+    };
+    let set = pid_region(&lp, Plane::KiKd { kp }, &opts).unwrap();
+    assert_eq!(set.undecided, 0);
+    let n = grid_against_oracle(&c, &set, 6);
+    assert!(n >= 10, "{n} points checked");
 }

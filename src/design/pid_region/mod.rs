@@ -20,7 +20,10 @@
 //! into vertical slabs in `p` at every point where the ordering of the boundary values can
 //! change (line intersections; for curved boundaries a uniform subdivision refined by
 //! bisection wherever the number of boundary values changes); inside a slab each cell lies
-//! between two consecutive boundary values. Counting: a root crossing the axis at `jω` as ki
+//! between two consecutive boundary values; only the boundaries within a band around the
+//! window (a quarter of its height beyond each side) are cut and ordered, a boundary passing
+//! through the band splits a slab too, and a decomposition beyond [`MAX_SCAN_POINTS`] is
+//! refused. Counting: a root crossing the axis at `jω` as ki
 //! increases moves with `ds/dki = −(1 + T_f s)H(s)/ψ'(s)`, so the RHP count changes by `±1`
 //! (ω = 0) or `±2` (ω > 0) with the sign of `Re ds/dki`. The count is known at one **reference
 //! point** (the spectral method, [`PidLoop::spectral_count`]), carried along each slab's
@@ -745,28 +748,6 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
     }
     regions.sort_by_key(|r| (r.undecided, r.rhp_roots));
     let undecided = undecided + sc.undecided.get();
-    if std::env::var("DELAYSTAB_TMP_SLABS").is_ok() {
-        eprintln!("TMPW {window:?} wmax {wmax} bottom {bottom:?}");
-        for s in &slab_list {
-            eprintln!(
-                "TMPS {:.6} {:.6} {:?}",
-                s.pa,
-                s.pb,
-                s.mid
-                    .iter()
-                    .map(|b| (b.q, b.omega, b.delta, b.rank, b.total))
-                    .collect::<Vec<_>>()
-            );
-        }
-    }
-    if std::env::var("DELAYSTAB_TMP_STATS").is_ok() {
-        eprintln!(
-            "TMPSTATS {plane:?} scanned {} slabs {} wmax {wmax:.3e} regions {}",
-            sc.tmp_scanned(),
-            slab_list.len(),
-            regions.len()
-        );
-    }
     Ok(PidRegion {
         plane,
         window,
@@ -818,9 +799,6 @@ fn reference_count(
         return Ok(None);
     };
     let below: i64 = slab.mid[..j].iter().map(|b| i64::from(b.delta)).sum();
-    if std::env::var("DELAYSTAB_TMP_SLABS").is_ok() {
-        eprintln!("TMPREF p {pm} q {q} j {j} n {n} below {below}");
-    }
     Ok(Some(n as i64 - below))
 }
 

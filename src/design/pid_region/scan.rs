@@ -83,10 +83,6 @@ impl<'a> Scanner<'a> {
         (matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_some()).then_some(0.0)
     }
 
-    pub fn tmp_scanned(&self) -> usize {
-        self.scanned.get()
-    }
-
     fn lines(&self) -> bool {
         matches!(self.plane, Plane::KiKd { .. }) && self.lp.filter_n().is_none()
     }
@@ -126,9 +122,6 @@ impl<'a> Scanner<'a> {
                     first = w;
                 }
                 run += 1;
-                if run == 3 && std::env::var("DELAYSTAB_TMP_OLDW").is_ok() {
-                    return Ok(w);
-                }
                 if run == 3 {
                     let Some(lo) = failed else { return Ok(first) };
                     let (w, _) = crate::num::root::bisect_predicate(
@@ -450,11 +443,7 @@ impl<'a> Scanner<'a> {
             ps.dedup();
         }
         let m = 0.25 * (q_hi - q_lo);
-        let band = if std::env::var("DELAYSTAB_TMP_NOBAND").is_ok() {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        } else {
-            (q_lo - m, q_hi + m)
-        };
+        let band = (q_lo - m, q_hi + m);
         let mut at = Vec::with_capacity(ps.len());
         for &p in &ps {
             at.push(Edge::new(self.branches_on(&g, p)?, band));
