@@ -20,7 +20,10 @@
 //! into vertical slabs in `p` at every point where the ordering of the boundary values can
 //! change (line intersections; for curved boundaries a uniform subdivision refined by
 //! bisection wherever the number of boundary values changes); inside a slab each cell lies
-//! between two consecutive boundary values. Counting: a root crossing the axis at `jω` as ki
+//! between two consecutive boundary values; only the boundaries within a band around the
+//! window (a quarter of its height beyond each side) are cut and ordered, a boundary passing
+//! through the band splits a slab too, and a decomposition beyond [`MAX_SCAN_POINTS`] is
+//! refused. Counting: a root crossing the axis at `jω` as ki
 //! increases moves with `ds/dki = −(1 + T_f s)H(s)/ψ'(s)`, so the RHP count changes by `±1`
 //! (ω = 0) or `±2` (ω > 0) with the sign of `Re ds/dki`. The count is known at one **reference
 //! point** (the spectral method, [`PidLoop::spectral_count`]), carried along each slab's
@@ -59,6 +62,7 @@ mod pid_loop;
 mod scan;
 
 pub use pid_loop::{MAX_FILTER_N, PidLoop, SpectralVerdict, Structure};
+pub use scan::MAX_SCAN_POINTS;
 
 use crate::error::{Error, Result};
 use geometry::{clip_to_rect, polygon_area};
@@ -287,7 +291,8 @@ impl Default for RegionOptions {
 /// # Errors
 /// [`Error::Design`] for a neutral loop (relative degree 1, unfiltered derivative, kd ≠ 0 in
 /// the plane); [`Error::InvalidParameter`] for non-finite gains, a derivative filter with
-/// `kp ≤ 0`; [`Error::NoConvergence`] when no frequency bounds the boundary search. An
+/// `kp ≤ 0`, a window whose decomposition exceeds [`MAX_SCAN_POINTS`];
+/// [`Error::NoConvergence`] when no frequency bounds the boundary search. An
 /// undecided spectral check is not an error ([`PidRegion::undecided`]).
 ///
 /// # Example
@@ -570,6 +575,7 @@ fn regions_in(lp: &PidLoop, plane: Plane, window: Window, slabs: usize) -> Resul
             touching[i]
                 && slab_list[i - 1].pb == slab_list[i].pa
                 && by_frequency(&slab_list[i - 1].mid) == by_frequency(&slab_list[i].mid)
+                && scan::identities(&slab_list[i - 1].mid) == scan::identities(&slab_list[i].mid)
         })
         .collect();
     let mut bottom: Vec<Option<i64>> = vec![None; slab_list.len()];

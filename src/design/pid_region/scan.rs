@@ -15,6 +15,11 @@ pub(crate) struct Branch {
     pub omega: f64,
     /// Change of the RHP count as ki increases through `q` (±1, ±2; 0 when degenerate).
     pub delta: i32,
+    /// Rank by frequency among all `total` boundaries at this slab coordinate: a boundary's
+    /// identity along the slab axis while `total` stays the same (roots of φ in ω cannot pass
+    /// each other without being born or dying in pairs).
+    pub rank: usize,
+    pub total: usize,
 }
 
 /// A slab `[pa, pb]` with its boundary values at both edges and the midline.
@@ -41,7 +46,16 @@ pub(crate) struct Scanner<'a> {
     tau: f64,
     /// Spectral checks that could not be decided (their boundaries keep `delta = 0`).
     pub undecided: std::cell::Cell<usize>,
+    /// Frequency points scanned by [`Scanner::slabs`] so far (at most [`MAX_SCAN_POINTS`]).
+    scanned: std::cell::Cell<usize>,
 }
+
+/// The work limit of one plane's slab decomposition: frequency points evaluated over all its
+/// boundary scans (a scan per slab edge and midline tried). A window where boundaries are
+/// born or cross at very many slab coordinates, on a fine frequency grid (large gains: a high
+/// frequency bound), is refused with [`Error::InvalidParameter`] naming it, within seconds,
+/// rather than decomposed for minutes.
+pub const MAX_SCAN_POINTS: usize = 20_000_000;
 
 /// Largest doubling steps of the frequency bound search.
 const DOUBLINGS: usize = 48;
@@ -58,6 +72,7 @@ impl<'a> Scanner<'a> {
             ws: lp.omega_scale(),
             tau,
             undecided: std::cell::Cell::new(0),
+            scanned: std::cell::Cell::new(0),
         })
     }
 
@@ -75,9 +90,10 @@ impl<'a> Scanner<'a> {
     /// A frequency beyond which no boundary meets the box `|kp| ≤ kp_max`, `|ki| ≤ ki_max`,
     /// `|kd| ≤ kd_max`: at a boundary `|ki − kd ω²/(1+ω²T_f²)| = ω·|Im(1/H)|` and
     /// `|Re(1/H)| ≤ R(ω) = kp_max + min(N kp_max, kd_max ω/2)` (`kp_max` unfiltered), so once
-    /// `ω·√(|1/H|² − R²)` exceeds twice `ki_max + min(kd_max ω², N kp_max ω/2)` for three
-    /// successive doublings the search
-    /// stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0 unfiltered).
+    /// `ω·√(|1/H|² − R²)` exceeds twice `ki_max + min(kd_max ω², N kp_max ω/2)` at three
+    /// successive doublings the search stops (|1/H| grows like ω^r, r ≥ 1, r ≥ 2 when kd ≠ 0
+    /// unfiltered), at the first of the three, moved down by bisection to within 5 % of the
+    /// last doubling where the test failed.
     pub fn omega_max_for(&self, kp_max: f64, ki_max: f64, kd_max: f64) -> Result<f64> {
         let n = self.lp.filter_n();
         // The filter's share of φ, kd·ω²T_f/(1 + ω²T_f²) = N·kp·x²/(1 + x²) with x = ω|T_f|,
@@ -99,15 +115,27 @@ impl<'a> Scanner<'a> {
             lhs > 2.0 * (ki_max + kd_term)
         };
         let mut w = self.ws;
-        let mut run = 0;
+        let (mut run, mut first, mut failed) = (0, w, None);
         for _ in 0..DOUBLINGS {
             if holds(w) {
+                if run == 0 {
+                    first = w;
+                }
                 run += 1;
                 if run == 3 {
+                    let Some(lo) = failed else { return Ok(first) };
+                    let (w, _) = crate::num::root::bisect_predicate(
+                        |x| Ok::<_, ()>(holds(x)),
+                        first,
+                        lo,
+                        0.05 * lo,
+                    )
+                    .unwrap_or((first, lo));
                     return Ok(w);
                 }
             } else {
                 run = 0;
+                failed = Some(w);
             }
             w *= 2.0;
         }
@@ -257,6 +285,8 @@ impl<'a> Scanner<'a> {
             q: ki,
             omega: w,
             delta: 2 * self.direction(kp, ki, kd, s, h),
+            rank: 0,
+            total: 0,
         }
     }
 
@@ -295,6 +325,8 @@ impl<'a> Scanner<'a> {
             q: 0.0,
             omega: 0.0,
             delta: d,
+            rank: 0,
+            total: 0,
         })
     }
 
@@ -302,9 +334,10 @@ impl<'a> Scanner<'a> {
     /// axis, or a tangential crossing) get their count change measured instead: the spectral
     /// count just above minus just below the boundary (boundaries within `10⁻⁹` of each other
     /// are one crossing, the change put on the first), at points no farther than the
-    /// neighbouring boundaries. A measurement the spectral checks cannot decide leaves the
-    /// change 0 and is counted in [`Scanner::undecided`].
-    pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch]) -> Result<()> {
+    /// neighbouring boundaries. Only the boundaries with ki in `band` are measured. A
+    /// measurement the spectral checks cannot decide leaves the change 0 and is counted in
+    /// [`Scanner::undecided`].
+    pub fn resolve_degenerate(&self, p: f64, br: &mut [Branch], band: (f64, f64)) -> Result<()> {
         let (kp, kd) = self.plane.pk(p);
         let scale = br.iter().fold(kp_scale(self.lp)?, |a, b| a.max(b.q.abs()));
         let tol = 1e-9 * scale;
@@ -314,7 +347,8 @@ impl<'a> Scanner<'a> {
             while j < br.len() && br[j].q - br[j - 1].q <= tol {
                 j += 1;
             }
-            if br[i..j].iter().any(|b| b.delta == 0) {
+            let in_band = br[i..j].iter().any(|b| b.q >= band.0 && b.q <= band.1);
+            if in_band && br[i..j].iter().any(|b| b.delta == 0) {
                 let (qa, qb) = (br[i].q, br[j - 1].q);
                 let d = 0.05 * scale;
                 let below = match i {
@@ -343,12 +377,32 @@ impl<'a> Scanner<'a> {
     fn branches_on(&self, g: &Grid, p: f64) -> Result<Vec<Branch>> {
         let (kp, kd) = self.plane.pk(p);
         self.check_gains(kp, kd)?;
+        let n = self.scanned.get() + g.w.len();
+        if n > MAX_SCAN_POINTS {
+            return Err(Error::invalid(
+                "window",
+                format!(
+                    "the D-subdivision of this window needs more than MAX_SCAN_POINTS = \
+                     {MAX_SCAN_POINTS} frequency points of boundary scans ({} per scan up to \
+                     ω = {:.3e}; boundaries born or crossing in it at many slab coordinates): \
+                     pass a smaller window",
+                    g.w.len(),
+                    g.w.last().copied().unwrap_or(0.0)
+                ),
+            ));
+        }
+        self.scanned.set(n);
         let mut out: Vec<Branch> = self
             .roots(g, kp, kd)
             .into_iter()
             .map(|w| self.branch(kp, kd, w))
             .collect();
         out.extend(self.zero_branch(kp, kd));
+        out.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+        let total = out.len();
+        for (r, b) in out.iter_mut().enumerate() {
+            (b.rank, b.total) = (r, total);
+        }
         out.sort_by(|a, b| a.q.total_cmp(&b.q));
         Ok(out)
     }
@@ -357,11 +411,15 @@ impl<'a> Scanner<'a> {
     pub fn branches(&self, p: f64, wmax: f64) -> Result<Vec<Branch>> {
         let g = self.grid(wmax);
         let mut br = self.branches_on(&g, p)?;
-        self.resolve_degenerate(p, &mut br)?;
+        self.resolve_degenerate(p, &mut br, (f64::NEG_INFINITY, f64::INFINITY))?;
         Ok(br)
     }
 
-    /// The slab decomposition of `[p_lo, p_hi]`.
+    /// The slab decomposition of `[p_lo, p_hi]`, on the boundaries whose ki lies in the band
+    /// `[q_lo − m, q_hi + m]`, `m = (q_hi − q_lo)/4`, around the window: the others cannot
+    /// change a count inside the window without entering the band (where they split a slab
+    /// as they enter), so a slab's cells are those of the band and its bottom cell is the
+    /// band's lowest.
     pub fn slabs(
         &self,
         p_lo: f64,
@@ -384,15 +442,18 @@ impl<'a> Scanner<'a> {
             ps.sort_by(f64::total_cmp);
             ps.dedup();
         }
+        let m = 0.25 * (q_hi - q_lo);
+        let band = (q_lo - m, q_hi + m);
         let mut at = Vec::with_capacity(ps.len());
         for &p in &ps {
-            at.push(self.branches_on(&g, p)?);
+            at.push(Edge::new(self.branches_on(&g, p)?, band));
         }
         let mut out = Vec::new();
         let tol = 1e-9 * (p_hi - p_lo);
         for i in 0..n {
             self.refine(
                 &g,
+                band,
                 (ps[i], &at[i]),
                 (ps[i + 1], &at[i + 1]),
                 tol,
@@ -403,35 +464,43 @@ impl<'a> Scanner<'a> {
         Ok(out)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn refine(
         &self,
         g: &Grid,
-        a: (f64, &Vec<Branch>),
-        b: (f64, &Vec<Branch>),
+        band: (f64, f64),
+        a: (f64, &Edge),
+        b: (f64, &Edge),
         tol: f64,
         depth: usize,
         out: &mut Vec<Slab>,
     ) -> Result<()> {
         let pm = 0.5 * (a.0 + b.0);
-        let mut mid = self.branches_on(g, pm)?;
-        let same_len = a.1.len() == b.1.len() && mid.len() == a.1.len();
-        let same_order = same_len && order(a.1) == order(&mid) && order(&mid) == order(b.1);
+        let all = self.branches_on(g, pm)?;
+        let mid = Edge::new(all.clone(), band);
+        // The same boundaries on the same sides of the band at both edges and the midline
+        // (none born or dead, none passed through the band), in the same ki order in it.
+        let same_len = a.1.sides == mid.sides && mid.sides == b.1.sides;
+        let (oa, om, ob) = (order(&a.1.br), order(&mid.br), order(&b.1.br));
+        let same_order = same_len && oa == om && om == ob;
         if same_order || (same_len && b.0 - a.0 <= tol) {
-            self.resolve_degenerate(pm, &mut mid)?;
+            // Degenerate crossings are measured between the neighbours of the full list.
+            let mut all = all;
+            self.resolve_degenerate(pm, &mut all, band)?;
             out.push(Slab {
                 pa: a.0,
                 pb: b.0,
-                left: a.1.clone(),
-                right: b.1.clone(),
-                mid,
+                left: a.1.br.clone(),
+                right: b.1.br.clone(),
+                mid: in_band(all, band),
             });
             return Ok(());
         }
         if b.0 - a.0 <= tol || depth > 60 {
             return Ok(()); // a gap around a change of the number of boundaries
         }
-        self.refine(g, a, (pm, &mid), tol, depth + 1, out)?;
-        self.refine(g, (pm, &mid), b, tol, depth + 1, out)
+        self.refine(g, band, a, (pm, &mid), tol, depth + 1, out)?;
+        self.refine(g, band, (pm, &mid), b, tol, depth + 1, out)
     }
 
     /// Straight boundaries (unfiltered, fixed kp): slab edges at every intersection.
@@ -486,6 +555,8 @@ impl<'a> Scanner<'a> {
                         q,
                         omega: w,
                         delta: if w > 0.0 { 2 * d } else { d },
+                        rank: 0,
+                        total: 0,
                     }
                 })
                 .collect();
@@ -497,7 +568,7 @@ impl<'a> Scanner<'a> {
             let (pa, pb) = (win[0], win[1]);
             let pm = 0.5 * (pa + pb);
             let mut mid = at(pm);
-            self.resolve_degenerate(pm, &mut mid)?;
+            self.resolve_degenerate(pm, &mut mid, (f64::NEG_INFINITY, f64::INFINITY))?;
             out.push(Slab {
                 pa,
                 pb,
@@ -573,15 +644,52 @@ impl<'a> Scanner<'a> {
     }
 }
 
-/// The boundaries' frequency ranks in ki order: two boundaries crossed inside a slab change it.
-fn order(v: &[Branch]) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..v.len()).collect();
-    idx.sort_by(|&i, &j| v[i].omega.total_cmp(&v[j].omega));
-    let mut rank = vec![0; v.len()];
-    for (r, &i) in idx.iter().enumerate() {
-        rank[i] = r;
+/// The boundaries of a slab edge in the band, and the side of the band of every boundary
+/// (−1 below, 0 in, 1 above) in frequency order: a boundary's identity while their number
+/// stays the same (roots of φ in ω cannot pass each other without being born or dying in
+/// pairs).
+struct Edge {
+    br: Vec<Branch>,
+    sides: Vec<i8>,
+}
+
+impl Edge {
+    fn new(all: Vec<Branch>, band: (f64, f64)) -> Edge {
+        let mut sides = vec![0i8; all.len()];
+        for b in &all {
+            sides[b.rank] = if b.q < band.0 {
+                -1
+            } else if b.q > band.1 {
+                1
+            } else {
+                0
+            };
+        }
+        Edge {
+            br: in_band(all, band),
+            sides,
+        }
     }
-    rank
+}
+
+/// The boundaries with ki in `band`.
+fn in_band(mut v: Vec<Branch>, band: (f64, f64)) -> Vec<Branch> {
+    v.retain(|b| b.q >= band.0 && b.q <= band.1);
+    v
+}
+
+/// The boundaries' identities ([`Branch::rank`] of [`Branch::total`]) in ki order: two
+/// boundaries crossed inside a slab change it.
+fn order(v: &[Branch]) -> Vec<(usize, usize)> {
+    v.iter().map(|b| (b.rank, b.total)).collect()
+}
+
+/// The identities of the boundaries, in frequency order (a slab's boundaries, whatever their
+/// order in ki).
+pub(crate) fn identities(v: &[Branch]) -> Vec<(usize, usize)> {
+    let mut o = order(v);
+    o.sort_unstable();
+    o
 }
 
 /// A gain scale of the loop: `|1/H(0)|` (or `|1/H(jω_s)|` when `H(0)` is 0 or ∞).
