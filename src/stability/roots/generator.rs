@@ -94,8 +94,46 @@ pub(super) fn generator_matrix(eq: &DelayEquation, n: usize) -> Mat<f64> {
 /// Matrices up to this size use [`small_eigenvalues`]; larger ones faer's solver.
 pub(super) const SMALL_EIG: usize = 160;
 
-pub(super) fn eigenvalues(m: Mat<f64>) -> Result<Vec<Complex64>> {
+/// Diagonal balancing `D⁻¹ M D` (powers of 2, so the eigenvalues are exactly those of `M`)
+/// making each row and column of the off-diagonal part comparable in 1-norm (Parlett &
+/// Reinsch, *Numer. Math.* 13, 293–304, 1969; LAPACK `dgebal` without permutation). The
+/// eigensolver's backward error is then small relative to the balanced entries: a state
+/// feedback with gains ≈ 10⁸ (a nearly uncontrollable model) makes `A0`'s entries large where
+/// they cancel in the eigenvalues, and unbalanced the placed poles come out O(1) wrong.
+pub(super) fn balance(m: &mut Mat<f64>) {
     let n = m.nrows();
+    for _ in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0f64, 0.0f64);
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            // f = 2^p with c·f ≈ r/f.
+            let f = (r / c).sqrt().log2().round().exp2();
+            if f != 1.0 && c * f + r / f < 0.95 * (c + r) {
+                for j in 0..n {
+                    m[(i, j)] /= f;
+                    m[(j, i)] *= f;
+                }
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+pub(super) fn eigenvalues(mut m: Mat<f64>) -> Result<Vec<Complex64>> {
+    let n = m.nrows();
+    balance(&mut m);
     if n <= SMALL_EIG {
         let a: Vec<f64> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
         if let Some(ev) = small_eigenvalues(a, n) {
