@@ -279,3 +279,66 @@ fn predictor_loop_with_large_gains_is_certified() {
     let rhp = want.iter().filter(|z| z.re > 0.0).count();
     assert_eq!(roots_right_of(&eq, 0.0), Some(rhp));
 }
+
+/// A nearly uncontrollable model (double pole at 0.111, a zero at 0.1212 beside the pole
+/// at 0.1198) in the observable realisation: the state feedback's gains are ≈ 3·10⁷ and `A0`'s
+/// entries ≈ 4·10⁸. Oracle: with model = plant, χ = p_c(s)·(D(s) + kN(s)e^(−τs)), so the
+/// rightmost roots are the placed poles and the scalar path's roots of `D + kNe^(−τs)`
+/// (Newton on the quasi-polynomial, a different function). The placed poles are eigenvalues
+/// of `A − BF` with entries ≈ 4·10⁸, moved by their rounding (1e-16 relative, ~4e-8
+/// absolute) through an eigenvalue condition of ≈ 10⁶: the tolerance is 0.05 on them.
+#[test]
+fn predictor_loop_of_nearly_uncontrollable_model_is_certified() {
+    let num = vec![1.040626598448, -6.803867486, -13.958309000000002, -6.155];
+    let den = vec![
+        -0.0015454304226000001,
+        0.0392696244,
+        -0.318948,
+        0.7051999999999999,
+        1.0,
+    ];
+    let (tau, k) = (0.1737, 0.01599);
+    let model = Plant::new(Poly::new(num), Poly::new(den), tau).unwrap();
+    let poles = [
+        Complex64::new(-0.6956, 1.746579697580388),
+        Complex64::new(-0.6956, -1.746579697580388),
+        Complex64::new(-2.272, 2.7277309251463935),
+        Complex64::new(-2.272, -2.7277309251463935),
+    ];
+    let pc = PredictorController::design(
+        &model,
+        Realization::Observable,
+        k,
+        &poles,
+        ReferenceScaling::None,
+    )
+    .unwrap();
+    let eq = pc.closed_loop(&pc.ss, tau).unwrap();
+    let opts = RootsOptions {
+        count: 6,
+        nodes: None,
+    };
+    let scalar = closed_loop_roots(&model, k, &opts).unwrap();
+    let r = rightmost_roots(&eq, &opts).unwrap();
+    // Right of Re s = −1.5: the scalar path's 0.5187, 0.1212, −0.2258, −1.0479 and the placed
+    // pair −0.6956 ± 1.7466j.
+    assert_eq!(r.roots.len(), 6);
+    for w in scalar.roots.iter().map(|c| c.s).filter(|z| z.re > -1.5) {
+        assert!(
+            r.roots.iter().any(|g| (g.s - w).norm() <= 1e-6 * (1.0 + w.norm())),
+            "scalar root {w} missing from {:?}",
+            r.roots
+        );
+    }
+    for w in &poles[..2] {
+        assert!(
+            r.roots.iter().any(|g| (g.s - w).norm() <= 0.05),
+            "placed pole {w} missing from {:?}",
+            r.roots
+        );
+    }
+    let rhp = scalar.roots.iter().filter(|z| z.s.re > 0.0).count();
+    assert_eq!(rhp, 2);
+    assert_eq!(roots_right_of(&eq, 0.0), Some(rhp));
+    assert_eq!(roots_right_of(&eq, -1.5), Some(6));
+}

@@ -243,6 +243,69 @@ pub fn recheck(check: &str, num: &[f64], den: &[f64], tau: f64, k: f64) -> Outco
     }
 }
 
+/// The plant of a predictor regression: the model, its realisation and placed poles, and the
+/// true plant (`None`: matched).
+pub struct PredictorCase<'a> {
+    pub realization: &'a str,
+    pub poles: &'a [[f64; 2]],
+    pub true_plant: Option<(&'a [f64], &'a [f64], f64)>,
+}
+
+/// Re-runs `predictor_matched` / `predictor_mismatch` on the model `num/den e^(−τs)` with gain
+/// `k`: the spectrum of `PredictorController::closed_loop` against the count of χ's roots in
+/// Re s > 0 (`predictor::oracle_count`).
+pub fn predictor_recheck(
+    num: &[f64],
+    den: &[f64],
+    tau: f64,
+    k: f64,
+    pc: &PredictorCase,
+) -> Outcome {
+    use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+    use delaystab::lti::ss::{Realization, StateSpace};
+    use num_complex::Complex64;
+    let real = match pc.realization {
+        "Controllable" => Realization::Controllable,
+        "Observable" => Realization::Observable,
+        "MatlabTf2ss" => Realization::MatlabTf2ss,
+        other => panic!("unknown realization {other:?}"),
+    };
+    let poles: Vec<Complex64> = pc.poles.iter().map(|p| Complex64::new(p[0], p[1])).collect();
+    // P_c = Π(s − p), pairs taken once (from the member with Im > 0).
+    let mut pcoef = vec![1.0];
+    for p in &poles {
+        if p.im == 0.0 {
+            pcoef = oracle::mul(&pcoef, &[-p.re, 1.0]);
+        } else if p.im > 0.0 {
+            pcoef = oracle::mul(&pcoef, &[p.norm_sqr(), -2.0 * p.re, 1.0]);
+        }
+    }
+    let model = match plant(num, den, tau) {
+        Ok(p) => p,
+        Err(e) => return lib_error(&e),
+    };
+    let ctl = match PredictorController::design(&model, real, k, &poles, ReferenceScaling::None)
+    {
+        Ok(c) => c,
+        Err(e) => return lib_error(&e),
+    };
+    let (num_p, den_p, tau_p) = pc.true_plant.unwrap_or((num, den, tau));
+    let true_ss = match pc.true_plant {
+        None => ctl.ss.clone(),
+        Some(_) => match plant(num_p, den_p, tau_p)
+            .and_then(|p| StateSpace::from_plant(&p, Realization::Controllable))
+        {
+            Ok(s) => s,
+            Err(e) => return lib_error(&e),
+        },
+    };
+    let v = crate::predictor::oracle_count((num, den), (num_p, den_p), &pcoef, k, tau, tau_p);
+    match crate::predictor::library(&ctl, &true_ss, tau_p) {
+        Ok(l) => crate::predictor::compare(v, l),
+        Err(e) => lib_error(&e),
+    }
+}
+
 /// Gains to probe: each finite end of `sets` just inside and outside (relative 10⁻³), each
 /// interval's interior point, and a log grid of both signs about the plant's gain scale.
 fn probe_gains(sets: &[&GainSet], scale: f64) -> Vec<f64> {

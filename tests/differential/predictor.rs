@@ -92,7 +92,7 @@ pub(crate) fn oracle_count(
 
 /// The library's verdict: stable flag and the RHP roots it returned (with multiplicity), and
 /// whether every returned root lies in Re s > 0 (the count is then only a lower bound).
-fn library(
+pub(crate) fn library(
     pc: &PredictorController,
     true_ss: &StateSpace,
     tau: f64,
@@ -117,7 +117,7 @@ fn library(
     Ok((sp.stable, rhp, all, sp.rightmost.spectral_abscissa))
 }
 
-fn compare(v: Verdict, lib: (bool, usize, bool, f64)) -> Outcome {
+pub(crate) fn compare(v: Verdict, lib: (bool, usize, bool, f64)) -> Outcome {
     let (stable, rhp, all_rhp, sa) = lib;
     let want = match v {
         Verdict::Undecided => return Outcome::OracleUndecided,

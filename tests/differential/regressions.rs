@@ -3,7 +3,7 @@
 //! but fails only under `DELAYSTAB_VERIFY_STRICT=1`.
 
 use crate::Failure;
-use crate::families::{Outcome, pid_recheck, plane_recheck, recheck};
+use crate::families::{Outcome, PredictorCase, pid_recheck, plane_recheck, predictor_recheck, recheck};
 
 #[derive(serde::Deserialize)]
 struct File {
@@ -45,6 +45,19 @@ struct Case {
     /// Check `pid_count`: the gains `[kp, ki, kd]` (with `filter_n`).
     #[serde(default)]
     pid: Option<[f64; 3]>,
+    /// Checks `predictor_matched` / `predictor_mismatch`: the model (`num`, `den`, `tau`) is
+    /// realised as `realization` with the placed `poles` (`[re, im]`, both of a pair) and gain
+    /// `k`; the mismatched true plant is `true_num/true_den e^(−true_tau s)`.
+    #[serde(default)]
+    realization: Option<String>,
+    #[serde(default)]
+    poles: Vec<[f64; 2]>,
+    #[serde(default)]
+    true_num: Option<Vec<f64>>,
+    #[serde(default)]
+    true_den: Option<Vec<f64>>,
+    #[serde(default)]
+    true_tau: Option<f64>,
 }
 
 fn load() -> File {
@@ -91,6 +104,18 @@ pub fn replay() -> Replay {
             got,
         };
         let outcome = match (c.plane.as_deref(), c.pid) {
+            _ if c.check.starts_with("predictor_") => {
+                let true_plant = match (&c.true_num, &c.true_den, c.true_tau) {
+                    (Some(n), Some(d), Some(t)) => Some((n.as_slice(), d.as_slice(), t)),
+                    _ => None,
+                };
+                let pc = PredictorCase {
+                    realization: c.realization.as_deref().unwrap_or("Controllable"),
+                    poles: &c.poles,
+                    true_plant,
+                };
+                predictor_recheck(&c.num, &c.den, c.tau, c.k, &pc)
+            }
             (Some(plane), _) => {
                 plane_recheck(&c.num, &c.den, c.tau, c.filter_n, plane, c.fixed, c.point)
             }
