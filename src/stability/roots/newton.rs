@@ -66,11 +66,107 @@ impl CharFn for QuasiFn<'_> {
 /// `det Δ(s)` of a general equation.
 pub(super) struct DetFn<'a> {
     eq: &'a DelayEquation,
+    /// An orthonormal basis `P` (d × r, column-major) of the joint column space of the `A_j`.
+    cols: Vec<Vec<f64>>,
+    /// `τ_j Pᵀ A_j` (r × d, row-major) for each delayed term.
+    proj: Vec<Vec<f64>>,
 }
 
 impl<'a> DetFn<'a> {
     pub(super) fn new(eq: &'a DelayEquation) -> Self {
-        DetFn { eq }
+        let d = eq.dim();
+        // The column space of the A_j is the row space of the A_jᵀ.
+        let tr = |a: &Mat<f64>| Mat::<f64>::from_fn(d, d, |i, j| a[(j, i)]);
+        let cols: Vec<Vec<f64>> = DelayEquation::new(
+            Mat::zeros(d, d),
+            eq.delayed().iter().map(|(t, a)| (*t, tr(a))).collect(),
+        )
+        .map(|t| {
+            let q = history_basis(&t);
+            (0..q.ncols())
+                .map(|c| (0..d).map(|i| q[(i, c)]).collect())
+                .collect()
+        })
+        .unwrap_or_default();
+        let proj = eq
+            .delayed()
+            .iter()
+            .map(|(t, a)| {
+                let mut m = vec![0.0; cols.len() * d];
+                for (c, p) in cols.iter().enumerate() {
+                    for j in 0..d {
+                        m[c * d + j] = t * (0..d).map(|i| p[i] * a[(i, j)]).sum::<f64>();
+                    }
+                }
+                m
+            })
+            .collect();
+        DetFn { eq, cols, proj }
+    }
+
+    /// `(det Δ)'/det Δ = trace(Δ⁻¹ Δ')` with `Δ' = I + Σ τ_j e^(−sτ_j) A_j`, from the LU of
+    /// `Δ(s)`: `trace(Δ⁻¹)` from the inverses of the triangular factors (d³/3 operations
+    /// instead of d solves, d³), and `trace(Δ⁻¹ A_j) = trace(Pᵀ A_j Δ⁻¹ P)` from r solves
+    /// (`A_j = P Pᵀ A_j`; r = 1 for the static loop and the predictor).
+    fn log_d(&self, lu: &ComplexLu, s: Complex64) -> Complex64 {
+        let d = self.eq.dim();
+        let f = lu.factors();
+        let piv = lu.pivots();
+        let zero = Complex64::new(0.0, 0.0);
+        // L⁻¹ (unit lower) and U⁻¹ (upper), row-major.
+        let mut li = vec![zero; d * d];
+        for m in 0..d {
+            li[m * d + m] = Complex64::new(1.0, 0.0);
+            for k in m + 1..d {
+                let mut v = zero;
+                for l in m..k {
+                    v -= f[k * d + l] * li[l * d + m];
+                }
+                li[k * d + m] = v;
+            }
+        }
+        let mut ui = vec![zero; d * d];
+        for j in 0..d {
+            ui[j * d + j] = f[j * d + j].inv();
+            for k in j + 1..d {
+                let mut v = zero;
+                for l in j..k {
+                    v -= ui[j * d + l] * f[l * d + k];
+                }
+                ui[j * d + k] = v / f[k * d + k];
+            }
+        }
+        // Δ⁻¹ = U⁻¹ L⁻¹ P, P e_j = e_m with piv[m] = j.
+        let mut g = zero;
+        for (m, &j) in piv.iter().enumerate() {
+            for k in j.max(m)..d {
+                g += ui[j * d + k] * li[k * d + m];
+            }
+        }
+        if self.cols.is_empty() {
+            return g;
+        }
+        // X = Δ⁻¹ P (d × r).
+        let xs: Vec<Vec<Complex64>> = self
+            .cols
+            .iter()
+            .map(|p| {
+                let b: Vec<Complex64> = p.iter().map(|v| Complex64::new(*v, 0.0)).collect();
+                lu.solve(&b)
+            })
+            .collect();
+        let r = self.cols.len();
+        for ((t, _), pa) in self.eq.delayed().iter().zip(&self.proj) {
+            let e = (-s * *t).exp();
+            let mut tr = zero;
+            for c in 0..r {
+                for (i, x) in xs[c].iter().enumerate() {
+                    tr += x * pa[c * d + i];
+                }
+            }
+            g += e * tr;
+        }
+        g
     }
 }
 
@@ -84,24 +180,22 @@ impl CharFn for DetFn<'_> {
     fn newton_step(&self, s: Complex64) -> Option<Complex64> {
         let d = self.eq.dim();
         let mut m = vec![Complex64::new(0.0, 0.0); d * d];
-        let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
-        self.eq.fill_char(s, &mut m, Some(&mut dm));
+        self.eq.fill_char(s, &mut m, None);
         let Some(lu) = ComplexLu::new(m, d, 0.0) else {
             return Some(Complex64::new(0.0, 0.0)); // exactly singular: at a root
         };
         // (det Δ)'/det Δ = trace(Δ⁻¹ Δ').
-        let st = lu.trace_solve(&dm).inv();
+        let st = self.log_d(&lu, s).inv();
         st.is_finite().then_some(st)
     }
     fn value_log_d(&self, s: Complex64) -> (Complex64, Option<Complex64>) {
         let d = self.eq.dim();
         let mut m = vec![Complex64::new(0.0, 0.0); d * d];
-        let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
-        self.eq.fill_char(s, &mut m, Some(&mut dm));
+        self.eq.fill_char(s, &mut m, None);
         let Some(lu) = ComplexLu::new(m, d, 0.0) else {
             return (Complex64::new(0.0, 0.0), None);
         };
-        let g = lu.trace_solve(&dm);
+        let g = self.log_d(&lu, s);
         (lu.det(), g.is_finite().then_some(g))
     }
     fn residual(&self, s: Complex64) -> f64 {
@@ -251,4 +345,37 @@ pub(super) fn select(found: &[(CharRoot, usize)], count: usize, tau: f64) -> (Ve
     };
     let sigma = last - margin.min(cap);
     (found[..k].iter().map(|e| e.0).collect(), sigma)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The log-derivative from the triangular inverses and the column basis against
+    /// `trace(Δ⁻¹ Δ')` by d solves (a second algorithm), on two delays with full and rank-one
+    /// matrices.
+    #[test]
+    fn log_derivative_matches_trace_solve() {
+        let d = 5;
+        let a0 = Mat::<f64>::from_fn(d, d, |i, j| ((3 * i + 7 * j) % 11) as f64 - 5.0);
+        let a1 = Mat::<f64>::from_fn(d, d, |i, j| (i as f64 + 1.0) * (j as f64 - 2.0) * 0.3);
+        let a2 = Mat::<f64>::from_fn(d, d, |i, j| ((i * j + 1) % 4) as f64 - 1.5);
+        let eq = DelayEquation::new(a0, vec![(0.7, a1), (1.3, a2)]).unwrap();
+        let f = DetFn::new(&eq);
+        for s in [
+            Complex64::new(0.3, 2.0),
+            Complex64::new(-1.5, -7.0),
+            Complex64::new(4.0, 0.1),
+        ] {
+            let mut m = vec![Complex64::new(0.0, 0.0); d * d];
+            let mut dm = vec![Complex64::new(0.0, 0.0); d * d];
+            eq.fill_char(s, &mut m, Some(&mut dm));
+            let lu = ComplexLu::new(m, d, 0.0).unwrap();
+            let want = lu.trace_solve(&dm);
+            let (v, g) = f.value_log_d(s);
+            assert!((v - lu.det()).norm() <= 1e-13 * v.norm());
+            let g = g.unwrap();
+            assert!((g - want).norm() <= 1e-12 * (1.0 + want.norm()), "{g} vs {want}");
+        }
+    }
 }
