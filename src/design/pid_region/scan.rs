@@ -3,7 +3,7 @@
 
 use super::pid_loop::PidLoop;
 use super::{Plane, Window};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use num_complex::Complex64;
 
 /// One boundary value of ki at a slab coordinate.
@@ -380,7 +380,7 @@ impl<'a> Scanner<'a> {
         let n = self.scanned.get() + g.w.len();
         if n > MAX_SCAN_POINTS {
             return Err(Error::invalid(
-                "window",
+                Param::PidRangeX,
                 format!(
                     "the D-subdivision of this window needs more than MAX_SCAN_POINTS = \
                      {MAX_SCAN_POINTS} frequency points of boundary scans ({} per scan up to \
