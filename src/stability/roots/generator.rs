@@ -131,9 +131,32 @@ pub(super) fn balance(m: &mut Mat<f64>) {
     }
 }
 
-pub(super) fn eigenvalues(mut m: Mat<f64>) -> Result<Vec<Complex64>> {
+/// The largest off-diagonal modulus.
+fn off_diagonal_max(m: &Mat<f64>) -> f64 {
     let n = m.nrows();
-    balance(&mut m);
+    let mut t = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            if i != j {
+                t = t.max(m[(i, j)].abs());
+            }
+        }
+    }
+    t
+}
+
+pub(super) fn eigenvalues(m: Mat<f64>) -> Result<Vec<Complex64>> {
+    let n = m.nrows();
+    // Balanced when that shrinks the largest off-diagonal entry by more than 8 (the
+    // predictor loop of a nearly uncontrollable model: 14); a matrix nearer balance keeps its
+    // eigenvalue approximations, and the Newton starts from them, as they were.
+    let mut b = m.clone();
+    balance(&mut b);
+    let m = if off_diagonal_max(&m) > 8.0 * off_diagonal_max(&b) {
+        b
+    } else {
+        m
+    };
     if n <= SMALL_EIG {
         let a: Vec<f64> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
         if let Some(ev) = small_eigenvalues(a, n) {
