@@ -10,7 +10,7 @@
 //!    `d/dθ` becomes the Chebyshev differentiation matrix and the boundary condition
 //!    `x'(0) = A0 x(0) + Σ A_j x(−τ_j)` is imposed at `θ_0 = 0`, with `x(−τ_j)` taken from the
 //!    barycentric Lagrange interpolant. The eigenvalues of the resulting matrix (faer's
-//!    dense eigensolver) approximate the characteristic roots; the approximation converges
+//!    dense eigensolver, after a diagonal balancing when the matrix is far from balance) approximate the characteristic roots; the approximation converges
 //!    spectrally (faster than any power of 1/N) for roots of modest modulus, roughly once
 //!    `N ≳ |λ| τ_max / 2`.
 //!
