@@ -374,8 +374,11 @@ fn pid_without_integral_has_the_static_spectrum_and_gains_are_limited() {
     use delaystab::stability::roots::{RootsOptions, closed_loop_roots};
     let g = parse_plant("0.0646/((s-1.1772)*(s^2+10.51*s+29.26))*exp(-0.25*s)").unwrap();
     let want = closed_loop_roots(&g, 600.0, &RootsOptions::default()).unwrap();
-    let lp = Loop::new(g.clone(), Controller::Pid(Pid::new(600.0, 0.0, 0.0).unwrap()))
-        .with_options(SimOptions::until(1.0));
+    let lp = Loop::new(
+        g.clone(),
+        Controller::Pid(Pid::new(600.0, 0.0, 0.0).unwrap()),
+    )
+    .with_options(SimOptions::until(1.0));
     let got = lp.run().unwrap().spectrum;
     assert!(
         (got.spectral_abscissa - want.spectral_abscissa).abs() <= 1e-9,
@@ -385,8 +388,17 @@ fn pid_without_integral_has_the_static_spectrum_and_gains_are_limited() {
     );
     for (k, lp) in [
         (1e300, Loop::new(g.clone(), Controller::Static { k: 1e300 })),
-        (1e300, Loop::new(g.clone(), Controller::Pid(Pid::new(1e300, 0.0, 0.0).unwrap()))),
-        (1e300, Loop::new(g, Controller::Pid(Pid::new(700.0, 1e300, 0.0).unwrap()))),
+        (
+            1e300,
+            Loop::new(
+                g.clone(),
+                Controller::Pid(Pid::new(1e300, 0.0, 0.0).unwrap()),
+            ),
+        ),
+        (
+            1e300,
+            Loop::new(g, Controller::Pid(Pid::new(700.0, 1e300, 0.0).unwrap())),
+        ),
     ] {
         let e = lp.run().unwrap_err();
         assert!(e.is_input_error(), "k = {k}: {e}");

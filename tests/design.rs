@@ -602,7 +602,12 @@ fn ultimate_gain_is_an_axis_crossing() {
     let den = &Poly::from_roots(&[Complex64::new(0.1, 2.0), Complex64::new(0.1, -2.0)])
         * &Poly::new(vec![5.0, 1.0]);
     let complex = Plant::new(Poly::new(vec![4.0, 10.0]), den, 0.05).unwrap();
-    let stable = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 3.0, 3.0, 1.0]), 0.7).unwrap();
+    let stable = Plant::new(
+        Poly::constant(1.0),
+        Poly::new(vec![1.0, 3.0, 3.0, 1.0]),
+        0.7,
+    )
+    .unwrap();
     for plant in [complex, stable, cstr()] {
         let u = ultimate_gain(&plant).unwrap();
         let l = plant.freq_response(u.wu) * u.ku;

@@ -415,7 +415,12 @@ fn small_delay_sweep_against_routh_hurwitz() {
 /// τ = 0.3: the upper end (1 + ω²)² with 4·atan ω + 0.3ω = π (bisection), lower end −1.
 #[test]
 fn repeated_poles_as_coefficients_give_exact_ends() {
-    let cubed = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 3.0, 3.0, 1.0]), 0.0).unwrap();
+    let cubed = Plant::new(
+        Poly::constant(1.0),
+        Poly::new(vec![1.0, 3.0, 3.0, 1.0]),
+        0.0,
+    )
+    .unwrap();
     let s = stabilizing_gains(&cubed).unwrap();
     assert_eq!(s.intervals.len(), 1);
     let hi = s.intervals[0].hi.unwrap();
@@ -434,10 +439,17 @@ fn repeated_poles_as_coefficients_give_exact_ends() {
         }
     }
     let want = (1.0 + a * a).powi(2);
-    let fourth = Plant::new(Poly::constant(1.0), Poly::new(vec![1.0, 4.0, 6.0, 4.0, 1.0]), tau)
-        .unwrap();
+    let fourth = Plant::new(
+        Poly::constant(1.0),
+        Poly::new(vec![1.0, 4.0, 6.0, 4.0, 1.0]),
+        tau,
+    )
+    .unwrap();
     let s = stabilizing_gains(&fourth).unwrap();
     let i = s.intervals[0];
     assert!((i.lo.unwrap() + 1.0).abs() <= 1e-12, "{i:?}");
-    assert!((i.hi.unwrap() - want).abs() <= 1e-11 * want, "{i:?} vs {want}");
+    assert!(
+        (i.hi.unwrap() - want).abs() <= 1e-11 * want,
+        "{i:?} vs {want}"
+    );
 }

@@ -5,13 +5,13 @@
 //! characteristic equation; a predictor loop with state-feedback gains ≈ 10⁶ against the
 //! factorisation of its characteristic function.
 
+use delaystab::design::predictor::{PredictorController, ReferenceScaling};
+use delaystab::lti::DelayEquation;
 use delaystab::lti::Plant;
+use delaystab::lti::ss::Realization;
 use delaystab::poly::Poly;
 use delaystab::sim::model::Loop;
 use delaystab::sim::run::spectrum_of;
-use delaystab::design::predictor::{PredictorController, ReferenceScaling};
-use delaystab::lti::DelayEquation;
-use delaystab::lti::ss::Realization;
 use delaystab::stability::roots::{
     RootsOptions, closed_loop_roots, rightmost_roots, rightmost_roots_available, roots_right_of,
     spectral_abscissa,
@@ -150,7 +150,10 @@ fn first_order_lambert(a: f64, c: f64, tau: f64, branches: i64) -> Vec<f64> {
             }
             let s = w / tau - a;
             let r = s + a + c * (a * tau - w).exp();
-            assert!(r.norm() <= 1e-9 * (s + a).norm(), "branch {m}: residual {r}");
+            assert!(
+                r.norm() <= 1e-9 * (s + a).norm(),
+                "branch {m}: residual {r}"
+            );
             s.re
         })
         .collect();
@@ -163,7 +166,11 @@ fn first_order_lambert(a: f64, c: f64, tau: f64, branches: i64) -> Vec<f64> {
 /// when `τ |D′/D| < 1`, as for τ ≈ 320 away from the poles of the plant); each checked in the
 /// original equation. Largest first.
 fn chain_fixed_points(den: &[f64], ka: f64, tau: f64, branches: i64) -> Vec<f64> {
-    let d = |s: Complex64| den.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, c| acc * s + c);
+    let d = |s: Complex64| {
+        den.iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, c| acc * s + c)
+    };
     let mut re: Vec<f64> = (-branches..=branches)
         .map(|m| {
             let twopi = Complex64::new(0.0, 2.0 * std::f64::consts::PI * m as f64);
@@ -194,7 +201,11 @@ fn long_delay_tiny_gain_first_order_abscissa_is_lambert_w() {
     let t = std::time::Instant::now();
     let sa = spectral_abscissa(&plant, k).unwrap();
     assert!(t.elapsed().as_secs_f64() < 10.0, "{:?}", t.elapsed());
-    assert!((sa - re[0]).abs() <= 1e-12, "abscissa {sa}, Lambert W {}", re[0]);
+    assert!(
+        (sa - re[0]).abs() <= 1e-12,
+        "abscissa {sa}, Lambert W {}",
+        re[0]
+    );
     // The pair (m = 0, −1), then the next pair 1.5e-7 further left.
     assert_eq!(re[0], re[1]);
     let gap = re[0] - re[2];
@@ -214,7 +225,11 @@ fn long_delay_tiny_gain_second_order_abscissa_is_chain_maximum() {
     let plant = Plant::new(Poly::constant(alpha), Poly::new(den.to_vec()), tau).unwrap();
     let re = chain_fixed_points(&den, k * alpha, tau, 600);
     let sa = spectral_abscissa(&plant, k).unwrap();
-    assert!((sa - re[0]).abs() <= 1e-12, "abscissa {sa}, chain {}", re[0]);
+    assert!(
+        (sa - re[0]).abs() <= 1e-12,
+        "abscissa {sa}, chain {}",
+        re[0]
+    );
 }
 
 /// Source: factorisation — with the model equal to the plant (τ̂ = τ), the predictor loop's
@@ -325,7 +340,9 @@ fn predictor_loop_of_nearly_uncontrollable_model_is_certified() {
     assert_eq!(r.roots.len(), 6);
     for w in scalar.roots.iter().map(|c| c.s).filter(|z| z.re > -1.5) {
         assert!(
-            r.roots.iter().any(|g| (g.s - w).norm() <= 1e-6 * (1.0 + w.norm())),
+            r.roots
+                .iter()
+                .any(|g| (g.s - w).norm() <= 1e-6 * (1.0 + w.norm())),
             "scalar root {w} missing from {:?}",
             r.roots
         );

@@ -445,7 +445,11 @@ fn rightmost_roots<'py>(
 )> {
     let p = plant.inner.clone();
     let r = run(py, move || {
-        delaystab::stability::roots::closed_loop_roots_available(&p, gain, &roots_opts(count, nodes))
+        delaystab::stability::roots::closed_loop_roots_available(
+            &p,
+            gain,
+            &roots_opts(count, nodes),
+        )
     })?;
     let s: Vec<Complex64> = r.roots.iter().map(|c| c.s).collect();
     let res: Vec<f64> = r.roots.iter().map(|c| c.residual).collect();
@@ -480,7 +484,11 @@ fn rightmost_roots_many(
             .par_iter()
             .zip(gains.par_iter())
             .map(|(p, &k)| {
-                delaystab::stability::roots::closed_loop_roots_available(p, k, &roots_opts(count, None))
+                delaystab::stability::roots::closed_loop_roots_available(
+                    p,
+                    k,
+                    &roots_opts(count, None),
+                )
             })
             .collect::<Vec<_>>())
     })?;

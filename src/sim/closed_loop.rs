@@ -343,7 +343,9 @@ impl Loop {
             Controller::Static { k } => {
                 finite("controller.gain", *k)?;
                 if let PlantModel::Linear(l) = &self.plant {
-                    l.transfer.check_loop_gain(*k).map_err(at_key("controller.gain"))?;
+                    l.transfer
+                        .check_loop_gain(*k)
+                        .map_err(at_key("controller.gain"))?;
                 }
             }
             // The loop-gain limit of C·G and its relative degree, as every front end checks.

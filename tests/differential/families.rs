@@ -270,7 +270,11 @@ pub fn predictor_recheck(
         "MatlabTf2ss" => Realization::MatlabTf2ss,
         other => panic!("unknown realization {other:?}"),
     };
-    let poles: Vec<Complex64> = pc.poles.iter().map(|p| Complex64::new(p[0], p[1])).collect();
+    let poles: Vec<Complex64> = pc
+        .poles
+        .iter()
+        .map(|p| Complex64::new(p[0], p[1]))
+        .collect();
     // P_c = Π(s − p), pairs taken once (from the member with Im > 0).
     let mut pcoef = vec![1.0];
     for p in &poles {
@@ -284,8 +288,7 @@ pub fn predictor_recheck(
         Ok(p) => p,
         Err(e) => return lib_error(&e),
     };
-    let ctl = match PredictorController::design(&model, real, k, &poles, ReferenceScaling::None)
-    {
+    let ctl = match PredictorController::design(&model, real, k, &poles, ReferenceScaling::None) {
         Ok(c) => c,
         Err(e) => return lib_error(&e),
     };

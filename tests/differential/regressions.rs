@@ -3,7 +3,9 @@
 //! but fails only under `DELAYSTAB_VERIFY_STRICT=1`.
 
 use crate::Failure;
-use crate::families::{Outcome, PredictorCase, pid_recheck, plane_recheck, predictor_recheck, recheck};
+use crate::families::{
+    Outcome, PredictorCase, pid_recheck, plane_recheck, predictor_recheck, recheck,
+};
 
 #[derive(serde::Deserialize)]
 struct File {

@@ -144,8 +144,7 @@ fn polish_crossing(plant: &Plant, w: f64, eps: f64) -> f64 {
     for rel in [1e-9, 1e-7, 1e-5, 1e-3] {
         let (a, b) = (w * (1.0 - rel), w * (1.0 + rel));
         let (ha, hb) = (h(a), h(b));
-        if ha.is_finite() && hb.is_finite() && ha * hb < 0.0 && ha.abs() < 0.5 && hb.abs() < 0.5
-        {
+        if ha.is_finite() && hb.is_finite() && ha * hb < 0.0 && ha.abs() < 0.5 && hb.abs() < 0.5 {
             return bracketed_root(h, a, b, eps).unwrap_or(w);
         }
     }

@@ -43,7 +43,11 @@ impl AbsForm {
         let c = |x: f64| Complex64::new(x, 0.0);
         let a0: Vec<Complex64> = (0..d * d).map(|k| c(eq.a0()[(k / d, k % d)])).collect();
         let lam = small_eigenvalues((0..d * d).map(|k| eq.a0()[(k / d, k % d)]).collect(), d)?;
-        let scale = a0.iter().map(|z| z.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        let scale = a0
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
         // Columns of V, row-major.
         let mut v = vec![c(0.0); d * d];
         for (j, l) in lam.iter().enumerate() {
@@ -74,7 +78,9 @@ impl AbsForm {
         };
         let mut vinv = vec![c(0.0); d * d];
         let mut col = vec![c(0.0); d];
-        let eye: Vec<Complex64> = (0..d * d).map(|k| c(if k / d == k % d { 1.0 } else { 0.0 })).collect();
+        let eye: Vec<Complex64> = (0..d * d)
+            .map(|k| c(if k / d == k % d { 1.0 } else { 0.0 }))
+            .collect();
         for j in 0..d {
             lu.solve_column(&eye, j, &mut col);
             for i in 0..d {
@@ -124,7 +130,11 @@ impl AbsForm {
     /// its n-th root, as the scalar loop's Cauchy bound does, instead of linearly.
     pub(super) fn bound(&self, sigma: f64) -> f64 {
         let d = self.d;
-        let ex: Vec<f64> = self.delayed.iter().map(|(t, _)| (-sigma * t).exp()).collect();
+        let ex: Vec<f64> = self
+            .delayed
+            .iter()
+            .map(|(t, _)| (-sigma * t).exp())
+            .collect();
         let mut w = self.a0.clone();
         for ((_, a), e) in self.delayed.iter().zip(&ex) {
             w.iter_mut().zip(a).for_each(|(x, y)| *x += y * e);
@@ -349,12 +359,7 @@ pub(super) fn seg_phase<F: CharFn>(
         .iter()
         .map(|r| (r - pm.z).norm())
         .fold(f64::INFINITY, f64::min);
-    if close(pa.f, pm.f)
-        && close(pm.f, pb.f)
-        && h <= near
-        && pa.slow(h)
-        && pm.slow(h)
-        && pb.slow(h)
+    if close(pa.f, pm.f) && close(pm.f, pb.f) && h <= near && pa.slow(h) && pm.slow(h) && pb.slow(h)
     {
         return Some((pm.f / pa.f).arg() + (pb.f / pm.f).arg());
     }

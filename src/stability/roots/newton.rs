@@ -375,7 +375,10 @@ mod tests {
             let (v, g) = f.value_log_d(s);
             assert!((v - lu.det()).norm() <= 1e-13 * v.norm());
             let g = g.unwrap();
-            assert!((g - want).norm() <= 1e-12 * (1.0 + want.norm()), "{g} vs {want}");
+            assert!(
+                (g - want).norm() <= 1e-12 * (1.0 + want.norm()),
+                "{g} vs {want}"
+            );
         }
     }
 }
